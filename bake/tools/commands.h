@@ -1,0 +1,24 @@
+// anima-bake subcommands. Each registers itself on the CLI11 app; its callback sets `exit_code`.
+// Every command reports errors as one line "anima-bake <cmd>: <message>" on stderr and exits 1.
+#pragma once
+
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace anima::tools {
+
+extern int exit_code;
+
+void register_import(CLI::App& app);
+void register_export(CLI::App& app);
+void register_dump(CLI::App& app);
+void register_build(CLI::App& app);
+void register_content(CLI::App& app);
+
+// Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
+void fail(const char* command, const std::string& message);
+
+}  // namespace anima::tools

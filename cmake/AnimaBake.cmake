@@ -1,0 +1,1 @@
+# Bake steps as build-system commands (filled in by the content pipeline).

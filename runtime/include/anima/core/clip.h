@@ -1,0 +1,93 @@
+// Clip: local joint transforms at a fixed sample rate, plus an optional root-motion track.
+//
+// Layout: frame-major, frames()[f * joint_count + j]. A clip of n frames lasts (n - 1) / rate
+// seconds. A looping clip's last frame repeats its first pose (the root track keeps advancing).
+//
+// Root motion (after clip_extract_root_motion): root_track()[f] holds the character's heading
+// frame in the clip's world: horizontal position (x, z) and yaw about +Y, yaw unwrapped so that
+// consecutive samples differ by less than pi. The root joint's own transform is then expressed in
+// that heading-local frame: it keeps height, tilt and any residual offset, while horizontal travel
+// and turning live in the track. clip_root_delta() gives displacement between two times in the
+// heading-local frame of the first, which is what a character controller integrates.
+//
+// Costs: clip_sample is O(joint count), allocation-free and deterministic. The clip_* builders
+// below allocate and are meant for bake time.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "anima/core/result.h"
+#include "anima/core/skeleton.h"
+#include "anima/core/transform.h"
+
+namespace anima {
+
+struct RootSample {
+  glm::vec2 position{0.0f};  // world x, z in metres
+  float yaw = 0.0f;          // radians about +Y, unwrapped
+};
+
+struct RootDelta {
+  glm::vec2 translation{0.0f};  // x (right-handed: +X left of +Z forward), z (forward), metres
+  float yaw = 0.0f;             // radians
+};
+
+class Clip {
+ public:
+  static constexpr float kDefaultSampleRate = 30.0f;
+  static constexpr int kMaxFrames = 1 << 20;
+
+  Clip() = default;
+  // Validates: rate in (0, 1000], 1 <= frames <= kMaxFrames, frames.size() == frame_count *
+  // joint_count, finite values, unit rotations (within 1e-3, then renormalized), root track empty
+  // or frame_count long.
+  static Result<Clip> create(std::string name, float sample_rate, int joint_count,
+                             std::vector<Transform> frames, std::vector<RootSample> root_track = {},
+                             bool looping = false);
+
+  const std::string& name() const { return name_; }
+  float sample_rate() const { return rate_; }
+  int frame_count() const { return frame_count_; }
+  int joint_count() const { return joint_count_; }
+  float duration() const { return frame_count_ > 1 ? (frame_count_ - 1) / rate_ : 0.0f; }
+  bool looping() const { return looping_; }
+  bool has_root_motion() const { return !root_.empty(); }
+  std::span<const Transform> frames() const { return frames_; }
+  std::span<const Transform> frame(int f) const;
+  std::span<const RootSample> root_track() const { return root_; }
+
+ private:
+  std::string name_;
+  float rate_ = kDefaultSampleRate;
+  int frame_count_ = 0;
+  int joint_count_ = 0;
+  bool looping_ = false;
+  std::vector<Transform> frames_;
+  std::vector<RootSample> root_;
+};
+
+// Samples the clip at `time` seconds: lerp translations and scales, shortest-arc slerp rotations.
+// Times outside [0, duration] clamp, or wrap when the clip loops. out.size() == joint_count.
+void clip_sample(const Clip& clip, float time, std::span<Transform> out);
+// Root heading frame at `time` (wrapping loops accumulate whole cycles of travel).
+RootSample clip_sample_root(const Clip& clip, float time);
+// Displacement from t0 to t1 in the heading-local frame at t0. Zero without a root track.
+RootDelta clip_root_delta(const Clip& clip, float t0, float t1);
+
+// Resamples to `rate` Hz (default 30): frame count round(duration * rate) + 1, same duration.
+Clip clip_resample(const Clip& clip, float rate = Clip::kDefaultSampleRate);
+// Flips quaternion signs so that each joint's rotation keeps dot >= 0 with the previous frame.
+Clip clip_make_sign_continuous(const Clip& clip);
+// Moves the root joint's horizontal position and yaw into the root track (see above). A clip that
+// already has root motion is returned unchanged.
+Clip clip_extract_root_motion(const Clip& clip);
+// Mirrors through the skeleton's left/right map across the character's YZ plane (x -> -x).
+Clip clip_mirror(const Clip& clip, const Skeleton& skeleton, std::string name);
+
+// The local pose of a skeleton's rest pose repeated for `frames` frames, handy in tests and tools.
+Clip clip_from_rest_pose(const Skeleton& skeleton, std::string name, int frames, float rate);
+
+}  // namespace anima
