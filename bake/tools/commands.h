@@ -16,7 +16,8 @@ void register_import(CLI::App& app);
 void register_export(CLI::App& app);
 void register_dump(CLI::App& app);
 void register_build(CLI::App& app);
-void register_content(CLI::App& app);
+void register_author(CLI::App& app);
+void register_preview(CLI::App& app);
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   anima::tools::register_export(app);
   anima::tools::register_dump(app);
   anima::tools::register_build(app);
-  anima::tools::register_content(app);
+  anima::tools::register_author(app);
+  anima::tools::register_preview(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
