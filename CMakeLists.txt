@@ -23,6 +23,12 @@ if(ANIMA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(ANIMA_BUILD_FUZZERS)
+  # Instrument every library for coverage; fuzz targets add the libFuzzer main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(glm REQUIRED)
 
