@@ -1,5 +1,6 @@
 #include "anima/core/clip.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -10,7 +11,9 @@ bool finite(const glm::vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-// Frame index and blend weight for `time`, clamped or wrapped.
+// Frame index and blend weight for `time`, clamped or wrapped. Works in double so that the cycle
+// count of a looping clip is exact for any time a float can hold, and clamps that count so a huge
+// or hostile time never overflows an int.
 void locate(const Clip& clip, float time, int& f0, int& f1, float& w, int& cycles) {
   cycles = 0;
   const int n = clip.frame_count();
@@ -19,18 +22,27 @@ void locate(const Clip& clip, float time, int& f0, int& f1, float& w, int& cycle
     w = 0.0f;
     return;
   }
-  const float duration = clip.duration();
+  // The float duration() callers see, so that time == duration() starts cycle 1.
+  const double duration = clip.duration();
+  double t = time;
   if (clip.looping()) {
-    const float c = std::floor(time / duration);
+    constexpr double kMaxCycles = 1 << 30;
+    const double c = std::clamp(std::floor(t / duration), -kMaxCycles, kMaxCycles);
     cycles = static_cast<int>(c);
-    time -= c * duration;
-  } else {
-    time = std::fmin(std::fmax(time, 0.0f), duration);
+    t -= c * duration;
   }
-  const float x = time * clip.sample_rate();
+  t = std::clamp(t, 0.0, duration);
+  const double x = t * clip.sample_rate();
   f0 = std::min(static_cast<int>(x), n - 1);
   f1 = std::min(f0 + 1, n - 1);
-  w = std::fmin(std::fmax(x - static_cast<float>(f0), 0.0f), 1.0f);
+  w = static_cast<float>(std::clamp(x - f0, 0.0, 1.0));
+}
+
+// Rotation of a ground vector (x, z) about +Y by `yaw`, the same rotation as quat_from_yaw(yaw):
+// x' = c*x + s*z, z' = -s*x + c*z (so +Z turns towards +X for positive yaw).
+glm::dvec2 rotate_yaw(const glm::dvec2& v, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * v.x + s * v.y, -s * v.x + c * v.y};
 }
 
 }  // namespace
@@ -117,38 +129,29 @@ RootSample clip_sample_root(const Clip& clip, float time) {
   RootSample r;
   r.position = glm::mix(track[f0].position, track[f1].position, w);
   r.yaw = track[f0].yaw + (track[f1].yaw - track[f0].yaw) * w;
-  if (cycles != 0) {
-    // Each whole cycle applies the loop's own displacement again, in the heading frame reached.
-    const RootSample& first = track.front();
-    const RootSample& last = track.back();
-    const float dyaw = last.yaw - first.yaw;
-    const glm::vec2 d = last.position - first.position;
-    // Displacement of one loop expressed in the heading frame of the first sample.
-    const float c0 = std::cos(-first.yaw), s0 = std::sin(-first.yaw);
-    const glm::vec2 local(c0 * d.x + s0 * d.y, -s0 * d.x + c0 * d.y);
-    glm::vec2 origin(0.0f);
-    float yaw = 0.0f;  // accumulated extra heading
-    const int n = cycles > 0 ? cycles : -cycles;
-    for (int i = 0; i < n && i < 1 << 20; ++i) {
-      const float step_yaw = cycles > 0 ? dyaw : -dyaw;
-      if (cycles > 0) {
-        const float h = first.yaw + yaw;
-        origin += glm::vec2(std::cos(h) * local.x + std::sin(h) * local.y,
-                            -std::sin(h) * local.x + std::cos(h) * local.y);
-        yaw += step_yaw;
-      } else {
-        yaw += step_yaw;
-        const float h = first.yaw + yaw;
-        origin -= glm::vec2(std::cos(h) * local.x + std::sin(h) * local.y,
-                            -std::sin(h) * local.x + std::cos(h) * local.y);
-      }
-    }
-    // Rotate the in-cycle sample about the first sample by the accumulated yaw, then offset.
-    const glm::vec2 rel = r.position - first.position;
-    const float c = std::cos(yaw), s = std::sin(yaw);
-    r.position = first.position + origin + glm::vec2(c * rel.x + s * rel.y, -s * rel.x + c * rel.y);
-    r.yaw += yaw;
-  }
+  if (cycles == 0) return r;
+
+  // One loop is a rigid ground motion D = F^-1 L, where F and L are the heading frames of the
+  // first and last samples. n cycles later the in-cycle frame H becomes F D^n F^-1 H: rotated by
+  // n*dyaw about F's position and offset by the n-fold travel. As complex numbers (ground
+  // rotations commute), the travel of D^n seen in world axes is the geometric series
+  //   d * sum_{i<n} e^{i*k*dyaw} = d * sin(n*dyaw/2) / sin(dyaw/2) * e^{i*(n-1)*dyaw/2},
+  // with d the world displacement of one loop. The formula holds for negative n as well (time
+  // before the start runs the loop backwards) and needs no loop, so any cycle count costs O(1).
+  // It is evaluated in double: a cycle count up to 2^30 times a yaw step would lose every digit
+  // in float.
+  const RootSample& first = track.front();
+  const RootSample& last = track.back();
+  const double dyaw = static_cast<double>(last.yaw) - first.yaw;
+  const glm::dvec2 d = glm::dvec2(last.position) - glm::dvec2(first.position);
+  const double n = cycles;
+  const double half_sin = std::sin(0.5 * dyaw);
+  const double gain = half_sin == 0.0 ? n : std::sin(0.5 * n * dyaw) / half_sin;
+  const glm::dvec2 travel = gain * rotate_yaw(d, 0.5 * (n - 1.0) * dyaw);
+  const glm::dvec2 rel = glm::dvec2(r.position) - glm::dvec2(first.position);
+  const glm::dvec2 pos = glm::dvec2(first.position) + travel + rotate_yaw(rel, n * dyaw);
+  r.position = glm::vec2(pos);
+  r.yaw = static_cast<float>(static_cast<double>(r.yaw) + n * dyaw);
   return r;
 }
 
@@ -166,12 +169,18 @@ RootDelta clip_root_delta(const Clip& clip, float t0, float t1) {
 }
 
 Clip clip_from_rest_pose(const Skeleton& skeleton, std::string name, int frames, float rate) {
+  // Out-of-range arguments are clamped rather than rejected: this is a convenience for tests and
+  // tools, and Clip::create must not fail on what it is handed here.
+  frames = std::clamp(frames, 1, Clip::kMaxFrames);
+  if (!(rate > 0.0f && rate <= 1000.0f)) rate = Clip::kDefaultSampleRate;
+  const auto rest = skeleton.rest_pose();
+  if (rest.empty()) return {};
   std::vector<Transform> data;
-  data.reserve(static_cast<size_t>(frames) * skeleton.joint_count());
-  for (int f = 0; f < frames; ++f) {
-    data.insert(data.end(), skeleton.rest_pose().begin(), skeleton.rest_pose().end());
-  }
-  return std::move(Clip::create(std::move(name), rate, skeleton.joint_count(), std::move(data))).value();
+  data.reserve(static_cast<size_t>(frames) * rest.size());
+  for (int f = 0; f < frames; ++f) data.insert(data.end(), rest.begin(), rest.end());
+  Result<Clip> clip =
+      Clip::create(std::move(name), rate, skeleton.joint_count(), std::move(data));
+  return clip.ok() ? std::move(clip).value() : Clip{};
 }
 
 }  // namespace anima
