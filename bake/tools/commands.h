@@ -18,6 +18,8 @@ void register_dump(CLI::App& app);
 void register_build(CLI::App& app);
 void register_author(CLI::App& app);
 void register_preview(CLI::App& app);
+void register_embed(CLI::App& app);
+void register_plot(CLI::App& app);
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

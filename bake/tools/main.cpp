@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   anima::tools::register_build(app);
   anima::tools::register_author(app);
   anima::tools::register_preview(app);
+  anima::tools::register_embed(app);
+  anima::tools::register_plot(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
