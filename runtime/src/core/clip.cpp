@@ -76,7 +76,9 @@ Result<Clip> Clip::create(std::string name, float sample_rate, int joint_count,
                         std::to_string(i % joint_count) +
                         " has a non-finite value or a non-unit rotation");
     }
-    t.rotation /= len;
+    // Renormalize only what float rounding cannot explain, so that rebuilding a clip from an
+    // existing one (the clip_* builders) keeps its rotations bit for bit.
+    if (std::fabs(len - 1.0f) > 1e-6f) t.rotation /= len;
   }
   if (!root_track.empty()) {
     if (root_track.size() != frames.size() / joint_count) {
@@ -178,8 +180,7 @@ Clip clip_from_rest_pose(const Skeleton& skeleton, std::string name, int frames,
   std::vector<Transform> data;
   data.reserve(static_cast<size_t>(frames) * rest.size());
   for (int f = 0; f < frames; ++f) data.insert(data.end(), rest.begin(), rest.end());
-  Result<Clip> clip =
-      Clip::create(std::move(name), rate, skeleton.joint_count(), std::move(data));
+  Result<Clip> clip = Clip::create(std::move(name), rate, skeleton.joint_count(), std::move(data));
   return clip.ok() ? std::move(clip).value() : Clip{};
 }
 

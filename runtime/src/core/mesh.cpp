@@ -43,15 +43,19 @@ Result<void> SkinnedMesh::validate(int joint_count) const {
                         std::to_string(sum));
     }
     for (int k = 0; k < 3; ++k) {
-      if (!std::isfinite(positions[v][k]) || !std::isfinite(normals[v][k])) {
+      if (!std::isfinite(positions[v][k]) || !std::isfinite(normals[v][k]) ||
+          (!colors.empty() && !std::isfinite(colors[v][k]))) {
         return make_error(who + ": vertex " + std::to_string(v) + " is not finite");
       }
     }
   }
-  for (const glm::mat4& m : inverse_bind) {
+  for (size_t j = 0; j < inverse_bind.size(); ++j) {
     for (int c = 0; c < 4; ++c) {
       for (int r = 0; r < 4; ++r) {
-        if (!std::isfinite(m[c][r])) return make_error(who + ": inverse bind matrix is not finite");
+        if (!std::isfinite(inverse_bind[j][c][r])) {
+          return make_error(who + ": inverse bind matrix of joint " + std::to_string(j) +
+                            " is not finite");
+        }
       }
     }
   }

@@ -27,11 +27,16 @@ std::vector<std::string> mirror_candidates(const std::string& n) {
   }
   auto swap_letter = [](char c) {
     switch (c) {
-      case 'L': return 'R';
-      case 'R': return 'L';
-      case 'l': return 'r';
-      case 'r': return 'l';
-      default: return '\0';
+      case 'L':
+        return 'R';
+      case 'R':
+        return 'L';
+      case 'l':
+        return 'r';
+      case 'r':
+        return 'l';
+      default:
+        return '\0';
     }
   };
   // Prefix letter: "lShldr", "LThigh", "L_Hand", "l.hand".
@@ -99,7 +104,8 @@ Result<Skeleton> Skeleton::create(std::vector<std::string> names, std::vector<in
     }
   }
   // Depth-first order: the parent of joint i is i-1 or an ancestor of i-1.
-  if (parents[0] != -1) return make_error("joint 0 '" + names[0] + "' must be the root (parent -1)");
+  if (parents[0] != -1)
+    return make_error("joint 0 '" + names[0] + "' must be the root (parent -1)");
   for (size_t i = 1; i < n; ++i) {
     const int p = parents[i];
     bool on_path = false;
@@ -129,7 +135,7 @@ Result<Skeleton> Skeleton::create(std::vector<std::string> names, std::vector<in
       return make_error("joint '" + names[i] + "' rest rotation is not a unit quaternion (length " +
                         std::to_string(len) + ")");
     }
-    rest_pose[i].rotation = t.rotation / len;
+    if (std::fabs(len - 1.0f) > 1e-6f) rest_pose[i].rotation = t.rotation / len;
   }
 
   const bool derived = mirror.empty();
@@ -143,12 +149,15 @@ Result<Skeleton> Skeleton::create(std::vector<std::string> names, std::vector<in
       return make_error("mirror map entry " + std::to_string(i) + " is out of range");
     }
   }
-  // Structural symmetry. A derived map drops pairs that break it (repeating until stable); an
-  // explicit map is rejected.
+  // Structural symmetry of every pair: a derived map drops pairs that break it (repeating until
+  // stable, since dropping a pair can break the pairs below it); an explicit map is rejected.
+  // Centre (self-mapped) joints carry no condition, so an unpaired end joint under a paired hand
+  // leaves the hands paired. Each pass either changes nothing or dissolves a pair, so this ends.
   for (bool changed = true; changed;) {
     changed = false;
     for (size_t i = 0; i < n; ++i) {
       const int m = mirror[i];
+      if (m == static_cast<int>(i)) continue;
       const bool involution = mirror[m] == static_cast<int16_t>(i);
       const bool symmetric =
           parents[i] < 0 ? parents[m] < 0 : (parents[m] >= 0 && mirror[parents[i]] == parents[m]);

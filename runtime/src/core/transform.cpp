@@ -46,8 +46,9 @@ glm::quat quat_nlerp(const glm::quat& a, const glm::quat& b, float t) {
 
 glm::quat quat_slerp(const glm::quat& a, const glm::quat& b, float t) {
   const glm::quat bb = quat_align(b, a);
-  const float d = std::clamp(glm::dot(a, bb), -1.0f, 1.0f);
-  const float theta = std::acos(d);
+  // Angle between the unit 4-vectors; atan2 of the chord lengths stays accurate near 0, where
+  // acos(dot) loses half the float digits.
+  const float theta = 2.0f * std::atan2(glm::length(a - bb), glm::length(a + bb));
   if (theta < 1e-6f) return quat_nlerp(a, bb, t);
   const float s = std::sin(theta);
   const float wa = std::sin((1.0f - t) * theta) / s;
@@ -56,8 +57,10 @@ glm::quat quat_slerp(const glm::quat& a, const glm::quat& b, float t) {
 }
 
 float quat_angle_between(const glm::quat& a, const glm::quat& b) {
-  const float d = std::min(1.0f, std::fabs(glm::dot(glm::normalize(a), glm::normalize(b))));
-  return 2.0f * std::acos(d);
+  // The relative rotation conj(a) * b has angle 2 * atan2(|xyz|, |w|). Unlike 2 * acos(|dot|),
+  // this resolves angles down to float precision instead of about 1e-3 rad.
+  const glm::quat r = glm::conjugate(glm::normalize(a)) * glm::normalize(b);
+  return 2.0f * std::atan2(glm::length(glm::vec3(r.x, r.y, r.z)), std::fabs(r.w));
 }
 
 float quat_heading(const glm::quat& q) {

@@ -33,3 +33,19 @@ TEST_CASE("transform_inverse undoes transform_mul") {
   const glm::vec3 q = transform_point(transform_inverse(t), transform_point(t, p));
   CHECK(glm::length(q - p) < 1e-5f);
 }
+
+TEST_CASE("quat_angle_between resolves small angles and ignores the sign") {
+  for (float a : {1e-5f, 1e-4f, 1e-3f, 0.5f, 3.0f}) {
+    const glm::quat q = glm::angleAxis(a, glm::normalize(glm::vec3(1.0f, -2.0f, 0.5f)));
+    const glm::quat p = quat_from_yaw(0.7f);
+    CHECK(quat_angle_between(p, p * q) == doctest::Approx(a).epsilon(1e-3));
+    CHECK(quat_angle_between(p, -(p * q)) == doctest::Approx(a).epsilon(1e-3));
+  }
+  CHECK(quat_angle_between(quat_from_yaw(0.2f), quat_from_yaw(0.2f)) == 0.0f);
+}
+
+TEST_CASE("quat_slerp interpolates small steps accurately") {
+  const glm::quat a = quat_from_yaw(1.0f);
+  const glm::quat b = quat_from_yaw(1.0f + 2e-3f);
+  CHECK(quat_heading(quat_slerp(a, b, 0.25f)) == doctest::Approx(1.0005f).epsilon(1e-6));
+}

@@ -5,13 +5,18 @@
 //
 // Root motion (after clip_extract_root_motion): root_track()[f] holds the character's heading
 // frame in the clip's world: horizontal position (x, z) and yaw about +Y, yaw unwrapped so that
-// consecutive samples differ by less than pi. The root joint's own transform is then expressed in
-// that heading-local frame: it keeps height, tilt and any residual offset, while horizontal travel
-// and turning live in the track. clip_root_delta() gives displacement between two times in the
-// heading-local frame of the first, which is what a character controller integrates.
+// consecutive samples differ by at most pi. The heading frame's origin is the root's ground
+// projection and its +Z axis the root's forward direction on the ground; a point (x, z) in it lies
+// at world (c*x + s*z, -s*x + c*z) + position, c = cos(yaw), s = sin(yaw), the rotation
+// quat_from_yaw(yaw). The root joint's own transform is then expressed in that heading-local
+// frame: its translation is (0, height, 0) and its rotation keeps pitch and roll, while horizontal
+// travel and turning live in the track; heading * root reproduces the world root exactly.
+// clip_root_delta() gives displacement between two times in the heading-local frame of the first,
+// which is what a character controller integrates.
 //
-// Costs: clip_sample is O(joint count), allocation-free and deterministic. The clip_* builders
-// below allocate and are meant for bake time.
+// Costs: clip_sample, clip_sample_root and clip_root_delta are O(joint count) / O(1) for any time
+// (a looping clip's cycles are composed in closed form), allocation-free and deterministic. The
+// clip_* builders below allocate and are meant for bake time.
 #pragma once
 
 #include <cstdint>
@@ -42,8 +47,8 @@ class Clip {
 
   Clip() = default;
   // Validates: rate in (0, 1000], 1 <= frames <= kMaxFrames, frames.size() == frame_count *
-  // joint_count, finite values, unit rotations (within 1e-3, then renormalized), root track empty
-  // or frame_count long.
+  // joint_count, finite values, unit rotations (within 1e-3; renormalized when off by more than
+  // 1e-6, so rebuilding a clip keeps its values bit for bit), root track empty or frame_count long.
   static Result<Clip> create(std::string name, float sample_rate, int joint_count,
                              std::vector<Transform> frames, std::vector<RootSample> root_track = {},
                              bool looping = false);
@@ -72,19 +77,29 @@ class Clip {
 // Samples the clip at `time` seconds: lerp translations and scales, shortest-arc slerp rotations.
 // Times outside [0, duration] clamp, or wrap when the clip loops. out.size() == joint_count.
 void clip_sample(const Clip& clip, float time, std::span<Transform> out);
-// Root heading frame at `time` (wrapping loops accumulate whole cycles of travel).
+// Root heading frame at `time`. Past either end of a looping clip, each whole cycle applies the
+// loop's rigid ground displacement (last sample relative to first) again: O(1) for any count.
 RootSample clip_sample_root(const Clip& clip, float time);
 // Displacement from t0 to t1 in the heading-local frame at t0. Zero without a root track.
 RootDelta clip_root_delta(const Clip& clip, float t0, float t1);
 
-// Resamples to `rate` Hz (default 30): frame count round(duration * rate) + 1, same duration.
+// Resamples to `rate` Hz (default 30): frame count round(duration * rate) + 1 (at least 2 for a
+// multi-frame clip), same duration, so the stored rate is (frames - 1) / duration: exactly `rate`
+// when duration * rate is whole. Lerp/shortest-arc slerp between source frames; output frames at
+// source frame times copy them exactly; the root track is resampled linearly (yaw is unwrapped).
+// A rate outside (0, 1000] falls back to the default.
 Clip clip_resample(const Clip& clip, float rate = Clip::kDefaultSampleRate);
-// Flips quaternion signs so that each joint's rotation keeps dot >= 0 with the previous frame.
+// Flips quaternion signs so that each joint's rotation keeps dot >= 0 with the previous frame
+// (frame 0 is kept as is).
 Clip clip_make_sign_continuous(const Clip& clip);
-// Moves the root joint's horizontal position and yaw into the root track (see above). A clip that
-// already has root motion is returned unchanged.
+// Moves the root joint's horizontal position and yaw into the root track (see above); the root's
+// +Z axis is taken as the character's forward, and a frame whose forward axis is vertical keeps
+// the previous frame's yaw. A clip that already has root motion is returned unchanged.
 Clip clip_extract_root_motion(const Clip& clip);
-// Mirrors through the skeleton's left/right map across the character's YZ plane (x -> -x).
+// Mirrors across the character's YZ plane (x -> -x): each joint takes its mirror()-counterpart's
+// transform reflected as translation (x, y, z) -> (-x, y, z), quaternion (x, y, z, w) ->
+// (x, -y, -z, w); the root track's x and yaw change sign. Mirroring twice gives the original.
+// A skeleton with a different joint count reflects every joint in place.
 Clip clip_mirror(const Clip& clip, const Skeleton& skeleton, std::string name);
 
 // The local pose of a skeleton's rest pose repeated for `frames` frames, handy in tests and tools.

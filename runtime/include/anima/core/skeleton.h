@@ -4,9 +4,10 @@
 // - Joint 0 is the root (parent -1); every other joint's parent is an earlier joint on the current
 //   depth-first path, so a parent always precedes its children and each subtree is contiguous.
 // - At most kMaxJoints joints; names are non-empty, unique, at most kMaxNameLength bytes.
-// - mirror()[i] is the joint that i maps to under left/right mirroring (i itself for centre joints);
-//   the map is an involution whose pairs are structurally symmetric (mirror of parent == parent of
-//   mirror).
+// - mirror()[i] is the joint that i maps to under left/right mirroring (i itself for centre
+//   joints); the map is an involution whose pairs are structurally symmetric (mirror of parent ==
+//   parent of mirror), so the root maps to itself. Centre joints carry no condition: one may hang
+//   below a pair (an end joint only one side has), and mirroring then reflects it in place.
 // - Rest pose is in local (parent) space; rotations are unit quaternions.
 // Skeleton::create() checks every rule and reports the first one broken. A Skeleton is immutable
 // once built, owns one set of arrays and is safe to share between threads.
@@ -33,7 +34,8 @@ class Skeleton {
   // Validates and builds. An empty `mirror` derives the map from the names with
   // mirror_map_from_names().
   static Result<Skeleton> create(std::vector<std::string> names, std::vector<int16_t> parents,
-                                 std::vector<Transform> rest_pose, std::vector<int16_t> mirror = {});
+                                 std::vector<Transform> rest_pose,
+                                 std::vector<int16_t> mirror = {});
 
   int joint_count() const { return static_cast<int>(parents_.size()); }
   std::span<const std::string> names() const { return names_; }
