@@ -10,7 +10,8 @@ anima_packages=(
   g++ cmake ninja-build pkg-config git
   libeigen3-dev libglm-dev libglfw3-dev libvulkan-dev mesa-vulkan-drivers vulkan-tools
   glslang-tools glslang-dev libtinygltf-dev nlohmann-json3-dev doctest-dev liblbfgspp-dev
-  libnanoflann-dev libcli11-dev libstb-dev libimgui-dev xvfb xauth
+  libnanoflann-dev libcli11-dev libstb-dev libimgui-dev liblapack-dev vulkan-validationlayers
+  xvfb xauth
 )
 
 anima_install_missing() {

@@ -1,11 +1,56 @@
-// anima-bake author (placeholder until implemented).
+// anima-bake author NAME -o OUT.anpk: builds an authored character (content/humanoid) and writes
+// its skeleton (SKEL NAME), clip set (CLIP NAME, every clip) and skinned mesh (MESH NAME).
+// Deterministic: the same build writes the same bytes. Unknown NAME: one-line error, exit 1.
 #include <CLI/CLI.hpp>
+#include <memory>
 
+#include "anima/bake/pack_writer.h"
+#include "anima/content/humanoid.h"
 #include "commands.h"
 
 namespace anima::tools {
+namespace {
+struct AuthorArgs {
+  std::string name;
+  std::string output;
+};
+
+Result<void> write_character(const content::AuthoredCharacter& c, const std::string& path) {
+  bake::PackWriter writer;
+  if (auto ok = writer.add_skeleton(c.name, c.skeleton); !ok) return ok;
+  ClipSet clips;
+  clips.name = c.name;
+  clips.skeleton = c.name;
+  clips.clips = c.clips;
+  if (auto ok = writer.add_clip_set(clips); !ok) return ok;
+  MeshSection mesh;
+  mesh.skeleton = c.name;
+  mesh.mesh = c.mesh;
+  if (auto ok = writer.add_mesh(c.name, mesh); !ok) return ok;
+  return writer.write_file(path);
+}
+}  // namespace
+
 void register_author(CLI::App& app) {
-  auto* cmd = app.add_subcommand("author", "(not yet implemented)");
-  cmd->callback([] { fail("author", "not implemented yet"); });
+  auto args = std::make_shared<AuthorArgs>();
+  std::string names;
+  for (const std::string& n : content::authored_character_names()) names += (names.empty() ? "" : ", ") + n;
+  auto* cmd = app.add_subcommand("author", "Build an authored character (" + names + ") into a pack");
+  cmd->add_option("name", args->name, "Character to build (" + names + ")")->required();
+  cmd->add_option("-o,--output", args->output, "Pack file to write")->required();
+  cmd->callback([args] {
+    auto character = content::author_character(args->name);
+    if (!character) {
+      fail("author", character.error().message);
+      return;
+    }
+    if (auto ok = character->mesh.validate(character->skeleton.joint_count()); !ok) {
+      fail("author", args->name + ": " + ok.error().message);
+      return;
+    }
+    if (auto ok = write_character(*character, args->output); !ok) {
+      fail("author", args->output + ": " + ok.error().message);
+    }
+  });
 }
 }  // namespace anima::tools

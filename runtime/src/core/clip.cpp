@@ -33,6 +33,11 @@ void locate(const Clip& clip, float time, int& f0, int& f1, float& w, int& cycle
   }
   t = std::clamp(t, 0.0, duration);
   const double x = t * clip.sample_rate();
+  if (!std::isfinite(x)) {
+    f0 = f1 = 0;
+    w = 0.0f;
+    return;
+  }
   f0 = std::min(static_cast<int>(x), n - 1);
   f1 = std::min(f0 + 1, n - 1);
   w = static_cast<float>(std::clamp(x - f0, 0.0, 1.0));
@@ -67,6 +72,12 @@ Result<Clip> Clip::create(std::string name, float sample_rate, int joint_count,
                       std::to_string(kMaxFrames) + " frames)");
   }
   const int frame_count = static_cast<int>(frames.size() / joint_count);
+  // A denormal rate passes the range check but overflows duration() to infinity, which would
+  // turn the sampling arithmetic into NaN (found by fuzz-pack).
+  if (!std::isfinite(static_cast<float>(frame_count - 1) / sample_rate)) {
+    return make_error(who + ": sample rate is so small that " + std::to_string(frame_count) +
+                      " frames last longer than a float can hold");
+  }
   for (size_t i = 0; i < frames.size(); ++i) {
     Transform& t = frames[i];
     const float len = glm::length(t.rotation);

@@ -46,9 +46,10 @@ class Clip {
   static constexpr int kMaxFrames = 1 << 20;
 
   Clip() = default;
-  // Validates: rate in (0, 1000], 1 <= frames <= kMaxFrames, frames.size() == frame_count *
-  // joint_count, finite values, unit rotations (within 1e-3; renormalized when off by more than
-  // 1e-6, so rebuilding a clip keeps its values bit for bit), root track empty or frame_count long.
+  // Validates: rate in (0, 1000] with a finite duration, 1 <= frames <= kMaxFrames,
+  // frames.size() == frame_count * joint_count, finite values, unit rotations (within 1e-3;
+  // renormalized when off by more than 1e-6, so rebuilding a clip keeps its values bit for bit),
+  // root track empty or frame_count long.
   static Result<Clip> create(std::string name, float sample_rate, int joint_count,
                              std::vector<Transform> frames, std::vector<RootSample> root_track = {},
                              bool looping = false);

@@ -46,6 +46,8 @@ struct PackSection {
   uint16_t version = 0;
   std::string name;
   std::span<const std::byte> data;
+  uint64_t offset = 0;  // payload position in the file (for dumps and error messages)
+  uint64_t hash = 0;    // FNV-1a 64 of data, as stored in the table (verified by open)
 };
 
 class Pack {
@@ -53,6 +55,9 @@ class Pack {
   static Result<Pack> open(std::span<const std::byte> bytes);
 
   uint16_t format_version() const { return version_; }
+  uint64_t file_size() const { return file_size_; }
+  // FNV-1a 64 of every byte after the header, as stored in the header (verified by open).
+  uint64_t file_hash() const { return file_hash_; }
   std::span<const PackSection> sections() const { return sections_; }
   // First section with this tag and (when non-empty) this name; nullptr when absent.
   const PackSection* find(uint32_t tag, std::string_view name = {}) const;
@@ -61,6 +66,8 @@ class Pack {
 
  private:
   uint16_t version_ = 0;
+  uint64_t file_size_ = 0;
+  uint64_t file_hash_ = 0;
   std::vector<PackSection> sections_;
 };
 

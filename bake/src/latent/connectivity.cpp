@@ -1,0 +1,186 @@
+// Connectivity prior Φ_C (Levine et al. 2012, §4.2 and Appendix B).
+//
+// w_ij = b_ij (|x_i - x_j|² + ε)^(-p/2) (b_ij the optional temporal-neighbour bonus, w_ii = 0),
+// T = diag(Σ_j w_ij), H = T^-½ W T^-½ - I, K_d = exp(β H) = U e^{βΛ} Uᵀ, Φ_C = w_c Σ ln K_d.
+//
+// Reverse mode: with A = w_c / K_d (0 where clamped) and
+// Q_ij = (e^{βλ_i} - e^{βλ_j}) / (λ_i - λ_j) (Q_ii = β e^{βλ_i}), dΦ/dH = U ((Uᵀ A U) ∘ Q) Uᵀ.
+// Eigenpairs whose e^{βλ} is far below the clamp contribute nothing to K_d, and their mutual Q is
+// below β e^{βλ_max of the pair}, so only the rows of Q belonging to the k significant eigenpairs
+// are formed: the products cost O(N² k) instead of O(N³); the eigendecomposition stays O(N³)
+// (see symmetric_eigen for the solver).
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "terms.h"
+
+#if defined(ANIMA_HAVE_LAPACK)
+extern "C" void dstemr_(const char* jobz, const char* range, const int* n, double* d, double* e,
+                        const double* vl, const double* vu, const int* il, const int* iu, int* m,
+                        double* w, double* z, const int* ldz, const int* nzc, int* isuppz,
+                        int* tryrac, double* work, const int* lwork, int* iwork,
+                        const int* liwork, int* info);
+#endif
+
+namespace anima::bake::latent::detail {
+
+namespace {
+
+// Eigenvalues (ascending) and eigenvectors of the symmetric H. With LAPACK (optional at build
+// time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between Eigen's Householder
+// tridiagonalisation and back-transformation: about 2.5x faster than Eigen's implicit QR at
+// N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or if dstemr
+// fails, Eigen's SelfAdjointEigenSolver.
+bool symmetric_eigen(const Mat& H, Vec& lam, Mat& U) {
+#if defined(ANIMA_HAVE_LAPACK)
+  {
+    const int n = static_cast<int>(H.rows());
+    const Eigen::Tridiagonalization<Mat> tri(H);
+    Vec d = tri.diagonal();
+    Vec e = Vec::Zero(n);
+    if (n > 1) e.head(n - 1) = tri.subDiagonal();
+    int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
+    const double vl = 0.0, vu = 0.0;
+    lam.resize(n);
+    Mat Z(n, n);
+    std::vector<int> isuppz(static_cast<size_t>(2 * n));
+    double wq = 0.0;
+    int iwq = 0;
+    dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+            &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
+    if (info == 0) {
+      lwork = static_cast<int>(wq);
+      liwork = iwq;
+      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
+      dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(),
+              &n, &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork,
+              &info);
+    }
+    if (info == 0 && m == n && lam.allFinite()) {
+      U = tri.matrixQ() * Z;
+      return U.allFinite();
+    }
+  }
+#endif
+  const Eigen::SelfAdjointEigenSolver<Mat> es(H);
+  if (es.info() != Eigen::Success) return false;
+  lam = es.eigenvalues();
+  U = es.eigenvectors();
+  return true;
+}
+
+// (e^a - e^b) / (a - b), stable for a ≈ b and for very negative arguments.
+double exp_divided_difference(double a, double b) {
+  const double m = std::max(a, b);
+  const double d = std::abs(a - b);
+  if (d < 1e-12) return std::exp(m);
+  return std::exp(m) * (-std::expm1(-d)) / d;
+}
+
+}  // namespace
+
+bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions& o,
+                       double& value, Mat* gX, ConnectivityInfo* info) {
+  const Eigen::Index n = X.rows();
+  const double p = o.connectivity_power;
+  const double beta = o.diffusion_rate;
+  const double wc = o.connectivity_weight;
+  value = 0.0;
+  if (n < 2) return true;
+
+  Mat D2 = squared_distances(X);
+  D2.array() += o.distance_epsilon;
+  Mat Wm(n, n);
+  if (p == 4.0) {
+    Wm = D2.cwiseProduct(D2).cwiseInverse();
+  } else {
+    Wm = D2.array().pow(-0.5 * p).matrix();
+  }
+  Wm.diagonal().setZero();
+  if (o.neighbor_bonus != 1.0) {
+    for (Eigen::Index t = 0; t + 1 < n; ++t) {
+      if (s.segment_of[static_cast<size_t>(t)] != s.segment_of[static_cast<size_t>(t + 1)]) continue;
+      Wm(t, t + 1) *= o.neighbor_bonus;
+      Wm(t + 1, t) *= o.neighbor_bonus;
+    }
+  }
+  const Vec T = Wm.rowwise().sum();
+  if (!(T.minCoeff() > 0.0) || !T.allFinite()) return false;
+  const Vec S = T.cwiseSqrt().cwiseInverse();
+  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S; H = P - I
+  const Mat P = H;
+  H.diagonal().array() -= 1.0;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Vec lam;  // ascending
+  Mat U;
+  if (!symmetric_eigen(H, lam, U)) return false;
+  const auto t1 = std::chrono::steady_clock::now();
+
+  // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry.
+  const double cut = std::log(o.kd_clamp) - 14.0;
+  Eigen::Index first = n;
+  while (first > 0 && beta * lam(first - 1) > cut) --first;
+  const Eigen::Index k = n - first;
+  if (info) {
+    info->significant = static_cast<int>(k);
+    info->eig_seconds = std::chrono::duration<double>(t1 - t0).count();
+  }
+  if (k == 0) return false;
+  const Mat Uk = U.rightCols(k);
+  Vec ek(k);
+  for (Eigen::Index i = 0; i < k; ++i) ek(i) = std::exp(beta * lam(first + i));
+  const Mat Kd = Uk * ek.asDiagonal() * Uk.transpose();
+  if (!Kd.allFinite()) return false;
+
+  const double clamp = o.kd_clamp;
+  Mat A(n, n);
+  double sum_log = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double v = Kd(i, j);
+      if (v > clamp) {
+        sum_log += std::log(v);
+        A(i, j) = wc / v;
+      } else {
+        sum_log += std::log(clamp);
+        A(i, j) = 0.0;
+      }
+    }
+  }
+  value = wc * sum_log;
+  if (info) info->kd = Kd;
+  if (!gX) return true;
+
+  // Rows of Q for the significant eigenpairs, all columns.
+  Mat Qk(k, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < k; ++i) {
+      Qk(i, j) = beta * exp_divided_difference(beta * lam(first + i), beta * lam(j));
+    }
+  }
+  Mat Ck = (Uk.transpose() * A) * U;  // A symmetric: (A Uk)ᵀ U
+  Ck = Ck.cwiseProduct(Qk);
+  const Mat F = Uk * (Ck * U.transpose());
+  Mat M = F + F.transpose();
+  M.noalias() -= Uk * (Ck.rightCols(k) * Uk.transpose());
+
+  // dΦ/dW_kl = S_k M_kl S_l + c_k, c_k = -(1/T_k) Σ_l M_kl P_kl; both orientations of an edge.
+  const Vec c = -(M.cwiseProduct(P).rowwise().sum()).cwiseQuotient(T);
+  Mat Ew = 2.0 * (S.asDiagonal() * M * S.asDiagonal());
+  Ew.colwise() += c;
+  Ew.rowwise() += c.transpose();
+  // dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l).
+  Mat Fm = Ew.cwiseProduct(Wm).cwiseQuotient(D2) * p;
+  Fm.diagonal().setZero();
+  const Vec rows = Fm.rowwise().sum();
+  gX->noalias() -= rows.asDiagonal() * X;
+  gX->noalias() += Fm * X;
+  return true;
+}
+
+}  // namespace anima::bake::latent::detail

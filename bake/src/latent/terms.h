@@ -1,0 +1,58 @@
+// Internal: the objective's terms on Eigen matrices (bake/src/latent only; never installed).
+//
+// Each term returns its value and, when the gradient pointers are non-null, *adds* its gradient
+// to them, so the caller sums terms into one buffer. Hyperparameter gradients are with respect to
+// their logarithms. A term returns false when its kernel matrix is not positive definite.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "anima/bake/latent/objective.h"
+
+namespace anima::bake::latent::detail {
+
+using Mat = Eigen::MatrixXd;
+using Vec = Eigen::VectorXd;
+
+// Row indices derived from the segments.
+struct Structure {
+  std::vector<int> velocity_t;  // velocity row r pairs frames (t - 1, t), t = velocity_t[r]
+  std::vector<int> dynamics_t;  // dynamics row r predicts x_t from x_{t-1}, x_{t-2}
+  std::vector<int> first_frames;  // first two frames of each segment (fewer for short ones)
+  std::vector<int> segment_of;    // frame -> segment index
+};
+Structure make_structure(const std::vector<Segment>& segments, int frame_count);
+
+// Gaussian-process marginal likelihood -1/2 tr(K⁻¹ Z Zᵀ) - d/2 ln|K| for the columns of Z, with
+// dL/dK = 1/2 (K⁻¹ Z Zᵀ K⁻¹ - d K⁻¹) and the column inner products z_kᵀ K⁻¹ z_k.
+struct GpMarginal {
+  double value = 0.0;
+  Mat dK;       // filled when gradients are wanted
+  Mat alpha;    // K⁻¹ Z
+  Vec inner;    // per column
+};
+bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out);
+
+// Squared Euclidean distances between the rows of A.
+Mat squared_distances(const Mat& A);
+
+// L_Y + ... for the pose GP; la = ln α, lw = ln W.
+bool pose_term(const Mat& X, const double la[3], const Mat& Y, const Vec& lw, double& value,
+               Mat* gX, double* gla, Vec* glw);
+
+bool velocity_term(const Mat& X, const Structure& s, const double lb[4], const Mat& Ydot,
+                   const Vec& lwv, double& value, Mat* gX, double* glb, Vec* glwv);
+
+bool dynamics_term(const Mat& X, const Structure& s, const ObjectiveOptions& o, double& value,
+                   Mat* gX);
+
+struct ConnectivityInfo {
+  Mat kd;  // filled when requested
+  int significant = 0;
+  double eig_seconds = 0.0;
+};
+bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions& o,
+                       double& value, Mat* gX, ConnectivityInfo* info);
+
+}  // namespace anima::bake::latent::detail

@@ -1,0 +1,109 @@
+#include "curve.h"
+
+#include <cassert>
+#include <cmath>
+
+#include "authoring_math.h"
+
+namespace anima::content {
+namespace {
+
+// Fritsch-Butland slope at a key from the secants on either side (h: interval lengths).
+float auto_slope(float d0, float d1, float h0, float h1) {
+  if (d0 * d1 <= 0.0f) return 0.0f;
+  return 3.0f * (h0 + h1) / ((2.0f * h1 + h0) / d0 + (h1 + 2.0f * h0) / d1);
+}
+
+}  // namespace
+
+Curve::Curve(std::vector<Key> keys, float period) : keys_(std::move(keys)), period_(period) {
+  assert(!keys_.empty());
+  const size_t n = keys_.size();
+  if (period_ > 0.0f) {
+    Key wrap = keys_.front();
+    wrap.t += period_;
+    keys_.push_back(wrap);
+  }
+  const size_t m = keys_.size();
+  slopes_.assign(m, 0.0f);
+  auto secant = [&](size_t a, size_t b) {
+    return (keys_[b].v - keys_[a].v) / std::max(keys_[b].t - keys_[a].t, 1e-9f);
+  };
+  for (size_t i = 0; i < m; ++i) {
+    if (keys_[i].slope != kAutoSlope) {
+      slopes_[i] = keys_[i].slope;
+      continue;
+    }
+    if (period_ > 0.0f && n > 1) {
+      // Neighbours wrap around the period; the appended copy shares key 0's slope.
+      const size_t k = i % n;
+      const size_t prev = (k + n - 1) % n, next = k + 1;
+      const float tp = keys_[prev].t - (k == 0 ? period_ : 0.0f);
+      const float h0 = std::max(keys_[k].t - tp, 1e-9f);
+      const float h1 = std::max(keys_[next].t - keys_[k].t, 1e-9f);
+      slopes_[i] = auto_slope((keys_[k].v - keys_[prev].v) / h0,
+                              (keys_[next].v - keys_[k].v) / h1, h0, h1);
+    } else if (i > 0 && i + 1 < m) {
+      slopes_[i] = auto_slope(secant(i - 1, i), secant(i, i + 1), keys_[i].t - keys_[i - 1].t,
+                              keys_[i + 1].t - keys_[i].t);
+    }
+  }
+  if (period_ > 0.0f) slopes_[m - 1] = slopes_[0];
+}
+
+void Curve::locate(float t, int& i, float& s, float& h) const {
+  if (period_ > 0.0f) {
+    t = t - std::floor((t - keys_.front().t) / period_) * period_;
+  }
+  const int m = static_cast<int>(keys_.size());
+  if (m == 1 || t <= keys_.front().t) {
+    i = 0;
+    s = 0.0f;
+    h = 0.0f;
+    return;
+  }
+  if (t >= keys_.back().t) {
+    i = m - 2;
+    s = 1.0f;
+    h = keys_[m - 1].t - keys_[m - 2].t;
+    return;
+  }
+  i = 0;
+  while (i + 2 < m && t >= keys_[i + 1].t) ++i;
+  h = keys_[i + 1].t - keys_[i].t;
+  s = h > 0.0f ? (t - keys_[i].t) / h : 0.0f;
+}
+
+float Curve::operator()(float t) const {
+  int i;
+  float s, h;
+  locate(t, i, s, h);
+  if (h <= 0.0f) return keys_[i].v;
+  return hermite(keys_[i].v, slopes_[i] * h, keys_[i + 1].v, slopes_[i + 1] * h, s);
+}
+
+float Curve::slope(float t) const {
+  if (period_ <= 0.0f && (t < keys_.front().t || t > keys_.back().t)) return 0.0f;  // held
+  int i;
+  float s, h;
+  locate(t, i, s, h);
+  if (h <= 0.0f) return 0.0f;
+  const float s2 = s * s;
+  const float p0 = keys_[i].v, p1 = keys_[i + 1].v;
+  const float m0 = slopes_[i] * h, m1 = slopes_[i + 1] * h;
+  const float d = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 +
+                  (3 * s2 - 2 * s) * m1;
+  return d / h;
+}
+
+Curve Curve::scaled(float factor) const {
+  Curve c = *this;
+  for (Key& k : c.keys_) {
+    k.v *= factor;
+    if (k.slope != kAutoSlope) k.slope *= factor;
+  }
+  for (float& s : c.slopes_) s *= factor;
+  return c;
+}
+
+}  // namespace anima::content

@@ -1,0 +1,65 @@
+#include "anima/character/character_model.h"
+
+#include <cmath>
+#include <utility>
+
+#include "anima/character/steering.h"
+
+namespace anima {
+
+const char* action_name(Action action) {
+  switch (action) {
+    case Action::kNone:
+      return "none";
+    case Action::kPunch:
+      return "punch";
+    case Action::kKick:
+      return "kick";
+    case Action::kJump:
+      return "jump";
+  }
+  return "none";
+}
+
+ClipStats clip_stats(const Clip& clip) {
+  ClipStats s;
+  s.duration = clip.duration();
+  const auto track = clip.root_track();
+  if (track.size() < 2 || s.duration <= 0.0f) return s;
+  double length = 0.0;
+  for (size_t i = 1; i < track.size(); ++i) {
+    length += glm::length(glm::dvec2(track[i].position) - glm::dvec2(track[i - 1].position));
+  }
+  s.speed = static_cast<float>(length / s.duration);
+  s.turn_rate = (track.back().yaw - track.front().yaw) / s.duration;
+  return s;
+}
+
+Result<CharacterModel> CharacterModel::create(std::string name, Skeleton skeleton,
+                                              std::vector<Clip> clips) {
+  if (clips.empty()) return make_error("character '" + name + "': no clips");
+  for (const Clip& c : clips) {
+    if (c.joint_count() != skeleton.joint_count()) {
+      return make_error("character '" + name + "': clip '" + c.name() + "' animates " +
+                        std::to_string(c.joint_count()) + " joints, the skeleton has " +
+                        std::to_string(skeleton.joint_count()));
+    }
+  }
+  CharacterModel m;
+  m.name_ = std::move(name);
+  m.skeleton_ = std::move(skeleton);
+  m.clips_ = std::move(clips);
+  m.stats_.reserve(m.clips_.size());
+  for (const Clip& c : m.clips_) m.stats_.push_back(clip_stats(c));
+  for (size_t r = 0; r < kRoleNames.size(); ++r) m.roles_[r] = m.find_clip(kRoleNames[r]);
+  return m;
+}
+
+int CharacterModel::find_clip(std::string_view name) const {
+  for (size_t i = 0; i < clips_.size(); ++i) {
+    if (clips_[i].name() == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace anima

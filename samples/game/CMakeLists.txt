@@ -1,0 +1,39 @@
+# anima-game: the Vulkan + GLFW sample game (build/bin/anima-game).
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(glfw3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+# Shaders: GLSL -> SPIR-V as C arrays (k_<name>_<stage>), embedded so the binary runs from anywhere.
+set(ANIMA_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
+set(ANIMA_SPIRV_DIR ${CMAKE_BINARY_DIR}/shaders)
+file(MAKE_DIRECTORY ${ANIMA_SPIRV_DIR})
+set(ANIMA_SHADER_HEADERS)
+foreach(src scene.vert scene.frag ground.frag shadow.vert sky.vert sky.frag line.vert line.frag)
+  string(REPLACE "." "_" var ${src})
+  set(out ${ANIMA_SPIRV_DIR}/${var}.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${Vulkan_GLSLANG_VALIDATOR_EXECUTABLE} --quiet --target-env vulkan1.2
+            -I${ANIMA_SHADER_DIR} --vn k_${var} -o ${out} ${ANIMA_SHADER_DIR}/${src}
+    DEPENDS ${ANIMA_SHADER_DIR}/${src} ${ANIMA_SHADER_DIR}/common.glsl ${ANIMA_SHADER_DIR}/shadow.glsl
+    COMMENT "glslangValidator ${src}" VERBATIM)
+  list(APPEND ANIMA_SHADER_HEADERS ${out})
+endforeach()
+add_custom_target(anima_game_shaders DEPENDS ${ANIMA_SHADER_HEADERS})
+
+# Dear ImGui's GLFW and Vulkan backends ship as example sources in Debian's libimgui-dev.
+set(IMGUI_BACKEND_DIR /usr/share/doc/libimgui-dev/examples/backends CACHE PATH
+    "Folder holding imgui_impl_glfw.cpp and imgui_impl_vulkan.cpp")
+add_library(anima_imgui_backends STATIC ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp
+                                        ${IMGUI_BACKEND_DIR}/imgui_impl_vulkan.cpp)
+target_include_directories(anima_imgui_backends PUBLIC /usr/include/imgui/backends)
+target_link_libraries(anima_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan::Vulkan)
+
+file(GLOB ANIMA_GAME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(anima-game ${ANIMA_GAME_SOURCES})
+add_dependencies(anima-game anima_game_shaders)
+target_include_directories(anima-game PRIVATE ${ANIMA_SPIRV_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(anima-game PRIVATE anima_runtime anima_imgui_backends PkgConfig::STB
+                                         Vulkan::Vulkan glfw)
+anima_warnings(anima-game)

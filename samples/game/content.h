@@ -1,0 +1,55 @@
+// Content: the characters the game can show, loaded from packs (or the built-in test rig).
+//
+// A pack contributes one character per SKEL section that has a CLIP set: the model, a skinned
+// mesh (its MESH section when bound to that skeleton, else a generated bone-capsule body) and,
+// when the pack carries one, a latent model for the HUD's latent view. A model pack (SKEL + LATM,
+// no clips, as `anima-bake embed` writes) adds its latent model to the character of the same
+// skeleton name, whichever order the packs load in (finish_content). Pack errors are returned as
+// one line "PATH: <reader message>". Loading happens once at start-up.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "anima/character/character_model.h"
+#include "anima/core/result.h"
+#include "latent_view.h"
+#include "renderer.h"
+
+namespace game {
+
+struct CharacterAsset {
+  std::string source;                            // pack path, or "builtin"
+  std::unique_ptr<anima::CharacterModel> model;  // heap: characters keep its address
+  MeshData mesh;
+  std::vector<glm::mat4> inverse_bind;
+  bool generated_mesh = false;
+  bool has_vertex_colors = false;
+  std::unique_ptr<LatentView> latent;  // null without a latent model
+  // Levels of detail: the mesh, and two clustered copies for distant characters.
+  static constexpr int kLods = 3;
+  MeshData lods[kLods - 1];
+  uint32_t gpu_mesh[kLods] = {0, 0, 0};
+  uint32_t triangles[kLods] = {0, 0, 0};
+  // Bounding height of the rest pose, for the camera and the viewer.
+  float height = 1.8f;
+};
+
+struct Content {
+  std::vector<CharacterAsset> characters;
+  // Model packs waiting for their character (path, bytes).
+  std::vector<std::pair<std::string, std::vector<std::byte>>> latent_packs;
+  // Index of the character named `name`, else of the first one whose model has a walk clip, else 0.
+  int pick(const std::string& name) const;
+};
+
+// Appends the characters of one pack.
+anima::Result<void> load_pack(const std::string& path, Content& content);
+anima::Result<void> add_builtin(Content& content);
+// Attaches the latent models of model packs; fails when one matches no loaded character.
+anima::Result<void> finish_content(Content& content);
+// *.anpk files in `dir`, sorted; empty when the folder does not exist.
+std::vector<std::string> list_packs(const std::string& dir);
+
+}  // namespace game

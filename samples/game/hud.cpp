@@ -1,0 +1,301 @@
+#include "hud.h"
+
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+#include <imgui.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace game {
+namespace {
+
+void check_vk(VkResult r) {
+  if (r != VK_SUCCESS) std::fprintf(stderr, "anima-game: imgui vulkan: %s\n", vk_result_name(r));
+}
+
+ImU32 clip_colour(int clip) {
+  static const ImU32 kColours[] = {IM_COL32(230, 90, 70, 255),   IM_COL32(70, 150, 230, 255),
+                                   IM_COL32(90, 200, 90, 255),   IM_COL32(230, 190, 60, 255),
+                                   IM_COL32(170, 110, 220, 255), IM_COL32(80, 210, 210, 255),
+                                   IM_COL32(230, 130, 170, 255), IM_COL32(160, 160, 170, 255)};
+  return kColours[static_cast<size_t>(clip < 0 ? 0 : clip) % std::size(kColours)];
+}
+
+}  // namespace
+
+anima::Result<std::unique_ptr<Hud>> Hud::create(Renderer& renderer, GLFWwindow* window) {
+  std::unique_ptr<Hud> hud(new Hud());
+  hud->renderer_ = &renderer;
+  VulkanContext& ctx = renderer.context();
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
+  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pci.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  pci.maxSets = 4;
+  pci.poolSizeCount = 1;
+  pci.pPoolSizes = &size;
+  GAME_VK_TRY(vkCreateDescriptorPool(ctx.device(), &pci, nullptr, &hud->pool_));
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // no imgui.ini next to wherever the game was started
+  ImGui::StyleColorsDark();
+  ImGuiStyle& style = ImGui::GetStyle();
+  style.WindowRounding = 5.0f;
+  style.FrameRounding = 3.0f;
+  style.Colors[ImGuiCol_WindowBg].w = 0.82f;
+  if (window) {
+    if (!ImGui_ImplGlfw_InitForVulkan(window, true)) {
+      return anima::make_error("imgui: GLFW backend failed to initialise");
+    }
+    hud->glfw_ = true;
+  } else {
+    io.DisplaySize = ImVec2(float(renderer.width()), float(renderer.height()));
+  }
+  ImGui_ImplVulkan_InitInfo info{};
+  info.Instance = ctx.instance();
+  info.PhysicalDevice = ctx.physical();
+  info.Device = ctx.device();
+  info.QueueFamily = ctx.queue_family();
+  info.Queue = ctx.queue();
+  info.DescriptorPool = hud->pool_;
+  info.Subpass = 0;
+  info.MinImageCount = 2;
+  // The backend rotates its vertex buffers per call; at least one per frame in flight.
+  info.ImageCount = std::max<uint32_t>(renderer.image_count(), Renderer::kFramesInFlight) + 1;
+  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  info.CheckVkResultFn = check_vk;
+  if (!ImGui_ImplVulkan_Init(&info, renderer.main_pass())) {
+    return anima::make_error("imgui: Vulkan backend failed to initialise");
+  }
+  auto r = ctx.run_once([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+  if (!r) return r.error();
+  ImGui_ImplVulkan_DestroyFontUploadObjects();
+  return hud;
+}
+
+Hud::~Hud() {
+  if (!renderer_) return;
+  renderer_->wait_idle();
+  if (ImGui::GetCurrentContext()) {
+    ImGui_ImplVulkan_Shutdown();
+    if (glfw_) ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  if (pool_) vkDestroyDescriptorPool(renderer_->context().device(), pool_, nullptr);
+}
+
+bool Hud::wants_mouse() const { return ImGui::GetIO().WantCaptureMouse; }
+bool Hud::wants_keyboard() const { return ImGui::GetIO().WantCaptureKeyboard; }
+
+void Hud::build(Game& game, const FrameStats& stats, const std::string& device_name) {
+  ImGuiIO& io = ImGui::GetIO();
+  ImGui_ImplVulkan_NewFrame();
+  if (glfw_) {
+    ImGui_ImplGlfw_NewFrame();
+  } else {
+    io.DisplaySize = ImVec2(float(renderer_->width()), float(renderer_->height()));
+    io.DeltaTime = 1.0f / 60.0f;
+  }
+  ImGui::NewFrame();
+  active_ = true;
+  if (!game.hud_visible()) {
+    ImGui::Render();
+    return;
+  }
+
+  ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.78f);
+  ImGui::Begin("Anima", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+                   ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoFocusOnAppearing);
+  const float fps = stats.frame_ms > 0.0f ? 1000.0f / stats.frame_ms : 0.0f;
+  ImGui::Text("%.0f fps  %.2f ms/frame", fps, stats.frame_ms);
+  ImGui::Text("runtime update %.3f ms   (Character::update + skinning)", stats.runtime_ms);
+  ImGui::Text("cpu frame %.2f ms   gpu wait %.2f ms", stats.cpu_ms, stats.gpu_wait_ms);
+  ImGui::TextDisabled("%s  %ux%u  draws %u (+%u shadow)", device_name.c_str(), renderer_->width(),
+                      renderer_->height(), stats.drawn_main, stats.drawn_shadow);
+  ImGui::Separator();
+  ImGui::Text("mode  %s", mode_name(game.mode()));
+  if (game.mode() == Mode::kPlay) {
+    const Agent& h = game.hero();
+    const auto st = h.character.locomotion().status();
+    const auto clips = h.character.model().clips();
+    ImGui::Text("method  %s", h.character.locomotion().name());
+    ImGui::Text("state  %s", st.state);
+    ImGui::Text("clip  %s  %.2f s", st.clip >= 0 ? clips[size_t(st.clip)].name().c_str() : "-",
+                st.clip_time);
+    if (st.previous_clip >= 0) {
+      ImGui::Text("fading from %s  %.0f%%", clips[size_t(st.previous_clip)].name().c_str(),
+                  100.0f * st.blend);
+    }
+    ImGui::Separator();
+    ImGui::Text("steering  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
+                h.steering.speed);
+    ImGui::Text("          action %s%s", anima::action_name(h.steering.action),
+                h.steering.has_target ? " (at target)" : "");
+    ImGui::Text("hero  yaw %+.0f deg  speed %.2f m/s", glm::degrees(h.character.yaw()),
+                h.character.speed());
+    ImGui::Text("characters %zu", game.agents().size());
+    if (game.dropped_characters() > 0)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%d not drawn (joint buffer full)",
+                         game.dropped_characters());
+    ImGui::Checkbox("skeletons", &game.show_skeletons());
+    ImGui::SameLine();
+    ImGui::Checkbox("steering", &game.show_steering());
+  }
+  ImGui::End();
+
+  if (game.mode() == Mode::kViewer) viewer_panel(game);
+  latent_panel(game);
+
+  ImGui::SetNextWindowPos(ImVec2(10, io.DisplaySize.y - 10), ImGuiCond_Always, ImVec2(0, 1));
+  ImGui::SetNextWindowBgAlpha(0.55f);
+  ImGui::Begin("keys", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+                   ImGuiWindowFlags_NoInputs);
+  if (game.mode() == Mode::kPlay) {
+    ImGui::TextUnformatted(
+        "WASD/arrows move  Shift run  J punch  K kick  Space jump  Q/E orbit  wheel zoom  Tab "
+        "viewer  F1 HUD  Esc quit");
+  } else {
+    ImGui::TextUnformatted(
+        "W/S clip  A/D character  Space play/pause  Left/Right step  Z/X speed  Tab play  F1 HUD  "
+        "Esc quit");
+  }
+  ImGui::End();
+  ImGui::Render();
+}
+
+void Hud::viewer_panel(Game& game) {
+  ViewerState& v = game.viewer();
+  Content& content = game.content();
+  ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
+  ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.8f);
+  ImGui::Begin("Pack viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
+  const CharacterAsset& cur = content.characters[size_t(v.asset)];
+  if (ImGui::BeginCombo("character", cur.model->name().c_str())) {
+    for (size_t i = 0; i < content.characters.size(); ++i) {
+      const CharacterAsset& a = content.characters[i];
+      char label[320];
+      std::snprintf(label, sizeof label, "%s##%zu", a.model->name().c_str(), i);
+      if (ImGui::Selectable(label, int(i) == v.asset)) v.asset = int(i), v.clip = 0, v.time = 0.0f;
+    }
+    ImGui::EndCombo();
+  }
+  const CharacterAsset& a = content.characters[size_t(v.asset)];
+  ImGui::TextDisabled("%s", a.source.c_str());
+  ImGui::TextDisabled("%d joints, %zu clips, %s mesh (%u / %u / %u triangles)",
+                      a.model->skeleton().joint_count(), a.model->clips().size(),
+                      a.generated_mesh ? "generated" : "pack", a.triangles[0], a.triangles[1],
+                      a.triangles[2]);
+  const auto clips = a.model->clips();
+  if (ImGui::BeginListBox("##clips", ImVec2(-1, 180))) {
+    for (size_t i = 0; i < clips.size(); ++i) {
+      char label[320];
+      std::snprintf(label, sizeof label, "%s##%zu", clips[i].name().c_str(), i);
+      if (ImGui::Selectable(label, int(i) == v.clip)) v.clip = int(i), v.time = 0.0f;
+    }
+    ImGui::EndListBox();
+  }
+  const anima::Clip& c = clips[size_t(std::clamp(v.clip, 0, int(clips.size()) - 1))];
+  if (ImGui::Button(v.playing ? "pause" : "play")) v.playing = !v.playing;
+  ImGui::SameLine();
+  ImGui::SliderFloat("speed", &v.speed, 0.05f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic);
+  ImGui::SliderFloat("time", &v.time, 0.0f, std::max(c.duration(), 1e-3f), "%.3f s");
+  const anima::ClipStats& s = a.model->stats(v.clip);
+  ImGui::Text("frame %d / %d  at %.0f Hz  %s", int(v.time * c.sample_rate() + 0.5f),
+              c.frame_count(), c.sample_rate(), c.looping() ? "loop" : "once");
+  ImGui::Text("root: %.2f m/s, turn %+.0f deg/s", s.speed, glm::degrees(s.turn_rate));
+  ImGui::Checkbox("skeleton", &v.show_skeleton);
+  ImGui::SameLine();
+  ImGui::Checkbox("mesh", &v.show_mesh);
+  ImGui::SameLine();
+  ImGui::Checkbox("in place", &v.in_place);
+  ImGui::End();
+}
+
+void Hud::latent_panel(Game& game) {
+  const bool viewer = game.mode() == Mode::kViewer;
+  const int asset = viewer ? game.viewer().asset : game.hero().asset;
+  CharacterAsset& a = game.content().characters[size_t(asset)];
+  if (!a.latent) return;
+  LatentView& lv = *a.latent;
+  lv.refine(lv.cells_per_frame());
+  ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,
+                          ImVec2(1, 1));
+  ImGui::SetNextWindowBgAlpha(0.85f);
+  ImGui::Begin("Latent view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
+  ImGui::TextDisabled("%s", lv.description().c_str());
+  const glm::vec2 lo = lv.lo(), hi = lv.hi();
+  const float size = 220.0f;
+  const ImVec2 o = ImGui::GetCursorScreenPos();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  auto to_screen = [&](const glm::vec2& p) {
+    const glm::vec2 t = (p - lo) / (hi - lo);
+    return ImVec2(o.x + t.x * size, o.y + (1.0f - t.y) * size);
+  };
+  // Variance background: dark where the model reconstructs poses confidently, light where not.
+  const auto& var = lv.variance();
+  float vmin = 1e30f, vmax = -1e30f;
+  for (float v : var) {
+    if (std::isfinite(v)) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  }
+  const int n = LatentView::kGrid;
+  const float cell = size / float(n);
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      const float v = var[size_t(y * n + x)];
+      const float t = std::isfinite(v) && vmax > vmin ? (v - vmin) / (vmax - vmin) : 1.0f;
+      const int g = static_cast<int>(25.0f + 150.0f * std::sqrt(t));
+      const ImVec2 a0(o.x + x * cell, o.y + size - (y + 1) * cell);
+      dl->AddRectFilled(a0, ImVec2(a0.x + cell + 0.5f, a0.y + cell + 0.5f),
+                        std::isfinite(v) ? IM_COL32(g, g, g + 20, 255) : IM_COL32(60, 60, 70, 255));
+    }
+  }
+  const auto& pts = lv.points();
+  const auto& clips = lv.point_clips();
+  for (size_t i = 0; i < pts.size(); ++i)
+    dl->AddCircleFilled(to_screen(pts[i]), 2.0f, clip_colour(clips[i]));
+  // The marker: the training frame of the clip on show.
+  std::string clip;
+  float time = 0.0f;
+  if (viewer) {
+    clip = a.model->clips()[size_t(game.viewer().clip)].name();
+    time = game.viewer().time;
+  } else {
+    const auto st = game.hero().character.locomotion().status();
+    if (st.clip >= 0) clip = a.model->clips()[size_t(st.clip)].name(), time = st.clip_time;
+  }
+  glm::vec2 cur;
+  const bool found = !clip.empty() && lv.locate(clip, time, cur);
+  if (found) dl->AddCircle(to_screen(cur), 6.0f, IM_COL32(255, 255, 255, 255), 12, 2.0f);
+  ImGui::Dummy(ImVec2(size, size));
+  if (!found) ImGui::TextDisabled("'%s' is not in the training set", clip.c_str());
+  // Legend in two columns (colours repeat after eight clips).
+  ImGui::Columns(2, nullptr, false);
+  for (size_t c = 0; c < lv.clip_names().size() && c < 24; ++c) {
+    ImGui::PushID(int(c));
+    ImGui::ColorButton("##c", ImGui::ColorConvertU32ToFloat4(clip_colour(int(c))),
+                       ImGuiColorEditFlags_NoTooltip, ImVec2(9, 9));
+    ImGui::PopID();
+    ImGui::SameLine();
+    ImGui::TextUnformatted(lv.clip_names()[c].c_str());
+    ImGui::NextColumn();
+  }
+  ImGui::Columns(1);
+  ImGui::End();
+}
+
+void Hud::draw(VkCommandBuffer cmd) {
+  if (!active_) return;
+  if (ImDrawData* d = ImGui::GetDrawData()) ImGui_ImplVulkan_RenderDrawData(d, cmd);
+  active_ = false;
+}
+
+}  // namespace game

@@ -1,0 +1,48 @@
+// Hud: the Dear ImGui overlay (frame rate and frame time, runtime update cost apart from
+// rendering, mode, clip and steering; the pack viewer's controls; the latent view panel when a
+// latent model is loaded). Drawn through the Vulkan backend in the main render pass; in windowed
+// mode the GLFW backend feeds it mouse and keyboard, headless it renders with a fixed display
+// size so screenshots show it too.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "game.h"
+#include "renderer.h"
+
+struct GLFWwindow;
+
+namespace game {
+
+struct FrameStats {
+  float frame_ms = 0.0f;     // wall time between frames (smoothed)
+  float runtime_ms = 0.0f;   // Anima runtime: Character updates + skinning matrices
+  float cpu_ms = 0.0f;       // game logic + frame building + command recording
+  float gpu_wait_ms = 0.0f;  // waiting for the frame slot (GPU or lavapipe busy)
+  uint32_t drawn_main = 0, drawn_shadow = 0;  // draws after culling
+};
+
+class Hud final : public Overlay {
+ public:
+  // `window` is null when headless.
+  static anima::Result<std::unique_ptr<Hud>> create(Renderer& renderer, GLFWwindow* window);
+  ~Hud() override;
+
+  // Builds this frame's UI (call between Renderer::begin_frame and end_frame).
+  void build(Game& game, const FrameStats& stats, const std::string& device_name);
+  void draw(VkCommandBuffer cmd) override;
+  bool wants_mouse() const;
+  bool wants_keyboard() const;
+
+ private:
+  Hud() = default;
+  void latent_panel(Game& game);
+  void viewer_panel(Game& game);
+  Renderer* renderer_ = nullptr;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  bool glfw_ = false;
+  bool active_ = false;  // a frame was built and must be rendered
+};
+
+}  // namespace game

@@ -1,0 +1,702 @@
+// Render passes, pipelines and command recording. Targets (offscreen, swapchain) and the frame
+// loop's submit/present live in render_target.cpp.
+#include "renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+
+#include "ground_frag.h"
+#include "line_frag.h"
+#include "line_vert.h"
+#include "scene_frag.h"
+#include "scene_vert.h"
+#include "shadow_vert.h"
+#include "sky_frag.h"
+#include "sky_vert.h"
+
+namespace game {
+namespace {
+
+// Mirrors shaders/common.glsl (std140).
+struct FrameUniforms {
+  glm::mat4 view_proj;
+  glm::mat4 inv_view_proj;
+  glm::mat4 light_view_proj;
+  glm::vec4 camera_pos;
+  glm::vec4 light_dir;
+  glm::vec4 light_color;
+  glm::vec4 sky_zenith;
+  glm::vec4 sky_horizon;
+  glm::vec4 ground_bounce;
+  glm::vec4 fog;
+};
+
+struct DrawPush {
+  glm::mat4 model;
+  glm::vec4 tint;
+  uint32_t joint_base;
+  uint32_t flags;
+  float emissive;
+  float pad;
+};
+static_assert(sizeof(DrawPush) == 96, "push constants must match shaders/common.glsl");
+
+template <size_t N>
+anima::Result<VkShaderModule> shader(VkDevice device, const uint32_t (&code)[N]) {
+  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  ci.codeSize = N * sizeof(uint32_t);
+  ci.pCode = code;
+  VkShaderModule m;
+  GAME_VK_TRY(vkCreateShaderModule(device, &ci, nullptr, &m));
+  return m;
+}
+
+struct PipelineDesc {
+  VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
+  std::vector<VkVertexInputAttributeDescription> attributes;
+  uint32_t stride = 0;
+  VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  bool depth_test = true, depth_write = true, blend = false, depth_bias = false;
+  VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
+  VkRenderPass pass = VK_NULL_HANDLE;
+};
+
+anima::Result<VkPipeline> make_pipeline(VkDevice device, VkPipelineLayout layout,
+                                        const PipelineDesc& d) {
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  uint32_t stage_count = 0;
+  for (auto [module, stage] : {std::pair{d.vert, VK_SHADER_STAGE_VERTEX_BIT},
+                               std::pair{d.frag, VK_SHADER_STAGE_FRAGMENT_BIT}}) {
+    if (!module) continue;
+    VkPipelineShaderStageCreateInfo& s = stages[stage_count++];
+    s.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    s.stage = stage;
+    s.module = module;
+    s.pName = "main";
+  }
+  VkVertexInputBindingDescription binding{0, d.stride, VK_VERTEX_INPUT_RATE_VERTEX};
+  VkPipelineVertexInputStateCreateInfo vi{
+      VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  if (d.stride) {
+    vi.vertexBindingDescriptionCount = 1;
+    vi.pVertexBindingDescriptions = &binding;
+    vi.vertexAttributeDescriptionCount = static_cast<uint32_t>(d.attributes.size());
+    vi.pVertexAttributeDescriptions = d.attributes.data();
+  }
+  VkPipelineInputAssemblyStateCreateInfo ia{
+      VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  ia.topology = d.topology;
+  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo rs{
+      VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  rs.polygonMode = VK_POLYGON_MODE_FILL;
+  rs.cullMode = d.cull;
+  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  rs.lineWidth = 1.0f;
+  rs.depthBiasEnable = d.depth_bias;
+  rs.depthBiasConstantFactor = 1.5f;
+  rs.depthBiasSlopeFactor = 2.0f;
+  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineDepthStencilStateCreateInfo ds{
+      VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  ds.depthTestEnable = d.depth_test;
+  ds.depthWriteEnable = d.depth_write;
+  ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  VkPipelineColorBlendAttachmentState att{};
+  att.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                       VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  if (d.blend) {
+    att.blendEnable = VK_TRUE;
+    att.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+    att.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    att.colorBlendOp = VK_BLEND_OP_ADD;
+    att.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+    att.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+    att.alphaBlendOp = VK_BLEND_OP_ADD;
+  }
+  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  cb.attachmentCount = d.frag ? 1 : 0;
+  cb.pAttachments = &att;
+  const VkDynamicState dyn_states[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dyn{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dyn.dynamicStateCount = 2;
+  dyn.pDynamicStates = dyn_states;
+  VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  ci.stageCount = stage_count;
+  ci.pStages = stages;
+  ci.pVertexInputState = &vi;
+  ci.pInputAssemblyState = &ia;
+  ci.pViewportState = &vp;
+  ci.pRasterizationState = &rs;
+  ci.pMultisampleState = &ms;
+  ci.pDepthStencilState = &ds;
+  ci.pColorBlendState = &cb;
+  ci.pDynamicState = &dyn;
+  ci.layout = layout;
+  ci.renderPass = d.pass;
+  VkPipeline p;
+  GAME_VK_TRY(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  return p;
+}
+
+// The six planes of a Vulkan clip volume (x, y in [-w, w], z in [0, w]) in world space, as
+// (normal, offset) with inside >= 0; a sphere is outside when it lies wholly behind one plane.
+struct Frustum {
+  glm::vec4 planes[6];
+  explicit Frustum(const glm::mat4& m) {
+    auto row = [&](int i) { return glm::vec4(m[0][i], m[1][i], m[2][i], m[3][i]); };
+    planes[0] = row(3) + row(0);
+    planes[1] = row(3) - row(0);
+    planes[2] = row(3) + row(1);
+    planes[3] = row(3) - row(1);
+    planes[4] = row(2);
+    planes[5] = row(3) - row(2);
+    for (glm::vec4& p : planes) p /= glm::length(glm::vec3(p));
+  }
+  bool visible(const glm::vec4& sphere) const {
+    if (sphere.w <= 0.0f) return true;
+    for (const glm::vec4& p : planes) {
+      if (glm::dot(glm::vec3(p), glm::vec3(sphere)) + p.w < -sphere.w) return false;
+    }
+    return true;
+  }
+};
+
+// A light-space orthographic projection around `focus`, snapped to whole shadow texels so that
+// the shadow edges do not crawl while the camera follows the character.
+glm::mat4 light_matrix(const glm::vec3& focus, const glm::vec3& to_sun, float radius,
+                       uint32_t size) {
+  const glm::vec3 f = -glm::normalize(to_sun);
+  const glm::vec3 up = std::fabs(f.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+  const glm::vec3 r = glm::normalize(glm::cross(f, up));
+  const glm::vec3 u = glm::cross(r, f);
+  const float texel = 2.0f * radius / static_cast<float>(size);
+  glm::vec3 c(glm::dot(focus, r), glm::dot(focus, u), glm::dot(focus, f));
+  c.x = std::floor(c.x / texel) * texel;
+  c.y = std::floor(c.y / texel) * texel;
+  glm::mat4 view(1.0f);
+  view[0] = glm::vec4(r.x, u.x, -f.x, 0);
+  view[1] = glm::vec4(r.y, u.y, -f.y, 0);
+  view[2] = glm::vec4(r.z, u.z, -f.z, 0);
+  view[3] = glm::vec4(-c.x, -c.y, c.z, 1);
+  const float depth = 60.0f;
+  return ortho_vk(-radius, radius, -radius, radius, -depth, depth) * view;
+}
+
+}  // namespace
+
+glm::mat4 perspective_vk(float fov_y, float aspect, float n, float f) {
+  const float t = 1.0f / std::tan(0.5f * fov_y);
+  glm::mat4 m(0.0f);
+  m[0][0] = t / aspect;
+  m[1][1] = -t;  // Vulkan clip space has y pointing down
+  m[2][2] = f / (n - f);
+  m[2][3] = -1.0f;
+  m[3][2] = n * f / (n - f);
+  return m;
+}
+
+glm::mat4 ortho_vk(float l, float r, float b, float t, float n, float f) {
+  glm::mat4 m(1.0f);
+  m[0][0] = 2.0f / (r - l);
+  m[1][1] = -2.0f / (t - b);
+  m[2][2] = -1.0f / (f - n);
+  m[3][0] = -(r + l) / (r - l);
+  m[3][1] = (t + b) / (t - b);
+  m[3][2] = -n / (f - n);
+  return m;
+}
+
+anima::Result<void> Renderer::create_passes() {
+  VkDevice dev = ctx_.device();
+  // Shadow pass: depth only, left readable by the main pass's fragment shader.
+  {
+    VkAttachmentDescription a{};
+    a.format = shadow_format_;
+    a.samples = VK_SAMPLE_COUNT_1_BIT;
+    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    a.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    a.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription sp{};
+    sp.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    sp.pDepthStencilAttachment = &ref;
+    VkSubpassDependency deps[2]{};
+    // The previous frame's main pass must finish sampling before this pass overwrites.
+    deps[0] = {
+        VK_SUBPASS_EXTERNAL,
+        0,
+        VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+        VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+        0,
+        VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT,
+        0};
+    deps[1] = {0,
+               VK_SUBPASS_EXTERNAL,
+               VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+               VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+               VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+               VK_ACCESS_SHADER_READ_BIT,
+               0};
+    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    ci.attachmentCount = 1;
+    ci.pAttachments = &a;
+    ci.subpassCount = 1;
+    ci.pSubpasses = &sp;
+    ci.dependencyCount = 2;
+    ci.pDependencies = deps;
+    GAME_VK_TRY(vkCreateRenderPass(dev, &ci, nullptr, &shadow_pass_));
+  }
+  // Main pass: colour + depth; the colour ends ready to present or to be copied out.
+  {
+    VkAttachmentDescription a[2]{};
+    a[0].format = color_format_;
+    a[0].samples = VK_SAMPLE_COUNT_1_BIT;
+    a[0].loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // geometry or the sky covers every pixel
+    a[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    a[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    a[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    a[0].finalLayout =
+        headless() ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    a[1] = a[0];
+    a[1].format = depth_format_;
+    a[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    a[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription sp{};
+    sp.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    sp.colorAttachmentCount = 1;
+    sp.pColorAttachments = &color_ref;
+    sp.pDepthStencilAttachment = &depth_ref;
+    VkSubpassDependency deps[2]{};
+    const VkPipelineStageFlags fb_stages = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                           VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                                           VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+    // Previous frame's writes (and the screenshot copy) before this frame's writes; the swapchain
+    // acquire semaphore waits at COLOR_ATTACHMENT_OUTPUT, which this also orders the layout
+    // transition after.
+    deps[0] = {VK_SUBPASS_EXTERNAL,
+               0,
+               fb_stages | VK_PIPELINE_STAGE_TRANSFER_BIT,
+               fb_stages,
+               VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+               VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                   VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT,
+               0};
+    deps[1] = {0,
+               VK_SUBPASS_EXTERNAL,
+               VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+               headless() ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
+               VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+               headless() ? VkAccessFlags(VK_ACCESS_TRANSFER_READ_BIT) : VkAccessFlags(0),
+               0};
+    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    ci.attachmentCount = 2;
+    ci.pAttachments = a;
+    ci.subpassCount = 1;
+    ci.pSubpasses = &sp;
+    ci.dependencyCount = 2;
+    ci.pDependencies = deps;
+    GAME_VK_TRY(vkCreateRenderPass(dev, &ci, nullptr, &main_pass_));
+  }
+  return {};
+}
+
+anima::Result<void> Renderer::create_pipelines() {
+  VkDevice dev = ctx_.device();
+  VkDescriptorSetLayoutBinding b[3]{};
+  b[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+          VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  b[1] = {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+  b[2] = {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  lci.bindingCount = 3;
+  lci.pBindings = b;
+  GAME_VK_TRY(vkCreateDescriptorSetLayout(dev, &lci, nullptr, &set_layout_));
+  VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                           sizeof(DrawPush)};
+  VkPipelineLayoutCreateInfo pci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pci.setLayoutCount = 1;
+  pci.pSetLayouts = &set_layout_;
+  pci.pushConstantRangeCount = 1;
+  pci.pPushConstantRanges = &push;
+  GAME_VK_TRY(vkCreatePipelineLayout(dev, &pci, nullptr, &layout_));
+
+  auto scene_vs = shader(dev, k_scene_vert);
+  auto scene_fs = shader(dev, k_scene_frag);
+  auto ground_fs = shader(dev, k_ground_frag);
+  auto shadow_vs = shader(dev, k_shadow_vert);
+  auto sky_vs = shader(dev, k_sky_vert);
+  auto sky_fs = shader(dev, k_sky_frag);
+  auto line_vs = shader(dev, k_line_vert);
+  auto line_fs = shader(dev, k_line_frag);
+  for (auto* s :
+       {&scene_vs, &scene_fs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs, &line_vs, &line_fs}) {
+    if (!*s) return s->error();
+  }
+  const std::vector<VkVertexInputAttributeDescription> full = {
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
+      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
+      {2, 0, VK_FORMAT_R8G8B8A8_UNORM, offsetof(Vertex, color)},
+      {3, 0, VK_FORMAT_R16G16B16A16_UINT, offsetof(Vertex, joints)},
+      {4, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, weights)}};
+
+  PipelineDesc scene;
+  scene.vert = *scene_vs;
+  scene.frag = *scene_fs;
+  scene.attributes = full;
+  scene.stride = sizeof(Vertex);
+  scene.pass = main_pass_;
+  auto p = make_pipeline(dev, layout_, scene);
+  if (!p) return p.error();
+  scene_pipe_ = *p;
+  PipelineDesc ground = scene;
+  ground.frag = *ground_fs;
+  p = make_pipeline(dev, layout_, ground);
+  if (!p) return p.error();
+  ground_pipe_ = *p;
+
+  PipelineDesc shadow = scene;
+  shadow.vert = *shadow_vs;
+  shadow.frag = VK_NULL_HANDLE;
+  shadow.attributes = {full[0], full[3], full[4]};
+  shadow.depth_bias = true;
+  shadow.cull = VK_CULL_MODE_NONE;  // thin props (target discs) must cast from both sides
+  shadow.pass = shadow_pass_;
+  p = make_pipeline(dev, layout_, shadow);
+  if (!p) return p.error();
+  shadow_pipe_ = *p;
+
+  PipelineDesc sky;
+  sky.vert = *sky_vs;
+  sky.frag = *sky_fs;
+  sky.depth_write = false;  // depth test LESS_OR_EQUAL against the cleared 1.0
+  sky.cull = VK_CULL_MODE_NONE;
+  sky.pass = main_pass_;
+  p = make_pipeline(dev, layout_, sky);
+  if (!p) return p.error();
+  sky_pipe_ = *p;
+
+  PipelineDesc line;
+  line.vert = *line_vs;
+  line.frag = *line_fs;
+  line.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(LineVertex, position)},
+                     {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(LineVertex, color)}};
+  line.stride = sizeof(LineVertex);
+  line.topology = VK_PRIMITIVE_TOPOLOGY_LINE_LIST;
+  line.depth_test = line.depth_write = false;
+  line.blend = true;
+  line.cull = VK_CULL_MODE_NONE;
+  line.pass = main_pass_;
+  p = make_pipeline(dev, layout_, line);
+  if (!p) return p.error();
+  line_pipe_ = *p;
+
+  for (auto* s :
+       {&scene_vs, &scene_fs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs, &line_vs, &line_fs}) {
+    vkDestroyShaderModule(dev, **s, nullptr);
+  }
+  return {};
+}
+
+anima::Result<void> Renderer::init(const RendererConfig& config) {
+  config_ = config;
+  config_.max_joints = std::max<uint32_t>(config_.max_joints, 1);
+  VkDevice dev = ctx_.device();
+  const VkFormatFeatureFlags sampled_depth =
+      VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT;
+  bool linear_shadow = true;
+  if (ctx_.format_supports(VK_FORMAT_D16_UNORM,
+                           sampled_depth | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT)) {
+    shadow_format_ = VK_FORMAT_D16_UNORM;
+  } else if (ctx_.format_supports(VK_FORMAT_D32_SFLOAT, sampled_depth)) {
+    shadow_format_ = VK_FORMAT_D32_SFLOAT;
+    linear_shadow = ctx_.format_supports(VK_FORMAT_D32_SFLOAT,
+                                         VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT);
+  } else {
+    return anima::make_error("the Vulkan device cannot sample a depth image (shadow map)");
+  }
+  if (!ctx_.format_supports(depth_format_, VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT)) {
+    depth_format_ = VK_FORMAT_D24_UNORM_S8_UINT;
+  }
+  if (auto r = create_target(config_.width, config_.height); !r) return r;
+  if (auto r = create_passes(); !r) return r;
+  if (auto r = create_pipelines(); !r) return r;
+  if (auto r = create_framebuffers(); !r) return r;
+
+  auto sm =
+      ctx_.create_image(config_.shadow_size, config_.shadow_size, shadow_format_,
+                        VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                        VK_IMAGE_ASPECT_DEPTH_BIT);
+  if (!sm) return sm.error();
+  shadow_map_ = *sm;
+  VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fci.renderPass = shadow_pass_;
+  fci.attachmentCount = 1;
+  fci.pAttachments = &shadow_map_.view;
+  fci.width = fci.height = config_.shadow_size;
+  fci.layers = 1;
+  GAME_VK_TRY(vkCreateFramebuffer(dev, &fci, nullptr, &shadow_fb_));
+  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  sci.magFilter = sci.minFilter = linear_shadow ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  sci.compareEnable = VK_TRUE;
+  sci.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  sci.maxLod = 0.0f;
+  sci.borderColor = VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE;
+  GAME_VK_TRY(vkCreateSampler(dev, &sci, nullptr, &shadow_sampler_));
+  linear_shadow_ = linear_shadow;
+
+  VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kFramesInFlight},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kFramesInFlight}};
+  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpci.maxSets = kFramesInFlight;
+  dpci.poolSizeCount = 3;
+  dpci.pPoolSizes = sizes;
+  GAME_VK_TRY(vkCreateDescriptorPool(dev, &dpci, nullptr, &pool_));
+
+  for (Slot& s : slots_) {
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = ctx_.command_pool();
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    GAME_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &s.cmd));
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    GAME_VK_TRY(vkCreateFence(dev, &fi, nullptr, &s.fence));
+    VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    GAME_VK_TRY(vkCreateSemaphore(dev, &si, nullptr, &s.acquired));
+    auto u = ctx_.create_buffer(sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+    auto j = ctx_.create_buffer(sizeof(glm::mat4) * config_.max_joints,
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+    auto l = ctx_.create_buffer(sizeof(LineVertex) * std::max<uint32_t>(config_.max_lines, 2),
+                                VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, true);
+    if (!u) return u.error();
+    if (!j) return j.error();
+    if (!l) return l.error();
+    s.uniforms = *u;
+    s.joints = *j;
+    s.lines = *l;
+    static_cast<glm::mat4*>(s.joints.mapped)[0] = glm::mat4(1.0f);
+    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    dai.descriptorPool = pool_;
+    dai.descriptorSetCount = 1;
+    dai.pSetLayouts = &set_layout_;
+    GAME_VK_TRY(vkAllocateDescriptorSets(dev, &dai, &s.set));
+    VkDescriptorBufferInfo ub{s.uniforms.buffer, 0, VK_WHOLE_SIZE};
+    VkDescriptorBufferInfo jb{s.joints.buffer, 0, VK_WHOLE_SIZE};
+    VkDescriptorImageInfo ii{shadow_sampler_, shadow_map_.view,
+                             VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
+    VkWriteDescriptorSet w[3]{};
+    for (int i = 0; i < 3; ++i) {
+      w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+      w[i].dstSet = s.set;
+      w[i].dstBinding = static_cast<uint32_t>(i);
+      w[i].descriptorCount = 1;
+      w[i].descriptorType = i == 0   ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                            : i == 1 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                     : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    }
+    w[0].pBufferInfo = &ub;
+    w[1].pBufferInfo = &jb;
+    w[2].pImageInfo = &ii;
+    vkUpdateDescriptorSets(dev, 3, w, 0, nullptr);
+  }
+  return {};
+}
+
+anima::Result<std::unique_ptr<Renderer>> Renderer::create(VulkanContext& ctx,
+                                                          const RendererConfig& config) {
+  std::unique_ptr<Renderer> r(new Renderer(ctx));
+  if (auto ok = r->init(config); !ok) return ok.error();
+  return r;
+}
+
+Renderer::~Renderer() {
+  VkDevice dev = ctx_.device();
+  vkDeviceWaitIdle(dev);
+  destroy_target();
+  for (GpuMesh& m : meshes_) {
+    ctx_.destroy(m.vertices);
+    ctx_.destroy(m.indices);
+  }
+  for (Slot& s : slots_) {
+    ctx_.destroy(s.uniforms);
+    ctx_.destroy(s.joints);
+    ctx_.destroy(s.lines);
+    if (s.fence) vkDestroyFence(dev, s.fence, nullptr);
+    if (s.acquired) vkDestroySemaphore(dev, s.acquired, nullptr);
+  }
+  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
+  if (shadow_sampler_) vkDestroySampler(dev, shadow_sampler_, nullptr);
+  if (shadow_fb_) vkDestroyFramebuffer(dev, shadow_fb_, nullptr);
+  ctx_.destroy(shadow_map_);
+  for (VkPipeline p : {scene_pipe_, ground_pipe_, shadow_pipe_, sky_pipe_, line_pipe_}) {
+    if (p) vkDestroyPipeline(dev, p, nullptr);
+  }
+  if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
+  if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  if (main_pass_) vkDestroyRenderPass(dev, main_pass_, nullptr);
+  if (shadow_pass_) vkDestroyRenderPass(dev, shadow_pass_, nullptr);
+}
+
+anima::Result<uint32_t> Renderer::add_mesh(const MeshData& mesh) {
+  if (mesh.vertices.empty() || mesh.indices.empty()) {
+    return anima::make_error("renderer: empty mesh");
+  }
+  GpuMesh g;
+  auto vb = ctx_.upload_buffer(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vertex),
+                               VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  if (!vb) return vb.error();
+  auto ib = ctx_.upload_buffer(mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),
+                               VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  if (!ib) return ib.error();
+  g.vertices = *vb;
+  g.indices = *ib;
+  g.index_count = static_cast<uint32_t>(mesh.indices.size());
+  meshes_.push_back(g);
+  return static_cast<uint32_t>(meshes_.size() - 1);
+}
+
+std::span<glm::mat4> Renderer::joints() {
+  return {static_cast<glm::mat4*>(slots_[slot_].joints.mapped), config_.max_joints};
+}
+
+void Renderer::write_uniforms(const FrameData& frame, uint32_t slot) {
+  const Lighting& L = frame.lighting;
+  FrameUniforms u;
+  u.view_proj = frame.view.proj * frame.view.view;
+  u.inv_view_proj = glm::inverse(u.view_proj);
+  u.light_view_proj =
+      light_matrix(frame.view.focus, L.sun_direction, L.shadow_radius, config_.shadow_size);
+  light_view_proj_ = u.light_view_proj;
+  u.camera_pos = glm::vec4(frame.view.eye, frame.view.time);
+  u.light_dir = glm::vec4(glm::normalize(L.sun_direction), 1.0f / config_.shadow_size);
+  u.light_color = glm::vec4(L.sun_color, 0.0f);
+  u.sky_zenith = glm::vec4(L.sky_zenith, 0.0f);
+  u.sky_horizon = glm::vec4(L.sky_horizon, 0.0f);
+  u.ground_bounce = glm::vec4(L.ground_bounce, 0.0f);
+  u.fog = glm::vec4(L.fog_density, 0.0f, L.exposure, L.shadow_radius);
+  std::memcpy(slots_[slot].uniforms.mapped, &u, sizeof(u));
+}
+
+void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture) {
+  Slot& s = slots_[slot_];
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vkBeginCommandBuffer(cmd, &bi);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &s.set, 0, nullptr);
+
+  const Frustum camera(frame.view.proj * frame.view.view), light(light_view_proj_);
+  auto draw_items = [&](bool shadow) {
+    VkBuffer bound = VK_NULL_HANDLE;
+    VkPipeline pipe = shadow ? shadow_pipe_ : scene_pipe_;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    uint32_t& drawn = shadow ? drawn_shadow_ : drawn_main_;
+    drawn = 0;
+    for (const DrawItem& d : frame.draws) {
+      const uint32_t mesh = shadow && d.shadow_mesh < meshes_.size() ? d.shadow_mesh : d.mesh;
+      if (mesh >= meshes_.size() || (shadow && !d.casts_shadow)) continue;
+      if (!(shadow ? light : camera).visible(d.bounds)) continue;
+      ++drawn;
+      if (!shadow) {
+        const VkPipeline want = (d.flags & kDrawGround) ? ground_pipe_ : scene_pipe_;
+        if (want != pipe) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe = want);
+      }
+      const GpuMesh& m = meshes_[mesh];
+      if (bound != m.vertices.buffer) {
+        const VkDeviceSize offset = 0;
+        vkCmdBindVertexBuffers(cmd, 0, 1, &m.vertices.buffer, &offset);
+        vkCmdBindIndexBuffer(cmd, m.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+        bound = m.vertices.buffer;
+      }
+      DrawPush p{d.model, d.tint, d.joint_base, d.flags, d.emissive, 0.0f};
+      vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                         sizeof(p), &p);
+      vkCmdDrawIndexed(cmd, m.index_count, 1, 0, 0, 0);
+    }
+  };
+
+  // Shadow pass.
+  {
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rp.renderPass = shadow_pass_;
+    rp.framebuffer = shadow_fb_;
+    rp.renderArea.extent = {config_.shadow_size, config_.shadow_size};
+    rp.clearValueCount = 1;
+    rp.pClearValues = &clear;
+    vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
+    VkViewport vp{0, 0, float(config_.shadow_size), float(config_.shadow_size), 0.0f, 1.0f};
+    VkRect2D sc{{0, 0}, {config_.shadow_size, config_.shadow_size}};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
+    draw_items(true);
+    vkCmdEndRenderPass(cmd);
+  }
+  // Main pass.
+  {
+    VkClearValue clear[2]{};
+    clear[1].depthStencil = {1.0f, 0};
+    VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rp.renderPass = main_pass_;
+    rp.framebuffer = framebuffers_[headless() ? 0 : image_index_];
+    rp.renderArea.extent = extent_;
+    rp.clearValueCount = 2;
+    rp.pClearValues = clear;
+    vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
+    VkViewport vp{0, 0, float(extent_.width), float(extent_.height), 0.0f, 1.0f};
+    VkRect2D sc{{0, 0}, extent_};
+    vkCmdSetViewport(cmd, 0, 1, &vp);
+    vkCmdSetScissor(cmd, 0, 1, &sc);
+    draw_items(false);
+    // The sky last: the depth test leaves it only the pixels no geometry covered.
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sky_pipe_);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    const uint32_t max_lines = std::max<uint32_t>(config_.max_lines, 2) & ~1u;
+    const uint32_t n =
+        std::min<uint32_t>(static_cast<uint32_t>(frame.lines.size()) & ~1u, max_lines);
+    dropped_lines_ = static_cast<uint32_t>(frame.lines.size()) - n;
+    if (n > 0) {
+      std::memcpy(s.lines.mapped, frame.lines.data(), n * sizeof(LineVertex));
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, line_pipe_);
+      const VkDeviceSize offset = 0;
+      vkCmdBindVertexBuffers(cmd, 0, 1, &s.lines.buffer, &offset);
+      vkCmdDraw(cmd, n, 1, 0, 0);
+    }
+    if (overlay) overlay->draw(cmd);
+    vkCmdEndRenderPass(cmd);
+  }
+  if (capture && headless()) {
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {extent_.width, extent_.height, 1};
+    vkCmdCopyImageToBuffer(cmd, offscreen_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                           readback_.buffer, 1, &copy);
+    VkBufferMemoryBarrier bb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    bb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    bb.buffer = readback_.buffer;
+    bb.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0,
+                         nullptr, 1, &bb, 0, nullptr);
+    captured_ = true;
+  }
+  vkEndCommandBuffer(cmd);
+}
+
+}  // namespace game

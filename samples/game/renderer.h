@@ -1,0 +1,203 @@
+// Renderer: the sample's Vulkan 1.2 forward renderer (sky, ground grid, lit and shadowed meshes,
+// GPU-skinned characters, debug lines, and an overlay hook the HUD draws through).
+//
+// Per frame: begin_frame() waits for the frame slot's fence (two frames in flight), then the
+// caller writes skinning matrices straight into joints() (the slot's persistently mapped storage
+// buffer) and fills a FrameData; end_frame() records a shadow pass (1024^2 depth, fitted around
+// view.focus) and the main pass into the slot's command buffer, submits and presents. Meshes are
+// uploaded once with add_mesh(). Nothing here allocates per frame: FrameData vectors are the
+// caller's and keep their capacity; line and joint buffers are sized at creation and excess input
+// is dropped (reported by dropped_lines()). Targets: an offscreen RGBA8 image (headless, with
+// read_pixels() for screenshots) or a window swapchain recreated on resize.
+#pragma once
+
+#include <cstdint>
+#include <glm/glm.hpp>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "anima/core/result.h"
+#include "vk_context.h"
+
+namespace game {
+
+struct Vertex {
+  glm::vec3 position{0.0f};
+  glm::vec3 normal{0.0f, 1.0f, 0.0f};
+  uint32_t color = 0xffffffffu;  // RGBA8, linear
+  glm::u16vec4 joints{0};
+  glm::vec4 weights{1.0f, 0.0f, 0.0f, 0.0f};
+};
+
+struct MeshData {
+  std::vector<Vertex> vertices;
+  std::vector<uint32_t> indices;
+};
+
+enum DrawFlags : uint32_t { kDrawSkinned = 1, kDrawGround = 2, kDrawUnlit = 4 };
+
+struct DrawItem {
+  uint32_t mesh = 0;
+  glm::mat4 model{1.0f};
+  glm::vec4 tint{1.0f};  // rgb albedo multiplier, a: weight of the vertex colours
+  uint32_t joint_base = 0;
+  uint32_t flags = 0;
+  float emissive = 0.0f;
+  bool casts_shadow = true;
+  glm::vec4 bounds{
+      0.0f};  // world bounding sphere (centre, radius) for culling; radius 0: always drawn
+  uint32_t shadow_mesh = UINT32_MAX;  // a coarser mesh for the shadow pass (UINT32_MAX: `mesh`)
+};
+
+struct LineVertex {
+  glm::vec3 position;
+  glm::vec4 color;  // display space, alpha blended
+};
+
+struct Lighting {
+  glm::vec3 sun_direction = glm::normalize(glm::vec3(0.45f, 0.8f, 0.35f));  // towards the sun
+  glm::vec3 sun_color{2.7f, 2.5f, 2.2f};
+  glm::vec3 sky_zenith{0.2f, 0.38f, 0.75f};
+  glm::vec3 sky_horizon{0.62f, 0.72f, 0.85f};
+  glm::vec3 ground_bounce{0.2f, 0.18f, 0.15f};
+  float fog_density = 0.005f;
+  float exposure = 0.75f;
+  float shadow_radius = 12.0f;  // metres around the focus covered by the shadow map
+};
+
+struct SceneView {
+  glm::mat4 view{1.0f};
+  glm::mat4 proj{1.0f};  // Vulkan clip space (y down, depth 0..1)
+  glm::vec3 eye{0.0f};
+  glm::vec3 focus{0.0f};  // the shadow map is centred here
+  float time = 0.0f;
+};
+
+struct FrameData {
+  SceneView view;
+  Lighting lighting;
+  std::vector<DrawItem> draws;
+  std::vector<LineVertex> lines;  // pairs (line list), drawn over the scene without depth test
+  void clear() {
+    draws.clear();
+    lines.clear();
+  }
+};
+
+// Drawn inside the main pass after the scene (the ImGui HUD).
+class Overlay {
+ public:
+  virtual ~Overlay() = default;
+  virtual void draw(VkCommandBuffer cmd) = 0;
+};
+
+struct RendererConfig {
+  uint32_t width = 1280, height = 720;  // offscreen size, or the window's initial size
+  bool vsync = true;                    // swapchain: FIFO, else MAILBOX/IMMEDIATE when offered
+  uint32_t max_joints = 1 << 14;        // skinning matrices per frame
+  uint32_t max_lines = 1 << 15;         // line vertices per frame
+  uint32_t shadow_size = 1024;
+};
+
+class Renderer {
+ public:
+  static constexpr uint32_t kFramesInFlight = 2;
+
+  static anima::Result<std::unique_ptr<Renderer>> create(VulkanContext& ctx,
+                                                         const RendererConfig& config);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  anima::Result<uint32_t> add_mesh(const MeshData& mesh);
+
+  // Waits for the slot, acquires the next target image. Returns false when the frame must be
+  // skipped (window minimised, swapchain being recreated).
+  anima::Result<bool> begin_frame(uint32_t window_width, uint32_t window_height);
+  std::span<glm::mat4> joints();  // this slot's skinning matrices; [0] is always identity
+  // Records and submits; with `capture`, the offscreen image is copied for read_pixels().
+  anima::Result<void> end_frame(const FrameData& frame, Overlay* overlay, bool capture = false);
+  // Waits for the GPU and returns the captured frame as tightly packed RGBA8 rows (top first).
+  anima::Result<std::vector<uint8_t>> read_pixels();
+  void wait_idle();
+
+  VkRenderPass main_pass() const { return main_pass_; }
+  uint32_t width() const { return extent_.width; }
+  uint32_t height() const { return extent_.height; }
+  uint32_t image_count() const;
+  uint32_t dropped_lines() const { return dropped_lines_; }
+  // Draws submitted in the last frame's main and shadow passes, after culling.
+  uint32_t drawn_main() const { return drawn_main_; }
+  uint32_t drawn_shadow() const { return drawn_shadow_; }
+  bool headless() const { return ctx_.surface() == VK_NULL_HANDLE; }
+  bool shadow_filtered() const { return linear_shadow_; }
+  VulkanContext& context() { return ctx_; }
+
+ private:
+  explicit Renderer(VulkanContext& ctx) : ctx_(ctx) {}
+  anima::Result<void> init(const RendererConfig& config);
+  anima::Result<void> create_passes();
+  anima::Result<void> create_pipelines();
+  anima::Result<void> create_target(uint32_t w, uint32_t h);
+  anima::Result<void> create_framebuffers();
+  void destroy_target();
+  void write_uniforms(const FrameData& frame, uint32_t slot);
+  void record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture);
+
+  struct GpuMesh {
+    Buffer vertices, indices;
+    uint32_t index_count = 0;
+  };
+  struct Slot {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    VkSemaphore acquired = VK_NULL_HANDLE;
+    Buffer uniforms, joints, lines;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+  };
+
+  VulkanContext& ctx_;
+  RendererConfig config_;
+  VkFormat color_format_ = VK_FORMAT_R8G8B8A8_UNORM;
+  VkFormat depth_format_ = VK_FORMAT_D32_SFLOAT;
+  VkFormat shadow_format_ = VK_FORMAT_D16_UNORM;
+  VkRenderPass main_pass_ = VK_NULL_HANDLE, shadow_pass_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline scene_pipe_ = VK_NULL_HANDLE, ground_pipe_ = VK_NULL_HANDLE,
+             shadow_pipe_ = VK_NULL_HANDLE;
+  VkPipeline sky_pipe_ = VK_NULL_HANDLE, line_pipe_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkSampler shadow_sampler_ = VK_NULL_HANDLE;
+  Image shadow_map_;
+  VkFramebuffer shadow_fb_ = VK_NULL_HANDLE;
+  std::vector<GpuMesh> meshes_;
+  Slot slots_[kFramesInFlight];
+  uint32_t slot_ = 0;
+  uint64_t frame_ = 0;
+
+  // Target: offscreen image or swapchain images, one depth buffer, one framebuffer each.
+  VkExtent2D extent_{};
+  VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
+  std::vector<VkImage> images_;
+  std::vector<VkImageView> views_;
+  std::vector<VkFramebuffer> framebuffers_;
+  std::vector<VkSemaphore> rendered_;  // per swapchain image: rendering done, present may start
+  Image offscreen_, depth_;
+  Buffer readback_;
+  uint32_t image_index_ = 0;
+  bool captured_ = false;
+  bool need_resize_ = false;
+  uint32_t dropped_lines_ = 0;
+  uint32_t drawn_main_ = 0, drawn_shadow_ = 0;
+  glm::mat4 light_view_proj_{1.0f};
+  bool linear_shadow_ = false;
+};
+
+// Vulkan-style projections (right-handed view space looking down -Z, clip y down, depth 0..1).
+glm::mat4 perspective_vk(float fov_y, float aspect, float near_plane, float far_plane);
+glm::mat4 ortho_vk(float left, float right, float bottom, float top, float near_plane,
+                   float far_plane);
+
+}  // namespace game

@@ -1,0 +1,13 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 3) in uvec4 in_joints;
+layout(location = 4) in vec4 in_weights;
+
+void main() {
+  mat4 m = draw.model;
+  if ((draw.flags & kFlagSkinned) != 0u) m = m * skin_matrix(in_joints, in_weights);
+  gl_Position = frame.light_view_proj * (m * vec4(in_position, 1.0));
+}

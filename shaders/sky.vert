@@ -1,0 +1,9 @@
+#version 450
+// A triangle covering the screen; the fragment shader turns each pixel into a view ray.
+layout(location = 0) out vec2 v_ndc;
+
+void main() {
+  vec2 p = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2) * 2.0 - 1.0;
+  v_ndc = p;
+  gl_Position = vec4(p, 1.0, 1.0);  // at the far plane: drawn last, only where nothing is
+}

@@ -1,0 +1,16 @@
+# Render tests (ctest label `render`): run anima-game headless on the default Vulkan device
+# (lavapipe on CI machines) and check its screenshots, exit codes and validation-layer output.
+if(TARGET anima-game)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ANIMA_RENDER_STB REQUIRED IMPORTED_TARGET stb)
+  file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
+  anima_add_test_suite(anima_render_tests LABELS render SOURCES ${RENDER_TESTS}
+    LIBS PkgConfig::ANIMA_RENDER_STB glm::glm)
+  target_include_directories(anima_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(anima_render_tests PRIVATE
+    ANIMA_GAME_SCRIPTS="${CMAKE_SOURCE_DIR}/samples/game/scripts"
+    ANIMA_PACKS_DIR="${CMAKE_BINARY_DIR}/packs")
+  # The scenes use build/packs/humanoid.anpk when the content build (part of ALL) has made it,
+  # else the built-in rig; the dependency is not forced so the tests build without the bake tool.
+  add_dependencies(anima_render_tests anima-game)
+endif()

@@ -1,0 +1,322 @@
+// Render tests: anima-game is run as a player would run it (headless, scripted input) and its
+// output is checked: the screenshot shows the character where the game says it stands, the ground
+// and the sky; bad packs and flags fail with one clear line and a non-zero status; a run under
+// Vulkan's validation layer ends cleanly with no errors.
+//
+// Scenes use the default content (build/packs/humanoid.anpk) when it has been baked, else the
+// built-in test rig, and say which in the test output.
+#include <doctest/doctest.h>
+#include <stb/stb_image.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <glm/glm.hpp>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+void ensure_runtime_dir() {
+  // The Vulkan loader and Mesa warn on stderr when XDG_RUNTIME_DIR is unset.
+  if (std::getenv("XDG_RUNTIME_DIR")) return;
+  const fs::path d = fs::path(ANIMA_TEST_TMP) / "xdg-runtime";
+  fs::create_directories(d);
+  ::chmod(d.c_str(), 0700);
+  ::setenv("XDG_RUNTIME_DIR", d.c_str(), 1);
+}
+
+Run run_game(const std::string& args, const fs::path& dir, const std::string& env = "") {
+  ensure_runtime_dir();
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = env + (env.empty() ? "" : " ") +
+                          quote(anima::test::bin_dir() + "/anima-game") + " " + args + " >" +
+                          quote(out.string()) + " 2>" + quote(err.string());
+  const int raw = std::system(cmd.c_str());
+  Run r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::map<std::string, std::string> read_report(const fs::path& p) {
+  std::map<std::string, std::string> kv;
+  std::istringstream in(slurp(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
+}
+
+// The content flag: the baked humanoid when present, else the built-in rig.
+std::string content_args() {
+  const fs::path pack = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
+  if (fs::exists(pack)) {
+    MESSAGE("content: " << pack.string());
+    return "--pack " + quote(pack.string());
+  }
+  MESSAGE("content: built-in rig (" << pack.string() << " not baked)");
+  return "--builtin";
+}
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> px;  // RGB
+  glm::vec3 at(int x, int y) const {
+    const unsigned char* p = &px[size_t(y * w + x) * 3];
+    return glm::vec3(p[0], p[1], p[2]) / 255.0f;
+  }
+};
+
+Image load_png(const fs::path& p) {
+  Image img;
+  int n = 0;
+  unsigned char* data = stbi_load(p.c_str(), &img.w, &img.h, &n, 3);
+  if (data) {
+    img.px.assign(data, data + size_t(img.w) * img.h * 3);
+    stbi_image_free(data);
+  }
+  return img;
+}
+
+glm::vec3 mean(const Image& img, int x0, int y0, int x1, int y1) {
+  glm::dvec3 s(0.0);
+  int n = 0;
+  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
+    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) s += glm::dvec3(img.at(x, y)), ++n;
+  }
+  return n ? glm::vec3(s / double(n)) : glm::vec3(0.0f);
+}
+
+// Fraction of pixels in the box that differ from `ref` by more than `threshold` (max channel).
+float differing(const Image& img, int x0, int y0, int x1, int y1, glm::vec3 ref, float threshold) {
+  int n = 0, hit = 0;
+  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
+    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) {
+      const glm::vec3 d = glm::abs(img.at(x, y) - ref);
+      hit += std::max(d.x, std::max(d.y, d.z)) > threshold;
+      ++n;
+    }
+  }
+  return n ? float(hit) / float(n) : 0.0f;
+}
+
+// One line, prefixed with the program name, naming `what`.
+void check_one_line_error(const Run& r, const std::string& what) {
+  CHECK(r.status == 1);
+  std::string err = r.err;
+  while (!err.empty() && err.back() == '\n') err.pop_back();
+  CHECK(err.find('\n') == std::string::npos);
+  CHECK(err.rfind("anima-game: ", 0) == 0);
+  CHECK(err.find(what) != std::string::npos);
+  MESSAGE("error line: " << err);
+}
+
+}  // namespace
+
+TEST_CASE("a scripted headless scene shows the character at its projected root, ground and sky") {
+  const fs::path dir = anima::test::scratch_dir("render_scene");
+  const fs::path png = dir / "scene.png", report = dir / "report.txt";
+  const Run r = run_game(
+      content_args() + " --headless --no-hud --frames 120 --width 640 --height 360 --input " +
+          quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt") + " --screenshot " +
+          quote(png.string()) + " --report " + quote(report.string()),
+      dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto kv = read_report(report);
+  REQUIRE(kv.count("hero_root_px"));
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  REQUIRE(img.h == 360);
+
+  // The script walked the hero forward, then stopped.
+  CHECK(std::stof(kv.at("hero_z")) > 1.0f);
+  CHECK(kv.at("hero_state") == "idle");
+
+  // Not blank, not uniform: luminance varies and many distinct colours appear.
+  double sum = 0.0, sum2 = 0.0;
+  std::vector<uint32_t> colours;
+  for (int y = 0; y < img.h; y += 2) {
+    for (int x = 0; x < img.w; x += 2) {
+      const glm::vec3 c = img.at(x, y);
+      const double l = 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+      sum += l, sum2 += l * l;
+      const unsigned char* p = &img.px[size_t(y * img.w + x) * 3];
+      colours.push_back(uint32_t(p[0]) << 16 | uint32_t(p[1]) << 8 | p[2]);
+    }
+  }
+  const double n = double(colours.size());
+  const double stddev = std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n)));
+  std::sort(colours.begin(), colours.end());
+  const size_t distinct = size_t(std::unique(colours.begin(), colours.end()) - colours.begin());
+  CHECK(stddev > 0.03);
+  CHECK(distinct > 200);
+
+  // Sky at the top (blue over red), ground at the bottom (grey: no strong blue cast), and they
+  // differ.
+  const glm::vec3 sky = mean(img, 0, 0, img.w, img.h / 12);
+  const glm::vec3 ground = mean(img, 0, img.h * 11 / 12, img.w, img.h);
+  CAPTURE(sky);
+  CAPTURE(ground);
+  CHECK(sky.z - sky.x > 0.08f);
+  CHECK(std::fabs(ground.z - ground.x) < 0.1f);
+  CHECK(glm::length(sky - ground) > 0.1f);
+
+  // The character: around its projected root, between the root and the top of its head, many
+  // pixels differ from the ground; beside it, on the same rows, far fewer do.
+  const float rx = std::stof(kv.at("hero_root_px")), ry = std::stof(kv.at("hero_root_py"));
+  const float tx = std::stof(kv.at("hero_top_px")), ty = std::stof(kv.at("hero_top_py"));
+  CAPTURE(rx);
+  CAPTURE(ry);
+  REQUIRE(rx > 0.0f);
+  REQUIRE(rx < float(img.w));
+  REQUIRE(ry > 0.0f);
+  REQUIRE(ry < float(img.h));
+  REQUIRE(ry - ty > 30.0f);  // the character is tall enough on screen to measure
+  const float height = ry - ty;
+  const int x0 = int(0.5f * (rx + tx) - 0.2f * height), x1 = int(0.5f * (rx + tx) + 0.2f * height);
+  const int y0 = int(ty), y1 = int(ry);
+  const glm::vec3 ref = mean(img, x0 - int(height), y1 + 2, x1 + int(height), y1 + 12);
+  const float body = differing(img, x0, y0, x1, y1, ref, 0.12f);
+  const int w = x1 - x0;
+  const float left = differing(img, x0 - 2 * w, y0 + int(0.5f * height), x0 - w, y1, ref, 0.12f);
+  const float right = differing(img, x1 + w, y0 + int(0.5f * height), x1 + 2 * w, y1, ref, 0.12f);
+  CAPTURE(body);
+  CAPTURE(left);
+  CAPTURE(right);
+  CHECK(body > 0.15f);
+  CHECK(body > 2.0f * std::min(left, right));
+}
+
+TEST_CASE("the pack viewer renders a clip with the skeleton overlay") {
+  const fs::path dir = anima::test::scratch_dir("render_viewer");
+  const fs::path png = dir / "viewer.png", report = dir / "report.txt";
+  const Run r = run_game(
+      content_args() +
+          " --headless --viewer --no-hud --frames 20 --width 480 --height 270 --screenshot " +
+          quote(png.string()) + " --report " + quote(report.string()),
+      dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(read_report(report).at("mode") == "viewer");
+  const Image img = load_png(png);
+  REQUIRE(img.w == 480);
+  // The overlay's bone colour (display space, drawn over everything) appears.
+  int bone = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      bone += c.x > 0.85f && c.y > 0.7f && c.z < 0.35f;
+    }
+  }
+  CHECK(bone > 20);
+}
+
+TEST_CASE("a missing pack fails with one line naming it") {
+  const fs::path dir = anima::test::scratch_dir("render_missing_pack");
+  const std::string missing = (dir / "no-such.anpk").string();
+  const Run r = run_game("--headless --frames 2 --pack " + quote(missing), dir);
+  check_one_line_error(r, missing);
+}
+
+TEST_CASE("a corrupt pack fails with one line naming it") {
+  const fs::path dir = anima::test::scratch_dir("render_corrupt_pack");
+  const fs::path bad = dir / "garbage.anpk";
+  {
+    std::ofstream f(bad, std::ios::binary);
+    f << "ANPK this is not a pack at all, just text that starts like one";
+  }
+  Run r = run_game("--headless --frames 2 --pack " + quote(bad.string()), dir);
+  check_one_line_error(r, bad.string());
+
+  // A real pack with one byte flipped in its payload fails its hash check.
+  const fs::path good = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
+  if (!fs::exists(good)) {
+    MESSAGE("humanoid.anpk not baked: skipping the flipped-byte case");
+    return;
+  }
+  std::string bytes = slurp(good);
+  REQUIRE(bytes.size() > 256);
+  bytes[bytes.size() / 2] = char(bytes[bytes.size() / 2] ^ 0x5a);
+  const fs::path flipped = dir / "flipped.anpk";
+  std::ofstream(flipped, std::ios::binary) << bytes;
+  r = run_game("--headless --frames 2 --pack " + quote(flipped.string()), dir);
+  check_one_line_error(r, flipped.string());
+}
+
+TEST_CASE("bad command lines fail with status 2") {
+  const fs::path dir = anima::test::scratch_dir("render_bad_flags");
+  for (const char* args :
+       {"--frames 0", "--frames many", "--crowd -3", "--bogus", "--screenshot x.png", "--width"}) {
+    CAPTURE(args);
+    const Run r = run_game(std::string("--builtin ") + args, dir);
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind("anima-game: ", 0) == 0);
+  }
+  // A broken input script names its line.
+  const fs::path script = dir / "bad.txt";
+  std::ofstream(script) << "0.5 key w down\n1.0 key banana down\n";
+  const Run r = run_game("--builtin --headless --frames 2 --input " + quote(script.string()), dir);
+  check_one_line_error(r, script.string() + ":2:");
+}
+
+TEST_CASE("no display or no Vulkan device fails with one line") {
+  const fs::path dir = anima::test::scratch_dir("render_no_device");
+  Run r = run_game("--builtin --frames 2", dir, "env -u DISPLAY -u WAYLAND_DISPLAY");
+  check_one_line_error(r, "no display");
+  // An ICD list naming no driver: the loader finds no device.
+  r = run_game("--builtin --headless --frames 2", dir,
+               "env VK_ICD_FILENAMES=" + quote((dir / "none.json").string()) +
+                   " VK_DRIVER_FILES=" + quote((dir / "none.json").string()));
+  check_one_line_error(r, "Vulkan");
+}
+
+TEST_CASE("the game quits cleanly after N frames with no Vulkan validation errors") {
+  const fs::path layer = "/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json";
+  if (!fs::exists(layer)) {
+    MESSAGE("ANIMA-SKIP: " << layer.string() << " is absent (Debian: vulkan-validationlayers)");
+    return;
+  }
+  const fs::path dir = anima::test::scratch_dir("render_validation");
+  // HUD on, a small crowd, a strike and a switch to the viewer and back: every pipeline and pass.
+  const fs::path script = dir / "tour.txt";
+  std::ofstream(script) << "0.0 key w down\n0.3 key j tap\n0.5 key tab tap\n0.7 key tab tap\n";
+  const Run r =
+      run_game(content_args() +
+                   " --headless --validate --crowd 3 --frames 60 --width 480 --height 270 "
+                   "--input " +
+                   quote(script.string()) + " --screenshot " + quote((dir / "v.png").string()),
+               dir);
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK(r.out.find("vulkan validation: 0 errors, 0 warnings") != std::string::npos);
+  CHECK(r.err.find("validation") == std::string::npos);
+}

@@ -1,0 +1,108 @@
+// What a host does with untrusted pack bytes, shared by the pack fuzzer (tests/fuzz/fuzz_pack.cpp)
+// and the regression test that replays its findings (fuzz_regressions_test.cpp): open the pack,
+// decode every section, use what decodes; then the same after re-sealing the hashes (so mutations
+// reach the structural and payload checks behind them); then the raw bytes as each typed payload.
+// Must never crash, hang or allocate unboundedly, whatever the bytes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "anima/core/pack.h"
+#include "anima/core/sections.h"
+
+namespace anima::test {
+
+inline uint64_t le_load(const std::byte* p, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) v |= uint64_t(p[i]) << (8 * i);
+  return v;
+}
+inline void le_store(std::byte* p, int n, uint64_t v) {
+  for (int i = 0; i < n; ++i) p[i] = std::byte(uint8_t(v >> (8 * i)));
+}
+
+// Sets the total size, recomputes every in-range section hash and then the file hash, in place, so
+// that a mutated pack passes those checks and is judged by its structure alone.
+inline void reseal_pack(std::vector<std::byte>& b) {
+  if (b.size() < pack_format::kHeaderSize) return;
+  le_store(b.data() + 16, 8, b.size());
+  const uint64_t count = le_load(b.data() + 8, 4);
+  if (count > pack_format::kMaxSections) return;
+  for (uint64_t i = 0; i < count; ++i) {
+    const uint64_t e = pack_format::kHeaderSize + i * pack_format::kSectionEntrySize;
+    if (e + pack_format::kSectionEntrySize > b.size()) break;
+    const uint64_t offset = le_load(b.data() + e + 8, 8);
+    const uint64_t size = le_load(b.data() + e + 16, 8);
+    if (offset > b.size() || size > b.size() - offset) continue;
+    le_store(b.data() + e + 24, 8,
+             pack_hash(std::span<const std::byte>(b).subspan(size_t(offset), size_t(size))));
+  }
+  le_store(b.data() + 24, 8,
+           pack_hash(std::span<const std::byte>(b).subspan(pack_format::kHeaderSize)));
+}
+
+// Uses a decoded clip the way the runtime would, so that broken invariants surface as sanitizer
+// reports rather than passing silently.
+inline void use_clip_set(const ClipSet& set) {
+  std::vector<Transform> pose;
+  for (const Clip& c : set.clips) {
+    pose.resize(size_t(c.joint_count()));
+    clip_sample(c, 0.5f * c.duration(), pose);
+    clip_sample(c, -1.0f, pose);
+    (void)clip_sample_root(c, 2.5f * c.duration() + 0.1f);
+  }
+}
+
+// Returns how many sections decoded (tests use it to prove the path was exercised).
+inline int exercise_pack(const Pack& pack) {
+  int decoded = 0;
+  for (const PackSection& s : pack.sections()) {
+    if (s.tag == kSectionSkeleton) {
+      decoded += decode_skeleton(s).ok();
+    } else if (s.tag == kSectionClipSet) {
+      if (auto set = read_clip_set(pack, s.name)) {
+        use_clip_set(*set);
+        ++decoded;
+      }
+    } else if (s.tag == kSectionMesh) {
+      decoded += read_mesh(pack, s.name).ok();
+    }
+  }
+  (void)read_skeleton(pack);
+  (void)read_clip_set(pack, "no such clip set");
+  return decoded;
+}
+
+inline int exercise_pack_bytes(std::span<const std::byte> data) {
+  int decoded = 0;
+  if (auto pack = Pack::open(data)) decoded += exercise_pack(*pack);
+  std::vector<std::byte> sealed(data.begin(), data.end());
+  reseal_pack(sealed);
+  if (auto pack = Pack::open(sealed)) decoded += exercise_pack(*pack);
+  // The raw bytes as each payload kind.
+  PackSection raw;
+  raw.version = 1;
+  raw.name = "fuzz";
+  raw.data = data;
+  raw.tag = kSectionSkeleton;
+  decoded += decode_skeleton(raw).ok();
+  raw.tag = kSectionClipSet;
+  // A clip set must carry its section's name; take it from the payload so that decoding goes on.
+  if (data.size() >= 20) {
+    const uint64_t len = le_load(data.data() + 16, 4);
+    if (len <= data.size() - 20)
+      raw.name.assign(reinterpret_cast<const char*>(data.data() + 20), len);
+  }
+  if (auto set = decode_clip_set(raw)) {
+    use_clip_set(*set);
+    ++decoded;
+  }
+  raw.tag = kSectionMesh;
+  decoded += decode_mesh(raw).ok();
+  return decoded;
+}
+
+}  // namespace anima::test
