@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
   std::printf("stepped %d characters for %d frames (%.1f s at %.0f Hz)\n", n, frames, seconds, rate);
   std::printf("update cost: %.3f ms per frame for all characters, %.2f us per character\n",
               1e3 * update_seconds / frames, 1e6 * update_seconds / (double(frames) * n));
-  std::printf("%-26s %8s %8s %10s %12s\n", "clip", "frames", "loop", "speed m/s", "turn deg/s");
+  std::printf("%-26s %8s %8s %10s %12s\n", "clip", "frames", "loop", "net m/s", "turn deg/s");
   for (int k = 0; k < clip_count; ++k) {
     const anima::Clip& clip = clips->clips[k];
     const anima::RootDelta d = anima::clip_root_delta(clip, 0.0f, clip.duration());
@@ -133,11 +133,13 @@ int main(int argc, char** argv) {
                 clip.looping() ? "yes" : "no", glm::length(d.translation) / dur,
                 d.yaw / dur * 180.0f / 3.14159265f);
   }
+  // Net speed is start-to-end displacement over duration (a turning clip's chord, not its arc).
+  const int head_index = skeleton->find("Head") >= 0 ? skeleton->find("Head") : joints - 1;
   const int show = n < 5 ? n : 5;
   for (int i = 0; i < show; ++i) {
     const Instance& c = instances[i];
-    const glm::vec3 head = glm::vec3(model[static_cast<size_t>(i) * joints + joints - 1][3]);
-    std::printf("character %d playing %-22s at (%.2f, %.2f) heading %.0f deg, travelled %.1f m, last joint at height %.2f m\n",
+    const glm::vec3 head = glm::vec3(model[static_cast<size_t>(i) * joints + head_index][3]);
+    std::printf("character %d playing %-22s at (%.2f, %.2f) heading %.0f deg, travelled %.1f m, head at height %.2f m\n",
                 i, clips->clips[c.clip].name().c_str(), c.position.x, c.position.y,
                 std::remainder(c.yaw, 2.0f * 3.14159265f) * 180.0f / 3.14159265f, c.travelled, head.y);
   }
