@@ -1,9 +1,33 @@
 # anima-game: the Vulkan + GLFW sample game (build/bin/anima-game).
-find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
-find_package(glfw3 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# Needs Vulkan (with glslangValidator), GLFW, Dear ImGui and stb (Debian: libvulkan-dev,
+# glslang-tools, libglfw3-dev, libimgui-dev, libstb-dev; scripts/setup.sh installs them). When one
+# is missing the game is skipped with a warning so the libraries and tools still build.
+find_package(Vulkan COMPONENTS glslangValidator)
+find_package(glfw3 QUIET)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+  pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
+endif()
+set(IMGUI_BACKEND_DIR /usr/share/doc/libimgui-dev/examples/backends CACHE PATH
+    "Folder holding imgui_impl_glfw.cpp and imgui_impl_vulkan.cpp")
+set(_anima_game_missing)
+if(NOT Vulkan_FOUND OR NOT Vulkan_GLSLANG_VALIDATOR_EXECUTABLE)
+  list(APPEND _anima_game_missing "Vulkan + glslangValidator")
+endif()
+if(NOT glfw3_FOUND)
+  list(APPEND _anima_game_missing "GLFW 3")
+endif()
+if(NOT IMGUI_FOUND OR NOT EXISTS ${IMGUI_BACKEND_DIR}/imgui_impl_vulkan.cpp)
+  list(APPEND _anima_game_missing "Dear ImGui with its backend sources")
+endif()
+if(NOT STB_FOUND)
+  list(APPEND _anima_game_missing "stb")
+endif()
+if(_anima_game_missing)
+  message(WARNING "anima-game is not built: missing ${_anima_game_missing}")
+  return()
+endif()
 
 # Shaders: GLSL -> SPIR-V as C arrays (k_<name>_<stage>), embedded so the binary runs from anywhere.
 set(ANIMA_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
@@ -23,8 +47,6 @@ endforeach()
 add_custom_target(anima_game_shaders DEPENDS ${ANIMA_SHADER_HEADERS})
 
 # Dear ImGui's GLFW and Vulkan backends ship as example sources in Debian's libimgui-dev.
-set(IMGUI_BACKEND_DIR /usr/share/doc/libimgui-dev/examples/backends CACHE PATH
-    "Folder holding imgui_impl_glfw.cpp and imgui_impl_vulkan.cpp")
 add_library(anima_imgui_backends STATIC ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp
                                         ${IMGUI_BACKEND_DIR}/imgui_impl_vulkan.cpp)
 target_include_directories(anima_imgui_backends PUBLIC /usr/include/imgui/backends)

@@ -150,13 +150,13 @@ void Game::set_scene_meshes(const SceneMeshes& m) {
 void Game::set_mode(Mode m) {
   if (m == mode_) return;
   mode_ = m;
+  framed_asset_ = -1;
   if (m == Mode::kViewer) {
     const Agent& h = agents_[0];
     viewer_.asset = h.asset;
     const int clip = h.character.locomotion().status().clip;
     viewer_.clip = clip >= 0 ? clip : 0;
     viewer_.time = 0.0f;
-    camera_.distance = std::max(camera_.distance, 3.5f);
   }
 }
 
@@ -319,15 +319,20 @@ void Game::update_camera(const InputState& in, float dt) {
   if (in.down(Key::kPageDown)) zoom -= 4.0f * dt;
   if (in.down(Button::kUp)) zoom += 3.0f * dt;
   if (in.down(Button::kDown)) zoom -= 3.0f * dt;
-  camera_.distance = std::clamp(camera_.distance * std::pow(0.88f, zoom), 1.2f, 40.0f);
+  const float far_zoom = std::max(40.0f, 4.0f * content_.characters[size_t(viewer_.asset)].height);
+  camera_.distance = std::clamp(camera_.distance * std::pow(0.88f, zoom), 1.2f, far_zoom);
 
   glm::vec3 focus;
   if (mode_ == Mode::kViewer) {
+    // Follow the root joint as last drawn (clips without a root track move it), framing each
+    // character once by its height: imported skeletons come in any size.
     const CharacterAsset& a = content_.characters[size_t(viewer_.asset)];
-    const anima::Clip& c = a.model->clips()[size_t(viewer_.clip)];
-    const anima::RootSample r =
-        viewer_.in_place ? anima::RootSample{} : anima::clip_sample_root(c, viewer_.time);
-    focus = glm::vec3(r.position.x, 0.55f * a.height, r.position.y);
+    focus = viewer_focus_;
+    if (framed_asset_ != viewer_.asset) {
+      framed_asset_ = viewer_.asset;
+      camera_.distance = std::clamp(2.6f * a.height, 1.2f, far_zoom);
+      camera_.target = focus;
+    }
   } else {
     const Agent& h = agents_[0];
     focus = glm::vec3(h.character.position().x, 0.0f, h.character.position().y) +
@@ -503,6 +508,8 @@ void Game::build_frame(FrameData& frame, std::span<glm::mat4> joints, float aspe
                    a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.8f, 0.8f, 0.85f),
                    viewer_.show_mesh);
     if (viewer_.show_skeleton) add_skeleton_lines(frame, sk, model, world);
+    const glm::vec3 root = glm::vec3(world * model[0][3]);
+    viewer_focus_ = glm::vec3(root.x, 0.55f * a.height, root.z);
   } else {
     for (const Agent& ag : agents_) {
       const CharacterAsset& a = content_.characters[size_t(ag.asset)];

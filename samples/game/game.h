@@ -146,6 +146,8 @@ class Game {
   uint32_t ground_mesh_ = 0;
   OrbitCamera camera_;
   ViewerState viewer_;
+  glm::vec3 viewer_focus_{0.0f, 1.0f, 0.0f};
+  int framed_asset_ = -1;
   Lighting lighting_;
   SceneView view_;
   // Viewer scratch (sized to the largest skeleton once).

@@ -127,9 +127,12 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
     ImGui::Text("state  %s", st.state);
     ImGui::Text("clip  %s  %.2f s", st.clip >= 0 ? clips[size_t(st.clip)].name().c_str() : "-",
                 st.clip_time);
+    // Always one line, so the auto-sized window does not jump when a fade starts or ends.
     if (st.previous_clip >= 0) {
       ImGui::Text("fading from %s  %.0f%%", clips[size_t(st.previous_clip)].name().c_str(),
                   100.0f * st.blend);
+    } else {
+      ImGui::TextDisabled("no cross-fade");
     }
     ImGui::Separator();
     ImGui::Text("steering  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),

@@ -143,7 +143,9 @@ TEST_CASE("realdata: every BVH and glTF file imports, round-trips and exports") 
   fs::remove_all(scratch);
 
   // What LICENSES.md says about the files.
-  for (const auto& [name, r] : results) {
+  for (const auto& entry : results) {
+    const std::string& name = entry.first;  // not a structured binding: clang 14 cannot capture it
+    const FileResult& r = entry.second;
     CAPTURE(name);
     if (name.rfind("cmu/", 0) == 0) {
       CHECK(r.joints == 31);

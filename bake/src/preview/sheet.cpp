@@ -243,8 +243,9 @@ void draw_panel(Canvas& canvas, const Rect& r, const Skeleton& skeleton, const C
   if (!d.clip->has_root_motion()) {
     centre.translation = glm::vec3(pose[0].translation.x, 0.0f, pose[0].translation.z);
   }
-  // Tall enough for the highest point of the clip (a jump), the same for every panel of a clip.
-  const float top = std::max(d.top + 0.08f, 1.95f), bottom = -0.1f;
+  // Tall enough for the highest joint of the clip plus a head above it (a jump), the same for
+  // every panel of a clip.
+  const float top = std::max(d.top + 0.3f, 1.95f), bottom = -0.1f;
   const float scale = static_cast<float>(r.h) / (top - bottom);
   const View view = side_view(r, glm::vec3(0.0f, 0.5f * (top + bottom), 0.0f), scale);
   draw_ground(canvas, view);

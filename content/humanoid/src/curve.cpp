@@ -56,10 +56,16 @@ void Curve::locate(float t, int& i, float& s, float& h) const {
     t = t - std::floor((t - keys_.front().t) / period_) * period_;
   }
   const int m = static_cast<int>(keys_.size());
-  if (m == 1 || t <= keys_.front().t) {
+  if (m == 1) {
     i = 0;
     s = 0.0f;
     h = 0.0f;
+    return;
+  }
+  if (t <= keys_.front().t) {
+    i = 0;
+    s = 0.0f;
+    h = keys_[1].t - keys_[0].t;
     return;
   }
   if (t >= keys_.back().t) {

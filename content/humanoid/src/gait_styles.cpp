@@ -1,6 +1,6 @@
 // The animator's tables for the two gaits. Numbers follow adult gait at these speeds: walking
-// 1.3 m/s at 109 steps/min with 62 % stance, running 3.5 m/s at 171 steps/min with 36 % stance
-// (a flight phase of 0.11 s per step). Slopes in the keys are per unit of the keyed parameter.
+// 1.3 m/s at 109 steps/min with 62 % stance, running 3.5 m/s at 171 steps/min with 32 % stance
+// (0.22 s of contact and a flight phase of 0.13 s per step). Slopes in the keys are per unit of the keyed parameter.
 #include "gait.h"
 
 namespace anima::content {
@@ -13,7 +13,7 @@ const GaitStyle& walk_style() {
     s.speed_mps = 1.3f;
     s.step_width_m = 0.12f;
     s.toe_out_deg = 6.0f;
-    s.heel_lead_m = 0.27f;
+    s.heel_lead_m = 0.25f;
     // Heel strike toes-up, foot flat by 13 % of stance, heel rises from 50 %, toes tip at the end.
     s.stance_pitch_deg = {{0.00f, -16.0f, 70.0f}, {0.13f, 0.0f}, {0.50f, 0.0f},
                           {0.86f, 24.0f}, {1.00f, 40.0f, 130.0f}};
@@ -25,7 +25,7 @@ const GaitStyle& walk_style() {
     s.swing.toe_relax_u = 0.35f;
     s.swing.arrive_u = 0.9f;
     // Lowest just after each heel strike (double support), highest in mid-stance.
-    s.pelvis_height_m = {{0.06f, 0.958f}, {0.56f, 0.99f}};
+    s.pelvis_height_m = {{0.06f, 0.952f}, {0.56f, 0.985f}};
     s.sway_m = 0.022f;
     s.sway_lag = 0.03f;
     s.pelvis_yaw_deg = 5.0f;
@@ -54,11 +54,11 @@ const GaitStyle& run_style() {
   static const GaitStyle style = [] {
     GaitStyle s;
     s.cycle_s = 0.7f;
-    s.duty = 0.36f;
+    s.duty = 0.32f;
     s.speed_mps = 3.5f;
     s.step_width_m = 0.08f;
     s.toe_out_deg = 4.0f;
-    s.heel_lead_m = 0.22f;
+    s.heel_lead_m = 0.18f;
     // Mid-foot landing (slightly toes-up), short flat phase, long powerful push-off.
     s.stance_pitch_deg = {{0.00f, -6.0f, 60.0f}, {0.16f, 0.0f}, {0.40f, 0.0f},
                           {0.82f, 34.0f}, {1.00f, 52.0f, 140.0f}};
@@ -70,7 +70,7 @@ const GaitStyle& run_style() {
     s.swing.toe_relax_u = 0.3f;
     s.swing.arrive_u = 0.92f;
     // Lowest at mid-stance, highest in flight.
-    s.pelvis_height_m = {{0.36f, 0.925f}, {0.86f, 0.985f}};
+    s.pelvis_height_m = {{0.32f, 0.925f}, {0.82f, 0.98f}};
     s.sway_m = 0.012f;
     s.sway_lag = -0.07f;
     s.pelvis_yaw_deg = 8.0f;

@@ -102,7 +102,8 @@ Clip author_jump(const Skeleton& skeleton) {
                              {2.0f, kJumpDistance_m}});
   const Curve chest_pitch({{0.20f, 2.0f}, {0.60f, 32.0f}, {kTakeOff_s, 2.0f}, {1.05f, -4.0f},
                            {t_land, 6.0f}, {t_land + 0.25f, 26.0f}, {2.0f, 2.0f}});
-  const Curve arm_swing({{0.15f, 3.0f}, {0.60f, -50.0f}, {kTakeOff_s, 115.0f}, {1.05f, 95.0f},
+  // The arms reach back during the crouch and swing through forward-up into the take-off.
+  const Curve arm_swing({{0.15f, 3.0f}, {0.50f, -50.0f}, {kTakeOff_s, 100.0f}, {0.95f, 112.0f},
                          {t_land, 35.0f}, {t_land + 0.25f, 25.0f}, {2.05f, 3.0f}});
   const Curve elbow({{0.15f, 12.0f}, {0.60f, 20.0f}, {kTakeOff_s, 12.0f}, {t_land, 35.0f},
                      {t_land + 0.25f, 40.0f}, {2.05f, 12.0f}});

@@ -119,6 +119,15 @@ Result<AuthoredCharacter> author_character(std::string_view name) {
   c.specs = humanoid_clip_specs();
   c.strikes = humanoid_strikes();
   for (const ClipSpec& spec : c.specs) {
+    // Mirrors reuse the clip they reflect (listed earlier) instead of authoring it again.
+    const Clip* source = nullptr;
+    for (const Clip& done : c.clips) {
+      if (!spec.mirror_of.empty() && done.name() == spec.mirror_of) source = &done;
+    }
+    if (source) {
+      c.clips.push_back(clip_mirror(*source, c.skeleton, spec.name));
+      continue;
+    }
     Result<Clip> clip = author_humanoid_clip(c.skeleton, spec.name);
     if (!clip.ok()) return clip.error();
     c.clips.push_back(std::move(clip).value());

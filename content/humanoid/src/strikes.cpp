@@ -18,7 +18,7 @@ namespace anima::content {
 namespace {
 
 constexpr float kPunchDuration_s = 1.0f;
-constexpr float kPunchApex_s = 0.35f;  // middle of the hold at full extension
+constexpr float kPunchApex_s = 0.37f;  // middle of the hold at full extension
 constexpr float kKickDuration_s = 1.3f;
 constexpr float kKickApex_s = 0.63f;
 
@@ -52,10 +52,10 @@ struct PunchStyle {
 const PunchStyle kPunches[] = {
   // clip             hand    target                  chest yaw pitch pelvis yaw drop   shift  heel  hook   elbow              roll
   {"punch_forward", kRight, {-0.03f, 1.42f, 0.60f},   30.0f,  6.0f,  25.0f,   0.02f, 0.06f, 25.0f, 0.00f, {-0.3f, -1.0f, 0.0f}, 90.0f},
-  {"punch_left",    kLeft,  { 0.40f, 1.38f, 0.34f},   25.0f,  4.0f,  15.0f,   0.01f, 0.05f,  0.0f, 0.00f, { 0.3f, -1.0f, 0.0f}, 80.0f},
-  {"punch_right",   kRight, {-0.44f, 1.38f, 0.34f},   10.0f,  4.0f,  10.0f,   0.01f, 0.05f, 15.0f, 0.00f, {-0.4f, -1.0f, 0.0f}, 80.0f},
-  {"punch_high",    kRight, {-0.08f, 1.66f, 0.40f},   25.0f, -6.0f,  20.0f,  -0.02f, 0.06f, 25.0f, 0.00f, {-0.4f, -1.0f, 0.2f}, 70.0f},
-  {"punch_low",     kRight, {-0.04f, 1.00f, 0.50f},   20.0f, 22.0f,  15.0f,   0.10f, 0.05f, 20.0f, 0.00f, {-0.5f, -0.3f, -1.0f}, 60.0f},
+  {"punch_left",    kLeft,  { 0.46f, 1.38f, 0.44f},   25.0f,  4.0f,  15.0f,   0.01f, 0.05f,  0.0f, 0.05f, { 0.3f, -1.0f, 0.0f}, 80.0f},
+  {"punch_right",   kRight, {-0.50f, 1.38f, 0.45f},   10.0f,  4.0f,  10.0f,   0.01f, 0.05f, 15.0f, 0.05f, {-0.4f, -1.0f, 0.0f}, 80.0f},
+  {"punch_high",    kRight, {-0.06f, 1.70f, 0.45f},   25.0f, -6.0f,  20.0f,  -0.02f, 0.06f, 25.0f, 0.00f, {-0.4f, -1.0f, 0.2f}, 70.0f},
+  {"punch_low",     kRight, {-0.03f, 0.99f, 0.52f},   20.0f, 22.0f,  15.0f,   0.10f, 0.05f, 20.0f, 0.00f, {-0.5f, -0.3f, -1.0f}, 60.0f},
 };
 // clang-format on
 
@@ -65,13 +65,13 @@ const glm::vec3 kKickTarget(-0.07f, 1.00f, 0.80f);
 // Shared punch timing: `reach` moves the fist from guard (0) to the target (1), a slight
 // negative value cocks it first; `drive` turns the body and leads the fist a little.
 const Curve& punch_reach() {
-  static const Curve c({{0.0f, 0.0f}, {0.12f, -0.08f}, {0.30f, 1.0f}, {0.40f, 1.0f},
-                        {0.75f, 0.0f}, {1.0f, 0.0f}});
+  static const Curve c({{0.0f, 0.0f}, {0.10f, -0.06f}, {0.32f, 1.0f}, {0.42f, 1.0f},
+                        {0.78f, 0.0f}, {1.0f, 0.0f}});
   return c;
 }
 const Curve& punch_drive() {
-  static const Curve c({{0.0f, 0.0f}, {0.12f, -0.2f}, {0.28f, 1.0f}, {0.42f, 1.0f},
-                        {0.80f, 0.0f}, {1.0f, 0.0f}});
+  static const Curve c({{0.0f, 0.0f}, {0.10f, -0.15f}, {0.30f, 1.0f}, {0.44f, 1.0f},
+                        {0.82f, 0.0f}, {1.0f, 0.0f}});
   return c;
 }
 
@@ -121,7 +121,9 @@ Clip author_punch(const Skeleton& skeleton, const PunchStyle& p) {
                              deg(kStanceChestPitch_deg + p.chest_pitch_deg * d), pelvis);
     ArmGoal& arm = g.arms[p.hand];
     const glm::vec3 guard = arm.wrist;
-    const float rc = clamp01(r);
+    // Blend weight for the elbow, roll and hook: eases in from the guard (C1 where reach
+    // crosses 0 after the cock).
+    const float rc = smoothstep(r);
     glm::vec3 out(side_sign(p.hand), 0.0f, 0.0f);
     arm.wrist = guard + (p.target - guard) * r + out * (p.hook_m * std::sin(kPi * rc));
     arm.elbow_direction = glm::mix(arm.elbow_direction, glm::normalize(p.elbow_direction), rc);

@@ -55,9 +55,7 @@ TEST_CASE("knees and elbows are hinges that never bend past straight") {
   }
 }
 
-// KNOWN FAILING (issue 2 stays open): at least one authored clip still has a frame step larger than
-// three times its neighbours'. may_fail keeps it reported, not hidden, until the keys are fixed.
-TEST_CASE("every clip moves without pops" * doctest::may_fail()) {
+TEST_CASE("every clip moves without pops") {
   // A pop is a frame step much larger than both neighbouring steps: a jump the motion around it
   // does not explain. Fast but smooth motion (a punch, a heel strike) passes; a discontinuity of
   // 3 degrees or 2 cm in otherwise slow motion does not.
@@ -75,7 +73,9 @@ TEST_CASE("every clip moves without pops" * doctest::may_fail()) {
     }
     const test::WorldClip w = test::world_clip(clip);
     for (int j = 0; j < w.joints; ++j) {
+      CAPTURE(humanoid().skeleton.names()[j]);
       for (int f = 1; f + 2 < w.frames; ++f) {
+        INFO("frame " << f);
         const float prev = glm::length(w.pos(f, j) - w.pos(f - 1, j));
         const float step = glm::length(w.pos(f + 1, j) - w.pos(f, j));
         const float next = glm::length(w.pos(f + 2, j) - w.pos(f + 1, j));
