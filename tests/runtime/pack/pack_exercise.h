@@ -12,6 +12,8 @@
 
 #include "anima/core/pack.h"
 #include "anima/core/sections.h"
+#include "anima/latent/model.h"
+#include "anima/latent/predict.h"
 
 namespace anima::test {
 
@@ -56,6 +58,20 @@ inline void use_clip_set(const ClipSet& set) {
   }
 }
 
+// Evaluates a decoded latent model at its first training point, as a controller would.
+inline void use_latent_model(const latent::LatentModel& m) {
+  if (m.frame_count() == 0) return;
+  latent::LatentWorkspace ws(m);
+  std::vector<float> x(size_t(m.latent_dim()));
+  for (int i = 0; i < m.latent_dim(); ++i) x[size_t(i)] = float(m.latent_point(0)[size_t(i)]);
+  std::vector<float> y(size_t(m.pose_dim()));
+  (void)latent::latent_pose_mean(m, x, ws, y);
+  (void)latent::latent_pose_variance(m, x, ws);
+  std::vector<float> next(x.size());
+  (void)latent::latent_dynamics(m, x, x, ws, next);
+  (void)latent::latent_pose_sparse(m, x, ws, y);
+}
+
 // Returns how many sections decoded (tests use it to prove the path was exercised).
 inline int exercise_pack(const Pack& pack) {
   int decoded = 0;
@@ -69,6 +85,11 @@ inline int exercise_pack(const Pack& pack) {
       }
     } else if (s.tag == kSectionMesh) {
       decoded += read_mesh(pack, s.name).ok();
+    } else if (s.tag == latent::kSectionLatentModel) {
+      if (auto m = latent::decode_latent_model(s)) {
+        use_latent_model(*m);
+        ++decoded;
+      }
     }
   }
   (void)read_skeleton(pack);
@@ -102,6 +123,11 @@ inline int exercise_pack_bytes(std::span<const std::byte> data) {
   }
   raw.tag = kSectionMesh;
   decoded += decode_mesh(raw).ok();
+  raw.tag = latent::kSectionLatentModel;
+  if (auto m = latent::decode_latent_model(raw)) {
+    use_latent_model(*m);
+    ++decoded;
+  }
   return decoded;
 }
 
