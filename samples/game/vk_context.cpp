@@ -3,6 +3,18 @@
 #include <cstdio>
 #include <cstring>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define GAME_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GAME_ASAN 1
+#endif
+#endif
+#ifdef GAME_ASAN
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 namespace game {
 
 const char* vk_result_name(VkResult r) {
@@ -36,6 +48,23 @@ const char* vk_result_name(VkResult r) {
 }
 
 namespace {
+
+// Sanitizer builds only: the loader unloads the driver and layers at vkDestroyInstance, and
+// LeakSanitizer then reports the driver's global allocations (now referenced from unmapped
+// memory) as leaks of unknown modules. Keeping those modules mapped leaves only this program's
+// own leaks in the report.
+void pin_vulkan_modules() {
+#ifdef GAME_ASAN
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) -> int {
+        const char* name = info->dlpi_name;
+        if (name && (std::strstr(name, "libvulkan_") || std::strstr(name, "libVkLayer_")))
+          dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+        return 0;
+      },
+      nullptr);
+#endif
+}
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_debug(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                         VkDebugUtilsMessageTypeFlagsEXT,
@@ -139,6 +168,7 @@ anima::Result<std::unique_ptr<VulkanContext>> VulkanContext::create(const Contex
   vkEnumeratePhysicalDevices(ctx->instance_, &count, nullptr);
   std::vector<VkPhysicalDevice> devices(count);
   vkEnumeratePhysicalDevices(ctx->instance_, &count, devices.data());
+  pin_vulkan_modules();
   int best_rank = -1;
   std::string names;
   for (VkPhysicalDevice d : devices) {
