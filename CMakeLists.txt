@@ -13,6 +13,7 @@ option(ANIMA_BUILD_TESTS "Build the test suites" ON)
 option(ANIMA_BUILD_SAMPLES "Build the samples (the game needs Vulkan and GLFW)" ON)
 option(ANIMA_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(ANIMA_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ANIMA_BUILD_BENCHMARKS "Build the benchmark executables (tests/bench, docs/benchmarks.md)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -52,6 +53,9 @@ if(ANIMA_BUILD_TESTS)
 endif()
 if(ANIMA_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
+endif()
+if(ANIMA_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
 endif()
 
 # CMake package for host engines: find_package(Anima) -> Anima::anima_runtime

@@ -245,6 +245,7 @@ class Entry {
 
   std::string field(std::string_view key) const { return path_ + "." + std::string(key); }
   bool has(std::string_view key) const { return obj_.contains(key); }
+  const Json& json(std::string_view key) const { return obj_.at(key); }
   const std::string& path() const { return path_; }
 
   [[noreturn]] void error(std::string_view key, const std::string& what) const {
@@ -398,12 +399,94 @@ void expand_clip_set(const Entry& e, Draft& d, const Context& ctx) {
   if (e.boolean("mirror").value_or(false)) d.args.emplace_back("--mirror");
 }
 
+// models[]: {"kind": "embed", "character": C | "clip_set": S, "clips": [...], "preset": P,
+//            "options": {"latent_dim": 4, "mirror": false, "iterations": 300, ...}}
+//   -> anima-bake embed C.anpk -o OUT --name NAME --quiet [--clips a,b,...] [--preset P]
+//      [--set key=value]...
+// The option keys are those of `anima-bake embed --options` (kEmbedOptionKeys; a test keeps the
+// two lists equal). Keys and value types are checked here; each value's range is checked by
+// anima-bake embed before it reads anything (a bad one fails the step with a one-line message).
+void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
+  d.kind_label = "embed";
+  const bool from_character = e.has("character");
+  if (from_character == e.has("clip_set")) {
+    e.error(from_character ? "clip_set" : "character",
+            from_character ? "give either character or clip_set, not both"
+                           : "missing (expected the name of a character or a clip set)");
+  }
+  const std::string field = from_character ? "character" : "clip_set";
+  const std::string source = e.name(field, true);
+  const std::string pack = ctx.output_for(source);
+  d.inputs.push_back(pack);
+  d.refs.emplace_back(e.field(field), source);
+  d.ref_sections.emplace_back(from_character ? "characters" : "clip_sets");
+  d.args = {"embed", pack, "-o", ctx.output_for(d.name), "--name", d.name, "--quiet"};
+  const std::vector<std::string> clips = e.strings("clips", true);
+  if (!clips.empty()) {
+    std::string list;
+    for (const std::string& c : clips) list += (list.empty() ? "" : ",") + c;
+    d.args.insert(d.args.end(), {"--clips", list});
+  }
+  if (auto preset = e.string("preset")) {
+    if (*preset != "locomotion" && *preset != "strikes") {
+      e.error("preset", "expected 'locomotion' or 'strikes', got " + quote(*preset));
+    }
+    d.args.insert(d.args.end(), {"--preset", *preset});
+  }
+  if (!e.has("options")) return;
+  const Json& options = e.json("options");
+  if (!options.is_object()) {
+    e.error("options", std::string("expected an object, got ") + options.type_name());
+  }
+  const std::vector<std::string_view> known(std::begin(kEmbedOptionKeys),
+                                            std::end(kEmbedOptionKeys));
+  for (const auto& [key, value] : options.items()) {
+    const std::string where = "options." + key;
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      e.error(where, "unknown embed option (expected " + join(known) +
+                         "; anima-bake embed --options explains each)");
+    }
+    std::string text;
+    if (value.is_boolean()) {
+      text = value.get<bool>() ? "true" : "false";
+    } else if (value.is_number()) {
+      const double v = value.get<double>();
+      if (!std::isfinite(v)) e.error(where, "expected a finite number");
+      text = format_number(v);
+    } else if (value.is_string()) {
+      text = value.get<std::string>();
+      if (text.empty() || std::any_of(text.begin(), text.end(), [](char c) {
+            return static_cast<unsigned char>(c) < 0x20 || c == ';';
+          })) {
+        e.error(where, "expected a non-empty string without control characters or ';'");
+      }
+    } else if (value.is_array()) {  // dynamics_gamma: [variance, inverse width, noise]
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
+          e.error(where + "[" + std::to_string(i) + "]",
+                  std::string("expected a number, got ") + value[i].type_name());
+        }
+        text += (i ? "," : "") + format_number(value[i].get<double>());
+      }
+      if (text.empty()) e.error(where, "expected a non-empty array of numbers");
+    } else {
+      e.error(where, std::string("expected a number, true/false, a string or an array of "
+                                 "numbers, got ") +
+                         value.type_name());
+    }
+    d.args.insert(d.args.end(), {"--set", key + "=" + text});
+  }
+}
+
 const std::vector<KindInfo>& kinds() {
   static const std::vector<KindInfo> k = {
       {"characters", "author", {"source", "program"}, expand_author},
       {"characters", "file", {"source", "file", "scale", "rate"}, expand_import},
       {"clip_sets", "clips", {"kind", "character", "clips", "rate", "mirror"}, expand_clip_set},
-      // "models": later tools register kinds here, e.g. {"models", "embed", {...}, expand_embed}.
+      {"models",
+       "embed",
+       {"kind", "character", "clip_set", "clips", "preset", "options"},
+       expand_embed},
   };
   return k;
 }

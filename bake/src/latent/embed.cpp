@@ -73,10 +73,14 @@ const std::vector<Key>& keys() {
                  &ObjectiveOptions::diffusion_rate),
       number_key("kd_clamp", "smallest K_d entry taken into the log", &EmbedOptions::objective,
                  &ObjectiveOptions::kd_clamp),
+      number_key("distance_epsilon", "epsilon added to squared latent distances in w",
+                 &EmbedOptions::objective, &ObjectiveOptions::distance_epsilon),
       number_key("neighbor_bonus", "weight factor on temporal neighbours' edges (1 = paper)",
                  &EmbedOptions::objective, &ObjectiveOptions::neighbor_bonus),
       {"scale_diffusion_with_n", "beta <- beta N / 400",
-       [](const EmbedOptions& o) { return std::string(o.scale_diffusion_with_n ? "true" : "false"); },
+       [](const EmbedOptions& o) {
+         return std::string(o.scale_diffusion_with_n ? "true" : "false");
+       },
        [](EmbedOptions& o, std::string_view v) { return parse_bool(v, o.scale_diffusion_with_n); }},
       {"scale_weight_with_n", "w_c <- w_c 250000 / N^2",
        [](const EmbedOptions& o) { return std::string(o.scale_weight_with_n ? "true" : "false"); },
@@ -104,19 +108,29 @@ const std::vector<Key>& keys() {
                                 : "previous_velocity");
        },
        [](EmbedOptions& o, std::string_view v) {
-         if (v == "previous_two") return o.objective.dynamics_input = DynamicsInput::kPreviousTwo, true;
+         if (v == "previous_two")
+           return o.objective.dynamics_input = DynamicsInput::kPreviousTwo, true;
          if (v == "previous_velocity") {
            return o.objective.dynamics_input = DynamicsInput::kPreviousVelocity, true;
          }
          return false;
        }},
       {"velocity_term", "train the velocity GP",
-       [](const EmbedOptions& o) { return std::string(o.objective.velocity_term ? "true" : "false"); },
-       [](EmbedOptions& o, std::string_view v) { return parse_bool(v, o.objective.velocity_term); }},
+       [](const EmbedOptions& o) {
+         return std::string(o.objective.velocity_term ? "true" : "false");
+       },
+       [](EmbedOptions& o, std::string_view v) {
+         return parse_bool(v, o.objective.velocity_term);
+       }},
       {"dynamics_term", "train with the GPDM dynamics prior",
-       [](const EmbedOptions& o) { return std::string(o.objective.dynamics_term ? "true" : "false"); },
-       [](EmbedOptions& o, std::string_view v) { return parse_bool(v, o.objective.dynamics_term); }},
-      number_key("first_frames_variance", "prior variance of each clip's first two frames (<=0: g1+g3)",
+       [](const EmbedOptions& o) {
+         return std::string(o.objective.dynamics_term ? "true" : "false");
+       },
+       [](EmbedOptions& o, std::string_view v) {
+         return parse_bool(v, o.objective.dynamics_term);
+       }},
+      number_key("first_frames_variance",
+                 "prior variance of each clip's first two frames (<=0: g1+g3)",
                  &EmbedOptions::objective, &ObjectiveOptions::first_frames_variance),
       {"iterations", "maximum L-BFGS iterations",
        [](const EmbedOptions& o) { return std::to_string(o.train.max_iterations); },
@@ -138,6 +152,8 @@ const std::vector<Key>& keys() {
        }},
       number_key("init_scale", "standard deviation of the first PCA latent dimension",
                  &EmbedOptions::init, &InitOptions::init_scale),
+      number_key("init_jitter", "seeded initial jitter, relative to init_scale",
+                 &EmbedOptions::init, &InitOptions::jitter),
       {"sample_rate", "resample clips to this rate (Hz)",
        [](const EmbedOptions& o) { return num(o.dataset.sample_rate); },
        [](EmbedOptions& o, std::string_view v) {
@@ -157,11 +173,29 @@ const std::vector<Key>& keys() {
          long long i = 0;
          return parse_int(v, i) && i >= 0 && i <= 4096 && (o.sparse_points = int(i), true);
        }},
+      {"channel_epsilon", "pose (velocity) channels with a std (RMS) below this are not modelled",
+       [](const EmbedOptions& o) { return num(o.channel_epsilon); },
+       [](EmbedOptions& o, std::string_view v) {
+         double e = 0.0;
+         return parse_double(v, e) && e >= 0.0 && (o.channel_epsilon = e, true);
+       }},
+      {"threads", "training threads: 2 runs the connectivity term beside the GP terms, or 1",
+       [](const EmbedOptions& o) { return std::to_string(o.objective.threads); },
+       [](EmbedOptions& o, std::string_view v) {
+         long long i = 0;
+         return parse_int(v, i) && i >= 1 && i <= 2 && (o.objective.threads = int(i), true);
+       }},
   };
   return k;
 }
 
 }  // namespace
+
+std::vector<std::string> embed_option_keys() {
+  std::vector<std::string> out;
+  for (const Key& k : keys()) out.emplace_back(k.name);
+  return out;
+}
 
 Result<void> apply_embed_preset(EmbedOptions& o, std::string_view preset) {
   if (preset == "locomotion") {
@@ -244,7 +278,8 @@ Result<Embedding> embed(const Skeleton& skeleton, std::string skeleton_name,
     }
   }
   for (int r = 0; r < rows; ++r) {
-    for (int c : e.velocity_channels) od.velocity.push_back(d.velocity[size_t(r * d.velocity_dim + c)]);
+    for (int c : e.velocity_channels)
+      od.velocity.push_back(d.velocity[size_t(r * d.velocity_dim + c)]);
   }
 
   e.objective = options.objective;
@@ -261,8 +296,8 @@ Result<Embedding> embed(const Skeleton& skeleton, std::string skeleton_name,
   e.connectivity = objective->connectivity_stats(e.train.params);
 
   const auto t0 = std::chrono::steady_clock::now();
-  auto desc = build_model_desc(d, e.pose_channels, e.velocity_channels, e.objective,
-                               e.train.params, options.sparse_points, std::move(skeleton_name));
+  auto desc = build_model_desc(d, e.pose_channels, e.velocity_channels, e.objective, e.train.params,
+                               options.sparse_points, std::move(skeleton_name));
   if (!desc) return desc.error();
   e.model = std::move(*desc);
   e.precompute_seconds =
@@ -328,16 +363,17 @@ std::string embedding_report_json(const Embedding& e) {
     << ", \"dynamics_term\": " << (o.dynamics_term ? "true" : "false") << "}"
     << ",\n  \"objective_initial\": " << terms_json(e.train.initial_terms)
     << ",\n  \"objective_final\": " << terms_json(e.train.final_terms)
-    << ",\n  \"iterations\": " << e.train.iterations << ",\n  \"evaluations\": "
-    << e.train.evaluations << ",\n  \"train_seconds\": " << jnum(e.train.seconds)
+    << ",\n  \"iterations\": " << e.train.iterations
+    << ",\n  \"evaluations\": " << e.train.evaluations
+    << ",\n  \"train_seconds\": " << jnum(e.train.seconds)
     << ",\n  \"precompute_seconds\": " << jnum(e.precompute_seconds)
     << ",\n  \"stop_reason\": " << json_string(e.train.stop_reason)
     << ",\n  \"hyperparameters\": {\"alpha\": [" << jnum(m.alpha[0]) << ", " << jnum(m.alpha[1])
     << ", " << jnum(m.alpha[2]) << "], \"beta\": [" << jnum(m.beta[0]) << ", " << jnum(m.beta[1])
-    << ", " << jnum(m.beta[2]) << ", " << jnum(m.beta[3]) << "], \"mu_sigma\": "
-    << jnum(m.mu_sigma) << "}"
-    << ",\n  \"connectivity\": {\"kd_min\": " << jnum(c.min) << ", \"kd_softmin\": "
-    << jnum(c.softmin) << ", \"kd_mean\": " << jnum(c.mean)
+    << ", " << jnum(m.beta[2]) << ", " << jnum(m.beta[3]) << "], \"mu_sigma\": " << jnum(m.mu_sigma)
+    << "}"
+    << ",\n  \"connectivity\": {\"kd_min\": " << jnum(c.min)
+    << ", \"kd_softmin\": " << jnum(c.softmin) << ", \"kd_mean\": " << jnum(c.mean)
     << ", \"kd_mean_temporal_neighbors\": " << jnum(c.mean_temporal_neighbors)
     << ", \"kd_mean_between_clips\": " << jnum(c.mean_between_segments)
     << ", \"significant_eigenvalues\": " << c.significant_eigenvalues

@@ -173,12 +173,111 @@ TEST_CASE("manifest: each bad clip set and model field gives its own message") {
         "m.json: clip_sets[1].character: 'a' is clip_sets[0], expected a character");
   CHECK(f.error(head + R"("clip_sets": [{"name": "hero", "character": "hero"}]})") ==
         "m.json: clip_sets[0].name: 'hero' is already the name of characters[0]");
-  CHECK(f.error(head + R"("models": [{"name": "m", "kind": "embed"}]})") ==
-        "m.json: models[0].kind: unknown kind 'embed' (no model kinds exist yet in this "
-        "anima-bake)");
+  CHECK(f.error(head + R"("models": [{"name": "m", "kind": "gplvm"}]})") ==
+        "m.json: models[0].kind: expected 'embed', got 'gplvm'");
   CHECK(f.error(head + R"("models": [{"name": "m"}]})") ==
-        "m.json: models[0].kind: missing (no model kinds exist yet in this anima-bake)");
+        "m.json: models[0].kind: missing (expected 'embed')");
   CHECK(f.error(head + R"("models": {}})") == "m.json: models: expected an array, got object");
+}
+
+TEST_CASE("manifest: each bad embed field gives its own message") {
+  Fixture f;
+  const std::string head = R"({"anima_manifest": 1, "characters": [{"name": "hero", "source": )"
+                           R"("author"}], "clip_sets": [{"name": "set", "character": "hero"}], )";
+  auto model = [&](const std::string& fields) {
+    return f.error(head + R"("models": [{"name": "m", "kind": "embed", )" + fields + "}]}");
+  };
+  CHECK(model(R"("clips": ["walk"])") ==
+        "m.json: models[0].character: missing (expected the name of a character or a clip set)");
+  CHECK(model(R"("character": "hero", "clip_set": "set")") ==
+        "m.json: models[0].clip_set: give either character or clip_set, not both");
+  CHECK(model(R"("character": "ghost")") ==
+        "m.json: models[0].character: no character named 'ghost'");
+  CHECK(model(R"("character": "set")") ==
+        "m.json: models[0].character: 'set' is clip_sets[0], expected a character");
+  CHECK(model(R"("clip_set": "hero")") ==
+        "m.json: models[0].clip_set: 'hero' is characters[0], expected a clip set");
+  CHECK(model(R"("character": "hero", "clips": ["walk", "walk"])") ==
+        "m.json: models[0].clips[1]: 'walk' is listed twice");
+  CHECK(model(R"("character": "hero", "preset": "dance")") ==
+        "m.json: models[0].preset: expected 'locomotion' or 'strikes', got 'dance'");
+  CHECK(model(R"("character": "hero", "options": [1])") ==
+        "m.json: models[0].options: expected an object, got array");
+  CHECK(model(R"("character": "hero", "options": {"latent_dims": 3})")
+            .rfind("m.json: models[0].options.latent_dims: unknown embed option (expected "
+                   "latent_dim, mirror, ",
+                   0) == 0);
+  CHECK(model(R"("character": "hero", "options": {"latent_dim": null})") ==
+        "m.json: models[0].options.latent_dim: expected a number, true/false, a string or an "
+        "array of numbers, got null");
+  CHECK(model(R"("character": "hero", "options": {"dynamics_gamma": [0.005, "a"]})") ==
+        "m.json: models[0].options.dynamics_gamma[1]: expected a number, got string");
+  CHECK(model(R"("character": "hero", "options": {"dynamics_input": "a;b"})") ==
+        "m.json: models[0].options.dynamics_input: expected a non-empty string without control "
+        "characters or ';'");
+  CHECK(
+      model(R"("character": "hero", "latent_dim": 4)")
+          .rfind(
+              "m.json: models[0].latent_dim: unknown field (expected name, inputs, comment, kind, "
+              "character, clip_set, clips, preset, options)",
+              0) == 0);
+}
+
+TEST_CASE("manifest: embed models depend on their source pack and pass every option") {
+  Fixture f;
+  auto plan = f.plan(R"({
+    "anima_manifest": 1,
+    "models": [
+      {"name": "walk", "kind": "embed", "character": "humanoid", "clips": ["walk", "walk_turn"],
+       "preset": "locomotion",
+       "options": {"mirror": false, "iterations": 250, "connectivity_weight": 0.1,
+                   "gradient_tolerance": 1e-7, "dynamics_gamma": [0.005, 0.5, 0.0001],
+                   "dynamics_input": "previous_velocity", "scale_weight_with_n": true}},
+      {"name": "fromset", "kind": "embed", "clip_set": "set"}
+    ],
+    "clip_sets": [{"name": "set", "character": "humanoid"}],
+    "characters": [{"name": "humanoid", "source": "author"}]})");
+  REQUIRE_MESSAGE(plan.ok(), plan.error().message);
+  REQUIRE(plan->steps.size() == 4);
+  CHECK(plan->steps[0].id == "author humanoid");
+  CHECK(plan->steps[1].id == "clips set");
+  const BakeStep& walk = plan->steps[2];
+  CHECK(walk.id == "embed walk");
+  CHECK(walk.entry == "models[0]");
+  CHECK(walk.output == f.pack("walk"));
+  CHECK(walk.deps == std::vector<size_t>{0});
+  CHECK(walk.inputs == std::vector<std::string>{f.pack("humanoid")});
+  CHECK(walk.args == std::vector<std::string>{"embed",
+                                              f.pack("humanoid"),
+                                              "-o",
+                                              f.pack("walk"),
+                                              "--name",
+                                              "walk",
+                                              "--quiet",
+                                              "--clips",
+                                              "walk,walk_turn",
+                                              "--preset",
+                                              "locomotion",
+                                              "--set",
+                                              "connectivity_weight=0.1",
+                                              "--set",
+                                              "dynamics_gamma=0.005,0.5,0.0001",
+                                              "--set",
+                                              "dynamics_input=previous_velocity",
+                                              "--set",
+                                              "gradient_tolerance=0.0000001",
+                                              "--set",
+                                              "iterations=250",
+                                              "--set",
+                                              "mirror=false",
+                                              "--set",
+                                              "scale_weight_with_n=true"});
+  // (--set options come in key order, JSON objects being unordered; each key appears once.)
+  const BakeStep& set = plan->steps[3];
+  CHECK(set.id == "embed fromset");
+  CHECK(set.deps == std::vector<size_t>{1});
+  CHECK(set.args == std::vector<std::string>{"embed", f.pack("set"), "-o", f.pack("fromset"),
+                                             "--name", "fromset", "--quiet"});
 }
 
 TEST_CASE("manifest: characters expand to author and import steps") {
@@ -362,6 +461,23 @@ TEST_CASE("manifest: plan_content reads a folder's anima.json") {
   REQUIRE(!empty.ok());
   CHECK(empty.error().message ==
         (f.dir / "clips" / "anima.json").string() + ": no such manifest file");
+}
+
+TEST_CASE("manifest: the default content trains the walk and strikes models from the humanoid") {
+  const fs::path out = anima::test::scratch_dir("manifest_default_models");
+  auto plan = anima::bake::plan_content(anima::test::source_dir() + "/content", out.string());
+  REQUIRE_MESSAGE(plan.ok(), plan.error().message);
+  for (const char* name : {"walk", "strikes"}) {
+    const BakeStep* step = nullptr;
+    for (const BakeStep& s : plan->steps) {
+      if (s.id == std::string("embed ") + name) step = &s;
+    }
+    REQUIRE_MESSAGE(step != nullptr, name);
+    CHECK(step->output == (out / (std::string(name) + ".anpk")).string());
+    CHECK(step->inputs == std::vector<std::string>{(out / "humanoid.anpk").string()});
+    REQUIRE(step->deps.size() == 1);
+    CHECK(plan->steps[step->deps[0]].id == "author humanoid");
+  }
 }
 
 TEST_CASE("manifest: the default content is hermetic and bakes the humanoid") {

@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "anima/bake/import.h"
@@ -90,6 +91,69 @@ Args parse(int argc, char** argv) {
   std::exit(1);
 }
 
+// Reconstruction of the training data by the trained model, in units of each modelled
+// channel's standard deviation (RMS over channels and frames): at the training points, and at
+// the latent midpoint of every consecutive frame pair against the average of the two poses,
+// beside the RMS half-step between those poses (what a nearest-frame lookup would miss). A
+// jagged or folded embedding shows as a midpoint error near or above the half-step.
+struct Reconstruction {
+  double at_points = 0.0;
+  double at_midpoints = 0.0;
+  double half_step = 0.0;
+};
+
+Reconstruction reconstruction(const bl::Embedding& e) {
+  auto m = al::LatentModel::create(e.model);
+  if (!m) die(m.error().message);
+  al::LatentWorkspace ws(*m);
+  const bl::Dataset& d = e.dataset;
+  const int q = m->latent_dim(), dim = d.pose_dim, n = d.frame_count;
+  std::vector<double> sd(size_t(dim), 0.0), mean(size_t(dim), 0.0);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < dim; ++c) mean[size_t(c)] += d.pose[size_t(i * dim + c)] / n;
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < dim; ++c) {
+      const double v = d.pose[size_t(i * dim + c)] - mean[size_t(c)];
+      sd[size_t(c)] += v * v / n;
+    }
+  }
+  for (double& v : sd) v = std::sqrt(v);
+  std::vector<float> x(static_cast<size_t>(q)), y(static_cast<size_t>(dim));
+  Reconstruction r;
+  double sum_p = 0.0, sum_m = 0.0, sum_h = 0.0;
+  long count_p = 0, count_m = 0;
+  for (const bl::DatasetClip& c : d.clips) {
+    for (int t = c.start; t < c.start + c.count; ++t) {
+      const auto p0 = m->latent_point(t);
+      for (int k = 0; k < q; ++k) x[size_t(k)] = static_cast<float>(p0[size_t(k)]);
+      al::latent_pose_mean(*m, x, ws, y);
+      for (int ch : e.pose_channels) {
+        const double z = (y[size_t(ch)] - d.pose[size_t(t * dim + ch)]) / sd[size_t(ch)];
+        sum_p += z * z;
+        ++count_p;
+      }
+      if (t + 1 >= c.start + c.count) continue;
+      const auto p1 = m->latent_point(t + 1);
+      for (int k = 0; k < q; ++k)
+        x[size_t(k)] = static_cast<float>(0.5 * (p0[size_t(k)] + p1[size_t(k)]));
+      al::latent_pose_mean(*m, x, ws, y);
+      for (int ch : e.pose_channels) {
+        const double a = d.pose[size_t(t * dim + ch)], b = d.pose[size_t((t + 1) * dim + ch)];
+        const double z = (y[size_t(ch)] - 0.5 * (a + b)) / sd[size_t(ch)];
+        const double h = 0.5 * (b - a) / sd[size_t(ch)];
+        sum_m += z * z;
+        sum_h += h * h;
+        ++count_m;
+      }
+    }
+  }
+  r.at_points = std::sqrt(sum_p / std::max(count_p, 1L));
+  r.at_midpoints = std::sqrt(sum_m / std::max(count_m, 1L));
+  r.half_step = std::sqrt(sum_h / std::max(count_m, 1L));
+  return r;
+}
+
 void report_run(const char* label, const Skeleton& skeleton, const std::string& skeleton_name,
                 const std::vector<Clip>& clips, bl::EmbedOptions o, const std::string& out) {
   const auto t0 = Clock::now();
@@ -99,15 +163,17 @@ void report_run(const char* label, const Skeleton& skeleton, const std::string& 
   const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!e) die(e.error().message);
   const auto& c = e->connectivity;
+  const Reconstruction rec = reconstruction(*e);
   std::printf(
       "%s: frames %d q %d | iterations %d evaluations %d | wall %.1f s cpu %.1f s | "
       "%.3f s/eval wall, eig %.3f s | stop: %s | log posterior %.6g -> %.6g | K_d min %.3g "
-      "softmin %.3g mean %.3g neighbours %.3g between clips %.3g\n",
+      "softmin %.3g mean %.3g neighbours %.3g between clips %.3g | reconstruction (channel "
+      "std) at frames %.2g, at midpoints %.3f vs half-step %.3f\n",
       label, e->dataset.frame_count, e->objective.latent_dim, e->train.iterations,
       e->train.evaluations, wall, cpu, e->train.seconds / std::max(1, e->train.evaluations),
       c.eigendecomposition_seconds, e->train.stop_reason.c_str(), e->train.initial_terms.total(),
       e->train.final_terms.total(), c.min, c.softmin, c.mean, c.mean_temporal_neighbors,
-      c.mean_between_segments);
+      c.mean_between_segments, rec.at_points, rec.at_midpoints, rec.half_step);
   std::fflush(stdout);
   if (!out.empty()) {
     bake::PackWriter w;
@@ -163,8 +229,8 @@ int cmd_train(const Args& a) {
     if (!found) die("no clip named " + name);
   }
   if (clips.empty()) clips = asset->clips;
-  report_run(a.get("label", "train").c_str(), asset->skeleton, "skeleton", clips,
-             options_from(a), a.get("out"));
+  report_run(a.get("label", "train").c_str(), asset->skeleton, "skeleton", clips, options_from(a),
+             a.get("out"));
   return 0;
 }
 
@@ -178,7 +244,8 @@ Clip cmu_clip(const std::string& dir, const std::string& file, double seconds, S
   const Clip& c = asset->clips.at(0);
   const int j = c.joint_count();
   int last = c.frame_count() - 1;
-  if (seconds > 0.0) last = std::min(last, 1 + static_cast<int>(std::lround(seconds * c.sample_rate())));
+  if (seconds > 0.0)
+    last = std::min(last, 1 + static_cast<int>(std::lround(seconds * c.sample_rate())));
   std::vector<Transform> frames(c.frames().begin() + j, c.frames().begin() + (last + 1) * j);
   auto r = Clip::create(file.substr(0, file.size() - 4), c.sample_rate(), j, std::move(frames));
   if (!r) die(r.error().message);
@@ -246,21 +313,24 @@ int cmd_predict(const Args& a) {
   std::vector<std::string> names;
   std::vector<int16_t> parents;
   for (int j = 0; j < 23; ++j) {
-    names.push_back("j" + std::to_string(j));
+    std::string name = "j";  // (not "j" + to_string: GCC 12 warns falsely, -Wrestrict)
+    name += std::to_string(j);
+    names.push_back(std::move(name));
     parents.push_back(static_cast<int16_t>(j - 1));
   }
   auto skel = Skeleton::create(names, parents, std::vector<Transform>(23));
   if (!skel) die(skel.error().message);
-  std::printf("frames | pose mean | pose var | velocity root | velocity all+var | dynamics+var | "
-              "conditional | invert | sparse m=64 mean+var (microseconds per call)\n");
+  std::printf(
+      "frames | pose mean | pose var | velocity root | velocity all+var | dynamics+var | "
+      "conditional | invert | sparse m=64 mean+var (microseconds per call)\n");
   for (const std::string& s : sizes) {
     const int n = std::atoi(s.c_str());
     std::vector<Transform> f(static_cast<size_t>(n) * 23);
     for (int t = 0; t < n; ++t) {
       for (int j = 0; j < 23; ++j) {
         const float a1 = 0.2f * t + 0.7f * j, a2 = 0.13f * t - 0.3f * j;
-        f[size_t(t * 23 + j)].rotation =
-            glm::normalize(glm::quat(1.0f, 0.3f * std::sin(a1), 0.2f * std::cos(a2), 0.1f * std::sin(a1 + a2)));
+        f[size_t(t * 23 + j)].rotation = glm::normalize(
+            glm::quat(1.0f, 0.3f * std::sin(a1), 0.2f * std::cos(a2), 0.1f * std::sin(a1 + a2)));
       }
       f[size_t(t * 23)].translation = glm::vec3(0.02f * t, 1.0f + 0.05f * std::sin(0.3f * t), 0.0f);
     }
@@ -275,7 +345,8 @@ int cmd_predict(const Args& a) {
     if (!m) die(m.error().message);
     al::LatentWorkspace ws(*m);
     const int q = m->latent_dim();
-    std::vector<float> x(q), xp(q), xd(q), y(m->pose_dim()), yp(m->pose_dim()), v(m->velocity_dim()), xn(q);
+    std::vector<float> x(q), xp(q), xd(q), y(m->pose_dim()), yp(m->pose_dim()),
+        v(m->velocity_dim()), xn(q);
     auto at = [&](int i, std::vector<float>& out, float shift) {
       const auto p = m->latent_point((i * 7) % n);
       for (int k = 0; k < q; ++k) out[size_t(k)] = static_cast<float>(p[size_t(k)]) + shift;
@@ -337,8 +408,9 @@ int cmd_sparse(const Args& a) {
   if (!base) die(base.error().message);
   const int n = base->frame_count(), q = base->latent_dim();
   std::printf("model %s: %d frames, q %d\n", a.positional[0].c_str(), n, q);
-  std::printf("m | mean abs error / channel spread | max abs error | variance rel. error | "
-              "exact us/call | sparse us/call\n");
+  std::printf(
+      "m | mean abs error / channel spread | max abs error | variance rel. error | "
+      "exact us/call | sparse us/call\n");
   for (const std::string& s : split(a.get("points", "16,32,64,128,256"))) {
     const int m = std::atoi(s.c_str());
     // Rebuild the sparse block for m points with the bake-side code. The model does not store
@@ -383,7 +455,8 @@ int cmd_sparse(const Args& a) {
     int count = 0;
     for (int i = 0; i + 1 < n; i += 3) {
       const auto p0 = model->latent_point(i), p1 = model->latent_point(i + 1);
-      for (int k = 0; k < q; ++k) x[size_t(k)] = static_cast<float>(0.5 * (p0[size_t(k)] + p1[size_t(k)]));
+      for (int k = 0; k < q; ++k)
+        x[size_t(k)] = static_cast<float>(0.5 * (p0[size_t(k)] + p1[size_t(k)]));
       al::latent_pose_mean(*model, x, ws, ye);
       const double ve = al::latent_pose_variance(*model, x, ws);
       const double vs = al::latent_pose_sparse(*model, x, ws, ys, true);
@@ -419,7 +492,8 @@ int cmd_sparse(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) die("usage: anima-latent-bench train|cmu|predict|sparse ... (see the source header)");
+  if (argc < 2)
+    die("usage: anima-latent-bench train|cmu|predict|sparse ... (see the source header)");
   const std::string cmd = argv[1];
   const Args a = parse(argc, argv);
   if (cmd == "train") return cmd_train(a);

@@ -2,8 +2,9 @@
 //
 // A manifest (schema in docs/content-pipeline.md) lists characters (authored by a program built
 // into anima-bake, or imported from a BVH/glTF file), clip sets (clips selected from a character,
-// optionally resampled and mirrored) and models (a slot for kinds that later tools add; every
-// kind not registered in bake/src/content/manifest.cpp is an error). plan_content() validates the
+// optionally resampled and mirrored) and models (kind "embed": a latent motion model trained by
+// `anima-bake embed` on a character's or clip set's clips; every kind not registered in
+// bake/src/content/manifest.cpp is an error). plan_content() validates the
 // manifest and expands each entry into one BakeStep: exactly one output file, the input files it
 // reads (source files and other steps' outputs) and the anima-bake command line that makes it.
 // The same expansion feeds `anima-bake build` and the CMake function anima_add_content(), so a
@@ -32,6 +33,39 @@ inline constexpr int kMaxManifestDepth = 32;
 inline constexpr size_t kMaxManifestEntries = 10000;
 // The manifest read when plan_content() is given a folder.
 inline constexpr const char* kDefaultManifestName = "anima.json";
+
+// The keys a models[] "embed" entry accepts in its "options" object: exactly the keys of
+// `anima-bake embed --options` / --set (bake/src/latent/embed.cpp; a test keeps them equal). The
+// planner is built without the latent code, so it checks key names and value types only.
+inline constexpr std::string_view kEmbedOptionKeys[] = {
+    "latent_dim",
+    "mirror",
+    "connectivity_weight",
+    "connectivity_power",
+    "diffusion_rate",
+    "kd_clamp",
+    "distance_epsilon",
+    "neighbor_bonus",
+    "scale_diffusion_with_n",
+    "scale_weight_with_n",
+    "dynamics_gamma",
+    "dynamics_input",
+    "velocity_term",
+    "dynamics_term",
+    "first_frames_variance",
+    "iterations",
+    "gradient_tolerance",
+    "function_tolerance",
+    "max_seconds",
+    "seed",
+    "init_scale",
+    "init_jitter",
+    "sample_rate",
+    "max_frames",
+    "sparse_points",
+    "channel_epsilon",
+    "threads",
+};
 
 struct BakeStep {
   std::string id;                   // "<kind> <name>", e.g. "author humanoid"; unique in a plan

@@ -45,6 +45,8 @@ Result<void> apply_embed_preset(EmbedOptions& options, std::string_view preset);
 Result<void> set_embed_option(EmbedOptions& options, std::string_view key, std::string_view value);
 // One line per key: "key (default): meaning".
 std::string embed_option_help();
+// Every key set_embed_option accepts, in embed_option_help() order.
+std::vector<std::string> embed_option_keys();
 
 struct Embedding {
   Dataset dataset;
