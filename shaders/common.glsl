@@ -31,6 +31,7 @@ const uint kFlagSkinned = 1u;
 const uint kFlagGround = 2u;
 const uint kFlagUnlit = 4u;
 
+// The blend of a vertex's four world-space skinning matrices.
 mat4 skin_matrix(uvec4 j, vec4 w) {
   // Weights are normalised again so that 8-bit or float rounding never scales the mesh.
   w /= max(w.x + w.y + w.z + w.w, 1e-6);
@@ -58,7 +59,14 @@ vec3 sky_color(vec3 dir) {
   vec3 c = haze_color(up);
   // Below the horizon the sky fades into the fog colour the ground reaches far away.
   c = mix(c, frame.sky_horizon.rgb * 0.9, smoothstep(0.0, -0.2, up));
-  float sun = max(dot(dir, frame.light_dir.xyz), 0.0);
-  c += frame.light_color.rgb * (0.02 * pow(sun, 8.0) + 0.6 * pow(sun, 900.0));
+  // Glow sun^8 and disc sun^1024 by squaring: pow() is a log and an exp per pixel on a CPU
+  // rasterizer.
+  float s8 = max(dot(dir, frame.light_dir.xyz), 0.0);
+  s8 *= s8;
+  s8 *= s8;
+  s8 *= s8;
+  float s1024 = s8;
+  for (int i = 0; i < 7; ++i) s1024 *= s1024;
+  c += frame.light_color.rgb * (0.02 * s8 + 0.6 * s1024);
   return c;
 }

@@ -15,9 +15,9 @@ layout(location = 0) out vec4 out_color;
 
 #include "shadow.glsl"
 
-float grid_line(vec2 coord, float width) {
-  vec2 d = fwidth(coord);
-  vec2 g = abs(fract(coord - 0.5) - 0.5) / max(d, vec2(1e-5));
+// `d` is fwidth(coord), computed once by the caller for all three line sets.
+float grid_line(vec2 coord, vec2 d, float width) {
+  vec2 g = abs(fract(coord - 0.5) - 0.5) / d;
   float l = min(g.x, g.y);
   return 1.0 - clamp(l - width, 0.0, 1.0);
 }
@@ -31,12 +31,13 @@ void main() {
   albedo *= mix(0.92, 1.0, checker);
   // Lines fade out with distance before they alias.
   float fade = 1.0 - smoothstep(15.0, 60.0, dist);
-  float minor = grid_line(c, 0.5) * fade;
-  float major = grid_line(c / 5.0, 1.0) * (1.0 - smoothstep(40.0, 120.0, dist));
+  vec2 d = max(fwidth(c), vec2(1e-5));
+  float minor = grid_line(c, d, 0.5) * fade;
+  float major = grid_line(c * 0.2, d * 0.2, 1.0) * (1.0 - smoothstep(40.0, 120.0, dist));
   albedo = mix(albedo, albedo * 0.55, minor * 0.6);
   albedo = mix(albedo, vec3(0.16, 0.2, 0.26), major * 0.8);
   // The two axes through the origin.
-  vec2 axis = abs(c) / max(fwidth(c), vec2(1e-5));
+  vec2 axis = abs(c) / d;
   albedo = mix(albedo, vec3(0.55, 0.18, 0.16), (1.0 - clamp(axis.y - 1.0, 0.0, 1.0)) * 0.7);
   albedo = mix(albedo, vec3(0.18, 0.3, 0.6), (1.0 - clamp(axis.x - 1.0, 0.0, 1.0)) * 0.7);
   float ndl = max(frame.light_dir.y, 0.0);

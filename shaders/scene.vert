@@ -14,10 +14,11 @@ layout(location = 2) out vec3 v_albedo;
 layout(location = 3) out vec4 v_light;
 
 void main() {
-  mat4 m = draw.model;
-  if ((draw.flags & kFlagSkinned) != 0u) m = m * skin_matrix(in_joints, in_weights);
-  vec4 world = m * vec4(in_position, 1.0);
-  v_world = world.xyz;
+  // Skinning matrices are in world space already (the model matrix is folded in on the CPU).
+  mat4 m = (draw.flags & kFlagSkinned) != 0u ? skin_matrix(in_joints, in_weights) : draw.model;
+  // Every matrix here is affine: the w row is never computed.
+  vec3 world = (m * vec4(in_position, 1.0)).xyz;
+  v_world = world;
   // Skinning and prop matrices are rigid or uniformly scaled, so mat3(m) keeps normals correct
   // up to length, which the fragment shader normalises.
   v_normal = mat3(m) * in_normal;
@@ -28,6 +29,6 @@ void main() {
   vec3 n = normalize(v_normal);
   float cos_l = clamp(dot(n, frame.light_dir.xyz), 0.0, 1.0);
   float texel_m = frame.light_dir.w * 2.0 * frame.fog.w;
-  v_light = frame.light_view_proj * vec4(world.xyz + n * texel_m * (1.5 + 2.0 * (1.0 - cos_l)), 1.0);
-  gl_Position = frame.view_proj * world;
+  v_light = frame.light_view_proj * vec4(world + n * texel_m * (1.5 + 2.0 * (1.0 - cos_l)), 1.0);
+  gl_Position = frame.view_proj * vec4(world, 1.0);
 }

@@ -11,6 +11,7 @@ if(TARGET anima-game)
     ANIMA_GAME_SCRIPTS="${CMAKE_SOURCE_DIR}/samples/game/scripts"
     ANIMA_PACKS_DIR="${CMAKE_BINARY_DIR}/packs")
   # The scenes use build/packs/humanoid.anpk when the content build (part of ALL) has made it,
-  # else the built-in rig; the dependency is not forced so the tests build without the bake tool.
-  add_dependencies(anima_render_tests anima-game)
+  # else the built-in rig; the content dependency is not forced. The latent-view test trains its
+  # own small model pack with anima-bake embed at test time.
+  add_dependencies(anima_render_tests anima-game anima-bake)
 endif()

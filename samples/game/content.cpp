@@ -99,7 +99,7 @@ anima::Result<void> load_pack(const std::string& path, Content& content) {
     }
     finish(a, mesh ? &mesh->mesh : nullptr);
     std::string latent_error;
-    a.latent = LatentView::open(*pack, *a.model, latent_error);
+    a.latents = LatentView::open_all(*pack, *a.model, latent_error);
     if (!latent_error.empty()) return anima::make_error(path + ": " + latent_error);
     content.characters.push_back(std::move(a));
     ++added;
@@ -114,11 +114,11 @@ anima::Result<void> finish_content(Content& content) {
     if (!pack) return anima::make_error(path + ": " + pack.error().message);
     bool used = false;
     for (CharacterAsset& a : content.characters) {
-      if (a.latent) continue;
       std::string error;
-      a.latent = LatentView::open(*pack, *a.model, error);
+      auto views = LatentView::open_all(*pack, *a.model, error);
       if (!error.empty()) return anima::make_error(path + ": " + error);
-      used = used || a.latent != nullptr;
+      used = used || !views.empty();
+      for (auto& v : views) a.latents.push_back(std::move(v));
     }
     if (!used) {
       return anima::make_error(path +

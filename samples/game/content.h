@@ -2,9 +2,10 @@
 //
 // A pack contributes one character per SKEL section that has a CLIP set: the model, a skinned
 // mesh (its MESH section when bound to that skeleton, else a generated bone-capsule body) and,
-// when the pack carries one, a latent model for the HUD's latent view. A model pack (SKEL + LATM,
-// no clips, as `anima-bake embed` writes) adds its latent model to the character of the same
-// skeleton name, whichever order the packs load in (finish_content). Pack errors are returned as
+// the latent models the pack carries, for the HUD's latent view. A model pack (SKEL + LATM, no
+// clips, as `anima-bake embed` writes) adds its latent models to the character of the same
+// skeleton name, whichever order the packs load in (finish_content); a character may have
+// several (the default content has `walk` and `strikes`). Pack errors are returned as
 // one line "PATH: <reader message>". Loading happens once at start-up.
 #pragma once
 
@@ -26,7 +27,10 @@ struct CharacterAsset {
   std::vector<glm::mat4> inverse_bind;
   bool generated_mesh = false;
   bool has_vertex_colors = false;
-  std::unique_ptr<LatentView> latent;  // null without a latent model
+  // The latent models trained on this character (none: no latent view). The HUD shows the one
+  // trained on the clip on show (`latent_shown`, kept while the clip is in none of them).
+  std::vector<std::unique_ptr<LatentView>> latents;
+  int latent_shown = 0;
   // Levels of detail: the mesh, and two clustered copies for distant characters.
   static constexpr int kLods = 3;
   MeshData lods[kLods - 1];

@@ -71,6 +71,7 @@ Game::Game(Content& content, const GameOptions& options)
   }
   viewer_local_.resize(max_joints);
   viewer_model_.resize(max_joints);
+  skin_scratch_.resize(max_joints);
   scratch_model_.resize(max_joints);
   viewer_.asset = hero_asset;
 
@@ -475,7 +476,12 @@ void Game::build_frame(FrameData& frame, std::span<glm::mat4> joints, float aspe
       // Distant characters use the clustered meshes; their matrices are computed all the same
       // (the latent view and tests read poses, not pixels).
       const int lod = distance < 7.0f * scale ? 0 : distance < 15.0f * scale ? 1 : 2;
-      anima::skinning_matrices(model, a.inverse_bind, joints.subspan(next_joint, n));
+      // World-space skinning matrices: the vertex shaders then skip the model matrix (a 4x4
+      // product per vertex on a CPU rasterizer), and the mapped buffer is only written.
+      std::span<glm::mat4> skin(skin_scratch_.data(), n);
+      anima::skinning_matrices(model, a.inverse_bind, skin);
+      std::span<glm::mat4> out = joints.subspan(next_joint, n);
+      for (uint32_t i = 0; i < n; ++i) out[i] = world * skin[i];
       DrawItem d;
       d.mesh = a.gpu_mesh[lod];
       // Shadows need less detail than the body, and only the shadow map's area gets them.

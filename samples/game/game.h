@@ -153,6 +153,7 @@ class Game {
   // Viewer scratch (sized to the largest skeleton once).
   std::vector<anima::Transform> viewer_local_;
   std::vector<glm::mat4> viewer_model_;
+  std::vector<glm::mat4> skin_scratch_;  // one character's skinning matrices before the world
   std::vector<glm::mat4> scratch_model_;
 
  public:

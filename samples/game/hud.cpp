@@ -5,8 +5,10 @@
 #include <backends/imgui_impl_vulkan.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string_view>
 
 namespace game {
 namespace {
@@ -101,6 +103,7 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   }
   ImGui::NewFrame();
   active_ = true;
+  latent_info_.drawn = false;
   if (!game.hud_visible()) {
     ImGui::Render();
     return;
@@ -149,6 +152,7 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
     ImGui::SameLine();
     ImGui::Checkbox("steering", &game.show_steering());
   }
+  hud_bottom_ = ImGui::GetWindowPos().y + ImGui::GetWindowSize().y;
   ImGui::End();
 
   if (game.mode() == Mode::kViewer) viewer_panel(game);
@@ -192,8 +196,9 @@ void Hud::viewer_panel(Game& game) {
   }
   const CharacterAsset& a = content.characters[size_t(v.asset)];
   ImGui::TextDisabled("%s", a.source.c_str());
-  ImGui::TextDisabled("%d joints, %zu clips, %s mesh (%u / %u / %u triangles)",
-                      a.model->skeleton().joint_count(), a.model->clips().size(),
+  ImGui::TextDisabled("%d joints, %zu clips", a.model->skeleton().joint_count(),
+                      a.model->clips().size());
+  ImGui::TextDisabled("%s mesh, LODs %u / %u / %u triangles",
                       a.generated_mesh ? "generated" : "pack", a.triangles[0], a.triangles[1],
                       a.triangles[2]);
   const auto clips = a.model->clips();
@@ -226,15 +231,45 @@ void Hud::latent_panel(Game& game) {
   const bool viewer = game.mode() == Mode::kViewer;
   const int asset = viewer ? game.viewer().asset : game.hero().asset;
   CharacterAsset& a = game.content().characters[size_t(asset)];
-  if (!a.latent) return;
-  LatentView& lv = *a.latent;
+  if (a.latents.empty()) return;
+  // The clip on show: the hero's current clip and time, or the viewer's.
+  std::string_view clip;  // the model's clip name: no copy per frame
+  float time = 0.0f;
+  if (viewer) {
+    clip = a.model->clips()[size_t(game.viewer().clip)].name();
+    time = game.viewer().time;
+  } else {
+    const auto st = game.hero().character.locomotion().status();
+    if (st.clip >= 0) clip = a.model->clips()[size_t(st.clip)].name(), time = st.clip_time;
+  }
+  // The model trained on it, else the one shown last.
+  glm::vec2 cur;
+  bool found = false;
+  for (size_t i = 0; i < a.latents.size() && !clip.empty(); ++i) {
+    if (a.latents[i]->locate(clip, time, cur)) {
+      a.latent_shown = int(i);
+      found = true;
+      break;
+    }
+  }
+  a.latent_shown = std::clamp(a.latent_shown, 0, int(a.latents.size()) - 1);
+  LatentView& lv = *a.latents[size_t(a.latent_shown)];
   lv.refine(lv.cells_per_frame());
   ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,
-                          ImVec2(1, 1));
+  if (viewer) {
+    // The viewer's panel fills the right side: below the (short) status window instead.
+    ImGui::SetNextWindowPos(ImVec2(10, hud_bottom_ + 10), ImGuiCond_Always);
+  } else {
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10),
+                            ImGuiCond_Always, ImVec2(1, 1));
+  }
   ImGui::SetNextWindowBgAlpha(0.85f);
   ImGui::Begin("Latent view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
   ImGui::TextDisabled("%s", lv.description().c_str());
+  if (a.latents.size() > 1) {
+    ImGui::TextDisabled("model %d of %zu (the one trained on the clip on show)",
+                        a.latent_shown + 1, a.latents.size());
+  }
   const glm::vec2 lo = lv.lo(), hi = lv.hi();
   const float size = 220.0f;
   const ImVec2 o = ImGui::GetCursorScreenPos();
@@ -263,23 +298,29 @@ void Hud::latent_panel(Game& game) {
   }
   const auto& pts = lv.points();
   const auto& clips = lv.point_clips();
-  for (size_t i = 0; i < pts.size(); ++i)
-    dl->AddCircleFilled(to_screen(pts[i]), 2.0f, clip_colour(clips[i]));
-  // The marker: the training frame of the clip on show.
-  std::string clip;
-  float time = 0.0f;
-  if (viewer) {
-    clip = a.model->clips()[size_t(game.viewer().clip)].name();
-    time = game.viewer().time;
-  } else {
-    const auto st = game.hero().character.locomotion().status();
-    if (st.clip >= 0) clip = a.model->clips()[size_t(st.clip)].name(), time = st.clip_time;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    // Squares, not circles: two triangles each instead of an anti-aliased fan of about thirty,
+    // which a CPU rasterizer (lavapipe) pays for per frame and per point.
+    const ImVec2 c = to_screen(pts[i]);
+    dl->AddRectFilled(ImVec2(c.x - 2.0f, c.y - 2.0f), ImVec2(c.x + 2.0f, c.y + 2.0f),
+                      clip_colour(clips[i]));
   }
-  glm::vec2 cur;
-  const bool found = !clip.empty() && lv.locate(clip, time, cur);
+  // The marker: the training frame of the clip on show.
   if (found) dl->AddCircle(to_screen(cur), 6.0f, IM_COL32(255, 255, 255, 255), 12, 2.0f);
+  latent_info_.drawn = true;
+  latent_info_.description = lv.description();
+  latent_info_.models = int(a.latents.size());
+  latent_info_.x0 = o.x, latent_info_.y0 = o.y;
+  latent_info_.x1 = o.x + size, latent_info_.y1 = o.y + size;
+  latent_info_.marker = found;
+  if (found) latent_info_.marker_x = to_screen(cur).x, latent_info_.marker_y = to_screen(cur).y;
+  latent_info_.cells_done = lv.cells_done();
+  latent_info_.cells_total = LatentView::kGrid * LatentView::kGrid;
   ImGui::Dummy(ImVec2(size, size));
-  if (!found) ImGui::TextDisabled("'%s' is not in the training set", clip.c_str());
+  if (!found) {
+    ImGui::TextDisabled("'%.*s' is in no latent model's training set", int(clip.size()),
+                        clip.data());
+  }
   // Legend in two columns (colours repeat after eight clips).
   ImGui::Columns(2, nullptr, false);
   for (size_t c = 0; c < lv.clip_names().size() && c < 24; ++c) {

@@ -23,6 +23,18 @@ struct FrameStats {
   uint32_t drawn_main = 0, drawn_shadow = 0;  // draws after culling
 };
 
+// Where the latent panel was drawn in the last built frame (pixels, top-left origin), for the
+// --report summary and the render tests.
+struct LatentPanelInfo {
+  bool drawn = false;
+  std::string description;  // of the model shown
+  int models = 0;            // latent models of the character
+  float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the embedding plot
+  bool marker = false;                   // the ring on the frame on show
+  float marker_x = 0, marker_y = 0;
+  int cells_done = 0, cells_total = 0;  // variance image cells computed so far
+};
+
 class Hud final : public Overlay {
  public:
   // `window` is null when headless.
@@ -34,6 +46,7 @@ class Hud final : public Overlay {
   void draw(VkCommandBuffer cmd) override;
   bool wants_mouse() const;
   bool wants_keyboard() const;
+  const LatentPanelInfo& latent_info() const { return latent_info_; }
 
  private:
   Hud() = default;
@@ -43,6 +56,8 @@ class Hud final : public Overlay {
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   bool glfw_ = false;
   bool active_ = false;  // a frame was built and must be rendered
+  LatentPanelInfo latent_info_;
+  float hud_bottom_ = 0.0f;  // lower edge of the status window
 };
 
 }  // namespace game

@@ -7,20 +7,22 @@
 
 namespace game {
 
-std::unique_ptr<LatentView> LatentView::open(const anima::Pack& pack,
-                                             const anima::CharacterModel& model,
-                                             std::string& error) {
+std::vector<std::unique_ptr<LatentView>> LatentView::open_all(const anima::Pack& pack,
+                                                              const anima::CharacterModel& model,
+                                                              std::string& error) {
+  std::vector<std::unique_ptr<LatentView>> out;
   for (const anima::PackSection* s : pack.find_all(anima::latent::kSectionLatentModel)) {
     auto m = anima::latent::decode_latent_model(*s);
     if (!m) {
       error = m.error().message;
-      return nullptr;
+      return {};
     }
     if (m->desc().skeleton != model.name() || m->joint_count() != model.skeleton().joint_count() ||
         m->latent_dim() < 1 || m->frame_count() < 1) {
       continue;
     }
     std::unique_ptr<LatentView> v(new LatentView());
+    v->name_ = s->name;
     v->model_ = std::move(m).value();
     v->ws_ = anima::latent::LatentWorkspace(v->model_);
     const int n = v->model_.frame_count();
@@ -45,16 +47,16 @@ std::unique_ptr<LatentView> LatentView::open(const anima::Pack& pack,
     v->hi_ = hi + pad;
     v->variance_.assign(size_t(kGrid * kGrid), std::numeric_limits<float>::quiet_NaN());
     v->x_.assign(size_t(q), 0.0f);
-    return v;
+    out.push_back(std::move(v));
   }
-  return nullptr;
+  return out;
 }
 
 std::string LatentView::description() const {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%s: %d frames, %d-D latent space, %zu clips",
-                model_.desc().skeleton.c_str(), model_.frame_count(), model_.latent_dim(),
-                clip_names_.size());
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "'%s' for %s: %d frames, %d-D latent space, %zu clips",
+                name_.c_str(), model_.desc().skeleton.c_str(), model_.frame_count(),
+                model_.latent_dim(), clip_names_.size());
   return buf;
 }
 

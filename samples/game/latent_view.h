@@ -27,11 +27,13 @@ class LatentView {
  public:
   static constexpr int kGrid = 20;
 
-  // The first LATM section of `pack` whose skeleton is `model`'s, or nullptr (none, or broken:
-  // then `error` names the section and reason).
-  static std::unique_ptr<LatentView> open(const anima::Pack& pack,
-                                          const anima::CharacterModel& model, std::string& error);
+  // Every LATM section of `pack` whose skeleton is `model`'s, in file order; empty when there is
+  // none, or when one is broken (then `error` names the section and reason).
+  static std::vector<std::unique_ptr<LatentView>> open_all(const anima::Pack& pack,
+                                                           const anima::CharacterModel& model,
+                                                           std::string& error);
 
+  const std::string& name() const { return name_; }  // the LATM section's name
   std::string description() const;
   const std::vector<glm::vec2>& points() const { return points_; }
   const std::vector<int>& point_clips() const { return point_clips_; }  // index into clip_names
@@ -42,6 +44,7 @@ class LatentView {
   void refine(int cells);
   // About 4 million multiply-adds of variance work per frame: 1 to 16 cells.
   int cells_per_frame() const;
+  int cells_done() const { return next_cell_; }
   // Row-major kGrid x kGrid, bottom row first; NaN where not computed yet.
   const std::vector<float>& variance() const { return variance_; }
   // The latent point of frame `time` of the training clip named `clip`; false when the model was
@@ -49,6 +52,7 @@ class LatentView {
   bool locate(std::string_view clip, float time, glm::vec2& out) const;
 
  private:
+  std::string name_;
   anima::latent::LatentModel model_;
   anima::latent::LatentWorkspace ws_;
   std::vector<glm::vec2> points_;

@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
   // Content and scripts first: a bad pack must fail the same way with or without a GPU.
   game::Content content;
   if (auto r = load_content(o, content); !r) return fail(r.error().message);
+  for (const game::CharacterAsset& a : content.characters) {
+    for (const auto& v : a.latents) std::printf("latent model %s\n", v->description().c_str());
+  }
   std::optional<game::InputScript> script;
   if (!o.input.empty()) {
     auto s = game::InputScript::load(o.input);
@@ -300,6 +303,16 @@ int main(int argc, char** argv) {
       const auto& ha = content.characters[size_t(h.asset)];
       f << "hero_triangles=" << ha.triangles[0] << "/" << ha.triangles[1] << "/" << ha.triangles[2]
         << "\ndraws_main=" << R.drawn_main() << "\ndraws_shadow=" << R.drawn_shadow() << "\n";
+      const game::LatentPanelInfo& li = (*hud)->latent_info();
+      if (li.drawn) {
+        f << "latent=" << li.description << "\nlatent_models=" << li.models << "\nlatent_plot=" << li.x0 << ',' << li.y0 << ','
+          << li.x1 << ',' << li.y1 << "\nlatent_cells=" << li.cells_done << '/' << li.cells_total
+          << "\nlatent_marker=";
+        if (li.marker) f << li.marker_x << ',' << li.marker_y;
+        f << "\n";
+      } else {
+        f << "latent=none\n";
+      }
       f << "prop_hits=" << hits
         << "\nshadow_filter=" << (R.shadow_filtered() ? "linear" : "nearest") << "\n";
       if (!f) status = fail(o.report + ": cannot write the report");

@@ -115,7 +115,9 @@ class Renderer {
   // Waits for the slot, acquires the next target image. Returns false when the frame must be
   // skipped (window minimised, swapchain being recreated).
   anima::Result<bool> begin_frame(uint32_t window_width, uint32_t window_height);
-  std::span<glm::mat4> joints();  // this slot's skinning matrices; [0] is always identity
+  // This slot's skinning matrices, in world space (skinned draws ignore DrawItem::model in the
+  // shaders); [0] is always identity.
+  std::span<glm::mat4> joints();
   // Records and submits; with `capture`, the offscreen image is copied for read_pixels().
   anima::Result<void> end_frame(const FrameData& frame, Overlay* overlay, bool capture = false);
   // Waits for the GPU and returns the captured frame as tightly packed RGBA8 rows (top first).

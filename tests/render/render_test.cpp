@@ -320,3 +320,185 @@ TEST_CASE("the game quits cleanly after N frames with no Vulkan validation error
   CHECK(r.out.find("vulkan validation: 0 errors, 0 warnings") != std::string::npos);
   CHECK(r.err.find("validation") == std::string::npos);
 }
+
+namespace {
+
+// "x0,y0,x1,y1" or "x,y" from a report value.
+std::vector<float> numbers(const std::string& s) {
+  std::vector<float> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(std::stof(item));
+  return out;
+}
+
+// Pixels in the box within `tol` (every channel) of the 8-bit colour `rgb`.
+int count_colour(const Image& img, int x0, int y0, int x1, int y1, glm::ivec3 rgb, int tol) {
+  int n = 0;
+  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
+    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) {
+      const unsigned char* p = &img.px[size_t(y * img.w + x) * 3];
+      n += std::abs(p[0] - rgb.x) <= tol && std::abs(p[1] - rgb.y) <= tol &&
+           std::abs(p[2] - rgb.z) <= tol;
+    }
+  }
+  return n;
+}
+
+// Trains a small latent model pack of `clips` of the humanoid with anima-bake embed (well under a
+// second for a few clips and 20 iterations) into dir/NAME.anpk.
+fs::path make_latent_model(const fs::path& humanoid, const fs::path& dir, const std::string& name,
+                           const std::string& clips) {
+  const fs::path model = dir / (name + ".anpk");
+  const fs::path log = dir / (name + "-embed.txt");
+  const std::string cmd = quote(anima::test::bin_dir() + "/anima-bake") + " embed " +
+                          quote(humanoid.string()) + " --clips " + clips +
+                          " --iterations 20 --quiet -o " + quote(model.string()) + " >" +
+                          quote(log.string()) + " 2>&1";
+  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, slurp(log));
+  return model;
+}
+
+// The baked humanoid and the bake tool, or "" (and a skip message).
+fs::path humanoid_for_latent_tests() {
+  const fs::path humanoid = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
+  const std::string bake = anima::test::bin_dir() + "/anima-bake";
+  if (!fs::exists(humanoid) || !fs::exists(bake)) {
+    MESSAGE("ANIMA-SKIP: needs " << humanoid.string() << " and " << bake);
+    return {};
+  }
+  return humanoid;
+}
+
+}  // namespace
+
+TEST_CASE("a latent model pack shows the latent view: clip-coloured points, variance, marker") {
+  const fs::path humanoid = humanoid_for_latent_tests();
+  if (humanoid.empty()) return;
+  const fs::path dir = anima::test::scratch_dir("render_latent");
+  const fs::path model = make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
+
+  // The hero walks (a clip the model was trained on) with the HUD on.
+  const std::string scene = " --headless --frames 60 --width 1280 --height 720 --input " +
+                            quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt");
+  const Run with = run_game("--pack " + quote(humanoid.string()) + " --pack " +
+                                quote(model.string()) + scene + " --screenshot " +
+                                quote((dir / "with.png").string()) + " --report " +
+                                quote((dir / "with.txt").string()),
+                            dir);
+  INFO(with.err);
+  REQUIRE(with.status == 0);
+  CHECK(with.out.find("latent model 'walk-model' for humanoid: ") != std::string::npos);
+  const auto kv = read_report(dir / "with.txt");
+  CHECK(kv.at("hero_clip").rfind("walk", 0) == 0);
+  REQUIRE(kv.at("latent").rfind("'walk-model' for humanoid: ", 0) == 0);
+  CHECK(kv.at("latent").find("2 clips") != std::string::npos);
+  CHECK(kv.at("latent_models") == "1");
+  CHECK(kv.at("latent_cells") == "400/400");  // the variance image is complete after 60 frames
+  const std::vector<float> plot = numbers(kv.at("latent_plot"));
+  REQUIRE(plot.size() == 4);
+  const std::vector<float> marker = numbers(kv.at("latent_marker"));
+  REQUIRE(marker.size() == 2);
+  const int x0 = int(plot[0]), y0 = int(plot[1]), x1 = int(plot[2]), y1 = int(plot[3]);
+  CAPTURE(kv.at("latent_plot"));
+  REQUIRE(x0 >= 0);
+  REQUIRE(y0 >= 0);
+  REQUIRE(x1 <= 1280);
+  REQUIRE(y1 <= 720);
+  REQUIRE(x1 - x0 > 100);
+  CHECK(marker[0] >= plot[0]);
+  CHECK(marker[0] <= plot[2]);
+  CHECK(marker[1] >= plot[1]);
+  CHECK(marker[1] <= plot[3]);
+
+  const Image img = load_png(dir / "with.png");
+  REQUIRE(img.w == 1280);
+  // Points coloured by clip: walk red, walk_turn_left_gentle blue (hud.cpp's first two colours).
+  const glm::ivec3 walk(230, 90, 70), turn(70, 150, 230);
+  const int walk_px = count_colour(img, x0, y0, x1, y1, walk, 12);
+  const int turn_px = count_colour(img, x0, y0, x1, y1, turn, 12);
+  CAPTURE(walk_px);
+  CAPTURE(turn_px);
+  CHECK(walk_px > 100);
+  CHECK(turn_px > 100);
+  // The variance background: blue-grey cells (g, g, g + 20) of several levels, i.e. computed and
+  // not uniform (an unfilled grid is one flat grey).
+  std::vector<int> levels(256, 0);
+  int background = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      const unsigned char* p = &img.px[size_t(y * img.w + x) * 3];
+      if (std::abs(p[0] - p[1]) <= 1 && std::abs(p[2] - p[0] - 20) <= 2) {
+        ++levels[p[0]], ++background;
+      }
+    }
+  }
+  int distinct = 0, lo = 255, hi = 0;
+  for (int g = 0; g < 256; ++g) {
+    if (levels[size_t(g)] < 50) continue;  // a level that fills at least part of one cell
+    ++distinct, lo = std::min(lo, g), hi = std::max(hi, g);
+  }
+  CAPTURE(background);
+  CAPTURE(distinct);
+  CAPTURE(lo);
+  CAPTURE(hi);
+  CHECK(background > (x1 - x0) * (y1 - y0) / 2);
+  CHECK(distinct >= 8);
+  CHECK(hi - lo > 60);
+  // The marker: a white ring around the reported point.
+  const int mx = int(marker[0]), my = int(marker[1]);
+  const int ring = count_colour(img, mx - 8, my - 8, mx + 9, my + 9, glm::ivec3(255), 20);
+  CAPTURE(ring);
+  CHECK(ring > 15);
+
+  // Without the model pack: no panel, and the same box holds none of its colours.
+  const Run without = run_game("--pack " + quote(humanoid.string()) + scene + " --screenshot " +
+                                   quote((dir / "without.png").string()) + " --report " +
+                                   quote((dir / "without.txt").string()),
+                               dir);
+  REQUIRE(without.status == 0);
+  CHECK(read_report(dir / "without.txt").at("latent") == "none");
+  CHECK(without.out.find("latent model") == std::string::npos);
+  const Image plain = load_png(dir / "without.png");
+  REQUIRE(plain.w == 1280);
+  CHECK(count_colour(plain, x0, y0, x1, y1, walk, 12) < 10);
+  CHECK(count_colour(plain, x0, y0, x1, y1, turn, 12) < 10);
+  CHECK(count_colour(plain, mx - 8, my - 8, mx + 9, my + 9, glm::ivec3(255), 20) < 5);
+}
+
+TEST_CASE("the latent view follows the viewer's clip, across several latent models") {
+  const fs::path humanoid = humanoid_for_latent_tests();
+  if (humanoid.empty()) return;
+  const fs::path dir = anima::test::scratch_dir("render_latent_viewer");
+  const fs::path walk = make_latent_model(humanoid, dir, "walk-model", "walk,run");
+  const fs::path strike = make_latent_model(humanoid, dir, "strike-model", "punch_forward,kick");
+  // The viewer starts on clip 0 (idle, in neither model); each S tap selects the next clip:
+  // 1 walk, 9 punch_forward.
+  auto view = [&](int taps, const std::string& name) {
+    const fs::path script = dir / (name + ".txt");
+    {
+      std::ofstream f(script);
+      for (int i = 0; i < taps; ++i) f << 0.1 * (i + 1) << " key s tap\n";
+    }
+    const Run r = run_game("--pack " + quote(humanoid.string()) + " --pack " +
+                               quote(walk.string()) + " --pack " + quote(strike.string()) +
+                               " --headless --viewer --frames 75 --width 1280 --height 720 "
+                               "--input " +
+                               quote(script.string()) + " --report " +
+                               quote((dir / (name + "-report.txt")).string()),
+                           dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    return read_report(dir / (name + "-report.txt"));
+  };
+  const auto idle = view(0, "idle");
+  CHECK(idle.at("mode") == "viewer");
+  CHECK(idle.at("latent_models") == "2");
+  CHECK(idle.at("latent_marker").empty());  // idle is in neither training set
+  const auto on_walk = view(1, "walk");
+  CHECK(on_walk.at("latent").rfind("'walk-model' for humanoid", 0) == 0);
+  CHECK_FALSE(on_walk.at("latent_marker").empty());
+  const auto on_punch = view(9, "punch");
+  CHECK(on_punch.at("latent").rfind("'strike-model' for humanoid", 0) == 0);
+  CHECK_FALSE(on_punch.at("latent_marker").empty());
+}
