@@ -15,6 +15,10 @@ layout(location = 0) out vec4 out_color;
 
 #include "shadow.glsl"
 
+// 1 for the tile under the shadow map's footprint, 0 for the rest of the plane, which the shadow
+// map never reaches (see ground.vert): those pixels skip the lookup.
+layout(constant_id = 0) const int kShadowed = 1;
+
 // `d` is fwidth(coord), computed once by the caller for all three line sets.
 float grid_line(vec2 coord, vec2 d, float width) {
   vec2 g = abs(fract(coord - 0.5) - 0.5) / d;
@@ -41,7 +45,7 @@ void main() {
   albedo = mix(albedo, vec3(0.55, 0.18, 0.16), (1.0 - clamp(axis.y - 1.0, 0.0, 1.0)) * 0.7);
   albedo = mix(albedo, vec3(0.18, 0.3, 0.6), (1.0 - clamp(axis.x - 1.0, 0.0, 1.0)) * 0.7);
   float ndl = max(frame.light_dir.y, 0.0);
-  vec3 color = albedo * (frame.sky_zenith.rgb * 0.75 + frame.light_color.rgb * (ndl * sun_visibility()));
+  vec3 color = albedo * (frame.sky_zenith.rgb * 0.75 + frame.light_color.rgb * (ndl * (kShadowed != 0 ? sun_visibility() : 1.0)));
   float fog = 1.0 - exp2(-1.4427 * frame.fog.x * dist);
   out_color = vec4(to_display(mix(color, haze_color(0.02), clamp(fog, 0.0, 1.0))), 1.0);
 }

@@ -47,7 +47,7 @@ glm::vec3 OrbitCamera::forward() const {
 
 SceneGeometry make_scene_geometry() {
   SceneGeometry g;
-  g.ground = make_ground(200.0f);
+  g.ground = make_ground(kGroundHalfSize);
   // The punching cylinder: a padded column on a heavy base.
   g.cylinder = make_box({0.42f, 0.06f, 0.42f}, {0.18f, 0.18f, 0.2f});
   MeshData column =
@@ -474,8 +474,9 @@ void Game::build_frame(FrameData& frame, std::span<glm::mat4> joints, float aspe
       const float distance = glm::length(centre - view_.eye);
       const float scale = a.height / 1.8f;
       // Distant characters use the clustered meshes; their matrices are computed all the same
-      // (the latent view and tests read poses, not pixels).
-      const int lod = distance < 7.0f * scale ? 0 : distance < 15.0f * scale ? 1 : 2;
+      // (the latent view and tests read poses, not pixels). The default camera stays 4.7 m from
+      // the hero, inside the full mesh's 6 m.
+      const int lod = distance < 6.0f * scale ? 0 : distance < 12.0f * scale ? 1 : 2;
       // World-space skinning matrices: the vertex shaders then skip the model matrix (a 4x4
       // product per vertex on a CPU rasterizer), and the mapped buffer is only written.
       std::span<glm::mat4> skin(skin_scratch_.data(), n);

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "ground_frag.h"
+#include "ground_vert.h"
 #include "line_frag.h"
 #include "line_vert.h"
 #include "scene_frag.h"
@@ -61,6 +62,7 @@ struct PipelineDesc {
   bool depth_test = true, depth_write = true, blend = false, depth_bias = false;
   VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
   VkRenderPass pass = VK_NULL_HANDLE;
+  int32_t frag_constant0 = -1;  // >= 0: value of the fragment shader's constant_id 0
 };
 
 anima::Result<VkPipeline> make_pipeline(VkDevice device, VkPipelineLayout layout,
@@ -76,6 +78,9 @@ anima::Result<VkPipeline> make_pipeline(VkDevice device, VkPipelineLayout layout
     s.module = module;
     s.pName = "main";
   }
+  const VkSpecializationMapEntry spec_entry{0, 0, sizeof(int32_t)};
+  const VkSpecializationInfo spec{1, &spec_entry, sizeof(int32_t), &d.frag_constant0};
+  if (d.frag_constant0 >= 0 && d.frag) stages[stage_count - 1].pSpecializationInfo = &spec;
   VkVertexInputBindingDescription binding{0, d.stride, VK_VERTEX_INPUT_RATE_VERTEX};
   VkPipelineVertexInputStateCreateInfo vi{
       VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
@@ -336,13 +341,14 @@ anima::Result<void> Renderer::create_pipelines() {
   auto scene_vs = shader(dev, k_scene_vert);
   auto scene_fs = shader(dev, k_scene_frag);
   auto ground_fs = shader(dev, k_ground_frag);
+  auto ground_vs = shader(dev, k_ground_vert);
   auto shadow_vs = shader(dev, k_shadow_vert);
   auto sky_vs = shader(dev, k_sky_vert);
   auto sky_fs = shader(dev, k_sky_frag);
   auto line_vs = shader(dev, k_line_vert);
   auto line_fs = shader(dev, k_line_frag);
-  for (auto* s :
-       {&scene_vs, &scene_fs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs, &line_vs, &line_fs}) {
+  for (auto* s : {&scene_vs, &scene_fs, &ground_vs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs,
+                  &line_vs, &line_fs}) {
     if (!*s) return s->error();
   }
   const std::vector<VkVertexInputAttributeDescription> full = {
@@ -361,11 +367,20 @@ anima::Result<void> Renderer::create_pipelines() {
   auto p = make_pipeline(dev, layout_, scene);
   if (!p) return p.error();
   scene_pipe_ = *p;
+  // The ground: vertices from the index (ground.vert), the shadowed tile and the rest.
   PipelineDesc ground = scene;
+  ground.vert = *ground_vs;
   ground.frag = *ground_fs;
+  ground.attributes.clear();
+  ground.stride = 0;
+  ground.frag_constant0 = 1;
   p = make_pipeline(dev, layout_, ground);
   if (!p) return p.error();
   ground_pipe_ = *p;
+  ground.frag_constant0 = 0;
+  p = make_pipeline(dev, layout_, ground);
+  if (!p) return p.error();
+  ground_lit_pipe_ = *p;
 
   PipelineDesc shadow = scene;
   shadow.vert = *shadow_vs;
@@ -403,8 +418,8 @@ anima::Result<void> Renderer::create_pipelines() {
   if (!p) return p.error();
   line_pipe_ = *p;
 
-  for (auto* s :
-       {&scene_vs, &scene_fs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs, &line_vs, &line_fs}) {
+  for (auto* s : {&scene_vs, &scene_fs, &ground_vs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs,
+                  &line_vs, &line_fs}) {
     vkDestroyShaderModule(dev, **s, nullptr);
   }
   return {};
@@ -543,7 +558,8 @@ Renderer::~Renderer() {
   if (shadow_sampler_) vkDestroySampler(dev, shadow_sampler_, nullptr);
   if (shadow_fb_) vkDestroyFramebuffer(dev, shadow_fb_, nullptr);
   ctx_.destroy(shadow_map_);
-  for (VkPipeline p : {scene_pipe_, ground_pipe_, shadow_pipe_, sky_pipe_, line_pipe_}) {
+  for (VkPipeline p :
+       {scene_pipe_, ground_pipe_, ground_lit_pipe_, shadow_pipe_, sky_pipe_, line_pipe_}) {
     if (p) vkDestroyPipeline(dev, p, nullptr);
   }
   if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
@@ -592,6 +608,40 @@ void Renderer::write_uniforms(const FrameData& frame, uint32_t slot) {
   std::memcpy(slots_[slot].uniforms.mapped, &u, sizeof(u));
 }
 
+// The ground square split into 3x3 tiles at the shadow map's footprint on it: the middle tile
+// with the shadow lookup, the other eight without (the shadow map holds nothing there).
+void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d) {
+  const float h = kGroundHalfSize;
+  // The light's clip box is an orthographic prism: its four edges along the light direction
+  // meet the plane y = 0 at the corners of the footprint, a parallelogram; its bounding box in
+  // x/z (one texel wider, clamped inside the square) is the middle tile.
+  const glm::mat4 inv = glm::inverse(light_view_proj_);
+  glm::vec2 lo(h), hi(-h);
+  for (float x : {-1.0f, 1.0f}) {
+    for (float y : {-1.0f, 1.0f}) {
+      glm::vec4 a = inv * glm::vec4(x, y, 0.0f, 1.0f), b = inv * glm::vec4(x, y, 1.0f, 1.0f);
+      const glm::vec3 p = glm::vec3(a) / a.w, q = glm::vec3(b) / b.w;
+      const float dy = p.y - q.y;
+      const float t = std::fabs(dy) > 1e-6f ? std::clamp(p.y / dy, 0.0f, 1.0f) : 0.5f;
+      const glm::vec3 g = p + (q - p) * t;
+      lo = glm::min(lo, glm::vec2(g.x, g.z));
+      hi = glm::max(hi, glm::vec2(g.x, g.z));
+    }
+  }
+  const float margin = 0.02f * h;  // the tiles around keep a positive width
+  lo = glm::clamp(lo - 0.1f, glm::vec2(-h + margin), glm::vec2(h - 2.0f * margin));
+  hi = glm::clamp(hi + 0.1f, lo + margin, glm::vec2(h - margin));
+  DrawPush p{glm::mat4(0.0f), d.tint, 0, d.flags, d.emissive, 0.0f};
+  p.model[0] = glm::vec4(lo.x, lo.y, hi.x, hi.y);
+  p.model[1] = glm::vec4(h, 0.0f, 0.0f, 0.0f);
+  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                     sizeof(p), &p);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe_);
+  vkCmdDraw(cmd, 6, 1, 0, 0);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe_);
+  vkCmdDraw(cmd, 48, 1, 6, 0);
+}
+
 void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture) {
   Slot& s = slots_[slot_];
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -611,9 +661,14 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
       if (mesh >= meshes_.size() || (shadow && !d.casts_shadow)) continue;
       if (!(shadow ? light : camera).visible(d.bounds)) continue;
       ++drawn;
+      if (!shadow && (d.flags & kDrawGround)) {
+        draw_ground(cmd, d);
+        pipe = ground_lit_pipe_;
+        continue;
+      }
       if (!shadow) {
-        const VkPipeline want = (d.flags & kDrawGround) ? ground_pipe_ : scene_pipe_;
-        if (want != pipe) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe = want);
+        if (pipe != scene_pipe_)
+          vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe = scene_pipe_);
       }
       const GpuMesh& m = meshes_[mesh];
       if (bound != m.vertices.buffer) {

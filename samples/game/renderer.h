@@ -37,6 +37,11 @@ struct MeshData {
 
 enum DrawFlags : uint32_t { kDrawSkinned = 1, kDrawGround = 2, kDrawUnlit = 4 };
 
+// Half the side of the square ground plane (metres). A kDrawGround item is drawn by the renderer
+// as this square around the origin, split at the shadow map's footprint (shaders/ground.vert);
+// its mesh is not read.
+inline constexpr float kGroundHalfSize = 200.0f;
+
 struct DrawItem {
   uint32_t mesh = 0;
   glm::mat4 model{1.0f};
@@ -146,6 +151,7 @@ class Renderer {
   void destroy_target();
   void write_uniforms(const FrameData& frame, uint32_t slot);
   void record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture);
+  void draw_ground(VkCommandBuffer cmd, const DrawItem& d);
 
   struct GpuMesh {
     Buffer vertices, indices;
@@ -168,7 +174,7 @@ class Renderer {
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline scene_pipe_ = VK_NULL_HANDLE, ground_pipe_ = VK_NULL_HANDLE,
-             shadow_pipe_ = VK_NULL_HANDLE;
+             ground_lit_pipe_ = VK_NULL_HANDLE, shadow_pipe_ = VK_NULL_HANDLE;
   VkPipeline sky_pipe_ = VK_NULL_HANDLE, line_pipe_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   VkSampler shadow_sampler_ = VK_NULL_HANDLE;
