@@ -8,8 +8,8 @@
 set -euo pipefail
 source "$(dirname "$0")/scripts/setup.sh"
 anima_install_missing
+# The build bakes content/ into build/packs (the anima_content target, one Ninja edge per step).
 anima_build
-"$ANIMA_BUILD/bin/anima-bake" build "$ANIMA_ROOT/content" -o "$ANIMA_BUILD/packs"
 # The game target exists only when CMake found its packages; a binary left from an older
 # configuration does not count.
 if grep -q '^build bin/anima-game:' "$ANIMA_BUILD/build.ninja" 2>/dev/null &&
