@@ -3,10 +3,14 @@
 
 #include <doctest/doctest.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace anima::test {
 
@@ -21,6 +25,41 @@ inline std::string motiondata_dir() {
   if (const char* env = std::getenv("ANIMA_MOTIONDATA")) return env;
   const std::filesystem::path p = std::filesystem::path(ANIMA_SHARED_DIR) / "motiondata";
   return std::filesystem::is_directory(p) ? p.string() : std::string();
+}
+
+// Byte fixtures are checked in as hex text (tests/golden/*.hex: two hex digits per byte,
+// whitespace ignored, so `xxd -r -p F.hex > F` turns one back into a binary file).
+inline std::string to_hex_lines(const std::vector<std::byte>& bytes) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    const auto v = static_cast<unsigned>(bytes[i]);
+    out += digits[v >> 4];
+    out += digits[v & 15];
+    if (i % 32 == 31 || i + 1 == bytes.size()) out += '\n';
+  }
+  return out;
+}
+// Decodes a hex fixture; false when the file is missing or holds anything but hex pairs.
+inline bool read_hex_file(const std::filesystem::path& path, std::vector<std::byte>& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::stringstream text;
+  text << in.rdbuf();
+  out.clear();
+  int high = -1;
+  for (const char c : text.str()) {
+    if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
+    const int v = (c >= '0' && c <= '9') ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : -1;
+    if (v < 0) return false;
+    if (high < 0) {
+      high = v;
+    } else {
+      out.push_back(std::byte(uint8_t(high * 16 + v)));
+      high = -1;
+    }
+  }
+  return high < 0;
 }
 
 // A fresh scratch folder for one test case: ANIMA_TEST_TMP/<name>/<test case>, so that test cases

@@ -126,7 +126,10 @@ TEST_CASE("anima-bake dump: output, --full, and one-line errors with exit 1") {
   CHECK(r.status == 0);
   CHECK(has(r.out, "triangle 0"));
 
-  const std::string v2 = source_dir() + "/tests/golden/pack_format_v2.anpk";
+  std::vector<std::byte> v2_bytes;
+  REQUIRE(read_hex_file(source_dir() + "/tests/golden/pack_format_v2.anpk.hex", v2_bytes));
+  const std::string v2 = (dir / "pack_format_v2.anpk").string();
+  REQUIRE(bake::write_file_atomic(v2, v2_bytes).ok());
   r = run_bake("dump " + v2, dir);
   CHECK(r.status == 1);
   CHECK(r.out == "");

@@ -7,7 +7,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 
 #include "../../test_util.h"
 #include "anima/bake/pack_writer.h"
@@ -36,15 +35,17 @@ std::vector<std::byte> skeleton_v2_pack() {
 }
 
 void check_or_update(const std::string& name, const std::vector<std::byte>& bytes) {
-  const auto path = golden_dir() / name;
+  const auto path = golden_dir() / (name + ".hex");
   if (std::getenv("ANIMA_UPDATE_GOLDEN")) {
-    REQUIRE(bake::write_file_atomic(path.string(), bytes).ok());
+    const std::string text = to_hex_lines(bytes);
+    const auto* p = reinterpret_cast<const std::byte*>(text.data());
+    REQUIRE(bake::write_file_atomic(path.string(), std::vector<std::byte>(p, p + text.size())).ok());
     MESSAGE("wrote " << path.string());
     return;
   }
-  auto stored = read_file_bytes(path.string());
-  REQUIRE_MESSAGE(stored.ok(), stored.error().message);
-  CHECK_MESSAGE(*stored == bytes,
+  std::vector<std::byte> stored;
+  REQUIRE_MESSAGE(read_hex_file(path, stored), path.string() << ": missing or not hex");
+  CHECK_MESSAGE(stored == bytes,
                 name << ": the writer no longer produces the checked-in bytes; the v1 format must "
                         "not change (see docs/pack-format.md, versioning)");
 }

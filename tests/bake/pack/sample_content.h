@@ -117,7 +117,7 @@ inline std::vector<std::byte> text_bytes(const char* s) {
   return out;
 }
 
-// The pack checked in as tests/golden/pack_v1.anpk: SKEL 'mannequin', CLIP 'moves', MESH 'body'
+// The pack checked in as tests/golden/pack_v1.anpk.hex: SKEL 'mannequin', CLIP 'moves', MESH 'body'
 // and an unknown 'XTST' section that every reader must skip.
 inline std::vector<std::byte> sample_pack_bytes() {
   bake::PackWriter w;

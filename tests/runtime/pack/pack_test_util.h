@@ -12,10 +12,12 @@
 
 namespace anima::test {
 
+// The bytes of golden pack `name` (checked in as tests/golden/<name>.hex).
 inline std::vector<std::byte> golden_bytes(const std::string& name) {
-  auto bytes = read_file_bytes(source_dir() + "/tests/golden/" + name);
-  REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
-  return std::move(bytes).value();
+  const std::string path = source_dir() + "/tests/golden/" + name + ".hex";
+  std::vector<std::byte> bytes;
+  REQUIRE_MESSAGE(read_hex_file(path, bytes), path << ": missing or not hex");
+  return bytes;
 }
 
 // The error Pack::open gives for `bytes`, or "" when it opens.
