@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../../test_util.h"
+#include "build_test_util.h"
 #include "anima/bake/content_build.h"
 #include "anima/bake/manifest.h"
 
@@ -20,6 +21,7 @@ using anima::bake::BuildOptions;
 using anima::bake::BuildReport;
 using anima::bake::ContentPlan;
 using anima::bake::StepState;
+using anima::test::step_states;
 
 namespace {
 
@@ -93,12 +95,6 @@ const char* kManifest = R"({"anima_manifest": 1,
                  {"name": "walker", "source": "file", "file": "walk.bvh", "scale": 0.01}],
   "clip_sets": [{"name": "walker_set", "character": "walker", "mirror": true}]})";
 
-std::vector<StepState> states(const BuildReport& r) {
-  std::vector<StepState> s;
-  for (const auto& o : r.steps) s.push_back(o.state);
-  return s;
-}
-
 constexpr StepState kUp = StepState::kUpToDate;
 constexpr StepState kBaked = StepState::kBaked;
 
@@ -109,7 +105,7 @@ TEST_CASE("build: a second build runs nothing; edits rebake exactly the affected
   ContentPlan plan = f.plan(kManifest);
 
   BuildReport first = f.build(plan);
-  CHECK(states(first) == std::vector<StepState>{kBaked, kBaked, kBaked});
+  CHECK(step_states(first) == std::vector<StepState>{kBaked, kBaked, kBaked});
   CHECK(first.ok());
   CHECK(first.summary() == "0 up to date, 3 baked");
   CHECK(f.runs() == 3);
@@ -128,56 +124,56 @@ TEST_CASE("build: a second build runs nothing; edits rebake exactly the affected
 
   SUBCASE("nothing changed") {
     BuildReport again = f.build(plan);
-    CHECK(states(again) == std::vector<StepState>{kUp, kUp, kUp});
+    CHECK(step_states(again) == std::vector<StepState>{kUp, kUp, kUp});
     CHECK(again.summary() == "3 up to date, 0 baked");
     CHECK(f.runs() == 3);
     CHECK(f.lines[0] == "[1/3] author hero: up to date");
   }
   SUBCASE("an input rewritten with the same bytes is still up to date (hashes, not times)") {
     write_text(f.dir / "walk.bvh", "walk v1\n");
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kUp, kUp, kUp});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kUp, kUp, kUp});
     CHECK(f.runs() == 3);
   }
   SUBCASE("an edited input rebakes its step and the steps that read its output") {
     write_text(f.dir / "walk.bvh", "walk v2\n");
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kUp, kBaked, kBaked});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kUp, kBaked, kBaked});
     CHECK(f.runs() == 5);
     CHECK(read_text(f.pack("walker_set")).find("walk v2") != std::string::npos);
   }
   SUBCASE("a changed option rebakes only the step whose command changed") {
     std::string text = kManifest;
     text.replace(text.find("\"mirror\": true"), 14, "\"mirror\": false");
-    CHECK(states(f.build(f.plan(text))) == std::vector<StepState>{kUp, kUp, kBaked});
+    CHECK(step_states(f.build(f.plan(text))) == std::vector<StepState>{kUp, kUp, kBaked});
     CHECK(f.runs() == 4);
   }
   SUBCASE("a changed import option rebakes the import and, as its output changed, the clip set") {
     std::string text = kManifest;
     text.replace(text.find("0.01"), 4, "0.02");
-    CHECK(states(f.build(f.plan(text))) == std::vector<StepState>{kUp, kBaked, kBaked});
+    CHECK(step_states(f.build(f.plan(text))) == std::vector<StepState>{kUp, kBaked, kBaked});
   }
   SUBCASE("a dependency rebaked to identical bytes leaves its users up to date") {
     fs::remove(f.pack("walker"));
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kUp, kBaked, kUp});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kUp, kBaked, kUp});
     CHECK(f.runs() == 4);
   }
   SUBCASE("a damaged output is rebaked") {
     write_text(f.pack("hero"), "damaged");
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kBaked, kUp, kUp});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kBaked, kUp, kUp});
     CHECK(read_text(f.pack("hero")).find("author hero") == 0);
   }
   SUBCASE("a damaged stamp is rebaked") {
     write_text(anima::bake::stamp_path(plan.steps[0]), "anima-bake-stamp 1\nkey zz\n");
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kBaked, kUp, kUp});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kBaked, kUp, kUp});
   }
   SUBCASE("a different anima-bake rebakes everything") {
     std::ofstream(f.exe, std::ios::app) << "# rebuilt\n";
-    CHECK(states(f.build(plan)) == std::vector<StepState>{kBaked, kBaked, kBaked});
+    CHECK(step_states(f.build(plan)) == std::vector<StepState>{kBaked, kBaked, kBaked});
     CHECK(f.runs() == 6);
   }
   SUBCASE("--force rebakes everything") {
     BuildOptions o;
     o.force = true;
-    CHECK(states(f.build(plan, o)) == std::vector<StepState>{kBaked, kBaked, kBaked});
+    CHECK(step_states(f.build(plan, o)) == std::vector<StepState>{kBaked, kBaked, kBaked});
   }
   SUBCASE("a dry run reports and changes nothing") {
     write_text(f.dir / "walk.bvh", "walk v3\n");
@@ -185,7 +181,7 @@ TEST_CASE("build: a second build runs nothing; edits rebake exactly the affected
     BuildOptions o;
     o.dry_run = true;
     BuildReport dry = f.build(plan, o);
-    CHECK(states(dry) == std::vector<StepState>{kUp, StepState::kWouldBake, StepState::kWouldBake});
+    CHECK(step_states(dry) == std::vector<StepState>{kUp, StepState::kWouldBake, StepState::kWouldBake});
     CHECK(dry.summary() == "1 up to date, 2 would bake");
     CHECK(dry.ok());
     CHECK(f.runs() == 3);
@@ -203,7 +199,7 @@ TEST_CASE("build: a failing step shows its stderr, stops its users and leaves no
   o.jobs = 1;
   BuildReport r = f.build(plan, o);
   CHECK_FALSE(r.ok());
-  CHECK(states(r) == std::vector<StepState>{StepState::kFailed, StepState::kNotRun});
+  CHECK(step_states(r) == std::vector<StepState>{StepState::kFailed, StepState::kNotRun});
   CHECK(r.summary() == "0 up to date, 0 baked, 1 failed, 1 not run");
   CHECK(r.steps[0].log.find("fake-bake: failing on purpose\nline two\n") == 0);
   CHECK(r.steps[0].log.find("exit status 3") != std::string::npos);
@@ -223,7 +219,7 @@ TEST_CASE("build: a step that exits 0 without its output fails") {
   ContentPlan plan = f.plan(R"({"anima_manifest": 1,
     "characters": [{"name": "NOWRITE", "source": "author"}]})");
   BuildReport r = f.build(plan);
-  CHECK(states(r) == std::vector<StepState>{StepState::kFailed});
+  CHECK(step_states(r) == std::vector<StepState>{StepState::kFailed});
   CHECK(r.steps[0].log.find("exited 0 but did not write " + f.pack("NOWRITE")) !=
         std::string::npos);
 }
@@ -234,10 +230,10 @@ TEST_CASE("build: a vanished input fails its step; restoring it needs no rebake"
   REQUIRE(f.build(good).ok());
   fs::remove(f.dir / "walk.bvh");
   BuildReport r = f.build(good);
-  CHECK(states(r) == std::vector<StepState>{kUp, StepState::kFailed, StepState::kNotRun});
+  CHECK(step_states(r) == std::vector<StepState>{kUp, StepState::kFailed, StepState::kNotRun});
   CHECK(r.steps[1].log.find("input " + (f.dir / "walk.bvh").string() + ": cannot read") == 0);
   write_text(f.dir / "walk.bvh", "walk v1\n");
-  CHECK(states(f.build(good)) == std::vector<StepState>{kUp, kUp, kUp});
+  CHECK(step_states(f.build(good)) == std::vector<StepState>{kUp, kUp, kUp});
 }
 
 TEST_CASE("build: independent steps all run with several jobs") {

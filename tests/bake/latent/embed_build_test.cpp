@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../../test_util.h"
+#include "../content/build_test_util.h"
 #include "anima/bake/content_build.h"
 #include "anima/bake/latent/embed.h"
 #include "anima/bake/manifest.h"
@@ -21,14 +22,9 @@ using anima::bake::BuildOptions;
 using anima::bake::BuildReport;
 using anima::bake::ContentPlan;
 using anima::bake::StepState;
+using anima::test::step_states;
 
 namespace {
-
-std::vector<StepState> states(const BuildReport& r) {
-  std::vector<StepState> s;
-  for (const auto& o : r.steps) s.push_back(o.state);
-  return s;
-}
 
 std::string manifest(const std::string& options) {
   return R"({"anima_manifest": 1,
@@ -89,7 +85,7 @@ TEST_CASE("latent embed step: a manifest with a model bakes it, then finds it up
   const BuildReport first = build(plan);
   INFO("errors: ", errors.empty() ? std::string() : errors[0]);
   REQUIRE(first.ok());
-  CHECK(states(first) == std::vector<StepState>{StepState::kBaked, StepState::kBaked});
+  CHECK(step_states(first) == std::vector<StepState>{StepState::kBaked, StepState::kBaked});
 
   auto bytes = anima::read_file_bytes((out / "tiny.anpk").string());
   REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
@@ -105,16 +101,16 @@ TEST_CASE("latent embed step: a manifest with a model bakes it, then finds it up
   CHECK(clips[1].name == "kick");
   CHECK(model->desc().sparse_points.size() == size_t(16 * 5));
 
-  CHECK(states(build(plan)) == std::vector<StepState>{StepState::kUpToDate, StepState::kUpToDate});
+  CHECK(step_states(build(plan)) == std::vector<StepState>{StepState::kUpToDate, StepState::kUpToDate});
 
   // A changed option retrains the model only.
   const ContentPlan more = plan_for(manifest(R"("iterations": 7, "sparse_points": 16)"));
-  CHECK(states(build(more)) == std::vector<StepState>{StepState::kUpToDate, StepState::kBaked});
+  CHECK(step_states(build(more)) == std::vector<StepState>{StepState::kUpToDate, StepState::kBaked});
 
   // A value out of range fails the step with anima-bake embed's one line and writes nothing.
   fs::remove(out / "tiny.anpk");
   const BuildReport bad = build(plan_for(manifest(R"("latent_dim": 17)")));
-  CHECK(states(bad) == std::vector<StepState>{StepState::kUpToDate, StepState::kFailed});
+  CHECK(step_states(bad) == std::vector<StepState>{StepState::kUpToDate, StepState::kFailed});
   CHECK(bad.steps[1].log.rfind("anima-bake embed: latent options: bad value '17' for latent_dim",
                                0) == 0);
   CHECK_FALSE(fs::exists(out / "tiny.anpk"));
