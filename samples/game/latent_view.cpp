@@ -47,17 +47,14 @@ std::vector<std::unique_ptr<LatentView>> LatentView::open_all(const anima::Pack&
     v->hi_ = hi + pad;
     v->variance_.assign(size_t(kGrid * kGrid), std::numeric_limits<float>::quiet_NaN());
     v->x_.assign(size_t(q), 0.0f);
+    char line[200];
+    std::snprintf(line, sizeof line, "'%s' for %s: %d frames, %d-D latent space, %zu clips",
+                  v->name_.c_str(), v->model_.desc().skeleton.c_str(), n, q,
+                  v->clip_names_.size());
+    v->description_ = line;
     out.push_back(std::move(v));
   }
   return out;
-}
-
-std::string LatentView::description() const {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "'%s' for %s: %d frames, %d-D latent space, %zu clips",
-                name_.c_str(), model_.desc().skeleton.c_str(), model_.frame_count(),
-                model_.latent_dim(), clip_names_.size());
-  return buf;
 }
 
 void LatentView::refine(int cells) {

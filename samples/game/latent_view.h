@@ -34,7 +34,8 @@ class LatentView {
                                                            std::string& error);
 
   const std::string& name() const { return name_; }  // the LATM section's name
-  std::string description() const;
+  // One line: name, skeleton, frames, latent dimension, clips (made once at load).
+  const std::string& description() const { return description_; }
   const std::vector<glm::vec2>& points() const { return points_; }
   const std::vector<int>& point_clips() const { return point_clips_; }  // index into clip_names
   const std::vector<std::string>& clip_names() const { return clip_names_; }
@@ -53,6 +54,7 @@ class LatentView {
 
  private:
   std::string name_;
+  std::string description_;
   anima::latent::LatentModel model_;
   anima::latent::LatentWorkspace ws_;
   std::vector<glm::vec2> points_;
