@@ -4,9 +4,12 @@ if(TARGET anima-game)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(ANIMA_RENDER_STB REQUIRED IMPORTED_TARGET stb)
   file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
-  anima_add_test_suite(anima_render_tests LABELS render SOURCES ${RENDER_TESTS}
+  # shadow_receivers.cpp: the game's one piece of pure geometry the tests call directly.
+  anima_add_test_suite(anima_render_tests LABELS render
+    SOURCES ${RENDER_TESTS} ${CMAKE_SOURCE_DIR}/samples/game/shadow_receivers.cpp
     LIBS PkgConfig::ANIMA_RENDER_STB glm::glm)
-  target_include_directories(anima_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(anima_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                        ${CMAKE_SOURCE_DIR}/samples/game)
   target_compile_definitions(anima_render_tests PRIVATE
     ANIMA_GAME_SCRIPTS="${CMAKE_SOURCE_DIR}/samples/game/scripts"
     ANIMA_PACKS_DIR="${CMAKE_BINARY_DIR}/packs")

@@ -118,8 +118,9 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   ImGui::Text("%.0f fps  %.2f ms/frame", fps, stats.frame_ms);
   ImGui::Text("runtime update %.3f ms   (Character::update + skinning)", stats.runtime_ms);
   ImGui::Text("cpu frame %.2f ms   gpu wait %.2f ms", stats.cpu_ms, stats.gpu_wait_ms);
-  ImGui::TextDisabled("%s  %ux%u  draws %u (+%u shadow)", device_name.c_str(), renderer_->width(),
-                      renderer_->height(), stats.drawn_main, stats.drawn_shadow);
+  ImGui::TextDisabled("%s  %ux%u  draws %u (+%u shadow, %u shadowed ground)", device_name.c_str(),
+                      renderer_->width(), renderer_->height(), stats.drawn_main, stats.drawn_shadow,
+                      stats.shadow_receivers);
   ImGui::Separator();
   ImGui::Text("mode  %s", mode_name(game.mode()));
   if (game.mode() == Mode::kPlay) {
@@ -260,15 +261,15 @@ void Hud::latent_panel(Game& game) {
     // The viewer's panel fills the right side: below the (short) status window instead.
     ImGui::SetNextWindowPos(ImVec2(10, hud_bottom_ + 10), ImGuiCond_Always);
   } else {
-    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10),
-                            ImGuiCond_Always, ImVec2(1, 1));
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,
+                            ImVec2(1, 1));
   }
   ImGui::SetNextWindowBgAlpha(0.85f);
   ImGui::Begin("Latent view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
   ImGui::TextDisabled("%s", lv.description().c_str());
   if (a.latents.size() > 1) {
-    ImGui::TextDisabled("model %d of %zu (the one trained on the clip on show)",
-                        a.latent_shown + 1, a.latents.size());
+    ImGui::TextDisabled("model %d of %zu (the one trained on the clip on show)", a.latent_shown + 1,
+                        a.latents.size());
   }
   const glm::vec2 lo = lv.lo(), hi = lv.hi();
   const float size = 220.0f;

@@ -21,6 +21,7 @@ struct FrameStats {
   float cpu_ms = 0.0f;       // game logic + frame building + command recording
   float gpu_wait_ms = 0.0f;  // waiting for the frame slot (GPU or lavapipe busy)
   uint32_t drawn_main = 0, drawn_shadow = 0;  // draws after culling
+  uint32_t shadow_receivers = 0;              // ground rectangles with the shadow lookup
 };
 
 // Where the latent panel was drawn in the last built frame (pixels, top-left origin), for the

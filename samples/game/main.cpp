@@ -247,6 +247,7 @@ int main(int argc, char** argv) {
       stats.gpu_wait_ms += k * (float(wait_ms) - stats.gpu_wait_ms);
       stats.drawn_main = R.drawn_main();
       stats.drawn_shadow = R.drawn_shadow();
+      stats.shadow_receivers = R.shadow_receivers();
       if (o.benchmark > 0.0) {
         if (frame_index == kWarmup) bench_start = Clock::now();
         if (frame_index > kWarmup) {
@@ -290,7 +291,18 @@ int main(int argc, char** argv) {
       const float height = content.characters[size_t(h.asset)].height;
       const glm::vec2 top =
           g.project(root + glm::vec3(0.0f, height, 0.0f), float(R.width()), float(R.height()));
+      // Where the sun puts the shadow of the hero's middle on the ground, and two ground points
+      // 1.2 m to either side of it, across the light (tests compare their brightness).
+      const glm::vec3 sun = glm::normalize(g.lighting().sun_direction);
+      const glm::vec3 shadow = root - glm::vec3(sun.x, 0.0f, sun.z) * (0.5f * height / sun.y);
+      const glm::vec3 across = 1.2f * glm::normalize(glm::vec3(-sun.z, 0.0f, sun.x));
+      const glm::vec2 spx = g.project(shadow, float(R.width()), float(R.height()));
+      const glm::vec2 side_a = g.project(shadow + across, float(R.width()), float(R.height()));
+      const glm::vec2 side_b = g.project(shadow - across, float(R.width()), float(R.height()));
       const auto st = h.character.locomotion().status();
+      f << "hero_shadow_px=" << spx.x << "\nhero_shadow_py=" << spx.y
+        << "\nbeside_shadow_a=" << side_a.x << ',' << side_a.y << "\nbeside_shadow_b=" << side_b.x
+        << ',' << side_b.y << '\n';
       f << "frames=" << frame_index << "\nwidth=" << R.width() << "\nheight=" << R.height()
         << "\ndevice=" << device_name << "\nmode=" << game::mode_name(g.mode())
         << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << h.character.yaw()
@@ -302,12 +314,13 @@ int main(int argc, char** argv) {
       for (const auto& p : g.props()) hits += p.hits;
       const auto& ha = content.characters[size_t(h.asset)];
       f << "hero_triangles=" << ha.triangles[0] << "/" << ha.triangles[1] << "/" << ha.triangles[2]
-        << "\ndraws_main=" << R.drawn_main() << "\ndraws_shadow=" << R.drawn_shadow() << "\n";
+        << "\ndraws_main=" << R.drawn_main() << "\ndraws_shadow=" << R.drawn_shadow()
+        << "\nshadow_receivers=" << R.shadow_receivers() << "\n";
       const game::LatentPanelInfo& li = (*hud)->latent_info();
       if (li.drawn) {
-        f << "latent=" << li.description << "\nlatent_models=" << li.models << "\nlatent_plot=" << li.x0 << ',' << li.y0 << ','
-          << li.x1 << ',' << li.y1 << "\nlatent_cells=" << li.cells_done << '/' << li.cells_total
-          << "\nlatent_marker=";
+        f << "latent=" << li.description << "\nlatent_models=" << li.models
+          << "\nlatent_plot=" << li.x0 << ',' << li.y0 << ',' << li.x1 << ',' << li.y1
+          << "\nlatent_cells=" << li.cells_done << '/' << li.cells_total << "\nlatent_marker=";
         if (li.marker) f << li.marker_x << ',' << li.marker_y;
         f << "\n";
       } else {

@@ -3,6 +3,7 @@
 #include "renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -63,6 +64,7 @@ struct PipelineDesc {
   VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
   VkRenderPass pass = VK_NULL_HANDLE;
   int32_t frag_constant0 = -1;  // >= 0: value of the fragment shader's constant_id 0
+  VkCompareOp depth_op = VK_COMPARE_OP_LESS_OR_EQUAL;
 };
 
 anima::Result<VkPipeline> make_pipeline(VkDevice device, VkPipelineLayout layout,
@@ -111,7 +113,7 @@ anima::Result<VkPipeline> make_pipeline(VkDevice device, VkPipelineLayout layout
       VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
   ds.depthTestEnable = d.depth_test;
   ds.depthWriteEnable = d.depth_write;
-  ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+  ds.depthCompareOp = d.depth_op;
   VkPipelineColorBlendAttachmentState att{};
   att.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
                        VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
@@ -377,7 +379,11 @@ anima::Result<void> Renderer::create_pipelines() {
   p = make_pipeline(dev, layout_, ground);
   if (!p) return p.error();
   ground_pipe_ = *p;
+  // The plane around the receivers: its depth pushed back and compared LESS, so that it loses
+  // against every pixel they wrote (the same plane, same depth up to rounding).
   ground.frag_constant0 = 0;
+  ground.depth_bias = true;
+  ground.depth_op = VK_COMPARE_OP_LESS;
   p = make_pipeline(dev, layout_, ground);
   if (!p) return p.error();
   ground_lit_pipe_ = *p;
@@ -582,6 +588,9 @@ anima::Result<uint32_t> Renderer::add_mesh(const MeshData& mesh) {
   g.vertices = *vb;
   g.indices = *ib;
   g.index_count = static_cast<uint32_t>(mesh.indices.size());
+  g.lo = glm::vec3(1e30f), g.hi = glm::vec3(-1e30f);
+  for (const Vertex& v : mesh.vertices)
+    g.lo = glm::min(g.lo, v.position), g.hi = glm::max(g.hi, v.position);
   meshes_.push_back(g);
   return static_cast<uint32_t>(meshes_.size() - 1);
 }
@@ -608,13 +617,19 @@ void Renderer::write_uniforms(const FrameData& frame, uint32_t slot) {
   std::memcpy(slots_[slot].uniforms.mapped, &u, sizeof(u));
 }
 
-// The ground square split into 3x3 tiles at the shadow map's footprint on it: the middle tile
-// with the shadow lookup, the other eight without (the shadow map holds nothing there).
-void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d) {
+// The ground plane: first, with the shadowed pipeline, the rectangles where a caster's shadow
+// can fall (each caster's bounding cube swept along the light onto y = 0, clipped to the shadow
+// map's footprint); then the whole plane with the unshadowed pipeline, whose depth is biased
+// away from the camera and compared LESS, so it fails on every pixel a rectangle wrote. The
+// shadow lookup is most of the ground's cost on a CPU rasterizer, and the rectangles cover a
+// small part of the screen; they are made disjoint (RectCover) so that none is shaded twice. A
+// skinned caster without bounds, or more than RectCover::kMaxInput casters, shadow the whole
+// footprint.
+void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame) {
   const float h = kGroundHalfSize;
   // The light's clip box is an orthographic prism: its four edges along the light direction
   // meet the plane y = 0 at the corners of the footprint, a parallelogram; its bounding box in
-  // x/z (one texel wider, clamped inside the square) is the middle tile.
+  // x/z, one texel wider, is the most the shadow map can darken.
   const glm::mat4 inv = glm::inverse(light_view_proj_);
   glm::vec2 lo(h), hi(-h);
   for (float x : {-1.0f, 1.0f}) {
@@ -628,18 +643,68 @@ void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d) {
       hi = glm::max(hi, glm::vec2(g.x, g.z));
     }
   }
-  const float margin = 0.02f * h;  // the tiles around keep a positive width
-  lo = glm::clamp(lo - 0.1f, glm::vec2(-h + margin), glm::vec2(h - 2.0f * margin));
-  hi = glm::clamp(hi + 0.1f, lo + margin, glm::vec2(h - margin));
+  const glm::vec4 footprint(glm::max(lo - 0.1f, glm::vec2(-h)), glm::min(hi + 0.1f, glm::vec2(h)));
+
+  std::array<glm::vec4, RectCover::kMaxInput> shadows;
+  uint32_t n = 0;
+  const glm::vec3 to_sun = glm::normalize(frame.lighting.sun_direction);
+  bool whole = to_sun.y < 0.05f;  // a sun at the horizon: shadows reach anywhere
+  // PCF reach and the normal offset: a few shadow texels.
+  const float margin = 4.0f * 2.0f * frame.lighting.shadow_radius / float(config_.shadow_size);
+  const Frustum light(light_view_proj_);
+  for (const DrawItem& c : frame.draws) {
+    if (whole) break;
+    if (!c.casts_shadow || c.mesh >= meshes_.size() || !light.visible(c.bounds)) continue;
+    glm::vec2 box_lo, box_hi;
+    float top;
+    if (c.flags & kDrawSkinned) {
+      // Skinned vertices go where the joints put them: the draw's bounding sphere.
+      if (c.bounds.w <= 0.0f) {
+        whole = true;
+        break;
+      }
+      box_lo = glm::vec2(c.bounds.x, c.bounds.z) - c.bounds.w;
+      box_hi = glm::vec2(c.bounds.x, c.bounds.z) + c.bounds.w;
+      top = c.bounds.y + c.bounds.w;
+    } else {
+      // A rigid mesh: the corners of its box placed by the model matrix.
+      const GpuMesh& m = meshes_[c.mesh];
+      box_lo = glm::vec2(1e30f), box_hi = glm::vec2(-1e30f), top = -1e30f;
+      for (int k = 0; k < 8; ++k) {
+        const glm::vec3 corner((k & 1) ? m.hi.x : m.lo.x, (k & 2) ? m.hi.y : m.lo.y,
+                               (k & 4) ? m.hi.z : m.lo.z);
+        const glm::vec3 w = glm::vec3(c.model * glm::vec4(corner, 1.0f));
+        box_lo = glm::min(box_lo, glm::vec2(w.x, w.z));
+        box_hi = glm::max(box_hi, glm::vec2(w.x, w.z));
+        top = std::max(top, w.y);
+      }
+    }
+    if (n == shadows.size()) {
+      whole = true;
+      break;
+    }
+    const glm::vec4 q = shadow_on_ground(box_lo - margin, box_hi + margin, top, to_sun);
+    shadows[n++] = glm::vec4(glm::max(glm::vec2(q), glm::vec2(footprint)),
+                             glm::min(glm::vec2(q.z, q.w), glm::vec2(footprint.z, footprint.w)));
+  }
+  std::array<glm::vec4, 2 * RectCover::kMaxInput> rects;
+  int count = whole ? -1 : cover_.cover(std::span(shadows.data(), n), rects);
+  if (count < 0) rects[0] = footprint, count = 1;
+  receivers_ = uint32_t(count);
+
   DrawPush p{glm::mat4(0.0f), d.tint, 0, d.flags, d.emissive, 0.0f};
-  p.model[0] = glm::vec4(lo.x, lo.y, hi.x, hi.y);
-  p.model[1] = glm::vec4(h, 0.0f, 0.0f, 0.0f);
-  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                     sizeof(p), &p);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe_);
-  vkCmdDraw(cmd, 6, 1, 0, 0);
+  auto rect = [&](const glm::vec4& r) {
+    p.model[0] = r;
+    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                       sizeof(p), &p);
+    vkCmdDraw(cmd, 6, 1, 0, 0);
+  };
+  if (count > 0) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_pipe_);
+    for (int i = 0; i < count; ++i) rect(rects[size_t(i)]);
+  }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, ground_lit_pipe_);
-  vkCmdDraw(cmd, 48, 1, 6, 0);
+  rect(glm::vec4(-h, -h, h, h));
 }
 
 void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture) {
@@ -662,7 +727,7 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
       if (!(shadow ? light : camera).visible(d.bounds)) continue;
       ++drawn;
       if (!shadow && (d.flags & kDrawGround)) {
-        draw_ground(cmd, d);
+        draw_ground(cmd, d, frame);
         pipe = ground_lit_pipe_;
         continue;
       }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "anima/core/result.h"
+#include "shadow_receivers.h"
 #include "vk_context.h"
 
 namespace game {
@@ -38,8 +39,8 @@ struct MeshData {
 enum DrawFlags : uint32_t { kDrawSkinned = 1, kDrawGround = 2, kDrawUnlit = 4 };
 
 // Half the side of the square ground plane (metres). A kDrawGround item is drawn by the renderer
-// as this square around the origin, split at the shadow map's footprint (shaders/ground.vert);
-// its mesh is not read.
+// as this square around the origin, with the shadow lookup only where a caster's shadow can fall
+// (Renderer::draw_ground); its mesh is not read.
 inline constexpr float kGroundHalfSize = 200.0f;
 
 struct DrawItem {
@@ -137,6 +138,8 @@ class Renderer {
   // Draws submitted in the last frame's main and shadow passes, after culling.
   uint32_t drawn_main() const { return drawn_main_; }
   uint32_t drawn_shadow() const { return drawn_shadow_; }
+  // Ground rectangles drawn with the shadow lookup last frame (see draw_ground).
+  uint32_t shadow_receivers() const { return receivers_; }
   bool headless() const { return ctx_.surface() == VK_NULL_HANDLE; }
   bool shadow_filtered() const { return linear_shadow_; }
   VulkanContext& context() { return ctx_; }
@@ -151,11 +154,12 @@ class Renderer {
   void destroy_target();
   void write_uniforms(const FrameData& frame, uint32_t slot);
   void record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture);
-  void draw_ground(VkCommandBuffer cmd, const DrawItem& d);
+  void draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame);
 
   struct GpuMesh {
     Buffer vertices, indices;
     uint32_t index_count = 0;
+    glm::vec3 lo{0.0f}, hi{0.0f};  // bounding box of the vertex positions (bind pose)
   };
   struct Slot {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -198,8 +202,9 @@ class Renderer {
   bool captured_ = false;
   bool need_resize_ = false;
   uint32_t dropped_lines_ = 0;
-  uint32_t drawn_main_ = 0, drawn_shadow_ = 0;
+  uint32_t drawn_main_ = 0, drawn_shadow_ = 0, receivers_ = 0;
   glm::mat4 light_view_proj_{1.0f};
+  RectCover cover_;
   bool linear_shadow_ = false;
 };
 

@@ -214,6 +214,29 @@ TEST_CASE("a scripted headless scene shows the character at its projected root, 
   CAPTURE(right);
   CHECK(body > 0.15f);
   CHECK(body > 2.0f * std::min(left, right));
+
+  // The hero's shadow darkens the ground (the shadow lookup runs where a caster's shadow can
+  // fall, see Renderer::draw_ground): the ground under the shadow of its middle is darker than
+  // the ground 1.2 m to either side of it, across the light.
+  auto luminance_at = [&](float x, float y) {
+    const glm::vec3 c = mean(img, int(x) - 2, int(y) - 2, int(x) + 3, int(y) + 3);
+    return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+  };
+  auto point = [&](const std::string& key) {
+    const std::string v = kv.at(key);
+    return glm::vec2(std::stof(v.substr(0, v.find(','))), std::stof(v.substr(v.find(',') + 1)));
+  };
+  const float sx = std::stof(kv.at("hero_shadow_px")), sy = std::stof(kv.at("hero_shadow_py"));
+  const glm::vec2 a = point("beside_shadow_a"), b = point("beside_shadow_b");
+  REQUIRE(sx > 3.0f);
+  REQUIRE(sx < float(img.w - 3));
+  REQUIRE(sy > 3.0f);
+  REQUIRE(sy < float(img.h - 3));
+  const float in_shadow = luminance_at(sx, sy);
+  const float beside = std::max(luminance_at(a.x, a.y), luminance_at(b.x, b.y));
+  CAPTURE(in_shadow);
+  CAPTURE(beside);
+  CHECK(in_shadow < 0.8f * beside);
 }
 
 TEST_CASE("the pack viewer renders a clip with the skeleton overlay") {
@@ -376,16 +399,17 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
   const fs::path humanoid = humanoid_for_latent_tests();
   if (humanoid.empty()) return;
   const fs::path dir = anima::test::scratch_dir("render_latent");
-  const fs::path model = make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
+  const fs::path model =
+      make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
 
   // The hero walks (a clip the model was trained on) with the HUD on.
   const std::string scene = " --headless --frames 60 --width 1280 --height 720 --input " +
                             quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt");
-  const Run with = run_game("--pack " + quote(humanoid.string()) + " --pack " +
-                                quote(model.string()) + scene + " --screenshot " +
-                                quote((dir / "with.png").string()) + " --report " +
-                                quote((dir / "with.txt").string()),
-                            dir);
+  const Run with =
+      run_game("--pack " + quote(humanoid.string()) + " --pack " + quote(model.string()) + scene +
+                   " --screenshot " + quote((dir / "with.png").string()) + " --report " +
+                   quote((dir / "with.txt").string()),
+               dir);
   INFO(with.err);
   REQUIRE(with.status == 0);
   CHECK(with.out.find("latent model 'walk-model' for humanoid: ") != std::string::npos);
