@@ -34,7 +34,8 @@ set(ANIMA_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
 set(ANIMA_SPIRV_DIR ${CMAKE_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${ANIMA_SPIRV_DIR})
 set(ANIMA_SHADER_HEADERS)
-foreach(src scene.vert scene.frag ground.vert ground.frag shadow.vert sky.vert sky.frag line.vert line.frag)
+foreach(src scene.vert scene.frag ground.vert ground.frag shadow.vert sky.vert sky.frag line.vert line.frag
+            image.vert image.frag)
   string(REPLACE "." "_" var ${src})
   set(out ${ANIMA_SPIRV_DIR}/${var}.h)
   add_custom_command(OUTPUT ${out}

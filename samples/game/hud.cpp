@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <string_view>
 
 namespace game {
@@ -103,6 +104,7 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   }
   ImGui::NewFrame();
   active_ = true;
+  panel_count_ = 0;
   latent_info_.drawn = false;
   if (!game.hud_visible()) {
     ImGui::Render();
@@ -110,17 +112,18 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   }
 
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_Always);
-  ImGui::SetNextWindowBgAlpha(0.78f);
+  ImGui::SetNextWindowBgAlpha(0.0f);
   ImGui::Begin("Anima", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoFocusOnAppearing);
+  panel_background(false);
   const float fps = stats.frame_ms > 0.0f ? 1000.0f / stats.frame_ms : 0.0f;
   ImGui::Text("%.0f fps  %.2f ms/frame", fps, stats.frame_ms);
   ImGui::Text("runtime update %.3f ms   (Character::update + skinning)", stats.runtime_ms);
   ImGui::Text("cpu frame %.2f ms   gpu wait %.2f ms", stats.cpu_ms, stats.gpu_wait_ms);
-  ImGui::TextDisabled("%s  %ux%u  draws %u (+%u shadow, %u shadowed ground)", device_name.c_str(),
-                      renderer_->width(), renderer_->height(), stats.drawn_main, stats.drawn_shadow,
-                      stats.shadow_receivers);
+  ImGui::TextDisabled("%s  %ux%u", device_name.c_str(), renderer_->width(), renderer_->height());
+  ImGui::TextDisabled("draws %u (+%u shadow), shadowed ground %u", stats.drawn_main,
+                      stats.drawn_shadow, stats.shadow_receivers);
   ImGui::Separator();
   ImGui::Text("mode  %s", mode_name(game.mode()));
   if (game.mode() == Mode::kPlay) {
@@ -160,10 +163,11 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   latent_panel(game);
 
   ImGui::SetNextWindowPos(ImVec2(10, io.DisplaySize.y - 10), ImGuiCond_Always, ImVec2(0, 1));
-  ImGui::SetNextWindowBgAlpha(0.55f);
+  ImGui::SetNextWindowBgAlpha(0.0f);
   ImGui::Begin("keys", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                    ImGuiWindowFlags_NoInputs);
+  panel_background(false);
   if (game.mode() == Mode::kPlay) {
     ImGui::TextUnformatted(
         "WASD/arrows move  Shift run  J punch  K kick  Space jump  Q/E orbit  wheel zoom  Tab "
@@ -183,8 +187,9 @@ void Hud::viewer_panel(Game& game) {
   ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
   ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_Always);
-  ImGui::SetNextWindowBgAlpha(0.8f);
+  ImGui::SetNextWindowBgAlpha(0.0f);
   ImGui::Begin("Pack viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
+  panel_background(true);
   const CharacterAsset& cur = content.characters[size_t(v.asset)];
   if (ImGui::BeginCombo("character", cur.model->name().c_str())) {
     for (size_t i = 0; i < content.characters.size(); ++i) {
@@ -264,8 +269,9 @@ void Hud::latent_panel(Game& game) {
     ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,
                             ImVec2(1, 1));
   }
-  ImGui::SetNextWindowBgAlpha(0.85f);
+  ImGui::SetNextWindowBgAlpha(0.0f);
   ImGui::Begin("Latent view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
+  panel_background(true);
   ImGui::TextDisabled("%s", lv.description().c_str());
   if (a.latents.size() > 1) {
     ImGui::TextDisabled("model %d of %zu (the one trained on the clip on show)", a.latent_shown + 1,
@@ -279,33 +285,16 @@ void Hud::latent_panel(Game& game) {
     const glm::vec2 t = (p - lo) / (hi - lo);
     return ImVec2(o.x + t.x * size, o.y + (1.0f - t.y) * size);
   };
-  // Variance background: dark where the model reconstructs poses confidently, light where not.
-  const auto& var = lv.variance();
-  float vmin = 1e30f, vmax = -1e30f;
-  for (float v : var) {
-    if (std::isfinite(v)) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
-  }
-  const int n = LatentView::kGrid;
-  const float cell = size / float(n);
-  for (int y = 0; y < n; ++y) {
-    for (int x = 0; x < n; ++x) {
-      const float v = var[size_t(y * n + x)];
-      const float t = std::isfinite(v) && vmax > vmin ? (v - vmin) / (vmax - vmin) : 1.0f;
-      const int g = static_cast<int>(25.0f + 150.0f * std::sqrt(t));
-      const ImVec2 a0(o.x + x * cell, o.y + size - (y + 1) * cell);
-      dl->AddRectFilled(a0, ImVec2(a0.x + cell + 0.5f, a0.y + cell + 0.5f),
-                        std::isfinite(v) ? IM_COL32(g, g, g + 20, 255) : IM_COL32(60, 60, 70, 255));
-    }
-  }
-  const auto& pts = lv.points();
-  const auto& clips = lv.point_clips();
-  for (size_t i = 0; i < pts.size(); ++i) {
-    // Squares, not circles: two triangles each instead of an anti-aliased fan of about thirty,
-    // which a CPU rasterizer (lavapipe) pays for per frame and per point.
-    const ImVec2 c = to_screen(pts[i]);
-    dl->AddRectFilled(ImVec2(c.x - 2.0f, c.y - 2.0f), ImVec2(c.x + 2.0f, c.y + 2.0f),
-                      clip_colour(clips[i]));
-  }
+  // Variance background and points: one opaque image (update_plot), drawn in the window's
+  // draw order by a callback, then ImGui's own state is restored for the marker and the rest.
+  // In framebuffer pixels (the window's on a high-DPI screen may be fewer).
+  const float scale = io.DisplayFramebufferScale.x > 0.0f ? io.DisplayFramebufferScale.x : 1.0f;
+  update_plot(lv, int(std::lround(size * scale)));
+  plot_x_ = int(std::lround(o.x * scale)), plot_y_ = int(std::lround(o.y * scale));
+  dl->AddCallback(&Hud::plot_callback, this);
+  dl->AddCallback(ImDrawCallback_ResetRenderState, nullptr);
+  std::span<uint32_t> dst = renderer_->image_pixels();
+  if (dst.size() >= plot_.size()) std::copy(plot_.begin(), plot_.end(), dst.begin());
   // The marker: the training frame of the clip on show.
   if (found) dl->AddCircle(to_screen(cur), 6.0f, IM_COL32(255, 255, 255, 255), 12, 2.0f);
   latent_info_.drawn = true;
@@ -337,9 +326,99 @@ void Hud::latent_panel(Game& game) {
   ImGui::End();
 }
 
+void Hud::update_plot(const LatentView& lv, int size) {
+  if (plot_of_ == &lv && plot_size_ == size && plot_cells_ == lv.cells_done()) return;
+  plot_of_ = &lv, plot_size_ = size, plot_cells_ = lv.cells_done();
+  plot_.assign(size_t(size) * size_t(size), IM_COL32(60, 60, 70, 255));
+  // Variance: dark where the model reconstructs poses confidently, light where not; bilinear
+  // between the cell centres, cells not computed yet in a flat grey.
+  const auto& var = lv.variance();
+  float vmin = 1e30f, vmax = -1e30f;
+  for (float v : var) {
+    if (std::isfinite(v)) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  }
+  const int n = LatentView::kGrid;
+  auto grey = [&](int gx, int gy) {
+    const float v = var[size_t(std::clamp(gy, 0, n - 1) * n + std::clamp(gx, 0, n - 1))];
+    return std::isfinite(v) && vmax > vmin ? 25.0f + 150.0f * std::sqrt((v - vmin) / (vmax - vmin))
+                                           : -1.0f;
+  };
+  for (int py = 0; py < size; ++py) {
+    // Grid row 0 is the bottom of the plot.
+    const float gy = (float(size - 1 - py) + 0.5f) / float(size) * float(n) - 0.5f;
+    const int y0 = int(std::floor(gy));
+    const float fy = gy - float(y0);
+    for (int px = 0; px < size; ++px) {
+      const float gx = (float(px) + 0.5f) / float(size) * float(n) - 0.5f;
+      const int x0 = int(std::floor(gx));
+      const float fx = gx - float(x0);
+      const float a = grey(x0, y0), b = grey(x0 + 1, y0), c = grey(x0, y0 + 1),
+                  d = grey(x0 + 1, y0 + 1);
+      if (a < 0.0f || b < 0.0f || c < 0.0f || d < 0.0f) continue;
+      const float g = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+      const int gi = int(g + 0.5f);
+      plot_[size_t(py * size + px)] = IM_COL32(gi, gi, std::min(gi + 20, 255), 255);
+    }
+  }
+  // The training frames as anti-aliased dots in their clip's colour.
+  const glm::vec2 lo = lv.lo(), hi = lv.hi();
+  const auto& pts = lv.points();
+  const auto& clips = lv.point_clips();
+  constexpr float kRadius = 2.3f;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const glm::vec2 t = (pts[i] - lo) / (hi - lo);
+    const float cx = t.x * float(size), cy = (1.0f - t.y) * float(size);
+    const ImU32 col = clip_colour(clips[i]);
+    for (int py = int(cy - kRadius - 1); py <= int(cy + kRadius + 1); ++py) {
+      for (int px = int(cx - kRadius - 1); px <= int(cx + kRadius + 1); ++px) {
+        if (px < 0 || py < 0 || px >= size || py >= size) continue;
+        const float dist = std::hypot(float(px) + 0.5f - cx, float(py) + 0.5f - cy);
+        const float cover = std::clamp(kRadius + 0.5f - dist, 0.0f, 1.0f);
+        if (cover <= 0.0f) continue;
+        uint32_t& dst = plot_[size_t(py * size + px)];
+        uint32_t out = IM_COL32(0, 0, 0, 255);
+        for (int ch = 0; ch < 3; ++ch) {
+          const float a = float((dst >> (8 * ch)) & 255u), b = float((col >> (8 * ch)) & 255u);
+          out |= uint32_t(a + (b - a) * cover + 0.5f) << (8 * ch);
+        }
+        dst = out;
+      }
+    }
+  }
+}
+
+void Hud::panel_background(bool title_bar) {
+  if (panel_count_ == panels_.size()) return;
+  const ImGuiIO& io = ImGui::GetIO();
+  const float scale = io.DisplayFramebufferScale.x > 0.0f ? io.DisplayFramebufferScale.x : 1.0f;
+  const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  const float top = title_bar ? ImGui::GetFrameHeight() : 0.0f;
+  Panel& p = panels_[panel_count_++];
+  p.hud = this;
+  p.x = int(std::lround(pos.x * scale)), p.y = int(std::lround((pos.y + top) * scale));
+  p.w = int(std::lround(size.x * scale)), p.h = int(std::lround((size.y - top) * scale));
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddCallback(&Hud::panel_callback, &p);
+  dl->AddCallback(ImDrawCallback_ResetRenderState, nullptr);
+}
+
+void Hud::panel_callback(const ImDrawList*, const ImDrawCmd* cmd) {
+  const Panel& p = *static_cast<const Panel*>(cmd->UserCallbackData);
+  p.hud->renderer_->draw_rect(p.hud->recording_, p.x, p.y, p.w, p.h,
+                              glm::vec4(0.15f, 0.16f, 0.18f, 1.0f));
+}
+
+void Hud::plot_callback(const ImDrawList*, const ImDrawCmd* cmd) {
+  Hud* hud = static_cast<Hud*>(cmd->UserCallbackData);
+  hud->renderer_->draw_image(hud->recording_, hud->plot_x_, hud->plot_y_, hud->plot_size_,
+                             hud->plot_size_);
+}
+
 void Hud::draw(VkCommandBuffer cmd) {
   if (!active_) return;
+  recording_ = cmd;
   if (ImDrawData* d = ImGui::GetDrawData()) ImGui_ImplVulkan_RenderDrawData(d, cmd);
+  recording_ = VK_NULL_HANDLE;
   active_ = false;
 }
 

@@ -5,13 +5,18 @@
 // size so screenshots show it too.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "game.h"
 #include "renderer.h"
 
 struct GLFWwindow;
+struct ImDrawList;
+struct ImDrawCmd;
 
 namespace game {
 
@@ -28,8 +33,8 @@ struct FrameStats {
 // --report summary and the render tests.
 struct LatentPanelInfo {
   bool drawn = false;
-  std::string description;  // of the model shown
-  int models = 0;            // latent models of the character
+  std::string description;               // of the model shown
+  int models = 0;                        // latent models of the character
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the embedding plot
   bool marker = false;                   // the ring on the frame on show
   float marker_x = 0, marker_y = 0;
@@ -53,7 +58,29 @@ class Hud final : public Overlay {
   Hud() = default;
   void latent_panel(Game& game);
   void viewer_panel(Game& game);
+  // Redraws the latent plot's image (variance background and the training frames' points) when
+  // the model shown or its computed variance cells changed since the last call.
+  void update_plot(const LatentView& lv, int size);
+  static void plot_callback(const ImDrawList* list, const ImDrawCmd* cmd);
+  // Call right after ImGui::Begin: the window's background as one opaque rectangle drawn by the
+  // renderer (ImGui's own is blended and textured per pixel, which a CPU rasterizer pays for
+  // over the HUD's whole area). The windows themselves have a transparent background.
+  void panel_background(bool title_bar);
+  static void panel_callback(const ImDrawList* list, const ImDrawCmd* cmd);
+  struct Panel {
+    Hud* hud = nullptr;
+    int x = 0, y = 0, w = 0, h = 0;
+  };
+  std::array<Panel, 8> panels_{};
+  size_t panel_count_ = 0;
   Renderer* renderer_ = nullptr;
+  VkCommandBuffer recording_ = VK_NULL_HANDLE;  // the command buffer draw() records into
+  // The latent plot, rasterised on the CPU (a few hundred points and cells would otherwise be a
+  // triangle pair each, every frame) and drawn as one opaque rectangle by Renderer::draw_image.
+  std::vector<uint32_t> plot_;
+  int plot_size_ = 0, plot_cells_ = -1;
+  const LatentView* plot_of_ = nullptr;
+  int plot_x_ = 0, plot_y_ = 0;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   bool glfw_ = false;
   bool active_ = false;  // a frame was built and must be rendered

@@ -10,6 +10,8 @@
 
 #include "ground_frag.h"
 #include "ground_vert.h"
+#include "image_frag.h"
+#include "image_vert.h"
 #include "line_frag.h"
 #include "line_vert.h"
 #include "scene_frag.h"
@@ -322,13 +324,14 @@ anima::Result<void> Renderer::create_passes() {
 
 anima::Result<void> Renderer::create_pipelines() {
   VkDevice dev = ctx_.device();
-  VkDescriptorSetLayoutBinding b[3]{};
+  VkDescriptorSetLayoutBinding b[4]{};
   b[0] = {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   b[1] = {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
   b[2] = {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  b[3] = {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  lci.bindingCount = 3;
+  lci.bindingCount = 4;
   lci.pBindings = b;
   GAME_VK_TRY(vkCreateDescriptorSetLayout(dev, &lci, nullptr, &set_layout_));
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
@@ -349,8 +352,10 @@ anima::Result<void> Renderer::create_pipelines() {
   auto sky_fs = shader(dev, k_sky_frag);
   auto line_vs = shader(dev, k_line_vert);
   auto line_fs = shader(dev, k_line_frag);
+  auto image_vs = shader(dev, k_image_vert);
+  auto image_fs = shader(dev, k_image_frag);
   for (auto* s : {&scene_vs, &scene_fs, &ground_vs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs,
-                  &line_vs, &line_fs}) {
+                  &line_vs, &line_fs, &image_vs, &image_fs}) {
     if (!*s) return s->error();
   }
   const std::vector<VkVertexInputAttributeDescription> full = {
@@ -424,8 +429,23 @@ anima::Result<void> Renderer::create_pipelines() {
   if (!p) return p.error();
   line_pipe_ = *p;
 
+  PipelineDesc image;
+  image.vert = *image_vs;
+  image.frag = *image_fs;
+  image.depth_test = image.depth_write = false;
+  image.cull = VK_CULL_MODE_NONE;
+  image.pass = main_pass_;
+  image.frag_constant0 = 0;
+  p = make_pipeline(dev, layout_, image);
+  if (!p) return p.error();
+  image_pipe_ = *p;
+  image.frag_constant0 = 1;
+  p = make_pipeline(dev, layout_, image);
+  if (!p) return p.error();
+  rect_pipe_ = *p;
+
   for (auto* s : {&scene_vs, &scene_fs, &ground_vs, &ground_fs, &shadow_vs, &sky_vs, &sky_fs,
-                  &line_vs, &line_fs}) {
+                  &line_vs, &line_fs, &image_vs, &image_fs}) {
     vkDestroyShaderModule(dev, **s, nullptr);
   }
   return {};
@@ -480,7 +500,7 @@ anima::Result<void> Renderer::init(const RendererConfig& config) {
   linear_shadow_ = linear_shadow;
 
   VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kFramesInFlight},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kFramesInFlight},
                                    {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kFramesInFlight}};
   VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpci.maxSets = kFramesInFlight;
@@ -507,6 +527,10 @@ anima::Result<void> Renderer::init(const RendererConfig& config) {
     if (!u) return u.error();
     if (!j) return j.error();
     if (!l) return l.error();
+    auto im = ctx_.create_buffer(sizeof(uint32_t) * std::max<uint32_t>(config_.max_image_pixels, 1),
+                                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+    if (!im) return im.error();
+    s.image = *im;
     s.uniforms = *u;
     s.joints = *j;
     s.lines = *l;
@@ -520,20 +544,22 @@ anima::Result<void> Renderer::init(const RendererConfig& config) {
     VkDescriptorBufferInfo jb{s.joints.buffer, 0, VK_WHOLE_SIZE};
     VkDescriptorImageInfo ii{shadow_sampler_, shadow_map_.view,
                              VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
-    VkWriteDescriptorSet w[3]{};
-    for (int i = 0; i < 3; ++i) {
+    VkDescriptorBufferInfo ib{s.image.buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[4]{};
+    for (int i = 0; i < 4; ++i) {
       w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
       w[i].dstSet = s.set;
       w[i].dstBinding = static_cast<uint32_t>(i);
       w[i].descriptorCount = 1;
       w[i].descriptorType = i == 0   ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-                            : i == 1 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                                     : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                            : i == 2 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+                                     : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     }
     w[0].pBufferInfo = &ub;
     w[1].pBufferInfo = &jb;
     w[2].pImageInfo = &ii;
-    vkUpdateDescriptorSets(dev, 3, w, 0, nullptr);
+    w[3].pBufferInfo = &ib;
+    vkUpdateDescriptorSets(dev, 4, w, 0, nullptr);
   }
   return {};
 }
@@ -557,6 +583,7 @@ Renderer::~Renderer() {
     ctx_.destroy(s.uniforms);
     ctx_.destroy(s.joints);
     ctx_.destroy(s.lines);
+    ctx_.destroy(s.image);
     if (s.fence) vkDestroyFence(dev, s.fence, nullptr);
     if (s.acquired) vkDestroySemaphore(dev, s.acquired, nullptr);
   }
@@ -564,8 +591,8 @@ Renderer::~Renderer() {
   if (shadow_sampler_) vkDestroySampler(dev, shadow_sampler_, nullptr);
   if (shadow_fb_) vkDestroyFramebuffer(dev, shadow_fb_, nullptr);
   ctx_.destroy(shadow_map_);
-  for (VkPipeline p :
-       {scene_pipe_, ground_pipe_, ground_lit_pipe_, shadow_pipe_, sky_pipe_, line_pipe_}) {
+  for (VkPipeline p : {scene_pipe_, ground_pipe_, ground_lit_pipe_, shadow_pipe_, sky_pipe_,
+                       line_pipe_, image_pipe_, rect_pipe_}) {
     if (p) vkDestroyPipeline(dev, p, nullptr);
   }
   if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
@@ -593,6 +620,42 @@ anima::Result<uint32_t> Renderer::add_mesh(const MeshData& mesh) {
     g.lo = glm::min(g.lo, v.position), g.hi = glm::max(g.hi, v.position);
   meshes_.push_back(g);
   return static_cast<uint32_t>(meshes_.size() - 1);
+}
+
+std::span<uint32_t> Renderer::image_pixels() {
+  return {static_cast<uint32_t*>(slots_[slot_].image.mapped), config_.max_image_pixels};
+}
+
+void Renderer::draw_image(VkCommandBuffer cmd, int x, int y, int width, int height) {
+  if (uint64_t(std::max(width, 0)) * uint64_t(std::max(height, 0)) > config_.max_image_pixels)
+    return;
+  draw_screen_rect(cmd, image_pipe_, x, y, width, height, glm::vec4(0.0f));
+}
+
+void Renderer::draw_rect(VkCommandBuffer cmd, int x, int y, int width, int height,
+                         const glm::vec4& colour) {
+  draw_screen_rect(cmd, rect_pipe_, x, y, width, height, colour);
+}
+
+void Renderer::draw_screen_rect(VkCommandBuffer cmd, VkPipeline pipe, int x, int y, int width,
+                                int height, const glm::vec4& colour) {
+  const int x0 = std::max(x, 0), y0 = std::max(y, 0);
+  const int x1 = std::min(x + width, int(extent_.width)),
+            y1 = std::min(y + height, int(extent_.height));
+  if (width <= 0 || height <= 0 || x1 <= x0 || y1 <= y0) return;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &slots_[slot_].set,
+                          0, nullptr);
+  const VkViewport vp{0, 0, float(extent_.width), float(extent_.height), 0.0f, 1.0f};
+  const VkRect2D sc{{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+  DrawPush p{glm::mat4(0.0f), colour, 0, 0, 0.0f, 0.0f};
+  p.model[0] = glm::vec4(float(x), float(y), float(width), float(height));
+  p.model[1] = glm::vec4(float(extent_.width), float(extent_.height), 0.0f, 0.0f);
+  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                     sizeof(p), &p);
+  vkCmdDraw(cmd, 6, 1, 0, 0);
 }
 
 std::span<glm::mat4> Renderer::joints() {

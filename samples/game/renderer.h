@@ -104,6 +104,7 @@ struct RendererConfig {
   uint32_t max_joints = 1 << 14;        // skinning matrices per frame
   uint32_t max_lines = 1 << 15;         // line vertices per frame
   uint32_t shadow_size = 1024;
+  uint32_t max_image_pixels = 512 * 512;  // RGBA8 pixels of draw_image() per frame
 };
 
 class Renderer {
@@ -130,6 +131,16 @@ class Renderer {
   anima::Result<std::vector<uint8_t>> read_pixels();
   void wait_idle();
 
+  // This slot's image buffer (RGBA8, R in the low byte, rows top first): what draw_image()
+  // shows this frame. Fill it between begin_frame() and end_frame().
+  std::span<uint32_t> image_pixels();
+  // Draws the first width x height pixels of image_pixels() opaquely, one per screen pixel, with
+  // the top-left corner at pixel (x, y), clipped to the target. For overlays recording inside
+  // the main pass (the HUD draws its latent plot this way).
+  void draw_image(VkCommandBuffer cmd, int x, int y, int width, int height);
+  // An opaque rectangle of one colour (display space), like draw_image (the HUD's panels).
+  void draw_rect(VkCommandBuffer cmd, int x, int y, int width, int height, const glm::vec4& colour);
+
   VkRenderPass main_pass() const { return main_pass_; }
   uint32_t width() const { return extent_.width; }
   uint32_t height() const { return extent_.height; }
@@ -154,6 +165,8 @@ class Renderer {
   void destroy_target();
   void write_uniforms(const FrameData& frame, uint32_t slot);
   void record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture);
+  void draw_screen_rect(VkCommandBuffer cmd, VkPipeline pipe, int x, int y, int width, int height,
+                        const glm::vec4& colour);
   void draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame);
 
   struct GpuMesh {
@@ -165,7 +178,7 @@ class Renderer {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     VkFence fence = VK_NULL_HANDLE;
     VkSemaphore acquired = VK_NULL_HANDLE;
-    Buffer uniforms, joints, lines;
+    Buffer uniforms, joints, lines, image;
     VkDescriptorSet set = VK_NULL_HANDLE;
   };
 
@@ -178,7 +191,8 @@ class Renderer {
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline scene_pipe_ = VK_NULL_HANDLE, ground_pipe_ = VK_NULL_HANDLE,
-             ground_lit_pipe_ = VK_NULL_HANDLE, shadow_pipe_ = VK_NULL_HANDLE;
+             ground_lit_pipe_ = VK_NULL_HANDLE, shadow_pipe_ = VK_NULL_HANDLE,
+             image_pipe_ = VK_NULL_HANDLE, rect_pipe_ = VK_NULL_HANDLE;
   VkPipeline sky_pipe_ = VK_NULL_HANDLE, line_pipe_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   VkSampler shadow_sampler_ = VK_NULL_HANDLE;
