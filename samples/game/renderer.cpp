@@ -176,6 +176,18 @@ struct Frustum {
   }
 };
 
+// Whether a caster's shadow can be seen: it is in the shadow map, and the volume its bounding
+// sphere sweeps along the light down to the ground (everything its shadow can fall on) meets the
+// view. Casters behind the camera, about half of the shadow map's area, are skipped this way.
+bool shadow_visible(const DrawItem& d, const Frustum& camera, const Frustum& light,
+                    const glm::vec3& to_sun) {
+  if (!d.casts_shadow || !light.visible(d.bounds)) return false;
+  if (d.bounds.w <= 0.0f || to_sun.y < 0.05f) return true;
+  const glm::vec3 c(d.bounds);
+  const glm::vec3 g = c - to_sun * (std::max(c.y, 0.0f) / to_sun.y);
+  return camera.visible(glm::vec4(0.5f * (c + g), d.bounds.w + 0.5f * glm::length(c - g)));
+}
+
 // A light-space orthographic projection around `focus`, snapped to whole shadow texels so that
 // the shadow edges do not crawl while the camera follows the character.
 glm::mat4 light_matrix(const glm::vec3& focus, const glm::vec3& to_sun, float radius,
@@ -714,10 +726,10 @@ void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameDa
   bool whole = to_sun.y < 0.05f;  // a sun at the horizon: shadows reach anywhere
   // PCF reach and the normal offset: a few shadow texels.
   const float margin = 4.0f * 2.0f * frame.lighting.shadow_radius / float(config_.shadow_size);
-  const Frustum light(light_view_proj_);
+  const Frustum camera(frame.view.proj * frame.view.view), light(light_view_proj_);
   for (const DrawItem& c : frame.draws) {
     if (whole) break;
-    if (!c.casts_shadow || c.mesh >= meshes_.size() || !light.visible(c.bounds)) continue;
+    if (c.mesh >= meshes_.size() || !shadow_visible(c, camera, light, to_sun)) continue;
     glm::vec2 box_lo, box_hi;
     float top;
     if (c.flags & kDrawSkinned) {
@@ -778,6 +790,7 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &s.set, 0, nullptr);
 
   const Frustum camera(frame.view.proj * frame.view.view), light(light_view_proj_);
+  const glm::vec3 to_sun = glm::normalize(frame.lighting.sun_direction);
   auto draw_items = [&](bool shadow) {
     VkBuffer bound = VK_NULL_HANDLE;
     VkPipeline pipe = shadow ? shadow_pipe_ : scene_pipe_;
@@ -786,8 +799,8 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
     drawn = 0;
     for (const DrawItem& d : frame.draws) {
       const uint32_t mesh = shadow && d.shadow_mesh < meshes_.size() ? d.shadow_mesh : d.mesh;
-      if (mesh >= meshes_.size() || (shadow && !d.casts_shadow)) continue;
-      if (!(shadow ? light : camera).visible(d.bounds)) continue;
+      if (mesh >= meshes_.size()) continue;
+      if (shadow ? !shadow_visible(d, camera, light, to_sun) : !camera.visible(d.bounds)) continue;
       ++drawn;
       if (!shadow && (d.flags & kDrawGround)) {
         draw_ground(cmd, d, frame);
