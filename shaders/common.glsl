@@ -11,7 +11,7 @@ layout(std140, set = 0, binding = 0) uniform Frame {
   vec4 sky_zenith;     // rgb
   vec4 sky_horizon;    // rgb
   vec4 ground_bounce;  // rgb: ambient light from below
-  vec4 fog;            // x: density per metre, y: unused, z: exposure, w: shadow radius (m)
+  vec4 fog;            // x: density per metre, y: shadow map size (texels), z: exposure, w: shadow radius (m)
 } frame;
 
 layout(std430, set = 0, binding = 1) readonly buffer Joints {

@@ -46,8 +46,14 @@ anima::Result<std::unique_ptr<Hud>> Hud::create(Renderer& renderer, GLFWwindow* 
   io.IniFilename = nullptr;  // no imgui.ini next to wherever the game was started
   ImGui::StyleColorsDark();
   ImGuiStyle& style = ImGui::GetStyle();
-  style.WindowRounding = 5.0f;
-  style.FrameRounding = 3.0f;
+  // Square, borderless panels without anti-aliased edges: their backgrounds are opaque
+  // rectangles drawn by the renderer (panel_background), and on a CPU rasterizer every
+  // anti-aliasing fringe is more small triangles per frame.
+  style.WindowRounding = 0.0f;
+  style.WindowBorderSize = 0.0f;
+  style.FrameRounding = 0.0f;
+  style.AntiAliasedLines = false;
+  style.AntiAliasedFill = false;
   style.Colors[ImGuiCol_WindowBg].w = 0.82f;
   if (window) {
     if (!ImGui_ImplGlfw_InitForVulkan(window, true)) {

@@ -503,7 +503,8 @@ anima::Result<void> Renderer::init(const RendererConfig& config) {
   GAME_VK_TRY(vkCreateFramebuffer(dev, &fci, nullptr, &shadow_fb_));
   VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   sci.magFilter = sci.minFilter = linear_shadow ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
-  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  // Outside the map: the white border, which compares as lit (shadow.glsl needs no bounds test).
+  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER;
   sci.compareEnable = VK_TRUE;
   sci.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
   sci.maxLod = 0.0f;
@@ -688,7 +689,7 @@ void Renderer::write_uniforms(const FrameData& frame, uint32_t slot) {
   u.sky_zenith = glm::vec4(L.sky_zenith, 0.0f);
   u.sky_horizon = glm::vec4(L.sky_horizon, 0.0f);
   u.ground_bounce = glm::vec4(L.ground_bounce, 0.0f);
-  u.fog = glm::vec4(L.fog_density, 0.0f, L.exposure, L.shadow_radius);
+  u.fog = glm::vec4(L.fog_density, float(config_.shadow_size), L.exposure, L.shadow_radius);
   std::memcpy(slots_[slot].uniforms.mapped, &u, sizeof(u));
 }
 
