@@ -59,14 +59,12 @@ vec3 sky_color(vec3 dir) {
   vec3 c = haze_color(up);
   // Below the horizon the sky fades into the fog colour the ground reaches far away.
   c = mix(c, frame.sky_horizon.rgb * 0.9, smoothstep(0.0, -0.2, up));
-  // Glow sun^8 and disc sun^1024 by squaring: pow() is a log and an exp per pixel on a CPU
-  // rasterizer.
+  // The sun's glow, sun^8 by squaring (pow() is a log and an exp on a CPU rasterizer). Evaluated
+  // per vertex of the sky's bands, so no sharp disc: it would fall between the vertices.
   float s8 = max(dot(dir, frame.light_dir.xyz), 0.0);
   s8 *= s8;
   s8 *= s8;
   s8 *= s8;
-  float s1024 = s8;
-  for (int i = 0; i < 7; ++i) s1024 *= s1024;
-  c += frame.light_color.rgb * (0.02 * s8 + 0.6 * s1024);
+  c += frame.light_color.rgb * (0.02 * s8);
   return c;
 }

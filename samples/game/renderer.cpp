@@ -862,7 +862,24 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
     draw_items(false);
     // The sky last: the depth test leaves it only the pixels no geometry covered.
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, sky_pipe_);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
+    {
+      // The horizon's NDC y: where the horizontal direction the camera faces projects (a point
+      // at infinity). Looking straight up or down it is off the screen below or above.
+      const glm::vec3 forward =
+          -glm::vec3(frame.view.view[0][2], frame.view.view[1][2], frame.view.view[2][2]);
+      const glm::vec2 flat(forward.x, forward.z);
+      float horizon = forward.y > 0.0f ? 10.0f : -10.0f;
+      if (glm::length(flat) > 1e-3f) {
+        const glm::vec4 c =
+            frame.view.proj * frame.view.view * glm::vec4(flat.x, 0.0f, flat.y, 0.0f);
+        if (c.w > 1e-6f) horizon = std::clamp(c.y / c.w, -10.0f, 10.0f);
+      }
+      DrawPush p{glm::mat4(0.0f), glm::vec4(0.0f), 0, 0, 0.0f, 0.0f};
+      p.model[0].x = horizon;
+      vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                         sizeof(p), &p);
+      vkCmdDraw(cmd, 11 * 4 * 6, 1, 0, 0);  // sky.vert: 11 bands of 4 cells
+    }
     const uint32_t max_lines = std::max<uint32_t>(config_.max_lines, 2) & ~1u;
     const uint32_t n =
         std::min<uint32_t>(static_cast<uint32_t>(frame.lines.size()) & ~1u, max_lines);
