@@ -35,11 +35,11 @@ void finish(CharacterAsset& a, const anima::SkinnedMesh* mesh) {
   }
   a.height = rest_height(s);
   const float scale = a.height / 1.8f;
-  a.lods[0] = simplify_clustered(a.mesh, 0.045f * scale);
-  a.lods[1] = simplify_clustered(a.mesh, 0.1f * scale);
   a.triangles[0] = uint32_t(a.mesh.indices.size() / 3);
-  a.triangles[1] = uint32_t(a.lods[0].indices.size() / 3);
-  a.triangles[2] = uint32_t(a.lods[1].indices.size() / 3);
+  for (int i = 0; i + 1 < CharacterAsset::kLods; ++i) {
+    a.lods[i] = simplify_clustered(a.mesh, CharacterAsset::kLodCells[i] * scale);
+    a.triangles[i + 1] = uint32_t(a.lods[i].indices.size() / 3);
+  }
 }
 
 }  // namespace

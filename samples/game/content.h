@@ -31,11 +31,14 @@ struct CharacterAsset {
   // trained on the clip on show (`latent_shown`, kept while the clip is in none of them).
   std::vector<std::unique_ptr<LatentView>> latents;
   int latent_shown = 0;
-  // Levels of detail: the mesh, and two clustered copies for distant characters.
-  static constexpr int kLods = 3;
+  // Levels of detail: the mesh, and clustered copies (kLodCells) for characters further away
+  // than kLodDistances (metres for a 1.8 m character; scaled by its height).
+  static constexpr int kLods = 4;
+  static constexpr float kLodCells[kLods - 1] = {0.025f, 0.045f, 0.1f};
+  static constexpr float kLodDistances[kLods - 1] = {3.0f, 6.0f, 12.0f};
   MeshData lods[kLods - 1];
-  uint32_t gpu_mesh[kLods] = {0, 0, 0};
-  uint32_t triangles[kLods] = {0, 0, 0};
+  uint32_t gpu_mesh[kLods] = {};
+  uint32_t triangles[kLods] = {};
   // Bounding height of the rest pose, for the camera and the viewer.
   float height = 1.8f;
 };

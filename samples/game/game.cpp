@@ -475,8 +475,13 @@ void Game::build_frame(FrameData& frame, std::span<glm::mat4> joints, float aspe
       const float scale = a.height / 1.8f;
       // Distant characters use the clustered meshes; their matrices are computed all the same
       // (the latent view and tests read poses, not pixels). The default camera stays 4.7 m from
-      // the hero, inside the full mesh's 6 m.
-      const int lod = distance < 6.0f * scale ? 0 : distance < 12.0f * scale ? 1 : 2;
+      // the hero: it shows the first clustered mesh (half the full mesh's triangles, the same
+      // silhouette at that size); the full mesh is for close-ups within 3 m.
+      int lod = 0;
+      while (lod + 1 < CharacterAsset::kLods &&
+             distance >= CharacterAsset::kLodDistances[lod] * scale) {
+        ++lod;
+      }
       // World-space skinning matrices: the vertex shaders then skip the model matrix (a 4x4
       // product per vertex on a CPU rasterizer), and the mapped buffer is only written.
       std::span<glm::mat4> skin(skin_scratch_.data(), n);

@@ -314,6 +314,7 @@ int main(int argc, char** argv) {
       for (const auto& p : g.props()) hits += p.hits;
       const auto& ha = content.characters[size_t(h.asset)];
       f << "hero_triangles=" << ha.triangles[0] << "/" << ha.triangles[1] << "/" << ha.triangles[2]
+        << "/" << ha.triangles[3]
         << "\ndraws_main=" << R.drawn_main() << "\ndraws_shadow=" << R.drawn_shadow()
         << "\nshadow_receivers=" << R.shadow_receivers() << "\n";
       const game::LatentPanelInfo& li = (*hud)->latent_info();
