@@ -54,7 +54,6 @@ anima::Result<std::unique_ptr<Hud>> Hud::create(Renderer& renderer, GLFWwindow* 
   style.FrameRounding = 0.0f;
   style.AntiAliasedLines = false;
   style.AntiAliasedFill = false;
-  style.Colors[ImGuiCol_WindowBg].w = 0.82f;
   if (window) {
     if (!ImGui_ImplGlfw_InitForVulkan(window, true)) {
       return anima::make_error("imgui: GLFW backend failed to initialise");
@@ -194,7 +193,10 @@ void Hud::viewer_panel(Game& game) {
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
   ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_Always);
   ImGui::SetNextWindowBgAlpha(0.0f);
-  ImGui::Begin("Pack viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
+  if (!ImGui::Begin("Pack viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
+    ImGui::End();  // collapsed: only the title bar
+    return;
+  }
   panel_background(true);
   const CharacterAsset& cur = content.characters[size_t(v.asset)];
   if (ImGui::BeginCombo("character", cur.model->name().c_str())) {
@@ -276,7 +278,11 @@ void Hud::latent_panel(Game& game) {
                             ImVec2(1, 1));
   }
   ImGui::SetNextWindowBgAlpha(0.0f);
-  ImGui::Begin("Latent view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
+  if (!ImGui::Begin("Latent view", nullptr,
+                    ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove)) {
+    ImGui::End();  // collapsed: only the title bar
+    return;
+  }
   panel_background(true);
   ImGui::TextDisabled("%s", lv.description().c_str());
   if (a.latents.size() > 1) {
