@@ -8,7 +8,8 @@ ANIMA_BUILD="${ANIMA_BUILD:-$ANIMA_ROOT/build}"
 
 anima_packages=(
   g++ cmake ninja-build pkg-config git
-  libeigen3-dev libglm-dev libglfw3-dev libvulkan-dev mesa-vulkan-drivers vulkan-tools
+  libeigen3-dev libglm-dev libglfw3-dev libx11-dev libxext-dev libvulkan-dev mesa-vulkan-drivers
+  vulkan-tools
   glslang-tools glslang-dev libtinygltf-dev nlohmann-json3-dev doctest-dev liblbfgspp-dev
   libnanoflann-dev libcli11-dev libstb-dev libimgui-dev liblapack-dev vulkan-validationlayers
   xvfb xauth

@@ -1,9 +1,11 @@
 # anima-game: the Vulkan + GLFW sample game (build/bin/anima-game).
-# Needs Vulkan (with glslangValidator), GLFW, Dear ImGui and stb (Debian: libvulkan-dev,
-# glslang-tools, libglfw3-dev, libimgui-dev, libstb-dev; scripts/setup.sh installs them). When one
+# Needs Vulkan (with glslangValidator), GLFW, X11 with Xext, Dear ImGui and stb (Debian:
+# libvulkan-dev, glslang-tools, libglfw3-dev, libx11-dev, libxext-dev, libimgui-dev, libstb-dev;
+# scripts/setup.sh installs them). When one
 # is missing the game is skipped with a warning so the libraries and tools still build.
 find_package(Vulkan COMPONENTS glslangValidator)
 find_package(glfw3 QUIET)
+find_package(X11 QUIET)  # Xlib + MIT-SHM (Xext) for x11_present.cpp
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
@@ -17,6 +19,9 @@ if(NOT Vulkan_FOUND OR NOT Vulkan_GLSLANG_VALIDATOR_EXECUTABLE)
 endif()
 if(NOT glfw3_FOUND)
   list(APPEND _anima_game_missing "GLFW 3")
+endif()
+if(NOT X11_FOUND OR NOT X11_Xext_FOUND)
+  list(APPEND _anima_game_missing "X11 with Xext")
 endif()
 if(NOT IMGUI_FOUND OR NOT EXISTS ${IMGUI_BACKEND_DIR}/imgui_impl_vulkan.cpp)
   list(APPEND _anima_game_missing "Dear ImGui with its backend sources")
@@ -58,5 +63,5 @@ add_executable(anima-game ${ANIMA_GAME_SOURCES})
 add_dependencies(anima-game anima_game_shaders)
 target_include_directories(anima-game PRIVATE ${ANIMA_SPIRV_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(anima-game PRIVATE anima_runtime anima_imgui_backends PkgConfig::STB
-                                         Vulkan::Vulkan glfw)
+                                         Vulkan::Vulkan glfw X11::X11 X11::Xext)
 anima_warnings(anima-game)

@@ -212,9 +212,8 @@ void Hud::viewer_panel(Game& game) {
   ImGui::TextDisabled("%s", a.source.c_str());
   ImGui::TextDisabled("%d joints, %zu clips", a.model->skeleton().joint_count(),
                       a.model->clips().size());
-  ImGui::TextDisabled("%s mesh: %u/%u/%u/%u triangles",
-                      a.generated_mesh ? "generated" : "pack", a.triangles[0], a.triangles[1],
-                      a.triangles[2], a.triangles[3]);
+  ImGui::TextDisabled("%s mesh: %u/%u/%u/%u triangles", a.generated_mesh ? "generated" : "pack",
+                      a.triangles[0], a.triangles[1], a.triangles[2], a.triangles[3]);
   const auto clips = a.model->clips();
   if (ImGui::BeginListBox("##clips", ImVec2(-1, 180))) {
     for (size_t i = 0; i < clips.size(); ++i) {

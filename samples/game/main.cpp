@@ -25,6 +25,7 @@
 #include "platform.h"
 #include "renderer.h"
 #include "vk_context.h"
+#include "x11_present.h"
 
 namespace {
 
@@ -130,18 +131,39 @@ int main(int argc, char** argv) {
   }
 
   std::unique_ptr<game::Window> window;
+  std::unique_ptr<game::ShmPresenter> shm;  // windowed on a CPU driver: see x11_present.h
   game::ContextOptions co;
   co.validation = o.validate;
   co.gpu = o.gpu;
+  auto with_surface = [&] {
+    co.make_surface = [&](VkInstance i, VkSurfaceKHR* s) { return window->create_surface(i, s); };
+  };
   if (!o.headless) {
     auto w = game::Window::create(o.width, o.height, "Anima", o.gamepad_db);
     if (!w) return fail(w.error().message);
     window = std::move(w).value();
     co.instance_extensions = window->vulkan_extensions();
-    co.make_surface = [&](VkInstance i, VkSurfaceKHR* s) { return window->create_surface(i, s); };
+    if (o.present != "swapchain") {
+      auto p = game::ShmPresenter::create(window->handle());
+      if (p) {
+        shm = std::move(p).value();
+      } else if (o.present == "shm") {
+        return fail("--present shm: " + p.error().message);
+      }
+    }
+    if (!shm) with_surface();
   }
   auto ctx = game::VulkanContext::create(co);
   if (!ctx) return fail(ctx.error().message);
+  if (shm && o.present == "auto" &&
+      (*ctx)->properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) {
+    // A GPU driver presents without stalling: its swapchain, then.
+    shm.reset();
+    with_surface();
+    ctx = game::VulkanContext::create(co);
+    if (!ctx) return fail(ctx.error().message);
+  }
+  if (shm) std::printf("window: frames shown through X11 shared memory (CPU Vulkan driver)\n");
   const std::string device_name = (*ctx)->properties().deviceName;
 
   game::GameOptions go;
@@ -156,6 +178,7 @@ int main(int argc, char** argv) {
     rc.width = uint32_t(o.width);
     rc.height = uint32_t(o.height);
     rc.vsync = o.vsync && o.benchmark <= 0.0;
+    rc.copy_out = shm != nullptr;
     rc.shadow_size = uint32_t(o.shadow_size);
     uint32_t max_joints = 1;
     for (const auto& a : content.characters) {
@@ -203,6 +226,7 @@ int main(int argc, char** argv) {
     Clock::time_point bench_start;
     double sim_time = 0.0;
     bool captured = false;
+    int shm_frames = 0;  // frames shown through the ShmPresenter
     while (true) {
       const auto start = Clock::now();
       const double frame_ms = std::chrono::duration<double, std::milli>(start - last).count();
@@ -230,21 +254,37 @@ int main(int argc, char** argv) {
       sim_time += dt;
       g.build_frame(frame, R.joints(), float(R.width()) / float(R.height()));
       const bool last_frame = (o.frames > 0 && frame_index + 1 >= o.frames) || g.quit_requested();
-      const bool capture = o.headless && !o.screenshot.empty() && last_frame;
-      (*hud)->build(g, stats, device_name);
+      const bool capture = (o.headless && !o.screenshot.empty() && last_frame) || shm;
+      (*hud)->build(g, stats, shm ? device_name + "  X11 shm" : device_name);
       if (auto r = R.end_frame(frame, hud->get(), capture); !r) {
         status = fail(r.error().message);
         break;
       }
       captured = captured || capture;
       const double cpu_ms = ms_since(cpu_start) - 0.0;
+      double present_ms = 0.0;
+      if (shm) {
+        // The previous frame, while this one renders (one frame of latency); waiting for it is
+        // counted with the slot wait in gpu_wait_ms.
+        const auto present_start = Clock::now();
+        auto px = R.previous_frame_pixels();
+        auto shown = !px                ? anima::Result<void>(px.error())
+                     : px->bgra.empty() ? anima::Result<void>()
+                                        : shm->present(px->bgra, px->width, px->height);
+        if (!shown) {
+          status = fail(shown.error().message);
+          break;
+        }
+        present_ms = ms_since(present_start);
+        if (!px->bgra.empty()) ++shm_frames;
+      }
 
       // Smoothed numbers for the HUD; raw ones for the benchmark.
       const float k = 0.1f;
       if (frame_index > 0) stats.frame_ms += k * (float(frame_ms) - stats.frame_ms);
       stats.runtime_ms += k * (g.runtime_ms() - stats.runtime_ms);
       stats.cpu_ms += k * (float(cpu_ms) - stats.cpu_ms);
-      stats.gpu_wait_ms += k * (float(wait_ms) - stats.gpu_wait_ms);
+      stats.gpu_wait_ms += k * (float(wait_ms + present_ms) - stats.gpu_wait_ms);
       stats.drawn_main = R.drawn_main();
       stats.drawn_shadow = R.drawn_shadow();
       stats.shadow_receivers = R.shadow_receivers();
@@ -254,7 +294,7 @@ int main(int argc, char** argv) {
           bench.frame_ms.push_back(float(frame_ms));
           bench.runtime_ms.push_back(g.runtime_ms());
           bench.cpu_ms.push_back(float(cpu_ms));
-          bench.wait_ms.push_back(float(wait_ms));
+          bench.wait_ms.push_back(float(wait_ms + present_ms));
           if (ms_since(bench_start) >= o.benchmark * 1000.0) break;
         }
       }
@@ -314,9 +354,13 @@ int main(int argc, char** argv) {
       for (const auto& p : g.props()) hits += p.hits;
       const auto& ha = content.characters[size_t(h.asset)];
       f << "hero_triangles=" << ha.triangles[0] << "/" << ha.triangles[1] << "/" << ha.triangles[2]
-        << "/" << ha.triangles[3]
-        << "\ndraws_main=" << R.drawn_main() << "\ndraws_shadow=" << R.drawn_shadow()
-        << "\nshadow_receivers=" << R.shadow_receivers() << "\n";
+        << "/" << ha.triangles[3] << "\ndraws_main=" << R.drawn_main()
+        << "\ndraws_shadow=" << R.drawn_shadow() << "\nshadow_receivers=" << R.shadow_receivers()
+        << "\npresent="
+        << (o.headless ? "none"
+            : shm      ? "shm"
+                       : "swapchain")
+        << "\nshm_frames=" << shm_frames << "\n";
       const game::LatentPanelInfo& li = (*hud)->latent_info();
       if (li.drawn) {
         f << "latent=" << li.description << "\nlatent_models=" << li.models

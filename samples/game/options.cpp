@@ -36,6 +36,8 @@ const char* usage_text() {
          "  --validate             enable VK_LAYER_KHRONOS_validation; errors fail the run\n"
          "  --gpu NAME             pick the Vulkan device whose name contains NAME\n"
          "  --no-vsync             present without waiting for vertical blank\n"
+         "  --present MODE         auto (default), swapchain or shm: X11 shared memory, which\n"
+         "                         auto picks for CPU drivers such as lavapipe\n"
          "  --dt SECONDS           fixed time step of headless runs (default 1/60)\n"
          "  --seed N               crowd seed\n"
          "  --gamepad-db FILE      SDL gamecontrollerdb.txt mappings\n";
@@ -107,6 +109,11 @@ anima::Result<Options> parse_options(int argc, char** argv) {
       r = value(o.gpu);
     } else if (a == "--no-vsync") {
       o.vsync = false;
+    } else if (a == "--present") {
+      r = value(o.present);
+      if (r && o.present != "auto" && o.present != "swapchain" && o.present != "shm") {
+        r = anima::make_error("--present takes auto, swapchain or shm, not '" + o.present + "'");
+      }
     } else if (a == "--dt") {
       r = num(1e-4, 0.25, o.dt);
     } else if (a == "--seed") {

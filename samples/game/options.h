@@ -30,7 +30,8 @@ struct Options {
   bool hud = true;
   bool viewer = false;
   bool vsync = true;
-  double dt = 1.0 / 60.0;  // fixed step of headless runs
+  std::string present = "auto";  // auto | swapchain | shm (windowed runs)
+  double dt = 1.0 / 60.0;        // fixed step of headless runs
   bool hero_ai = false;
   std::string gamepad_db;
   bool help = false;

@@ -16,7 +16,7 @@ anima::Result<void> Renderer::create_target(uint32_t w, uint32_t h) {
   w = std::max<uint32_t>(w, 1);
   h = std::max<uint32_t>(h, 1);
   if (headless()) {
-    color_format_ = VK_FORMAT_R8G8B8A8_UNORM;
+    color_format_ = config_.copy_out ? VK_FORMAT_B8G8R8A8_UNORM : VK_FORMAT_R8G8B8A8_UNORM;
     auto img = ctx_.create_image(
         w, h, color_format_, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
         VK_IMAGE_ASPECT_COLOR_BIT);
@@ -25,9 +25,11 @@ anima::Result<void> Renderer::create_target(uint32_t w, uint32_t h) {
     images_ = {offscreen_.image};
     views_ = {offscreen_.view};
     extent_ = {w, h};
-    auto rb = ctx_.create_buffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-    if (!rb) return rb.error();
-    readback_ = *rb;
+    for (Buffer& b : readback_) {
+      auto rb = ctx_.create_buffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+      if (!rb) return rb.error();
+      b = *rb;
+    }
   } else {
     VkSurfaceCapabilitiesKHR caps;
     GAME_VK_TRY(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(ctx_.physical(), ctx_.surface(), &caps));
@@ -138,7 +140,8 @@ void Renderer::destroy_target() {
   ctx_.destroy(depth_);
   if (headless()) {
     ctx_.destroy(offscreen_);
-    ctx_.destroy(readback_);
+    for (Buffer& b : readback_) ctx_.destroy(b);
+    for (bool& c : slot_captured_) c = false;
   } else {
     for (VkImageView v : views_) vkDestroyImageView(dev, v, nullptr);
     for (VkSemaphore s : rendered_) vkDestroySemaphore(dev, s, nullptr);
@@ -154,7 +157,16 @@ anima::Result<bool> Renderer::begin_frame(uint32_t window_width, uint32_t window
   VkDevice dev = ctx_.device();
   Slot& s = slots_[slot_];
   GAME_VK_TRY(vkWaitForFences(dev, 1, &s.fence, VK_TRUE, UINT64_MAX));
-  if (headless()) return true;
+  if (headless()) {
+    if (!config_.copy_out || (extent_.width == window_width && extent_.height == window_height))
+      return true;
+    if (window_width == 0 || window_height == 0) return false;  // minimised
+    vkDeviceWaitIdle(dev);
+    destroy_target();
+    if (auto r = create_target(window_width, window_height); !r) return r.error();
+    if (auto r = create_framebuffers(); !r) return r.error();
+    return true;
+  }
 
   if (need_resize_ || extent_.width != window_width || extent_.height != window_height ||
       !swapchain_) {
@@ -224,8 +236,17 @@ anima::Result<std::vector<uint8_t>> Renderer::read_pixels() {
   vkDeviceWaitIdle(ctx_.device());
   const size_t n = size_t(extent_.width) * extent_.height * 4;
   std::vector<uint8_t> pixels(n);
-  std::memcpy(pixels.data(), readback_.mapped, n);
+  std::memcpy(pixels.data(), readback_[captured_slot_].mapped, n);
   return pixels;
+}
+
+anima::Result<Renderer::Pixels> Renderer::previous_frame_pixels() {
+  static_assert(kFramesInFlight == 2, "the previous frame's slot is the next one to record");
+  if (!headless() || !slot_captured_[slot_]) return Pixels{};
+  GAME_VK_TRY(vkWaitForFences(ctx_.device(), 1, &slots_[slot_].fence, VK_TRUE, UINT64_MAX));
+  return Pixels{std::span<const uint8_t>(static_cast<const uint8_t*>(readback_[slot_].mapped),
+                                         size_t(extent_.width) * extent_.height * 4),
+                extent_.width, extent_.height};
 }
 
 void Renderer::wait_idle() { vkDeviceWaitIdle(ctx_.device()); }

@@ -899,17 +899,19 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent_.width, extent_.height, 1};
     vkCmdCopyImageToBuffer(cmd, offscreen_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                           readback_.buffer, 1, &copy);
+                           readback_[slot_].buffer, 1, &copy);
     VkBufferMemoryBarrier bb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
     bb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     bb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
     bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    bb.buffer = readback_.buffer;
+    bb.buffer = readback_[slot_].buffer;
     bb.size = VK_WHOLE_SIZE;
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0,
                          nullptr, 1, &bb, 0, nullptr);
     captured_ = true;
+    captured_slot_ = slot_;
   }
+  slot_captured_[slot_] = capture && headless();
   vkEndCommandBuffer(cmd);
 }
 

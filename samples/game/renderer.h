@@ -105,6 +105,9 @@ struct RendererConfig {
   uint32_t max_lines = 1 << 15;         // line vertices per frame
   uint32_t shadow_size = 1024;
   uint32_t max_image_pixels = 512 * 512;  // RGBA8 pixels of draw_image() per frame
+  // Without a window surface: render into a B8G8R8A8 offscreen image that follows the window's
+  // size and is read back every frame (frame_pixels()), for ShmPresenter.
+  bool copy_out = false;
 };
 
 class Renderer {
@@ -129,6 +132,14 @@ class Renderer {
   anima::Result<void> end_frame(const FrameData& frame, Overlay* overlay, bool capture = false);
   // Waits for the GPU and returns the captured frame as tightly packed RGBA8 rows (top first).
   anima::Result<std::vector<uint8_t>> read_pixels();
+  // With RendererConfig::copy_out: the frame submitted one end_frame() before the latest (the
+  // latest one still renders meanwhile), waited for, as B8G8R8A8 rows (top first) of
+  // width x height; empty when there is none yet. Valid until the next begin_frame().
+  struct Pixels {
+    std::span<const uint8_t> bgra;
+    uint32_t width = 0, height = 0;
+  };
+  anima::Result<Pixels> previous_frame_pixels();
   void wait_idle();
 
   // This slot's image buffer (RGBA8, R in the low byte, rows top first): what draw_image()
@@ -211,7 +222,10 @@ class Renderer {
   std::vector<VkFramebuffer> framebuffers_;
   std::vector<VkSemaphore> rendered_;  // per swapchain image: rendering done, present may start
   Image offscreen_, depth_;
-  Buffer readback_;
+  // Per frame slot, so that a frame can be read while the next one renders into its own.
+  Buffer readback_[kFramesInFlight];
+  bool slot_captured_[kFramesInFlight] = {};
+  uint32_t captured_slot_ = 0;  // the slot of the last capture (read_pixels)
   uint32_t image_index_ = 0;
   bool captured_ = false;
   bool need_resize_ = false;

@@ -297,8 +297,8 @@ TEST_CASE("a corrupt pack fails with one line naming it") {
 
 TEST_CASE("bad command lines fail with status 2") {
   const fs::path dir = anima::test::scratch_dir("render_bad_flags");
-  for (const char* args :
-       {"--frames 0", "--frames many", "--crowd -3", "--bogus", "--screenshot x.png", "--width"}) {
+  for (const char* args : {"--frames 0", "--frames many", "--crowd -3", "--bogus",
+                           "--screenshot x.png", "--width", "--present mirror"}) {
     CAPTURE(args);
     const Run r = run_game(std::string("--builtin ") + args, dir);
     CHECK(r.status == 2);
@@ -342,6 +342,38 @@ TEST_CASE("the game quits cleanly after N frames with no Vulkan validation error
   CHECK(r.status == 0);
   CHECK(r.out.find("vulkan validation: 0 errors, 0 warnings") != std::string::npos);
   CHECK(r.err.find("validation") == std::string::npos);
+}
+
+TEST_CASE("in a window the game shows its frames through X11 shared memory or the swapchain") {
+  if (!fs::exists("/usr/bin/xvfb-run")) {
+    MESSAGE("ANIMA-SKIP: xvfb-run is absent (Debian: xvfb)");
+    return;
+  }
+  const bool validate =
+      fs::exists("/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json");
+  const fs::path dir = anima::test::scratch_dir("render_window");
+  for (const std::string present : {"auto", "swapchain"}) {
+    CAPTURE(present);
+    const fs::path report = dir / ("report-" + present + ".txt");
+    const Run r =
+        run_game(content_args() + " --frames 40 --width 480 --height 270 --present " + present +
+                     (validate ? " --validate" : "") + " --report " + quote(report.string()),
+                 dir, "xvfb-run -a -s '-screen 0 480x270x24'");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    if (validate) CHECK(r.out.find("vulkan validation: 0 errors, 0 warnings") != std::string::npos);
+    const auto kv = read_report(report);
+    CHECK(kv.at("frames") == "40");
+    const bool cpu_driver = kv.at("device").find("llvmpipe") != std::string::npos;
+    if (present == "swapchain" || !cpu_driver) {
+      CHECK(kv.at("present") == "swapchain");
+    } else {
+      // lavapipe: every frame but the last is shown from its readback (one frame late).
+      CHECK(kv.at("present") == "shm");
+      CHECK(r.out.find("X11 shared memory") != std::string::npos);
+      CHECK(std::stoi(kv.at("shm_frames")) == 39);
+    }
+  }
 }
 
 namespace {
