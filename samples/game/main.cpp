@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
   }
   if (shm) std::printf("window: frames shown through X11 shared memory (CPU Vulkan driver)\n");
   const std::string device_name = (*ctx)->properties().deviceName;
+  const std::string hud_device = shm ? device_name + "  X11 shm" : device_name;
 
   game::GameOptions go;
   go.character = o.character;
@@ -255,7 +256,7 @@ int main(int argc, char** argv) {
       g.build_frame(frame, R.joints(), float(R.width()) / float(R.height()));
       const bool last_frame = (o.frames > 0 && frame_index + 1 >= o.frames) || g.quit_requested();
       const bool capture = (o.headless && !o.screenshot.empty() && last_frame) || shm;
-      (*hud)->build(g, stats, shm ? device_name + "  X11 shm" : device_name);
+      (*hud)->build(g, stats, hud_device);
       if (auto r = R.end_frame(frame, hud->get(), capture); !r) {
         status = fail(r.error().message);
         break;
