@@ -1,5 +1,6 @@
 // Render targets and the per-frame submit: an offscreen RGBA8 image for headless runs and
-// screenshots, or a window swapchain (recreated when the window size changes).
+// screenshots (B8G8R8A8, following the window's size, with RendererConfig::copy_out), or a window
+// swapchain (recreated when the window size changes).
 #include <algorithm>
 #include <cstring>
 

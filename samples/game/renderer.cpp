@@ -698,10 +698,11 @@ void Renderer::write_uniforms(const FrameData& frame, uint32_t slot) {
 // map's footprint); then the whole plane with the unshadowed pipeline, whose depth is biased
 // away from the camera and compared LESS, so it fails on every pixel a rectangle wrote. The
 // shadow lookup is most of the ground's cost on a CPU rasterizer, and the rectangles cover a
-// small part of the screen; they are made disjoint (RectCover) so that none is shaded twice. A
-// skinned caster without bounds, or more than RectCover::kMaxInput casters, shadow the whole
-// footprint.
-void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame) {
+// small part of the screen; they are made disjoint (RectCover) so that none is shaded twice. The
+// casters are those the shadow pass drew (casters_). A skinned caster without bounds, or more
+// than RectCover::kMaxInput casters, shadow the whole footprint.
+void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame,
+                           const glm::vec3& to_sun) {
   const float h = kGroundHalfSize;
   // The light's clip box is an orthographic prism: its four edges along the light direction
   // meet the plane y = 0 at the corners of the footprint, a parallelogram; its bounding box in
@@ -723,14 +724,14 @@ void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameDa
 
   std::array<glm::vec4, RectCover::kMaxInput> shadows;
   uint32_t n = 0;
-  const glm::vec3 to_sun = glm::normalize(frame.lighting.sun_direction);
-  bool whole = to_sun.y < 0.05f;  // a sun at the horizon: shadows reach anywhere
+  // A sun at the horizon: shadows reach anywhere.
+  bool whole = casters_overflow_ || to_sun.y < 0.05f;
   // PCF reach and the normal offset: a few shadow texels.
   const float margin = 4.0f * 2.0f * frame.lighting.shadow_radius / float(config_.shadow_size);
-  const Frustum camera(frame.view.proj * frame.view.view), light(light_view_proj_);
-  for (const DrawItem& c : frame.draws) {
-    if (whole) break;
-    if (c.mesh >= meshes_.size() || !shadow_visible(c, camera, light, to_sun)) continue;
+  // The casters the shadow pass drew, and only those.
+  for (uint32_t i = 0; i < caster_count_ && !whole; ++i) {
+    const DrawItem& c = frame.draws[casters_[i]];
+    if (c.mesh >= meshes_.size()) continue;
     glm::vec2 box_lo, box_hi;
     float top;
     if (c.flags & kDrawSkinned) {
@@ -754,10 +755,6 @@ void Renderer::draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameDa
         box_hi = glm::max(box_hi, glm::vec2(w.x, w.z));
         top = std::max(top, w.y);
       }
-    }
-    if (n == shadows.size()) {
-      whole = true;
-      break;
     }
     const glm::vec4 q = shadow_on_ground(box_lo - margin, box_hi + margin, top, to_sun);
     shadows[n++] = glm::vec4(glm::max(glm::vec2(q), glm::vec2(footprint)),
@@ -798,13 +795,22 @@ void Renderer::record(VkCommandBuffer cmd, const FrameData& frame, Overlay* over
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
     uint32_t& drawn = shadow ? drawn_shadow_ : drawn_main_;
     drawn = 0;
+    if (shadow) caster_count_ = 0, casters_overflow_ = false;
     for (const DrawItem& d : frame.draws) {
       const uint32_t mesh = shadow && d.shadow_mesh < meshes_.size() ? d.shadow_mesh : d.mesh;
       if (mesh >= meshes_.size()) continue;
       if (shadow ? !shadow_visible(d, camera, light, to_sun) : !camera.visible(d.bounds)) continue;
       ++drawn;
+      if (shadow) {
+        // Remembered for the ground's shadow receivers (draw_ground, in the main pass).
+        if (caster_count_ < casters_.size()) {
+          casters_[caster_count_++] = uint32_t(&d - frame.draws.data());
+        } else {
+          casters_overflow_ = true;
+        }
+      }
       if (!shadow && (d.flags & kDrawGround)) {
-        draw_ground(cmd, d, frame);
+        draw_ground(cmd, d, frame, to_sun);
         pipe = ground_lit_pipe_;
         continue;
       }

@@ -8,9 +8,11 @@
 // uploaded once with add_mesh(). Nothing here allocates per frame: FrameData vectors are the
 // caller's and keep their capacity; line and joint buffers are sized at creation and excess input
 // is dropped (reported by dropped_lines()). Targets: an offscreen RGBA8 image (headless, with
-// read_pixels() for screenshots) or a window swapchain recreated on resize.
+// read_pixels() for screenshots), a B8G8R8A8 one read back every frame for a window shown through
+// X11 shared memory (RendererConfig::copy_out), or a window swapchain recreated on resize.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <memory>
@@ -106,7 +108,7 @@ struct RendererConfig {
   uint32_t shadow_size = 1024;
   uint32_t max_image_pixels = 512 * 512;  // RGBA8 pixels of draw_image() per frame
   // Without a window surface: render into a B8G8R8A8 offscreen image that follows the window's
-  // size and is read back every frame (frame_pixels()), for ShmPresenter.
+  // size and is read back every frame (previous_frame_pixels()), for ShmPresenter.
   bool copy_out = false;
 };
 
@@ -178,7 +180,8 @@ class Renderer {
   void record(VkCommandBuffer cmd, const FrameData& frame, Overlay* overlay, bool capture);
   void draw_screen_rect(VkCommandBuffer cmd, VkPipeline pipe, int x, int y, int width, int height,
                         const glm::vec4& colour);
-  void draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame);
+  void draw_ground(VkCommandBuffer cmd, const DrawItem& d, const FrameData& frame,
+                   const glm::vec3& to_sun);
 
   struct GpuMesh {
     Buffer vertices, indices;
@@ -233,6 +236,10 @@ class Renderer {
   uint32_t drawn_main_ = 0, drawn_shadow_ = 0, receivers_ = 0;
   glm::mat4 light_view_proj_{1.0f};
   RectCover cover_;
+  // This frame's draws that the shadow pass drew (indices into FrameData::draws).
+  std::array<uint32_t, RectCover::kMaxInput> casters_{};
+  uint32_t caster_count_ = 0;
+  bool casters_overflow_ = false;
   bool linear_shadow_ = false;
 };
 
