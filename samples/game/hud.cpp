@@ -304,8 +304,13 @@ void Hud::latent_panel(Game& game) {
   plot_x_ = int(std::lround(o.x * scale)), plot_y_ = int(std::lround(o.y * scale));
   dl->AddCallback(&Hud::plot_callback, this);
   dl->AddCallback(ImDrawCallback_ResetRenderState, nullptr);
+  // Each frame slot has its own image buffer: copied into only when it holds an older plot.
+  uint32_t& held = slot_plot_version_[renderer_->frame_slot()];
   std::span<uint32_t> dst = renderer_->image_pixels();
-  if (dst.size() >= plot_.size()) std::copy(plot_.begin(), plot_.end(), dst.begin());
+  if (held != plot_version_ && dst.size() >= plot_.size()) {
+    std::copy(plot_.begin(), plot_.end(), dst.begin());
+    held = plot_version_;
+  }
   // The marker: the training frame of the clip on show.
   if (found) dl->AddCircle(to_screen(cur), 6.0f, IM_COL32(255, 255, 255, 255), 12, 2.0f);
   latent_info_.drawn = true;
@@ -340,6 +345,7 @@ void Hud::latent_panel(Game& game) {
 void Hud::update_plot(const LatentView& lv, int size) {
   if (plot_of_ == &lv && plot_size_ == size && plot_cells_ == lv.cells_done()) return;
   plot_of_ = &lv, plot_size_ = size, plot_cells_ = lv.cells_done();
+  ++plot_version_;
   plot_.assign(size_t(size) * size_t(size), IM_COL32(60, 60, 70, 255));
   // Variance: dark where the model reconstructs poses confidently, light where not; bilinear
   // between the cell centres, cells not computed yet in a flat grey.

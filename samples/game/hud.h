@@ -79,6 +79,8 @@ class Hud final : public Overlay {
   // triangle pair each, every frame) and drawn as one opaque rectangle by Renderer::draw_image.
   std::vector<uint32_t> plot_;
   int plot_size_ = 0, plot_cells_ = -1;
+  uint32_t plot_version_ = 0;  // bumped by every redraw of plot_
+  std::array<uint32_t, Renderer::kFramesInFlight> slot_plot_version_{};  // held by each slot
   const LatentView* plot_of_ = nullptr;
   int plot_x_ = 0, plot_y_ = 0;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;

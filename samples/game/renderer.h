@@ -145,8 +145,10 @@ class Renderer {
   void wait_idle();
 
   // This slot's image buffer (RGBA8, R in the low byte, rows top first): what draw_image()
-  // shows this frame. Fill it between begin_frame() and end_frame().
+  // shows this frame. Fill it between begin_frame() and end_frame(); it keeps its contents, so
+  // a caller may track what each slot (frame_slot()) already holds.
   std::span<uint32_t> image_pixels();
+  uint32_t frame_slot() const { return slot_; }
   // Draws the first width x height pixels of image_pixels() opaquely, one per screen pixel, with
   // the top-left corner at pixel (x, y), clipped to the target. For overlays recording inside
   // the main pass (the HUD draws its latent plot this way).
