@@ -6,17 +6,17 @@
 // an anti-aliased procedural grid, a checker and the two axes through the origin. A pipeline of
 // its own: it covers most of the screen, and a CPU rasterizer (lavapipe) pays for every
 // instruction and every interpolated input of every pixel, so the inputs are three floats (four
-// more in the shadowed tile).
+// more in the shadowed rectangles).
 
 layout(location = 0) in vec3 v_ground;  // xy: world x/z, z: view depth (the fog's distance)
-layout(location = 1) in vec4 v_light;   // light-space position (shadowed tile only)
+layout(location = 1) in vec4 v_light;   // light-space position (shadowed rectangles only)
 
 layout(location = 0) out vec4 out_color;
 
 #include "shadow.glsl"
 
-// 1 for the tile under the shadow map's footprint, 0 for the rest of the plane, which the shadow
-// map never reaches (see ground.vert): those pixels skip the lookup.
+// 1 for the rectangles where a caster's shadow can fall, 0 for the rest of the plane, where no
+// shadow falls (see ground.vert and Renderer::draw_ground): those pixels skip the lookup.
 layout(constant_id = 0) const int kShadowed = 1;
 
 void main() {

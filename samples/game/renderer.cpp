@@ -386,7 +386,7 @@ anima::Result<void> Renderer::create_pipelines() {
   auto p = make_pipeline(dev, layout_, scene);
   if (!p) return p.error();
   scene_pipe_ = *p;
-  // The ground: vertices from the index (ground.vert), the shadowed tile and the rest.
+  // The ground: vertices from the index (ground.vert), the shadowed rectangles and the rest.
   PipelineDesc ground = scene;
   ground.vert = *ground_vs;
   ground.frag = *ground_fs;
