@@ -34,6 +34,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(glm REQUIRED)
 
 include(cmake/AnimaWarnings.cmake)
+include(cmake/AnimaModule.cmake)
 
 add_subdirectory(runtime)
 add_subdirectory(bake)
@@ -58,13 +59,13 @@ if(ANIMA_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
 endif()
 
-# CMake package for host engines: find_package(Anima) -> Anima::anima_runtime
+# CMake package for host engines and pipelines: find_package(anima) gives anima::runtime (and
+# each runtime module, anima::core, ...), anima::bake, the anima-bake command and the
+# anima_add_bake_step / anima_add_content functions (docs/embedding.md).
 include(CMakePackageConfigHelpers)
-install(TARGETS anima_runtime EXPORT AnimaTargets ARCHIVE DESTINATION lib)
-install(DIRECTORY runtime/include/ DESTINATION include)
-install(EXPORT AnimaTargets NAMESPACE Anima:: DESTINATION lib/cmake/Anima)
-configure_package_config_file(cmake/AnimaConfig.cmake.in ${CMAKE_BINARY_DIR}/AnimaConfig.cmake
-  INSTALL_DESTINATION lib/cmake/Anima)
-write_basic_package_version_file(${CMAKE_BINARY_DIR}/AnimaConfigVersion.cmake COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_BINARY_DIR}/AnimaConfig.cmake ${CMAKE_BINARY_DIR}/AnimaConfigVersion.cmake
-  DESTINATION lib/cmake/Anima)
+install(EXPORT animaTargets NAMESPACE anima:: DESTINATION lib/cmake/anima)
+configure_package_config_file(cmake/animaConfig.cmake.in ${CMAKE_BINARY_DIR}/animaConfig.cmake
+  INSTALL_DESTINATION lib/cmake/anima)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/animaConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/animaConfig.cmake ${CMAKE_BINARY_DIR}/animaConfigVersion.cmake
+  cmake/AnimaBake.cmake DESTINATION lib/cmake/anima)

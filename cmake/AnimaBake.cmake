@@ -87,9 +87,9 @@ function(_anima_bake_planner out_var)
     message(FATAL_ERROR "anima_add_content: building anima-plan failed:\n${log}")
   endif()
   # A changed expansion rule must regenerate every steps file.
-  file(GLOB plan_sources "${_ANIMA_BAKE_SOURCE_DIR}/bake/src/content/manifest.cpp"
-    "${_ANIMA_BAKE_SOURCE_DIR}/bake/src/content/step_format.cpp"
-    "${_ANIMA_BAKE_SOURCE_DIR}/bake/include/anima/bake/manifest.h"
+  file(GLOB plan_sources "${_ANIMA_BAKE_SOURCE_DIR}/bake/pipeline/src/manifest.cpp"
+    "${_ANIMA_BAKE_SOURCE_DIR}/bake/pipeline/src/step_format.cpp"
+    "${_ANIMA_BAKE_SOURCE_DIR}/bake/pipeline/include/anima/bake/manifest.h"
     "${_ANIMA_BAKE_CMAKE_DIR}/anima_plan/*")
   set_property(DIRECTORY "${CMAKE_SOURCE_DIR}" APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${plan_sources})
   set_property(GLOBAL PROPERTY _ANIMA_BAKE_PLANNER "${dir}/anima-plan")

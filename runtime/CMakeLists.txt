@@ -1,9 +1,10 @@
-# libanima_runtime: C++20 standard library, GLM and Eigen (header-only) and nothing else.
-file(GLOB_RECURSE ANIMA_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(anima_runtime STATIC ${ANIMA_RUNTIME_SOURCES})
-add_library(Anima::anima_runtime ALIAS anima_runtime)
-target_include_directories(anima_runtime PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(anima_runtime PUBLIC glm::glm PRIVATE Eigen3::Eigen)
-target_compile_definitions(anima_runtime PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
-anima_warnings(anima_runtime)
+# The runtime: one static library per module, C++20 standard library and GLM only. Modules link
+# only what they declare here; runtime code never includes bake, sample or platform headers.
+#
+#   core       skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
+#   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
+#   character  per-frame orchestration: models, locomotion methods, characters -> core
+add_subdirectory(core)
+add_subdirectory(latent)
+add_subdirectory(character)
+anima_add_umbrella(anima_runtime EXPORT_NAME runtime MODULES anima_core anima_latent anima_character)

@@ -1,13 +1,17 @@
-# Test suites. Folders mirror runtime/ and bake/. One executable per area keeps links few on 2 cores.
+# Test suites: one executable per module, in folders mirroring the sources (tests/runtime/<module>/
+# tests runtime/<module>/, tests/bake/<module>/ tests bake/<module>/, tests/content/humanoid/
+# tests content/humanoid/), each linking only its module, plus the cross-module suites realdata,
+# integration and render. Labels: the side (runtime, bake, content), the module, and the suite.
 find_package(doctest REQUIRED)
 include(doctest)
 
 add_library(anima_test_main OBJECT test_main.cpp)
 target_link_libraries(anima_test_main PUBLIC doctest::doctest)
 
-# anima_add_test_suite(name LABELS a;b SOURCES ... LIBS ...)
+# anima_add_test_suite(name LABELS a;b SOURCES ... LIBS ... [TOOLS target...])
+# TOOLS: executables the tests run (built first, not linked).
 function(anima_add_test_suite name)
-  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS;TOOLS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:anima_test_main>)
   target_link_libraries(${name} PRIVATE doctest::doctest ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -15,28 +19,43 @@ function(anima_add_test_suite name)
     ANIMA_SHARED_DIR="${ANIMA_SHARED_DIR}"
     ANIMA_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     ANIMA_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+  if(ARG_TOOLS)
+    add_dependencies(${name} ${ARG_TOOLS})
+  endif()
   anima_warnings(${name})
   doctest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
     SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endfunction()
 
-file(GLOB_RECURSE RUNTIME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)
-anima_add_test_suite(anima_runtime_tests LABELS runtime SOURCES ${RUNTIME_TESTS} LIBS anima_runtime)
+# anima_add_module_tests(side module LIBS ... [TOOLS ...]): every .cpp in tests/<side>/<module>/.
+function(anima_add_module_tests side module)
+  cmake_parse_arguments(ARG "" "" "LIBS;TOOLS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${side}/${module}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  anima_add_test_suite(anima_${side}_${module}_tests LABELS "${side};${module}"
+    SOURCES ${sources} LIBS ${ARG_LIBS} TOOLS ${ARG_TOOLS})
+endfunction()
 
-file(GLOB_RECURSE BAKE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bake/*.cpp)
-anima_add_test_suite(anima_bake_tests LABELS bake SOURCES ${BAKE_TESTS} LIBS anima_bake)
-add_dependencies(anima_bake_tests anima-bake)
+anima_add_module_tests(runtime core LIBS anima_core anima_latent)
+anima_add_module_tests(runtime latent LIBS anima_latent)
+anima_add_module_tests(runtime character LIBS anima_character anima_latent TOOLS anima-bake)
+
+anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
+anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
+anima_add_module_tests(bake preview LIBS anima_bake_preview)
+anima_add_module_tests(bake latent LIBS anima_bake_latent anima_bake_pipeline TOOLS anima-bake)
+anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
+anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
 file(GLOB_RECURSE REALDATA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
-if(REALDATA_TESTS)
-  anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS} LIBS anima_bake)
-endif()
+anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS}
+  LIBS anima_bake_import anima_bake_latent)
 
 file(GLOB INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
-if(INTEGRATION_TESTS)
-  anima_add_test_suite(anima_integration_tests LABELS integration SOURCES ${INTEGRATION_TESTS} LIBS anima_bake)
-  add_dependencies(anima_integration_tests anima-bake anima_content)
-endif()
+anima_add_test_suite(anima_integration_tests LABELS integration SOURCES ${INTEGRATION_TESTS}
+  LIBS anima_bake_pack TOOLS anima-bake anima_content)
 
 file(GLOB TEST_CMAKE_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(part ${TEST_CMAKE_PARTS})

@@ -1,4 +1,4 @@
-# anima-plan: the manifest expansion of anima-bake (bake/src/content/manifest.cpp and
+# anima-plan: the manifest expansion of anima-bake (bake/pipeline/src/manifest.cpp and
 # step_format.cpp, compiled from the same files) as a small host tool that CMake builds and runs
 # at configure time, when anima-bake itself does not exist yet. cmake/AnimaBake.cmake drives it.
 cmake_minimum_required(VERSION 3.22)
@@ -10,10 +10,10 @@ if(NOT ANIMA_SOURCE_DIR)
 endif()
 add_executable(anima-plan
   ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
-  ${ANIMA_SOURCE_DIR}/bake/src/content/manifest.cpp
-  ${ANIMA_SOURCE_DIR}/bake/src/content/step_format.cpp)
+  ${ANIMA_SOURCE_DIR}/bake/pipeline/src/manifest.cpp
+  ${ANIMA_SOURCE_DIR}/bake/pipeline/src/step_format.cpp)
 target_include_directories(anima-plan PRIVATE
-  ${ANIMA_SOURCE_DIR}/bake/include ${ANIMA_SOURCE_DIR}/runtime/include)
+  ${ANIMA_SOURCE_DIR}/bake/pipeline/include ${ANIMA_SOURCE_DIR}/runtime/core/include)
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND)
   target_link_libraries(anima-plan PRIVATE nlohmann_json::nlohmann_json)

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "../../test_util.h"
-#include "../content/build_test_util.h"
+#include "../pipeline/build_test_util.h"
 #include "anima/bake/content_build.h"
 #include "anima/bake/latent/embed.h"
 #include "anima/bake/manifest.h"

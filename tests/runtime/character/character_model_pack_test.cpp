@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "../pack/pack_test_util.h"
+#include "../core/pack_test_util.h"
 #include "anima/character/character.h"
 #include "anima/character/character_model.h"
 #include "anima/core/sections.h"

@@ -1,4 +1,4 @@
-#include "canvas.h"
+#include "anima/bake/canvas.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 
 #include "anima/bake/preview.h"
 #include "anima/core/pose.h"
-#include "canvas.h"
+#include "anima/bake/canvas.h"
 #include "preview_internal.h"
 
 namespace anima::bake {

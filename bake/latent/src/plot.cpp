@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "../preview/canvas.h"
+#include "anima/bake/canvas.h"
 #include "anima/latent/predict.h"
 
 namespace anima::bake::latent {

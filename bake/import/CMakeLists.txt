@@ -1,0 +1,1 @@
+anima_add_module(anima_bake_import EXPORT_NAME bake_import PUBLIC_DEPS anima_bake_pack PRIVATE_DEPS TinyGLTF::TinyGLTF)

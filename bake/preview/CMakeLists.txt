@@ -1,0 +1,1 @@
+anima_add_module(anima_bake_preview EXPORT_NAME bake_preview PUBLIC_DEPS anima_bake_pack PRIVATE_DEPS PkgConfig::STB)

@@ -1,0 +1,1 @@
+anima_add_module(anima_character EXPORT_NAME character PUBLIC_DEPS anima_core)

@@ -1,0 +1,2 @@
+anima_add_module(anima_core EXPORT_NAME core PUBLIC_DEPS glm::glm)
+target_compile_definitions(anima_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)

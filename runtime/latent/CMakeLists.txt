@@ -1,0 +1,1 @@
+anima_add_module(anima_latent EXPORT_NAME latent PUBLIC_DEPS anima_core)
