@@ -7,36 +7,23 @@
 
 namespace anima {
 
-float wrap_angle(float radians) {
-  constexpr float kPi = 3.14159265358979f;
-  constexpr float kTwoPi = 2.0f * kPi;
-  if (!std::isfinite(radians)) return 0.0f;
-  float r = std::fmod(radians + kPi, kTwoPi);
-  if (r < 0.0f) r += kTwoPi;
-  return r - kPi == -kPi ? kPi : r - kPi;
-}
-
 Character::Character(const CharacterModel& model) : Character(model, make_clip_selection(model)) {}
 
-Character::Character(const CharacterModel& model, std::unique_ptr<Locomotion> locomotion)
-    : model_(&model), locomotion_(std::move(locomotion)) {
-  if (!locomotion_) locomotion_ = make_clip_selection(model);
+Character::Character(const CharacterModel& model, std::unique_ptr<MotionMethod> method)
+    : model_(&model), method_(std::move(method)) {
+  if (!method_) method_ = make_clip_selection(model);
   const size_t n = static_cast<size_t>(model.skeleton().joint_count());
-  local_.resize(n);
+  const auto rest = model.skeleton().rest_pose();
+  local_.assign(rest.begin(), rest.end());
+  scratch_.resize(n);
   model_space_.resize(n);
-  evaluate_rest();
+  fk_matrices(model.skeleton(), local_, model_space_);
 }
 
-void Character::evaluate_rest() {
-  const auto rest = model_->skeleton().rest_pose();
-  std::copy(rest.begin(), rest.end(), local_.begin());
-  fk_matrices(model_->skeleton(), local_, model_space_);
-}
-
-void Character::set_locomotion(std::unique_ptr<Locomotion> locomotion) {
-  if (!locomotion) return;
-  locomotion_ = std::move(locomotion);
-  locomotion_->reset();
+void Character::set_method(std::unique_ptr<MotionMethod> method) {
+  if (!method) return;
+  method_ = std::move(method);
+  method_->reset();
 }
 
 void Character::set_root(glm::vec2 position, float yaw) {
@@ -44,18 +31,28 @@ void Character::set_root(glm::vec2 position, float yaw) {
   if (std::isfinite(yaw)) root_.yaw = wrap_angle(yaw);
 }
 
-void Character::update(float dt, const Steering& steering) {
-  dt = std::isfinite(dt) ? std::clamp(dt, 0.0f, 0.25f) : 0.0f;
+FrameStatus Character::update(float dt, const Task& task) {
+  // The stages write into scratch_ and a copy of the root; the character's visible state changes
+  // only when every stage succeeded.
   RootDelta delta;
-  locomotion_->advance(dt, steering, root_, local_, delta);
-  // The delta lives in the heading frame at the step's start: rotate it into world axes.
-  const float c = std::cos(root_.yaw), s = std::sin(root_.yaw);
-  const glm::vec2 world(c * delta.translation.x + s * delta.translation.y,
-                        -s * delta.translation.x + c * delta.translation.y);
-  root_.position += world;
-  root_.yaw = wrap_angle(root_.yaw + delta.yaw);
-  speed_ = dt > 0.0f ? glm::length(world) / dt : 0.0f;
-  fk_matrices(model_->skeleton(), local_, model_space_);
+  if (FrameStatus s = stage_advance(*method_, dt, task, root_, scratch_, delta); !s) return s;
+  if (FrameStatus s = stage_constraints(constraint_, dt, task, root_, scratch_); !s) return s;
+  RootState root = root_;
+  float speed = 0.0f;
+  if (FrameStatus s = stage_integrate_root(delta, std::clamp(dt, 0.0f, kMaxFrameStep), root, speed); !s) {
+    return s;
+  }
+  if (FrameStatus s = stage_forward_kinematics(model_->skeleton(), scratch_, model_space_); !s) return s;
+  local_.swap(scratch_);
+  root_ = root;
+  speed_ = speed;
+  return {};
+}
+
+FrameStatus Character::update(float dt, const Steering& steering) {
+  const HeadingTask heading = steering.heading_task();
+  const StrikeTask strike = steering.strike_task();
+  return update(dt, Task(heading, strike));
 }
 
 glm::mat4 Character::world_matrix() const {
@@ -64,10 +61,40 @@ glm::mat4 Character::world_matrix() const {
   return m;
 }
 
-void Character::skinning_matrices(std::span<const glm::mat4> inverse_bind,
-                                  std::span<glm::mat4> out) const {
-  if (inverse_bind.size() != model_space_.size() || out.size() != model_space_.size()) return;
-  anima::skinning_matrices(model_space_, inverse_bind, out);
+FrameStatus Character::skinning_matrices(std::span<const glm::mat4> inverse_bind,
+                                         std::span<glm::mat4> out) const {
+  return stage_skinning(model_space_, inverse_bind, out);
+}
+
+namespace {
+FrameStatus map_size_error(const char* stage) {
+  return {FrameError::kSpanSize, stage, "the joint map is for another skeleton or out has the wrong size"};
+}
+}  // namespace
+
+FrameStatus Character::local_pose_to(const JointMap& map, std::span<Transform> out) const {
+  return map.apply(std::span<const Transform>(local_), out) ? FrameStatus{}
+                                                            : map_size_error("output (local)");
+}
+
+FrameStatus Character::model_matrices_to(const JointMap& map, std::span<glm::mat4> out) const {
+  return map.apply(std::span<const glm::mat4>(model_space_), out) ? FrameStatus{}
+                                                                  : map_size_error("output (model)");
+}
+
+FrameStatus Character::skinning_matrices_to(const JointMap& map,
+                                            std::span<const glm::mat4> engine_inverse_bind,
+                                            std::span<glm::mat4> out) const {
+  if (map.skeleton_joint_count() != static_cast<int>(model_space_.size()) ||
+      engine_inverse_bind.size() != out.size() ||
+      out.size() != static_cast<size_t>(map.engine_joint_count())) {
+    return map_size_error("output (skinning)");
+  }
+  const auto src = map.source();
+  for (size_t e = 0; e < out.size(); ++e) {
+    if (src[e] >= 0) out[e] = model_space_[static_cast<size_t>(src[e])] * engine_inverse_bind[e];
+  }
+  return {};
 }
 
 }  // namespace anima

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <utility>
 
-#include "anima/character/steering.h"
+#include "anima/character/task.h"
 
 namespace anima {
 
@@ -35,8 +35,37 @@ ClipStats clip_stats(const Clip& clip) {
   return s;
 }
 
+const char* role_name(ClipRole role) {
+  const size_t r = static_cast<size_t>(role);
+  return r < kRoleNames.size() ? kRoleNames[r] : "";
+}
+
+bool role_from_name(std::string_view name, ClipRole& role) {
+  for (size_t r = 0; r < kRoleNames.size(); ++r) {
+    if (name == kRoleNames[r]) {
+      role = static_cast<ClipRole>(r);
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<RoleBinding> roles_named_like_clips(std::span<const Clip> clips) {
+  std::vector<RoleBinding> out;
+  for (const char* role : kRoleNames) {
+    for (const Clip& c : clips) {
+      if (c.name() == role) {
+        out.push_back({role, c.name()});
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 Result<CharacterModel> CharacterModel::create(std::string name, Skeleton skeleton,
-                                              std::vector<Clip> clips) {
+                                              std::vector<Clip> clips,
+                                              std::span<const RoleBinding> roles) {
   if (clips.empty()) return make_error("character '" + name + "': no clips");
   for (const Clip& c : clips) {
     if (c.joint_count() != skeleton.joint_count()) {
@@ -51,7 +80,21 @@ Result<CharacterModel> CharacterModel::create(std::string name, Skeleton skeleto
   m.clips_ = std::move(clips);
   m.stats_.reserve(m.clips_.size());
   for (const Clip& c : m.clips_) m.stats_.push_back(clip_stats(c));
-  for (size_t r = 0; r < kRoleNames.size(); ++r) m.roles_[r] = m.find_clip(kRoleNames[r]);
+  m.roles_.fill(-1);
+  for (const RoleBinding& b : roles) {
+    ClipRole role{};
+    if (!role_from_name(b.role, role)) {
+      return make_error("character '" + m.name_ + "': unknown clip role '" + b.role + "'");
+    }
+    const int clip = m.find_clip(b.clip);
+    if (clip < 0) {
+      return make_error("character '" + m.name_ + "': role '" + b.role + "' names clip '" + b.clip +
+                        "', which is not one of its clips");
+    }
+    int& slot = m.roles_[static_cast<size_t>(role)];
+    if (slot >= 0) return make_error("character '" + m.name_ + "': role '" + b.role + "' is bound twice");
+    slot = clip;
+  }
   return m;
 }
 

@@ -1,6 +1,7 @@
 // Clip-selection locomotion: the simplest method behind Character::update().
 //
 // Each step:
+// Task parts read: HeadingTask (absent: stand) and StrikeTask (absent: no action).
 //  1. An action request (punch, kick, jump) starts its clip when none is playing; a strike picks
 //     the punch variant from where the target lies (left, right, high, low or ahead) and turns the
 //     character towards a target ahead over the wind-up.
@@ -19,7 +20,8 @@
 #include <vector>
 
 #include "anima/character/character.h"
-#include "anima/character/locomotion.h"
+#include "anima/character/frame.h"
+#include "anima/character/method.h"
 #include "anima/core/pose.h"
 
 namespace anima {
@@ -31,7 +33,7 @@ enum class Mode : uint8_t { kIdle, kWalk, kRun, kAction };
 
 float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
 
-class ClipSelection final : public Locomotion {
+class ClipSelection final : public MotionMethod {
  public:
   ClipSelection(const CharacterModel& model, const ClipSelectionParams& params)
       : model_(model), params_(params) {
@@ -60,12 +62,15 @@ class ClipSelection final : public Locomotion {
     std::copy(pose_a_.begin(), pose_a_.end(), last_.begin());
   }
 
-  void advance(float dt, const Steering& steering_in, const RootState& root,
-               std::span<Transform> local_pose, RootDelta& delta) override {
-    Steering steering = steering_in;
-    steering.heading = finite_or_zero(steering.heading);
-    steering.speed = std::max(0.0f, finite_or_zero(steering.speed));
-    dt = std::clamp(finite_or_zero(dt), 0.0f, 0.25f);
+  bool advance(float dt, const Task& task, const RootState& root, std::span<Transform> local_pose,
+               RootDelta& delta) override {
+    HeadingTask steering{root.yaw, 0.0f};
+    if (const HeadingTask* h = task.get<HeadingTask>()) {
+      steering.heading = finite_or_zero(h->heading);
+      steering.speed = std::max(0.0f, finite_or_zero(h->speed));
+    }
+    const StrikeTask* strike = task.get<StrikeTask>();
+    dt = std::clamp(finite_or_zero(dt), 0.0f, kMaxFrameStep);
     const float error = wrap_angle(steering.heading - root.yaw);
 
     if (mode_ == Mode::kAction) {
@@ -74,7 +79,7 @@ class ClipSelection final : public Locomotion {
         const Choice next = select_locomotion(steering.speed, error, /*force=*/true);
         switch_to(next, params_.action_fade_time, /*phase_match=*/false);
       }
-    } else if (steering.action != Action::kNone && start_action(steering, root)) {
+    } else if (strike && strike->action != Action::kNone && start_action(*strike, root)) {
       // started
     } else {
       const Choice next = select_locomotion(steering.speed, error, /*force=*/false);
@@ -123,10 +128,11 @@ class ClipSelection final : public Locomotion {
       prev_.clip = -1;
     }
     std::copy(last_.begin(), last_.end(), local_pose.begin());
+    return true;
   }
 
-  LocomotionStatus status() const override {
-    LocomotionStatus s;
+  MethodStatus status() const override {
+    MethodStatus s;
     s.state = mode_ == Mode::kIdle   ? "idle"
               : mode_ == Mode::kWalk ? "walk"
               : mode_ == Mode::kRun  ? "run"
@@ -232,7 +238,7 @@ class ClipSelection final : public Locomotion {
     fade_len_ = fade_time;
   }
 
-  bool start_action(const Steering& s, const RootState& root) {
+  bool start_action(const StrikeTask& s, const RootState& root) {
     int clip = -1;
     float aim = 0.0f;
     if (s.action == Action::kJump) {
@@ -319,8 +325,8 @@ class ClipSelection final : public Locomotion {
 
 }  // namespace
 
-std::unique_ptr<Locomotion> make_clip_selection(const CharacterModel& model,
-                                                const ClipSelectionParams& params) {
+std::unique_ptr<MotionMethod> make_clip_selection(const CharacterModel& model,
+                                                  const ClipSelectionParams& params) {
   return std::make_unique<ClipSelection>(model, params);
 }
 

@@ -131,7 +131,7 @@ TEST_CASE("CharacterModel::from_pack reads the golden pack's skeleton, clips and
   CHECK(named->clips().size() == 3);
   Character c(*model);
   c.update(1.0f / 60.0f, Steering{});
-  CHECK(c.locomotion().status().clip == 1);
+  CHECK(c.method().status().clip == 1);
   CHECK(c.model_matrices().size() == 7);
 }
 

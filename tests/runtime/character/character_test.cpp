@@ -77,7 +77,8 @@ CharacterModel make_model() {
   clips.push_back(make_clip("punch_left", 0.9f, 0.0f, 0.0f, false));
   clips.push_back(make_clip("punch_right", 0.9f, 0.0f, 0.0f, false));
   clips.push_back(make_clip("kick", 1.1f, 0.0f, 0.0f, false));
-  auto m = CharacterModel::create("test", make_skeleton(), std::move(clips));
+  const std::vector<RoleBinding> roles = roles_named_like_clips(clips);
+  auto m = CharacterModel::create("test", make_skeleton(), std::move(clips), roles);
   REQUIRE(m.ok());
   return std::move(m).value();
 }
@@ -88,7 +89,7 @@ void run(Character& c, const Steering& s, float seconds, float dt = 1.0f / 60.0f
 }
 
 const char* clip_name(const Character& c) {
-  const int clip = c.locomotion().status().clip;
+  const int clip = c.method().status().clip;
   return clip < 0 ? "" : c.model().clips()[static_cast<size_t>(clip)].name().c_str();
 }
 
@@ -152,7 +153,7 @@ TEST_CASE("an idle character does not drift, also after walking") {
   CHECK(c.position().x == doctest::Approx(2.0f).epsilon(1e-6));
   CHECK(c.position().y == doctest::Approx(-1.0f).epsilon(1e-6));
   CHECK(c.yaw() == doctest::Approx(0.7f).epsilon(1e-6));
-  CHECK(std::string(c.locomotion().status().state) == "idle");
+  CHECK(std::string(c.method().status().state) == "idle");
 
   Steering walk = still;
   walk.speed = 1.4f;
@@ -257,7 +258,7 @@ TEST_CASE("a punch picks its variant from the target and returns to idle") {
   s.target = {2.0f, 1.2f, 0.3f};  // +X is the character's left
   c.update(1.0f / 60.0f, s);
   CHECK(std::string(clip_name(c)) == "punch_left");
-  CHECK(std::string(c.locomotion().status().state) == "punch");
+  CHECK(std::string(c.method().status().state) == "punch");
   s.action = Action::kNone;
   run(c, s, 1.2f);
   CHECK(std::string(clip_name(c)) == "idle");
@@ -282,19 +283,20 @@ TEST_CASE("a punch picks its variant from the target and returns to idle") {
 
 namespace {
 // A method that slides forward at 1 m/s in the rest pose: proves the Character is method-agnostic.
-class Slide final : public Locomotion {
+class Slide final : public MotionMethod {
  public:
   explicit Slide(const CharacterModel& m) : m_(m) {}
   const char* name() const override { return "slide"; }
   void reset() override { resets_++; }
-  void advance(float dt, const Steering&, const RootState&, std::span<Transform> pose,
+  bool advance(float dt, const Task&, const RootState&, std::span<Transform> pose,
                RootDelta& delta) override {
     const auto rest = m_.skeleton().rest_pose();
     std::copy(rest.begin(), rest.end(), pose.begin());
     delta.translation = {0.0f, dt};
     delta.yaw = 0.0f;
+    return true;
   }
-  LocomotionStatus status() const override { return {"slide", -1, 0.0f, -1, 1.0f}; }
+  MethodStatus status() const override { return {"slide", -1, 0.0f, -1, 1.0f}; }
   int resets_ = 0;
 
  private:
@@ -308,10 +310,10 @@ TEST_CASE("the locomotion method can be swapped between frames") {
   c.set_root({0.0f, 0.0f}, kPi * 0.5f);  // facing +X
   auto slide = std::make_unique<Slide>(model);
   Slide* raw = slide.get();
-  c.set_locomotion(std::move(slide));
+  c.set_method(std::move(slide));
   CHECK(raw->resets_ == 1);
-  c.set_locomotion(nullptr);  // ignored
-  CHECK(std::string(c.locomotion().name()) == "slide");
+  c.set_method(nullptr);  // ignored
+  CHECK(std::string(c.method().name()) == "slide");
   run(c, Steering{}, 2.0f, 0.01f);
   CHECK(c.position().x == doctest::Approx(2.0f).epsilon(1e-4));
   CHECK(std::fabs(c.position().y) < 1e-4f);

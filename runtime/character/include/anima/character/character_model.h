@@ -1,10 +1,12 @@
 // CharacterModel: the immutable data every instance of one character shares: its skeleton, its
-// clips and what each clip is for (a role looked up by name), plus per-clip statistics that
-// locomotion methods select with (ground speed and turn rate measured from the root track).
+// clips and what each clip is for (its role), plus per-clip statistics that methods select with
+// (ground speed and turn rate measured from the root track).
 //
-// Roles are matched by exact clip name (idle, walk, walk_turn_left_gentle, ..., kick, jump, see
-// kRoleNames); a model without a role's clip reports -1 for it and methods fall back (no turn clip:
-// the straight clip plus heading correction; no idle: the first clip). Every clip must animate the
+// Roles (idle, walk, walk_turn_left_gentle, ..., kick, jump: the vocabulary of kRoleNames, what
+// the clip-selection method asks for) are bound to clips by the pack's ROLE section, which the
+// content manifest declares per character; the runtime never guesses from clip names. A model
+// without a role's clip reports -1 for it and methods fall back (no turn clip: the straight clip
+// plus heading correction; no idle: the first clip). Every clip must animate the
 // skeleton's joint count. create() copies nothing it does not keep, validates once and costs
 // O(total frames); afterwards the model is read-only and safe to share between threads. Characters
 // keep a pointer to their model, so it must outlive them and must not move while they exist.
@@ -69,13 +71,27 @@ struct ClipStats {
   float duration = 0.0f;   // seconds
 };
 
+// One role bound to one clip, by name.
+struct RoleBinding {
+  std::string role;  // one of kRoleNames
+  std::string clip;
+};
+// The role name for a role, and the role for a name (false when the name is not a role).
+const char* role_name(ClipRole role);
+bool role_from_name(std::string_view name, ClipRole& role);
+// Every role whose name is also the name of one of `clips` (authoring tools and tests whose
+// clips are named after roles; the runtime itself never calls it).
+std::vector<RoleBinding> roles_named_like_clips(std::span<const Clip> clips);
+
 class CharacterModel {
  public:
   CharacterModel() = default;
-  // Rejects: an empty clip list, a clip whose joint count differs from the skeleton's.
-  static Result<CharacterModel> create(std::string name, Skeleton skeleton,
-                                       std::vector<Clip> clips);
-  // Reads the first (or the named) SKEL section and the CLIP set bound to it.
+  // Rejects: an empty clip list, a clip whose joint count differs from the skeleton's, a binding
+  // whose role is unknown, bound twice, or whose clip is not among `clips`.
+  static Result<CharacterModel> create(std::string name, Skeleton skeleton, std::vector<Clip> clips,
+                                       std::span<const RoleBinding> roles = {});
+  // Reads the first (or the named) SKEL section, the CLIP set bound to it and the ROLE section
+  // bound to that clip set (no ROLE section: no roles).
   static Result<CharacterModel> from_pack(const Pack& pack, std::string_view skeleton_name = {});
 
   const std::string& name() const { return name_; }

@@ -1,29 +1,21 @@
-// Steering: what a player, an AI or a latent controller asks a character to do this frame.
-//
-// Units: heading is a world yaw in radians about +Y in the quat_from_yaw() convention (yaw 0 faces
-// +Z, positive yaw turns +Z towards +X); speed is the desired ground speed in metres per second
-// (>= 0; below the locomotion method's idle threshold the character stands). An action request is
-// honoured when the character is free to start it (not already striking or jumping) and ignored
-// otherwise, so callers may send it for one frame (a key press) or hold it (auto-repeat).
-// Non-finite values are treated as zero by every locomotion method.
+// Steering: the usual player or AI input, a heading-and-speed request plus an optional action,
+// in one value. It is a convenience over two task parts (task.h): Character::update(dt, steering)
+// passes it on as a Task holding its HeadingTask and StrikeTask. Non-finite values count as zero.
 #pragma once
 
-#include <cstdint>
-#include <glm/glm.hpp>
+#include "anima/character/task.h"
 
 namespace anima {
 
-enum class Action : uint8_t { kNone, kPunch, kKick, kJump };
-
 struct Steering {
-  float heading = 0.0f;
-  float speed = 0.0f;
+  float heading = 0.0f;  // world yaw, rad
+  float speed = 0.0f;    // m/s
   Action action = Action::kNone;
-  // Where a punch or kick should land, in world metres; ignored unless has_target.
-  glm::vec3 target{0.0f};
+  glm::vec3 target{0.0f};  // world metres; ignored unless has_target
   bool has_target = false;
-};
 
-const char* action_name(Action action);
+  HeadingTask heading_task() const { return {heading, speed}; }
+  StrikeTask strike_task() const { return {action, target, has_target}; }
+};
 
 }  // namespace anima
