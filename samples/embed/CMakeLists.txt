@@ -1,3 +1,3 @@
 add_executable(anima-embed main.cpp)
-target_link_libraries(anima-embed PRIVATE anima_runtime)
+target_link_libraries(anima-embed PRIVATE anima::character)
 anima_warnings(anima-embed)

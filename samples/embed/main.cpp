@@ -1,33 +1,37 @@
-// anima-embed: the smallest host-engine integration. Loads a pack, steps N characters that each
-// play one of its clips with root motion, and prints what happened. No graphics, no platform code:
-// this is what an engine's animation system does between reading a pack and drawing skinned meshes.
+// anima-embed: the smallest host-engine integration, through the public character API. Loads a
+// pack, makes one CharacterModel, steps N characters that each play one of its clips with root
+// motion (the clip-playback method), in batches over the host's own worker threads, and prints
+// what it cost. No graphics, no platform code: this is what an engine's animation system does
+// between reading a pack and drawing skinned meshes.
 //
-//   anima-embed PACK [--characters N] [--seconds S] [--rate HZ]
+//   anima-embed PACK [--characters N] [--seconds S] [--rate HZ] [--threads T]
+//
+// The frame loop runs twice, on 1 thread and on T threads (default 2), from the same start, and
+// checks that both runs end in bit-identical poses.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "anima/core/clip.h"
+#include "anima/character/batch.h"
+#include "anima/character/character.h"
 #include "anima/core/pack.h"
-#include "anima/core/pose.h"
-#include "anima/core/sections.h"
 
 namespace {
 
-struct Instance {
-  int clip = 0;
-  float time = 0.0f;
-  glm::vec2 position{0.0f};
-  float yaw = 0.0f;
-  float travelled = 0.0f;
-};
-
 int usage(const char* why) {
-  std::fprintf(stderr, "anima-embed: %s\nusage: anima-embed PACK [--characters N] [--seconds S] [--rate HZ]\n", why);
+  std::fprintf(stderr,
+               "anima-embed: %s\nusage: anima-embed PACK [--characters N] [--seconds S] [--rate HZ] "
+               "[--threads T]\n",
+               why);
   return 2;
 }
 
@@ -37,20 +41,134 @@ bool parse_number(const char* text, double lo, double hi, double& out) {
   return end != text && *end == '\0' && std::isfinite(out) && out >= lo && out <= hi;
 }
 
+// The host's job system, reduced to what update_batch needs: persistent workers that take
+// fixed-size chunks of [0, count) from an atomic counter. The calling thread works too.
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads) {
+    for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { work_loop(); });
+  }
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : workers_) t.join();
+  }
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+  template <class Body>
+  void operator()(size_t count, Body&& body) {
+    if (workers_.empty()) return body(size_t(0), count);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      job_ = {count, &body, [](void* b, size_t begin, size_t end) { (*static_cast<Body*>(b))(begin, end); }};
+      next_.store(0);
+      busy_ = static_cast<int>(workers_.size());
+      ++generation_;
+    }
+    wake_.notify_all();
+    run_chunks();
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return busy_ == 0; });
+  }
+
+ private:
+  struct Job {
+    size_t count = 0;
+    void* body = nullptr;
+    void (*call)(void*, size_t, size_t) = nullptr;
+  };
+  static constexpr size_t kChunk = 32;
+
+  void run_chunks() {
+    for (;;) {
+      const size_t begin = next_.fetch_add(kChunk);
+      if (begin >= job_.count) return;
+      job_.call(job_.body, begin, std::min(job_.count, begin + kChunk));
+    }
+  }
+  void work_loop() {
+    uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+      }
+      run_chunks();
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--busy_ == 0) done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  Job job_;
+  std::atomic<size_t> next_{0};
+  int busy_ = 0;
+  uint64_t generation_ = 0;
+  bool stop_ = false;
+};
+
+struct Run {
+  double seconds = 0.0;  // wall time of the frame loop
+  std::vector<anima::Character> characters;
+};
+
+Run run(const anima::CharacterModel& model, int n, int frames, float dt, int threads) {
+  Run r;
+  const int clip_count = static_cast<int>(model.clips().size());
+  r.characters.reserve(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    r.characters.emplace_back(model, anima::make_clip_playback(model, i % clip_count));
+    r.characters.back().set_root(glm::vec2(2.0f * (i % 10), 2.0f * (i / 10)), 0.0f);
+  }
+  // Everything a frame touches is allocated here, once; the loop below does not allocate.
+  const anima::Task task;
+  std::vector<anima::FrameStatus> status(static_cast<size_t>(n));
+  std::vector<glm::mat4> matrices(static_cast<size_t>(n) * model.skeleton().joint_count());
+  const anima::BatchOutput output{anima::MatrixOutput::kModel, nullptr, {}, matrices};
+  WorkerPool pool(threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int f = 0; f < frames; ++f) {
+    const anima::FrameStatus s = anima::update_batch(r.characters, dt, std::span(&task, 1), status, pool, &output);
+    if (!s) {
+      std::fprintf(stderr, "anima-embed: frame %d: %s: %s\n", f, s.stage, s.what);
+      std::exit(1);
+    }
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+bool same_poses(const Run& a, const Run& b) {
+  for (size_t i = 0; i < a.characters.size(); ++i) {
+    const auto x = a.characters[i].model_matrices(), y = b.characters[i].model_matrices();
+    if (std::memcmp(x.data(), y.data(), x.size_bytes()) != 0) return false;
+    if (a.characters[i].position() != b.characters[i].position()) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string path;
-  double characters = 100, seconds = 10, rate = 60;
+  double characters = 1000, seconds = 10, rate = 60, threads = 2;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     double* target = arg == "--characters" ? &characters
                      : arg == "--seconds"  ? &seconds
                      : arg == "--rate"     ? &rate
+                     : arg == "--threads"  ? &threads
                                            : nullptr;
     if (target) {
       if (i + 1 >= argc) return usage(("missing value after " + arg).c_str());
-      const double hi = target == &characters ? 100000 : target == &seconds ? 3600 : 1000;
+      const double hi = target == &characters ? 100000 : target == &seconds ? 3600 : target == &rate ? 1000 : 64;
       if (!parse_number(argv[++i], 1, hi, *target)) {
         return usage(("bad value '" + std::string(argv[i]) + "' for " + arg).c_str());
       }
@@ -68,80 +186,40 @@ int main(int argc, char** argv) {
   if (!bytes) return std::fprintf(stderr, "anima-embed: %s\n", bytes.error().message.c_str()), 1;
   auto pack = anima::Pack::open(*bytes);
   if (!pack) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), pack.error().message.c_str()), 1;
-  auto skeleton = anima::read_skeleton(*pack);
-  if (!skeleton) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), skeleton.error().message.c_str()), 1;
-  auto clips = anima::read_clip_set(*pack);
-  if (!clips) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), clips.error().message.c_str()), 1;
-  if (clips->clips.empty()) return std::fprintf(stderr, "anima-embed: %s: clip set is empty\n", path.c_str()), 1;
-  for (const anima::Clip& c : clips->clips) {
-    if (c.joint_count() != skeleton->joint_count()) {
-      return std::fprintf(stderr, "anima-embed: %s: clip '%s' animates %d joints, skeleton has %d\n",
-                          path.c_str(), c.name().c_str(), c.joint_count(), skeleton->joint_count()), 1;
-    }
-  }
+  auto model = anima::CharacterModel::from_pack(*pack);
+  if (!model) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), model.error().message.c_str()), 1;
 
   const int n = static_cast<int>(characters);
-  const int joints = skeleton->joint_count();
-  const int clip_count = static_cast<int>(clips->clips.size());
-  std::printf("pack %s: %zu sections, skeleton '%s' with %d joints, %d clips\n", path.c_str(),
-              pack->sections().size(), clips->skeleton.c_str(), joints, clip_count);
-
-  // All per-character buffers are allocated here, once; the frame loop below does not allocate.
-  std::vector<Instance> instances(n);
-  std::vector<anima::Transform> local(static_cast<size_t>(n) * joints);
-  std::vector<glm::mat4> model(static_cast<size_t>(n) * joints);
-  for (int i = 0; i < n; ++i) {
-    instances[i].clip = i % clip_count;
-    instances[i].position = glm::vec2(2.0f * (i % 10), 2.0f * (i / 10));
-  }
-
   const float dt = static_cast<float>(1.0 / rate);
-  const int frames = static_cast<int>(std::lround(seconds * rate));
-  double update_seconds = 0.0;
-  for (int f = 0; f < frames; ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) {
-      Instance& c = instances[i];
-      const anima::Clip& clip = clips->clips[c.clip];
-      const float next = clip.looping() ? c.time + dt : std::fmin(c.time + dt, clip.duration());
-      const anima::RootDelta d = anima::clip_root_delta(clip, c.time, next);
-      // Integrate root motion in the character's heading frame (x' = c x + s z, z' = -s x + c z).
-      const float cs = std::cos(c.yaw), sn = std::sin(c.yaw);
-      const glm::vec2 step(cs * d.translation.x + sn * d.translation.y,
-                           -sn * d.translation.x + cs * d.translation.y);
-      c.position += step;
-      c.travelled += glm::length(step);
-      c.yaw += d.yaw;
-      // Non-looping clips restart once finished, as a game's idle variations would.
-      c.time = (!clip.looping() && next >= clip.duration()) ? 0.0f : next;
-      std::span<anima::Transform> pose(local.data() + static_cast<size_t>(i) * joints, joints);
-      anima::clip_sample(clip, c.time, pose);
-      anima::fk_matrices(*skeleton, pose, std::span<glm::mat4>(model.data() + static_cast<size_t>(i) * joints, joints));
-    }
-    update_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
+  const int frames = std::max(1, static_cast<int>(std::lround(seconds * rate)));
+  std::printf("pack %s: %zu sections, character '%s' with %d joints, %zu clips\n", path.c_str(),
+              pack->sections().size(), model->name().c_str(), model->skeleton().joint_count(),
+              model->clips().size());
 
-  std::printf("stepped %d characters for %d frames (%.1f s at %.0f Hz)\n", n, frames, seconds, rate);
-  std::printf("update cost: %.3f ms per frame for all characters, %.2f us per character\n",
-              1e3 * update_seconds / frames, 1e6 * update_seconds / (double(frames) * n));
-  std::printf("%-26s %8s %8s %10s %12s\n", "clip", "frames", "loop", "net m/s", "turn deg/s");
-  for (int k = 0; k < clip_count; ++k) {
-    const anima::Clip& clip = clips->clips[k];
-    const anima::RootDelta d = anima::clip_root_delta(clip, 0.0f, clip.duration());
-    const float dur = clip.duration() > 0 ? clip.duration() : 1.0f;
-    std::printf("%-26s %8d %8s %10.2f %12.1f\n", clip.name().c_str(), clip.frame_count(),
-                clip.looping() ? "yes" : "no", glm::length(d.translation) / dur,
-                d.yaw / dur * 180.0f / 3.14159265f);
+  const Run one = run(*model, n, frames, dt, 1);
+  const Run many = run(*model, n, frames, dt, static_cast<int>(threads));
+  const double per_one = 1e6 * one.seconds / (double(frames) * n);
+  const double per_many = 1e6 * many.seconds / (double(frames) * n);
+  std::printf("stepped %d characters for %d frames (%.1f s at %.0f Hz) through update_batch\n", n, frames,
+              seconds, rate);
+  std::printf("update cost: %.3f ms per frame for all characters, %.3f us per character (1 thread)\n",
+              1e3 * one.seconds / frames, per_one);
+  std::printf("update cost: %.3f ms per frame for all characters, %.3f us per character (%d threads), "
+              "speed-up %.2fx\n",
+              1e3 * many.seconds / frames, per_many, static_cast<int>(threads), one.seconds / many.seconds);
+  if (!same_poses(one, many)) {
+    std::fprintf(stderr, "anima-embed: 1-thread and %d-thread runs differ\n", static_cast<int>(threads));
+    return 1;
   }
-  // Net speed is start-to-end displacement over duration (a turning clip's chord, not its arc).
-  const int head_index = skeleton->find("Head") >= 0 ? skeleton->find("Head") : joints - 1;
-  const int show = n < 5 ? n : 5;
+  std::printf("1-thread and %d-thread runs end in bit-identical poses\n", static_cast<int>(threads));
+  const int show = std::min(n, 5);
+  const int head = std::max(model->skeleton().find("Head"), 0);
   for (int i = 0; i < show; ++i) {
-    const Instance& c = instances[i];
-    const glm::vec3 head = glm::vec3(model[static_cast<size_t>(i) * joints + head_index][3]);
-    std::printf("character %d playing %-22s at (%.2f, %.2f) heading %.0f deg, travelled %.1f m, head at height %.2f m\n",
-                i, clips->clips[c.clip].name().c_str(), c.position.x, c.position.y,
-                std::remainder(c.yaw, 2.0f * 3.14159265f) * 180.0f / 3.14159265f, c.travelled, head.y);
+    const anima::Character& c = one.characters[static_cast<size_t>(i)];
+    const anima::MethodStatus st = c.method().status();
+    std::printf("character %d playing %-22s at (%.2f, %.2f) heading %.0f deg, head at height %.2f m\n", i,
+                model->clips()[static_cast<size_t>(st.clip)].name().c_str(), c.position().x, c.position().y,
+                c.yaw() * 180.0f / 3.14159265f, c.model_matrices()[static_cast<size_t>(head)][3].y);
   }
   return 0;
 }
