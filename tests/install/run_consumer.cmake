@@ -1,0 +1,26 @@
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P run_consumer.cmake
+# Installs the build into WORK_DIR/prefix, then configures, builds and runs the consumer project
+# against it. Any failing step fails the test with its output.
+file(REMOVE_RECURSE "${WORK_DIR}")
+function(step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(rc)
+    message(FATAL_ERROR "${what} failed (${rc}):\n${out}")
+  endif()
+  message(STATUS "${what}: ok")
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+step("install" "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+if(NOT EXISTS "${WORK_DIR}/prefix/bin/anima-bake" OR NOT EXISTS "${WORK_DIR}/prefix/lib/cmake/anima/animaConfig.cmake")
+  message(FATAL_ERROR "install did not produce bin/anima-bake and lib/cmake/anima/animaConfig.cmake")
+endif()
+step("configure consumer" "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/tests/install/consumer" -B "${WORK_DIR}/build"
+  -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix")
+step("build consumer" "${CMAKE_COMMAND}" --build "${WORK_DIR}/build")
+step("run consumer" "${WORK_DIR}/build/consumer")
+message(STATUS "${step_output}")
+if(NOT step_output MATCHES "consumer: 23 joints, walked")
+  message(FATAL_ERROR "unexpected consumer output: ${step_output}")
+endif()
+step("run consumer tool" "${WORK_DIR}/build/consumer_tool" "${WORK_DIR}/tool.anpk")
+step("dump the tool's pack" "${WORK_DIR}/prefix/bin/anima-bake" dump "${WORK_DIR}/tool.anpk")
