@@ -1,5 +1,5 @@
 // Internal to the glTF importer: bounds-checked accessor reading and node transforms over a
-// tinygltf::Model. Included only by bake/src/import/*.cpp (it pulls in tiny_gltf.h).
+// tinygltf::Model. Included only by bake/import/src/*.cpp (it pulls in tiny_gltf.h).
 #pragma once
 
 #include <tiny_gltf.h>

@@ -1,4 +1,4 @@
-// Internal: the objective's terms on Eigen matrices (bake/src/latent only; never installed).
+// Internal: the objective's terms on Eigen matrices (bake/latent/src only; never installed).
 //
 // Each term returns its value and, when the gradient pointers are non-null, *adds* its gradient
 // to them, so the caller sums terms into one buffer. Hyperparameter gradients are with respect to
