@@ -58,7 +58,9 @@ add_library(anima_imgui_backends STATIC ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp
 target_include_directories(anima_imgui_backends PUBLIC /usr/include/imgui/backends)
 target_link_libraries(anima_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan::Vulkan)
 
-file(GLOB ANIMA_GAME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Every .cpp here and in modes/ (one file per game mode, see mode.h).
+file(GLOB ANIMA_GAME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/modes/*.cpp)
 add_executable(anima-game ${ANIMA_GAME_SOURCES})
 add_dependencies(anima-game anima_game_shaders)
 target_include_directories(anima-game PRIVATE ${ANIMA_SPIRV_DIR} ${CMAKE_CURRENT_SOURCE_DIR})

@@ -98,7 +98,7 @@ Hud::~Hud() {
 bool Hud::wants_mouse() const { return ImGui::GetIO().WantCaptureMouse; }
 bool Hud::wants_keyboard() const { return ImGui::GetIO().WantCaptureKeyboard; }
 
-void Hud::build(Game& game, const FrameStats& stats, const std::string& device_name) {
+void Hud::build(World& world, const FrameStats& stats, const std::string& device_name) {
   ImGuiIO& io = ImGui::GetIO();
   ImGui_ImplVulkan_NewFrame();
   if (glfw_) {
@@ -111,7 +111,7 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   active_ = true;
   panel_count_ = 0;
   latent_info_.drawn = false;
-  if (!game.hud_visible()) {
+  if (!world.hud_visible()) {
     ImGui::Render();
     return;
   }
@@ -130,42 +130,14 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
   ImGui::TextDisabled("draws %u (+%u shadow), shadowed ground %u", stats.drawn_main,
                       stats.drawn_shadow, stats.shadow_receivers);
   ImGui::Separator();
-  ImGui::Text("mode  %s", mode_name(game.mode()));
-  if (game.mode() == Mode::kPlay) {
-    const Agent& h = game.hero();
-    const auto st = h.character.locomotion().status();
-    const auto clips = h.character.model().clips();
-    ImGui::Text("method  %s", h.character.locomotion().name());
-    ImGui::Text("state  %s", st.state);
-    ImGui::Text("clip  %s  %.2f s", st.clip >= 0 ? clips[size_t(st.clip)].name().c_str() : "-",
-                st.clip_time);
-    // Always one line, so the auto-sized window does not jump when a fade starts or ends.
-    if (st.previous_clip >= 0) {
-      ImGui::Text("fading from %s  %.0f%%", clips[size_t(st.previous_clip)].name().c_str(),
-                  100.0f * st.blend);
-    } else {
-      ImGui::TextDisabled("no cross-fade");
-    }
-    ImGui::Separator();
-    ImGui::Text("steering  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
-                h.steering.speed);
-    ImGui::Text("          action %s%s", anima::action_name(h.steering.action),
-                h.steering.has_target ? " (at target)" : "");
-    ImGui::Text("hero  yaw %+.0f deg  speed %.2f m/s", glm::degrees(h.character.yaw()),
-                h.character.speed());
-    ImGui::Text("characters %zu", game.agents().size());
-    if (game.dropped_characters() > 0)
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%d not drawn (joint buffer full)",
-                         game.dropped_characters());
-    ImGui::Checkbox("skeletons", &game.show_skeletons());
-    ImGui::SameLine();
-    ImGui::Checkbox("steering", &game.show_steering());
-  }
+  GameMode& mode = world.mode();
+  ImGui::Text("mode  %s", mode.name());
+  mode.hud_status(world);
   hud_bottom_ = ImGui::GetWindowPos().y + ImGui::GetWindowSize().y;
   ImGui::End();
 
-  if (game.mode() == Mode::kViewer) viewer_panel(game);
-  latent_panel(game);
+  mode.hud_panels(world, *this);
+  latent_panel(world);
 
   ImGui::SetNextWindowPos(ImVec2(10, io.DisplaySize.y - 10), ImGuiCond_Always, ImVec2(0, 1));
   ImGui::SetNextWindowBgAlpha(0.0f);
@@ -173,88 +145,19 @@ void Hud::build(Game& game, const FrameStats& stats, const std::string& device_n
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                    ImGuiWindowFlags_NoInputs);
   panel_background(false);
-  if (game.mode() == Mode::kPlay) {
-    ImGui::TextUnformatted(
-        "WASD/arrows move  Shift run  J punch  K kick  Space jump  Q/E orbit  wheel zoom  Tab "
-        "viewer  F1 HUD  Esc quit");
-  } else {
-    ImGui::TextUnformatted(
-        "W/S clip  A/D character  Space play/pause  Left/Right step  Z/X speed  Tab play  F1 HUD  "
-        "Esc quit");
-  }
+  ImGui::Text("%s  Tab %s  F1 HUD  Esc quit", mode.keys(), world.next_mode_name());
   ImGui::End();
   ImGui::Render();
 }
 
-void Hud::viewer_panel(Game& game) {
-  ViewerState& v = game.viewer();
-  Content& content = game.content();
-  ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
-  ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_Always);
-  ImGui::SetNextWindowBgAlpha(0.0f);
-  if (!ImGui::Begin("Pack viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
-    ImGui::End();  // collapsed: only the title bar
-    return;
-  }
-  panel_background(true);
-  const CharacterAsset& cur = content.characters[size_t(v.asset)];
-  if (ImGui::BeginCombo("character", cur.model->name().c_str())) {
-    for (size_t i = 0; i < content.characters.size(); ++i) {
-      const CharacterAsset& a = content.characters[i];
-      char label[320];
-      std::snprintf(label, sizeof label, "%s##%zu", a.model->name().c_str(), i);
-      if (ImGui::Selectable(label, int(i) == v.asset)) v.asset = int(i), v.clip = 0, v.time = 0.0f;
-    }
-    ImGui::EndCombo();
-  }
-  const CharacterAsset& a = content.characters[size_t(v.asset)];
-  ImGui::TextDisabled("%s", a.source.c_str());
-  ImGui::TextDisabled("%d joints, %zu clips", a.model->skeleton().joint_count(),
-                      a.model->clips().size());
-  ImGui::TextDisabled("%s mesh: %u/%u/%u/%u triangles", a.generated_mesh ? "generated" : "pack",
-                      a.triangles[0], a.triangles[1], a.triangles[2], a.triangles[3]);
-  const auto clips = a.model->clips();
-  if (ImGui::BeginListBox("##clips", ImVec2(-1, 180))) {
-    for (size_t i = 0; i < clips.size(); ++i) {
-      char label[320];
-      std::snprintf(label, sizeof label, "%s##%zu", clips[i].name().c_str(), i);
-      if (ImGui::Selectable(label, int(i) == v.clip)) v.clip = int(i), v.time = 0.0f;
-    }
-    ImGui::EndListBox();
-  }
-  const anima::Clip& c = clips[size_t(std::clamp(v.clip, 0, int(clips.size()) - 1))];
-  if (ImGui::Button(v.playing ? "pause" : "play")) v.playing = !v.playing;
-  ImGui::SameLine();
-  ImGui::SliderFloat("speed", &v.speed, 0.05f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic);
-  ImGui::SliderFloat("time", &v.time, 0.0f, std::max(c.duration(), 1e-3f), "%.3f s");
-  const anima::ClipStats& s = a.model->stats(v.clip);
-  ImGui::Text("frame %d / %d  at %.0f Hz  %s", int(v.time * c.sample_rate() + 0.5f),
-              c.frame_count(), c.sample_rate(), c.looping() ? "loop" : "once");
-  ImGui::Text("root: %.2f m/s, turn %+.0f deg/s", s.speed, glm::degrees(s.turn_rate));
-  ImGui::Checkbox("skeleton", &v.show_skeleton);
-  ImGui::SameLine();
-  ImGui::Checkbox("mesh", &v.show_mesh);
-  ImGui::SameLine();
-  ImGui::Checkbox("in place", &v.in_place);
-  ImGui::End();
-}
-
-void Hud::latent_panel(Game& game) {
-  const bool viewer = game.mode() == Mode::kViewer;
-  const int asset = viewer ? game.viewer().asset : game.hero().asset;
-  CharacterAsset& a = game.content().characters[size_t(asset)];
+void Hud::latent_panel(World& world) {
+  const LatentSubject subject = world.mode().latent_subject(world);
+  if (subject.asset < 0) return;
+  CharacterAsset& a = world.content().characters[size_t(subject.asset)];
   if (a.latents.empty()) return;
-  // The clip on show: the hero's current clip and time, or the viewer's.
-  std::string_view clip;  // the model's clip name: no copy per frame
-  float time = 0.0f;
-  if (viewer) {
-    clip = a.model->clips()[size_t(game.viewer().clip)].name();
-    time = game.viewer().time;
-  } else {
-    const auto st = game.hero().character.locomotion().status();
-    if (st.clip >= 0) clip = a.model->clips()[size_t(st.clip)].name(), time = st.clip_time;
-  }
+  // The clip on show (the hero's current clip and time, or the viewer's).
+  const std::string_view clip = subject.clip;  // the model's clip name: no copy per frame
+  const float time = subject.time;
   // The model trained on it, else the one shown last.
   glm::vec2 cur;
   bool found = false;
@@ -269,8 +172,7 @@ void Hud::latent_panel(Game& game) {
   LatentView& lv = *a.latents[size_t(a.latent_shown)];
   lv.refine(lv.cells_per_frame());
   ImGuiIO& io = ImGui::GetIO();
-  if (viewer) {
-    // The viewer's panel fills the right side: below the (short) status window instead.
+  if (subject.place == LatentSubject::kBelowStatus) {
     ImGui::SetNextWindowPos(ImVec2(10, hud_bottom_ + 10), ImGuiCond_Always);
   } else {
     ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,

@@ -1,6 +1,7 @@
 // Hud: the Dear ImGui overlay (frame rate and frame time, runtime update cost apart from
-// rendering, mode, clip and steering; the pack viewer's controls; the latent view panel when a
-// latent model is loaded). Drawn through the Vulkan backend in the main render pass; in windowed
+// rendering and the mode's name in the status window, then the mode's own lines and panels,
+// GameMode::hud_status and hud_panels; the latent view panel when a latent model is loaded for
+// the mode's LatentSubject; the mode's key line). Drawn through the Vulkan backend in the main render pass; in windowed
 // mode the GLFW backend feeds it mouse and keyboard, headless it renders with a fixed display
 // size so screenshots show it too.
 #pragma once
@@ -11,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "game.h"
+#include "mode.h"
+#include "world.h"
 #include "renderer.h"
 
 struct GLFWwindow;
@@ -41,14 +43,26 @@ struct LatentPanelInfo {
   int cells_done = 0, cells_total = 0;  // variance image cells computed so far
 };
 
-class Hud final : public Overlay {
+// What a mode's HUD code gets besides Dear ImGui.
+class HudContext {
+ public:
+  // Call right after ImGui::Begin: the window's background as one opaque rectangle drawn by the
+  // renderer (ImGui's own is blended and textured per pixel, which a CPU rasterizer pays for
+  // over the HUD's whole area). The windows themselves have a transparent background.
+  virtual void panel_background(bool title_bar) = 0;
+
+ protected:
+  ~HudContext() = default;
+};
+
+class Hud final : public Overlay, public HudContext {
  public:
   // `window` is null when headless.
   static anima::Result<std::unique_ptr<Hud>> create(Renderer& renderer, GLFWwindow* window);
   ~Hud() override;
 
   // Builds this frame's UI (call between Renderer::begin_frame and end_frame).
-  void build(Game& game, const FrameStats& stats, const std::string& device_name);
+  void build(World& world, const FrameStats& stats, const std::string& device_name);
   void draw(VkCommandBuffer cmd) override;
   bool wants_mouse() const;
   bool wants_keyboard() const;
@@ -56,16 +70,12 @@ class Hud final : public Overlay {
 
  private:
   Hud() = default;
-  void latent_panel(Game& game);
-  void viewer_panel(Game& game);
+  void latent_panel(World& world);
   // Redraws the latent plot's image (variance background and the training frames' points) when
   // the model shown or its computed variance cells changed since the last call.
   void update_plot(const LatentView& lv, int size);
   static void plot_callback(const ImDrawList* list, const ImDrawCmd* cmd);
-  // Call right after ImGui::Begin: the window's background as one opaque rectangle drawn by the
-  // renderer (ImGui's own is blended and textured per pixel, which a CPU rasterizer pays for
-  // over the HUD's whole area). The windows themselves have a transparent background.
-  void panel_background(bool title_bar);
+  void panel_background(bool title_bar) override;
   static void panel_callback(const ImDrawList* list, const ImDrawCmd* cmd);
   struct Panel {
     Hud* hud = nullptr;

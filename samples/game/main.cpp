@@ -18,13 +18,13 @@
 #endif
 
 #include "content.h"
-#include "game.h"
 #include "hud.h"
 #include "input.h"
 #include "options.h"
 #include "platform.h"
 #include "renderer.h"
 #include "vk_context.h"
+#include "world.h"
 #include "x11_present.h"
 
 namespace {
@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
   go.crowd = o.crowd;
   go.seed = o.seed;
   go.hero_ai = o.hero_ai || (o.benchmark > 0.0 && o.input.empty());
-  go.mode = o.viewer ? game::Mode::kViewer : game::Mode::kPlay;
+  go.mode = o.mode;
   int status = 0;
   {
     game::RendererConfig rc;
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
     game::Renderer& R = **renderer;
 
     const game::SceneGeometry geo = game::make_scene_geometry();
-    game::Game::SceneMeshes ids;
+    game::World::SceneMeshes ids;
     for (auto [mesh, id] :
          {std::pair{&geo.ground, &ids.ground}, std::pair{&geo.cylinder, &ids.cylinder},
           std::pair{&geo.pole, &ids.pole}, std::pair{&geo.target, &ids.target},
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
         a.gpu_mesh[lod] = *r;
       }
     }
-    game::Game g(content, go);
+    game::World g(content, go);
     g.set_scene_meshes(ids);
     if (!o.hud) {
       game::InputState toggle;
@@ -327,7 +327,8 @@ int main(int argc, char** argv) {
     if (status == 0 && !o.report.empty()) {
       std::ofstream f(o.report);
       const game::Agent& h = g.hero();
-      const glm::vec3 root(h.character.position().x, 0.0f, h.character.position().y);
+      const game::AgentStatus st = g.status(h);
+      const glm::vec3 root(st.position.x, 0.0f, st.position.y);
       const glm::vec2 px = g.project(root, float(R.width()), float(R.height()));
       const float height = content.characters[size_t(h.asset)].height;
       const glm::vec2 top =
@@ -340,16 +341,14 @@ int main(int argc, char** argv) {
       const glm::vec2 spx = g.project(shadow, float(R.width()), float(R.height()));
       const glm::vec2 side_a = g.project(shadow + across, float(R.width()), float(R.height()));
       const glm::vec2 side_b = g.project(shadow - across, float(R.width()), float(R.height()));
-      const auto st = h.character.locomotion().status();
       f << "hero_shadow_px=" << spx.x << "\nhero_shadow_py=" << spx.y
         << "\nbeside_shadow_a=" << side_a.x << ',' << side_a.y << "\nbeside_shadow_b=" << side_b.x
         << ',' << side_b.y << '\n';
       f << "frames=" << frame_index << "\nwidth=" << R.width() << "\nheight=" << R.height()
-        << "\ndevice=" << device_name << "\nmode=" << game::mode_name(g.mode())
-        << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << h.character.yaw()
+        << "\ndevice=" << device_name << "\nmode=" << g.mode().name()
+        << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << st.yaw
         << "\nhero_root_px=" << px.x << "\nhero_root_py=" << px.y << "\nhero_top_px=" << top.x
-        << "\nhero_top_py=" << top.y << "\nhero_state=" << st.state << "\nhero_clip="
-        << (st.clip >= 0 ? h.character.model().clips()[size_t(st.clip)].name() : "")
+        << "\nhero_top_py=" << top.y << "\nhero_state=" << st.state << "\nhero_clip=" << st.clip_name
         << "\ncharacters=" << g.agents().size() << "\n";
       int hits = 0;
       for (const auto& p : g.props()) hits += p.hits;

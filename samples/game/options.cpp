@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <string>
+
+#include "mode.h"
 
 namespace game {
 namespace {
@@ -15,7 +18,8 @@ bool number(const std::string& s, double lo, double hi, double& out) {
 }  // namespace
 
 const char* usage_text() {
-  return "usage: anima-game [options]\n"
+  static const std::string text =
+      "usage: anima-game [options]\n"
          "  --headless             render offscreen, no window or display needed\n"
          "  --frames N             stop after N frames (headless default 120)\n"
          "  --input SCRIPT         timed key/stick/mouse events (see docs/game.md)\n"
@@ -30,7 +34,8 @@ const char* usage_text() {
          "  --character NAME       the hero's character (default humanoid)\n"
          "  --width W --height H   resolution (default 1280x720)\n"
          "  --shadow-size N        shadow map resolution (256..8192, default 1024)\n"
-         "  --viewer               start in the pack viewer\n"
+         "  --mode NAME            start in this mode: " + mode_names() + " (Tab cycles)\n"
+         "  --viewer               start in the pack viewer (--mode viewer)\n"
          "  --no-hud               start with the HUD hidden (F1 toggles)\n"
          "  --hero-ai              the hero wanders by itself\n"
          "  --validate             enable VK_LAYER_KHRONOS_validation; errors fail the run\n"
@@ -41,6 +46,7 @@ const char* usage_text() {
          "  --dt SECONDS           fixed time step of headless runs (default 1/60)\n"
          "  --seed N               crowd seed\n"
          "  --gamepad-db FILE      SDL gamecontrollerdb.txt mappings\n";
+  return text.c_str();
 }
 
 anima::Result<Options> parse_options(int argc, char** argv) {
@@ -97,8 +103,14 @@ anima::Result<Options> parse_options(int argc, char** argv) {
       r = num(16, 4320, d), o.height = int(d);
     } else if (a == "--shadow-size") {
       r = num(256, 8192, d), o.shadow_size = int(d);
+    } else if (a == "--mode") {
+      r = value(o.mode);
+      if (r && find_mode(o.mode) < 0) {
+        r = anima::make_error("unknown mode '" + o.mode + "' for --mode (modes: " + mode_names() +
+                              ")");
+      }
     } else if (a == "--viewer") {
-      o.viewer = true;
+      o.mode = "viewer";
     } else if (a == "--no-hud") {
       o.hud = false;
     } else if (a == "--hero-ai") {

@@ -28,7 +28,7 @@ struct Options {
   std::string gpu;
   unsigned seed = 1;
   bool hud = true;
-  bool viewer = false;
+  std::string mode;  // --mode NAME (--viewer: "viewer"); empty: the first registered mode
   bool vsync = true;
   std::string present = "auto";  // auto | swapchain | shm (windowed runs)
   double dt = 1.0 / 60.0;        // fixed step of headless runs

@@ -1,0 +1,248 @@
+// Free roam ("play"): the hero, steered by the player (or wandering with --hero-ai), among the
+// props and a wandering crowd; punches and kicks aim at the nearest strikeable prop and rock it.
+// Steering, the wander AI, strikes and collisions are the runtime API's callers here
+// (anima::Steering in, Character position, yaw and status out); World::step_agents updates.
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+
+#include "hud.h"
+#include "mode.h"
+#include "world.h"
+
+namespace game {
+namespace {
+
+float clip_speed(const anima::CharacterModel& m, anima::ClipRole role, float fallback) {
+  const int c = m.clip_for(role);
+  return c >= 0 && m.stats(c).speed > 0.1f ? m.stats(c).speed : fallback;
+}
+
+class FreeRoamMode final : public GameMode {
+ public:
+  const char* name() const override { return "play"; }
+  const char* keys() const override {
+    return "WASD/arrows move  Shift run  J punch  K kick  Space jump  Q/E orbit  wheel zoom";
+  }
+
+  void update(World& w, const InputState& in, float dt) override {
+    std::span<Agent> agents = w.agents();
+    if (w.options().hero_ai) {
+      wander(w, agents[0], dt);
+    } else {
+      steer_hero(w, in);
+    }
+    for (size_t i = 1; i < agents.size(); ++i) wander(w, agents[i], dt);
+    w.step_agents(dt);
+    for (Agent& a : agents) update_strikes(w, a);
+    resolve_collisions(w);
+  }
+
+  CameraGoal camera(World& w) override {
+    const Agent& h = w.hero();
+    const float height = w.content().characters[size_t(h.asset)].height;
+    CameraGoal g;
+    g.focus = glm::vec3(h.character.position().x, 0.0f, h.character.position().y) +
+              glm::vec3(0.0f, 0.55f * height, 0.0f);
+    g.subject_height = height;
+    return g;
+  }
+
+  void build_frame(World& w, FrameBuilder& fb) override {
+    for (const Agent& ag : w.agents()) fb.agent(ag, show_skeletons_);
+    if (show_steering_ && w.hud_visible()) {
+      // Desired heading (yellow) and facing (white) on the ground around the hero.
+      const Agent& h = w.hero();
+      const glm::vec3 p(h.character.position().x, 0.03f, h.character.position().y);
+      const float hs = h.steering.heading, y = h.character.yaw();
+      const float len = 0.4f + 0.3f * h.steering.speed;
+      fb.line(p, p + glm::vec3(std::sin(hs), 0.0f, std::cos(hs)) * len,
+              {1.0f, 0.85f, 0.1f, 0.9f});
+      fb.line(p, p + glm::vec3(std::sin(y), 0.0f, std::cos(y)) * 0.6f, {1.0f, 1.0f, 1.0f, 0.8f});
+    }
+  }
+
+  void hud_status(World& w) override {
+    const Agent& h = w.hero();
+    const AgentStatus st = w.status(h);
+    ImGui::Text("method  %s", st.method);
+    ImGui::Text("state  %s", st.state);
+    const std::string_view clip = st.clip >= 0 ? st.clip_name : std::string_view("-");
+    ImGui::Text("clip  %.*s  %.2f s", int(clip.size()), clip.data(), st.clip_time);
+    // Always one line, so the auto-sized window does not jump when a fade starts or ends.
+    if (st.previous_clip >= 0) {
+      ImGui::Text("fading from %.*s  %.0f%%", int(st.previous_clip_name.size()),
+                  st.previous_clip_name.data(), 100.0f * st.blend);
+    } else {
+      ImGui::TextDisabled("no cross-fade");
+    }
+    ImGui::Separator();
+    ImGui::Text("steering  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
+                h.steering.speed);
+    ImGui::Text("          action %s%s", anima::action_name(h.steering.action),
+                h.steering.has_target ? " (at target)" : "");
+    ImGui::Text("hero  yaw %+.0f deg  speed %.2f m/s", glm::degrees(st.yaw), st.speed);
+    ImGui::Text("characters %zu", w.agents().size());
+    if (w.dropped_characters() > 0)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%d not drawn (joint buffer full)",
+                         w.dropped_characters());
+    ImGui::Checkbox("skeletons", &show_skeletons_);
+    ImGui::SameLine();
+    ImGui::Checkbox("steering", &show_steering_);
+  }
+
+  LatentSubject latent_subject(const World& w) const override {
+    const AgentStatus st = w.status(w.hero());
+    LatentSubject s;
+    s.asset = w.hero().asset;
+    if (st.clip >= 0) s.clip = st.clip_name, s.time = st.clip_time;
+    s.place = LatentSubject::kBottomRight;
+    return s;
+  }
+
+ private:
+  int nearest_strikeable(const World& w, const glm::vec2& from, float max_distance) const {
+    const auto props = w.props();
+    int best = -1;
+    float best_d = max_distance;
+    for (size_t i = 0; i < props.size(); ++i) {
+      if (!props[i].strikeable) continue;
+      const float d = glm::length(ground(props[i].strike_point) - from) - props[i].collision_radius;
+      if (d < best_d) best_d = d, best = static_cast<int>(i);
+    }
+    return best;
+  }
+
+  void steer_hero(World& w, const InputState& in) {
+    Agent& h = w.hero();
+    const anima::CharacterModel& m = h.character.model();
+    anima::Steering s;
+    s.heading = h.character.yaw();
+    glm::vec2 move(0.0f);  // x: right, y: forward
+    if (in.down(Key::kW) || in.down(Key::kUp)) move.y += 1.0f;
+    if (in.down(Key::kS) || in.down(Key::kDown)) move.y -= 1.0f;
+    if (in.down(Key::kD) || in.down(Key::kRight)) move.x += 1.0f;
+    if (in.down(Key::kA) || in.down(Key::kLeft)) move.x -= 1.0f;
+    if (glm::length(in.left_stick) > glm::length(move)) move = in.left_stick;
+    const float magnitude = std::min(1.0f, glm::length(move));
+    const bool run = in.down(Key::kShift) || in.right_trigger > 0.5f || in.down(Button::kRB);
+    if (magnitude > 0.15f) {
+      const float cy = w.camera().yaw;
+      const glm::vec2 forward(std::sin(cy), std::cos(cy));
+      const glm::vec2 right(-std::cos(cy), std::sin(cy));
+      const glm::vec2 world = forward * move.y + right * move.x;
+      s.heading = std::atan2(world.x, world.y);
+      const float walk = clip_speed(m, anima::ClipRole::kWalk, 1.4f);
+      const float run_speed = clip_speed(m, anima::ClipRole::kRun, 3.5f);
+      s.speed = run ? run_speed : walk * std::max(magnitude, 0.6f);
+    }
+    if (in.pressed(Key::kJ) || in.pressed(Button::kX)) s.action = anima::Action::kPunch;
+    if (in.pressed(Key::kK) || in.pressed(Button::kY) || in.pressed(Button::kB)) {
+      s.action = anima::Action::kKick;
+    }
+    if (in.pressed(Key::kSpace) || in.pressed(Button::kA)) s.action = anima::Action::kJump;
+    if (s.action == anima::Action::kPunch || s.action == anima::Action::kKick) {
+      const int p = nearest_strikeable(w, h.character.position(), 3.0f);
+      if (p >= 0) {
+        s.has_target = true;
+        s.target = w.props()[size_t(p)].strike_point;
+        h.strike_prop = p;
+        h.strike_landed = false;
+      } else {
+        h.strike_prop = -1;
+      }
+    }
+    h.steering = s;
+  }
+
+  void wander(World& w, Agent& a, float dt) {
+    const anima::CharacterModel& m = a.character.model();
+    anima::Steering s;
+    s.heading = a.character.yaw();
+    const glm::vec2 pos = a.character.position();
+    if (a.wait > 0.0f) {
+      a.wait -= dt;
+    } else {
+      glm::vec2 to = a.goal - pos;
+      if (glm::length(to) < 0.8f) {
+        a.wait = 0.5f + 3.0f * random01(a.rng);
+        a.goal = w.random_goal(a.rng);
+        a.running = random01(a.rng) < 0.3f;
+      } else {
+        // Steer towards the goal, bending away from characters and props close ahead.
+        glm::vec2 dir = glm::normalize(to);
+        const glm::vec2 facing(std::sin(a.character.yaw()), std::cos(a.character.yaw()));
+        glm::vec2 push(0.0f);
+        auto avoid = [&](const glm::vec2& other, float radius) {
+          const glm::vec2 d = pos - other;
+          const float dist = glm::length(d);
+          const float reach = radius + 1.6f;
+          if (dist < 1e-4f || dist > reach || glm::dot(-d, facing) < 0.0f) return;
+          push += d / dist * (reach - dist) / reach;
+        };
+        for (const Agent& o : w.agents()) {
+          if (&o != &a) avoid(o.character.position(), kAgentRadius);
+        }
+        for (const Prop& p : w.props()) avoid(ground(p.position), p.collision_radius);
+        dir = dir + 1.5f * push;
+        if (glm::length(dir) > 1e-4f) s.heading = std::atan2(dir.x, dir.y);
+        s.speed = a.running ? clip_speed(m, anima::ClipRole::kRun, 3.5f)
+                            : clip_speed(m, anima::ClipRole::kWalk, 1.4f);
+      }
+    }
+    a.steering = s;
+  }
+
+  void update_strikes(World& w, Agent& a) {
+    const AgentStatus st = w.status(a);
+    const bool striking =
+        std::string_view(st.state) == "punch" || std::string_view(st.state) == "kick";
+    if (!striking || a.strike_prop < 0 || a.strike_landed || st.clip < 0) return;
+    const float duration = a.character.model().stats(st.clip).duration;
+    if (st.clip_time < 0.4f * duration) return;
+    a.strike_landed = true;
+    Prop& p = w.props()[size_t(a.strike_prop)];
+    const glm::vec2 to = ground(p.strike_point) - st.position;
+    const float reach = 1.25f + p.collision_radius;
+    if (glm::length(to) > reach) return;  // swung at the air
+    const glm::vec2 dir = glm::length(to) > 1e-4f ? glm::normalize(to) : glm::vec2(0.0f, 1.0f);
+    p.tilt_velocity += dir * (std::string_view(st.state) == "kick" ? 1.6f : 1.0f);
+    p.flash = 1.0f;
+    p.hits++;
+  }
+
+  void resolve_collisions(World& w) {
+    std::span<Agent> agents = w.agents();
+    for (size_t i = 0; i < agents.size(); ++i) {
+      glm::vec2 p = agents[i].character.position();
+      for (size_t j = i + 1; j < agents.size(); ++j) {
+        const glm::vec2 q = agents[j].character.position();
+        const glm::vec2 d = p - q;
+        const float dist = glm::length(d);
+        if (dist >= 2.0f * kAgentRadius || dist < 1e-5f) continue;
+        const glm::vec2 n = d / dist * (0.5f * (2.0f * kAgentRadius - dist));
+        p += n;
+        agents[j].character.set_root(q - n, agents[j].character.yaw());
+      }
+      for (const Prop& prop : w.props()) {
+        if (prop.collision_radius <= 0.0f) continue;
+        const glm::vec2 d = p - ground(prop.position);
+        const float dist = glm::length(d);
+        const float min_d = prop.collision_radius + kAgentRadius;
+        if (dist < min_d && dist > 1e-5f) p = ground(prop.position) + d / dist * min_d;
+      }
+      agents[i].character.set_root(p, agents[i].character.yaw());
+    }
+  }
+
+  bool show_skeletons_ = false;
+  bool show_steering_ = true;
+};
+
+}  // namespace
+
+std::unique_ptr<GameMode> make_free_roam_mode() { return std::make_unique<FreeRoamMode>(); }
+
+}  // namespace game
