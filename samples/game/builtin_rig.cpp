@@ -238,7 +238,9 @@ anima::Result<anima::CharacterModel> make_builtin_model() {
     if (!c) return c.error();
     clips.push_back(std::move(c).value());
   }
-  return anima::CharacterModel::create("builtin", std::move(skeleton).value(), std::move(clips));
+  // The built-in rig's clips are authored under their role names.
+  const std::vector<anima::RoleBinding> roles = anima::roles_named_like_clips(clips);
+  return anima::CharacterModel::create("builtin", std::move(skeleton).value(), std::move(clips), roles);
 }
 
 }  // namespace game

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -156,20 +157,26 @@ glm::vec2 World::random_goal(uint32_t& rng) const {
 
 void World::step_agents(float dt) {
   const auto t0 = std::chrono::steady_clock::now();
-  for (Agent& a : agents_) a.character.update(dt, a.steering);
+  for (Agent& a : agents_) {
+    const anima::FrameStatus st = a.character.update(dt, a.steering);
+    if (!st && !update_error_reported_) {  // the character keeps its last good pose
+      std::fprintf(stderr, "anima-game: character update failed in %s: %s\n", st.stage, st.what);
+      update_error_reported_ = true;
+    }
+  }
   runtime_ms_ +=
       std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 AgentStatus World::status(const Agent& a) const {
   const anima::Character& c = a.character;
-  const auto st = c.locomotion().status();
+  const auto st = c.method().status();
   const auto clips = c.model().clips();
   AgentStatus s;
   s.position = c.position();
   s.yaw = c.yaw();
   s.speed = c.speed();
-  s.method = c.locomotion().name();
+  s.method = c.method().name();
   s.state = st.state;
   s.clip = st.clip;
   if (st.clip >= 0) s.clip_name = clips[size_t(st.clip)].name();

@@ -202,6 +202,7 @@ class World {
   bool hud_ = true;
   float time_ = 0.0f;
   float runtime_ms_ = 0.0f;
+  bool update_error_reported_ = false;
   int dropped_ = 0;
   std::vector<Agent> agents_;
   std::vector<Prop> props_;
