@@ -49,9 +49,23 @@ anima_add_module_tests(bake latent LIBS anima_bake_latent anima_bake_pipeline TO
 anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
+# The realdata suite is always registered, whether or not ../shared/motiondata exists: without
+# it every case skips (a failure with CI=true, ANIMA_SKIP in test_util.h), never vanishes.
 file(GLOB_RECURSE REALDATA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
+if(NOT REALDATA_TESTS)
+  message(FATAL_ERROR "tests/realdata/ holds no test sources")
+endif()
 anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS}
   LIBS anima_bake_import anima_bake_latent)
+# The skip rule itself, on the realdata suite with a motion data folder that does not exist:
+# with CI=true the case fails, without CI it exits 0 printing ANIMA-SKIP (ctest's skip).
+add_test(NAME "harness: a missing motiondata folder skips locally and fails with CI=true"
+  COMMAND ${CMAKE_COMMAND} -DSUITE=$<TARGET_FILE:anima_realdata_tests>
+          "-DCASE=realdata: anima-bake import and export on a CMU capture"
+          -DNOWHERE=${CMAKE_BINARY_DIR}/test-tmp/anima-no-such-motiondata-folder
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/harness/check_skip_rule.cmake)
+set_tests_properties("harness: a missing motiondata folder skips locally and fails with CI=true"
+  PROPERTIES LABELS "harness;realdata")
 
 file(GLOB INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
 anima_add_test_suite(anima_integration_tests LABELS integration SOURCES ${INTEGRATION_TESTS}

@@ -17,4 +17,13 @@ if(TARGET anima-game)
   # else the built-in rig; the content dependency is not forced. The latent-view test trains its
   # own small model pack with anima-bake embed at test time.
   add_dependencies(anima_render_tests anima-game anima-bake)
+else()
+  # No anima-game here (no Vulkan headers or glslang at configure time): the render suite cannot
+  # be built, which is a visible skip outside CI and a failure with CI=true, not a silent absence.
+  add_test(NAME "render: the render suite is built (needs anima-game)"
+    COMMAND ${CMAKE_COMMAND} -DMODE=unavailable
+            "-DWHAT=anima-game is not built, so the render suite is absent"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/harness/check_skip_rule.cmake)
+  set_tests_properties("render: the render suite is built (needs anima-game)" PROPERTIES
+    LABELS render SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endif()

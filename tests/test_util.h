@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cctype>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -20,11 +21,25 @@ extern std::string g_current_test_case;
 inline std::string source_dir() { return ANIMA_SOURCE_DIR; }
 inline std::string bin_dir() { return ANIMA_BIN_DIR; }
 
-// The shared motion data folder (ANIMA_MOTIONDATA overrides), or "" when it is absent.
+// True when the run is a CI run (environment variable CI set to "true", any case, or "1"): there a
+// test that cannot run FAILS instead of skipping (ANIMA_SKIP below, docs/testing.md).
+inline bool in_ci() {
+  const char* env = std::getenv("CI");
+  if (!env) return false;
+  std::string v(env);
+  for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return v == "true" || v == "1";
+}
+
+// The shared motion data folder (ANIMA_MOTIONDATA overrides), or "" when it is absent: an
+// ANIMA_MOTIONDATA naming no folder counts as absent too.
 inline std::string motiondata_dir() {
-  if (const char* env = std::getenv("ANIMA_MOTIONDATA")) return env;
+  std::error_code ec;
+  if (const char* env = std::getenv("ANIMA_MOTIONDATA")) {
+    return std::filesystem::is_directory(env, ec) ? std::string(env) : std::string();
+  }
   const std::filesystem::path p = std::filesystem::path(ANIMA_SHARED_DIR) / "motiondata";
-  return std::filesystem::is_directory(p) ? p.string() : std::string();
+  return std::filesystem::is_directory(p, ec) ? p.string() : std::string();
 }
 
 // Byte fixtures are checked in as hex text (tests/golden/*.hex: two hex digits per byte,
@@ -81,11 +96,29 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
 
 }  // namespace anima::test
 
-// Skips the rest of a realdata test case when ../shared/motiondata is absent; ctest reports the
-// test as skipped (SKIP_REGULAR_EXPRESSION "ANIMA-SKIP").
-#define ANIMA_REQUIRE_MOTIONDATA(dir)                                                  \
-  const std::string dir = ::anima::test::motiondata_dir();                             \
-  if (dir.empty()) {                                                                   \
-    MESSAGE("ANIMA-SKIP: ../shared/motiondata is absent; set ANIMA_MOTIONDATA to run"); \
+// The one way a test case stops because something it needs is missing (a file, a tool, a
+// device). `reason` is streamed (ANIMA_SKIP("no " << path)). Outside CI the case ends with the
+// message "ANIMA-SKIP: <reason>", which ctest's SKIP_REGULAR_EXPRESSION "ANIMA-SKIP" (set by
+// anima_add_test_suite) reports as a visible skip. With CI=true the case FAILS with
+// "skipped in CI (CI=true): <reason>" (no "ANIMA-SKIP" in the text, so ctest counts a failure).
+// Only usable in a function returning void (a TEST_CASE body); helpers return a reason instead.
+#define ANIMA_SKIP(reason)                                                             \
+  do {                                                                                 \
+    std::ostringstream anima_skip_reason_;                                             \
+    anima_skip_reason_ << reason;                                                      \
+    if (::anima::test::in_ci()) {                                                      \
+      FAIL("skipped in CI (CI=true): " << anima_skip_reason_.str());                   \
+    } else {                                                                           \
+      MESSAGE("ANIMA-SKIP: " << anima_skip_reason_.str());                             \
+    }                                                                                  \
     return;                                                                            \
+  } while (false)
+
+// Declares `dir` as the motion data folder, or skips the rest of the case (ANIMA_SKIP: a failure
+// with CI=true) when ../shared/motiondata is absent.
+#define ANIMA_REQUIRE_MOTIONDATA(dir)                                                    \
+  const std::string dir = ::anima::test::motiondata_dir();                               \
+  if (dir.empty()) {                                                                     \
+    ANIMA_SKIP("../shared/motiondata is absent (or ANIMA_MOTIONDATA names no folder); "  \
+               "set ANIMA_MOTIONDATA to run");                                           \
   }

@@ -58,8 +58,7 @@ constexpr const char* kManifest = R"({"anima_manifest": 1,
 
 TEST_CASE("integration: anima_add_content gives Ninja one edge per step and correct rebuilds") {
   if (std::system("command -v ninja >/dev/null 2>&1 && command -v cmake >/dev/null 2>&1") != 0) {
-    MESSAGE("ANIMA-SKIP: cmake or ninja is not on PATH");
-    return;
+    ANIMA_SKIP("cmake or ninja is not on PATH");
   }
   const fs::path dir = anima::test::scratch_dir("cmake_content");
   const fs::path build = dir / "build";

@@ -150,13 +150,21 @@ TEST_CASE("integration: the CMake steps file is what anima-bake build --list pri
   const fs::path steps = build_dir / "content" / "anima_content.steps.cmake";
   REQUIRE_MESSAGE(fs::is_regular_file(steps), steps.string());
   const std::string expected = read_text(steps);
+  // A build tree configured with -DANIMA_BAKE_MOTIONDATA=ON lists the motion-data import with its
+  // source path; the same list comes from --motiondata with the folder that path is in.
+  std::string motiondata;
   if (expected.find("# skipped characters[1]") == std::string::npos) {
-    MESSAGE("ANIMA-SKIP: the build tree bakes motion data; the plain list would differ");
-    return;
+    const std::string tail = "/cmu/cmu_02_01_walk.bvh]==]";
+    const size_t end = expected.find(tail);
+    REQUIRE_MESSAGE(end != std::string::npos, "neither skipped nor imported: " << expected);
+    const size_t begin = expected.rfind("[==[", end);
+    REQUIRE(begin != std::string::npos);
+    motiondata = " --motiondata " + quote(expected.substr(begin + 4, end - begin - 4));
   }
   const fs::path dir = anima::test::scratch_dir("content_build_list");
   Run r = anima_bake(dir, "build " + quote(content_dir() + "/anima.json") + " -o " +
-                              quote((build_dir / "packs").string()) + " --list --format cmake");
+                              quote((build_dir / "packs").string()) + " --list --format cmake" +
+                              motiondata);
   REQUIRE(r.rc == 0);
   CHECK(r.out == expected);
 }

@@ -183,7 +183,8 @@ TEST_CASE("realdata: CesiumMan and its Blender re-export sample to the same pose
   // walk: sampled at 30 Hz on glTF's timeline they agree in model space.
   const fs::path a = fs::path(dir) / "gltf/CesiumMan.glb";
   const fs::path b = fs::path(dir) / "gltf/CesiumMan_blender_reexport.glb";
-  if (!fs::exists(a) || !fs::exists(b)) return;
+  REQUIRE_MESSAGE(fs::is_regular_file(a), a.string() << " is missing from the motion data");
+  REQUIRE_MESSAGE(fs::is_regular_file(b), b.string() << " is missing from the motion data");
   auto ia = bake::import_gltf(a.string());
   auto ib = bake::import_gltf(b.string());
   REQUIRE_MESSAGE(ia.ok(), ia.error().message);
@@ -212,7 +213,7 @@ TEST_CASE("realdata: CesiumMan and its Blender re-export sample to the same pose
 TEST_CASE("realdata: anima-bake import and export on a CMU capture") {
   ANIMA_REQUIRE_MOTIONDATA(dir);
   const fs::path src = fs::path(dir) / "cmu/cmu_09_05_run.bvh";
-  if (!fs::exists(src)) return;
+  REQUIRE_MESSAGE(fs::is_regular_file(src), src.string() << " is missing from the motion data");
   const fs::path scratch = test::scratch_dir("realdata_cli");
   const std::string bake = test::bin_dir() + "/anima-bake";
   const std::string pack = (scratch / "run.anpk").string();

@@ -9,6 +9,7 @@
 #include <stb/stb_image.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,21 @@ std::map<std::string, std::string> read_report(const fs::path& p) {
     if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
   }
   return kv;
+}
+
+// Why no test here can start the game on a Vulkan device ("" when one can): the loader, a driver
+// or a device is missing. Probed once per process with a one-frame headless run of the built-in
+// rig; any other failure of that run is left to the tests themselves to report.
+const std::string& vulkan_missing() {
+  static const std::string why = [] {
+    const fs::path dir = fs::path(ANIMA_TEST_TMP) / "render-vulkan-probe" / std::to_string(::getpid());
+    fs::create_directories(dir);
+    const Run r = run_game("--builtin --headless --frames 1 --width 64 --height 64", dir);
+    fs::remove_all(dir);
+    if (r.status != 0 && r.err.find("no Vulkan") != std::string::npos) return r.err;
+    return std::string();
+  }();
+  return why;
 }
 
 // The content flag: the baked humanoid when present, else the built-in rig.
@@ -142,6 +158,7 @@ void check_one_line_error(const Run& r, const std::string& what) {
 }  // namespace
 
 TEST_CASE("a scripted headless scene shows the character at its projected root, ground and sky") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_scene");
   const fs::path png = dir / "scene.png", report = dir / "report.txt";
   const Run r = run_game(
@@ -240,6 +257,7 @@ TEST_CASE("a scripted headless scene shows the character at its projected root, 
 }
 
 TEST_CASE("the pack viewer renders a clip with the skeleton overlay") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_viewer");
   const fs::path png = dir / "viewer.png", report = dir / "report.txt";
   const Run r = run_game(
@@ -283,8 +301,7 @@ TEST_CASE("a corrupt pack fails with one line naming it") {
   // A real pack with one byte flipped in its payload fails its hash check.
   const fs::path good = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
   if (!fs::exists(good)) {
-    MESSAGE("humanoid.anpk not baked: skipping the flipped-byte case");
-    return;
+    ANIMA_SKIP(good.string() << " is not baked: the flipped-byte case cannot run");
   }
   std::string bytes = slurp(good);
   REQUIRE(bytes.size() > 256);
@@ -323,10 +340,10 @@ TEST_CASE("no display or no Vulkan device fails with one line") {
 }
 
 TEST_CASE("the game quits cleanly after N frames with no Vulkan validation errors") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path layer = "/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json";
   if (!fs::exists(layer)) {
-    MESSAGE("ANIMA-SKIP: " << layer.string() << " is absent (Debian: vulkan-validationlayers)");
-    return;
+    ANIMA_SKIP(layer.string() << " is absent (Debian: vulkan-validationlayers)");
   }
   const fs::path dir = anima::test::scratch_dir("render_validation");
   // HUD on, a small crowd, a strike and a switch to the viewer and back: every pipeline and pass.
@@ -345,9 +362,9 @@ TEST_CASE("the game quits cleanly after N frames with no Vulkan validation error
 }
 
 TEST_CASE("in a window the game shows its frames through X11 shared memory or the swapchain") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   if (!fs::exists("/usr/bin/xvfb-run")) {
-    MESSAGE("ANIMA-SKIP: xvfb-run is absent (Debian: xvfb)");
-    return;
+    ANIMA_SKIP("xvfb-run is absent (Debian: xvfb)");
   }
   const bool validate =
       fs::exists("/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json");
@@ -414,22 +431,24 @@ fs::path make_latent_model(const fs::path& humanoid, const fs::path& dir, const 
   return model;
 }
 
-// The baked humanoid and the bake tool, or "" (and a skip message).
-fs::path humanoid_for_latent_tests() {
-  const fs::path humanoid = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
+// The baked humanoid the latent-view tests train their models from.
+fs::path humanoid_for_latent_tests() { return fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk"; }
+
+// Why the latent-view tests cannot run (they need the baked humanoid and the bake tool), or "".
+std::string latent_tests_missing() {
   const std::string bake = anima::test::bin_dir() + "/anima-bake";
-  if (!fs::exists(humanoid) || !fs::exists(bake)) {
-    MESSAGE("ANIMA-SKIP: needs " << humanoid.string() << " and " << bake);
-    return {};
+  if (!fs::exists(humanoid_for_latent_tests()) || !fs::exists(bake)) {
+    return "needs " + humanoid_for_latent_tests().string() + " and " + bake;
   }
-  return humanoid;
+  return "";
 }
 
 }  // namespace
 
 TEST_CASE("a latent model pack shows the latent view: clip-coloured points, variance, marker") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  if (const std::string why = latent_tests_missing(); !why.empty()) ANIMA_SKIP(why);
   const fs::path humanoid = humanoid_for_latent_tests();
-  if (humanoid.empty()) return;
   const fs::path dir = anima::test::scratch_dir("render_latent");
   const fs::path model =
       make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
@@ -523,8 +542,9 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
 }
 
 TEST_CASE("the latent view follows the viewer's clip, across several latent models") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  if (const std::string why = latent_tests_missing(); !why.empty()) ANIMA_SKIP(why);
   const fs::path humanoid = humanoid_for_latent_tests();
-  if (humanoid.empty()) return;
   const fs::path dir = anima::test::scratch_dir("render_latent_viewer");
   const fs::path walk = make_latent_model(humanoid, dir, "walk-model", "walk,run");
   const fs::path strike = make_latent_model(humanoid, dir, "strike-model", "punch_forward,kick");

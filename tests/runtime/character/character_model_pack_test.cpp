@@ -185,8 +185,7 @@ TEST_CASE("CharacterModel::from_pack on the baked humanoid finds every locomotio
   const std::filesystem::path path = std::filesystem::path(bin_dir()) / ".." / "packs" /
                                      "humanoid.anpk";
   if (!std::filesystem::exists(path)) {
-    MESSAGE("ANIMA-SKIP: " << path.string() << " is not baked (anima-bake build content)");
-    return;
+    ANIMA_SKIP(path.string() << " is not baked (anima-bake build content)");
   }
   auto bytes = read_file_bytes(path.string());
   REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
