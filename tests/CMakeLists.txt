@@ -14,6 +14,13 @@ function(anima_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS;TOOLS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:anima_test_main>)
   target_link_libraries(${name} PRIVATE doctest::doctest ${ARG_LIBS})
+  # stb_image (tests/png_test_util.h) decodes the PNGs the image-content tests check; required,
+  # so those checks cannot drop out of a build.
+  if(NOT TARGET PkgConfig::ANIMA_TEST_STB)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(ANIMA_TEST_STB REQUIRED IMPORTED_TARGET GLOBAL stb)
+  endif()
+  target_link_libraries(${name} PRIVATE PkgConfig::ANIMA_TEST_STB)
   target_compile_definitions(${name} PRIVATE
     ANIMA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ANIMA_SHARED_DIR="${ANIMA_SHARED_DIR}"
@@ -23,6 +30,9 @@ function(anima_add_test_suite name)
     add_dependencies(${name} ${ARG_TOOLS})
   endif()
   anima_warnings(${name})
+  # Skips: a test case that cannot run calls ANIMA_SKIP (test_util.h). Outside CI it prints
+  # "ANIMA-SKIP: <reason>" and exits 0, which this regular expression makes a visible ctest skip;
+  # with CI=true it fails instead and prints no "ANIMA-SKIP", so ctest counts a failure.
   doctest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
     SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endfunction()

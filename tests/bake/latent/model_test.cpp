@@ -9,11 +9,13 @@
 #include "anima/latent/model.h"
 #include "anima/latent/pose_vector.h"
 #include "anima/latent/predict.h"
+#include "../../runtime/latent/latent_reference.h"
 #include "latent_fixtures.h"
 
 using namespace anima;
 using namespace anima::bake::latent;
 namespace al = anima::latent;
+namespace ref = anima::test::latent_ref;
 
 namespace {
 
@@ -154,6 +156,69 @@ TEST_CASE("pose mean reproduces the training poses and the variance grows away f
   CHECK(al::latent_pose_variance(m, std::vector<float>(5), ws) < 0.0);
 }
 
+TEST_CASE("trained model: every variance equals k(x,x) - kᵀK⁻¹k computed from its data") {
+  // The reference (tests/runtime/latent/latent_reference.h) rebuilds each K from the trained
+  // latent points and hyperparameters and solves by Cholesky, independently of the K⁻¹ the bake
+  // stored. Queries: training frames, midpoints of consecutive frames, points between the two
+  // clips and off the data, and one far away.
+  const al::LatentModel& m = model();
+  al::LatentWorkspace ws(m);
+  const std::vector<double> L = ref::pose_factor(m);
+  const double a1 = m.desc().alpha[0];
+  std::vector<std::vector<float>> queries;
+  for (int f : {0, 10, 44, 45, 60, 79}) queries.push_back(point(f));
+  for (int f : {12, 30, 50, 70}) {
+    std::vector<float> mid(3);
+    for (int k = 0; k < 3; ++k) mid[size_t(k)] = 0.5f * (point(f)[size_t(k)] + point(f + 1)[size_t(k)]);
+    queries.push_back(mid);
+  }
+  {
+    std::vector<float> between(3), off = point(20);
+    for (int k = 0; k < 3; ++k) between[size_t(k)] = 0.5f * (point(20)[size_t(k)] + point(60)[size_t(k)]);
+    for (float& v : off) v += 0.7f / std::sqrt(float(m.desc().alpha[1]));  // 1.2 length scales
+    queries.push_back(between);
+    queries.push_back(off);
+    queries.push_back({50.0f, -50.0f, 50.0f});
+  }
+  std::vector<float> y(static_cast<size_t>(m.pose_dim())), v(static_cast<size_t>(m.velocity_dim())), xn(3);
+  double smallest = 1e300, largest = 0.0;
+  for (size_t i = 0; i < queries.size(); ++i) {
+    CAPTURE(i);
+    const std::vector<float>& x = queries[i];
+    const std::vector<double> xd = ref::to_double(x);
+    const double s2_ref = ref::pose_variance(m, L, xd);
+    smallest = std::min(smallest, s2_ref);
+    largest = std::max(largest, s2_ref);
+    // The variance at a training point is a small difference of O(α1) numbers: absolute
+    // tolerance a millionth of α1 (K⁻¹'s conditioning), relative 1e-6 elsewhere.
+    CHECK(std::abs(al::latent_pose_variance(m, x, ws) - s2_ref) <= 1e-6 * a1 + 1e-6 * s2_ref);
+    CHECK(std::abs(al::latent_pose_sparse(m, x, ws, y) - ref::sparse_variance(m, xd)) <=
+          1e-6 * a1 + 1e-6 * s2_ref);
+    // Velocity at the step the data takes at frame 20 and at its reverse.
+    std::vector<float> step(3);
+    for (int k = 0; k < 3; ++k) step[size_t(k)] = point(21)[size_t(k)] - point(20)[size_t(k)];
+    for (int sign : {1, -1}) {
+      std::vector<float> s = step;
+      for (float& e : s) e *= float(sign);
+      const double vv = al::latent_velocity(m, x, s, ws, v, -1, true);
+      const double vr = ref::velocity_variance(m, xd, ref::to_double(s));
+      CHECK(std::abs(vv - vr) <= 1e-6 * m.desc().beta[0] * ref::norm(ref::to_double(s)) + 1e-6 * vr);
+    }
+    std::vector<float> prev = x;
+    for (int k = 0; k < 3; ++k) prev[size_t(k)] -= step[size_t(k)];
+    const double dv = al::latent_dynamics(m, x, prev, ws, xn);
+    const double dr = ref::dynamics_variance(m, xd, ref::to_double(prev));
+    CHECK(std::abs(dv - dr) <= 1e-6 * m.desc().gamma[0] + 1e-6 * dr);
+  }
+  CHECK(smallest < 0.05 * a1);
+  CHECK(largest == doctest::Approx(a1).epsilon(1e-9));
+  // The stored μσ is the mean reference variance over the training frames.
+  double mean = 0.0;
+  for (int f = 0; f < m.frame_count(); ++f) mean += ref::pose_variance(m, L, ref::to_double(point(f)));
+  mean /= m.frame_count();
+  CHECK(m.desc().mu_sigma == doctest::Approx(mean).epsilon(1e-5));
+}
+
 TEST_CASE("velocity GP: zero latent motion gives zero velocity; training pairs reproduce root motion") {
   const al::LatentModel& m = model();
   al::LatentWorkspace ws(m);
@@ -228,30 +293,59 @@ TEST_CASE("conditional mean blends a deviation back toward g_y (§6.2)") {
   CHECK(std::abs(mu[0] - g_far[0]) < 1e-4);
 }
 
-TEST_CASE("latent inversion finds a point whose pose matches the target") {
+TEST_CASE("latent inversion from a distant start frame reaches a stationary point of p(y | x)") {
+  // Targets: the model's pose midway between walk frames 12 and 16 (the start frame is about two
+  // frames from it), and the data pose of turn frame 60 with its root height raised 5 cm (a pose
+  // no frame has). For each: the objective is the documented E(x) (reference), the answer is a
+  // stationary point of it by central differences, and the objective fell from the start. For the
+  // first target, which the model can reproduce, the pose also matches far better than the start
+  // frame's. (The second cannot be reproduced: p(y | x) then prefers a point of higher variance
+  // over a closer pose, as the objective says, so its pose error is not asserted.)
   const al::LatentModel& m = model();
   al::LatentWorkspace ws(m);
+  const std::vector<double> L = ref::pose_factor(m);
   const size_t d = static_cast<size_t>(m.pose_dim());
-  std::vector<float> target(d), x(3), y(d);
-  // The pose between frames 12 and 13 of the walk.
-  const auto a = point(12), b = point(13);
-  std::vector<float> mid(3);
-  for (int k = 0; k < 3; ++k) mid[size_t(k)] = 0.5f * (a[size_t(k)] + b[size_t(k)]);
-  REQUIRE(al::latent_pose_mean(m, mid, ws, target));
-  const al::InversionResult r = al::latent_invert(m, target, ws, x);
-  REQUIRE(r.ok);
-  REQUIRE(r.start_frame >= 0);
-  CHECK(r.iterations >= 1);
-  al::latent_pose_mean(m, x, ws, y);
-  double err = 0.0, err_start = 0.0;
-  std::vector<float> ys(d);
-  al::latent_pose_mean(m, point(r.start_frame), ws, ys);
-  for (size_t c = 0; c < d; ++c) {
-    err += std::abs(y[c] - target[c]);
-    err_start += std::abs(ys[c] - target[c]);
+  std::vector<std::vector<float>> targets;
+  {
+    std::vector<float> mid(3), t(d);
+    for (int k = 0; k < 3; ++k) mid[size_t(k)] = 0.5f * (point(12)[size_t(k)] + point(16)[size_t(k)]);
+    REQUIRE(al::latent_pose_mean(m, mid, ws, t));
+    targets.push_back(t);
+    t = data_pose(60);
+    t[0] += 0.05f;
+    targets.push_back(t);
   }
-  CHECK(err <= err_start);
-  CHECK(err < 0.05 * double(d));  // mean absolute channel error below 0.05
+  const double ls = 1.0 / std::sqrt(m.desc().alpha[1]);  // kernel length scale
+  for (size_t i = 0; i < targets.size(); ++i) {
+    CAPTURE(i);
+    const std::vector<float>& target = targets[i];
+    std::vector<float> x(3), y(d), ys(d);
+    const al::InversionResult r = al::latent_invert(m, target, ws, x);
+    REQUIRE(r.ok);
+    REQUIRE(r.start_frame >= 0);
+    const std::vector<double> xs = ref::to_double(point(r.start_frame)), xa = ref::to_double(x);
+    double travel = 0.0;
+    for (int k = 0; k < 3; ++k) travel += (xa[size_t(k)] - xs[size_t(k)]) * (xa[size_t(k)] - xs[size_t(k)]);
+    travel = std::sqrt(travel) / ls;
+    const double g_start = ref::norm(ref::inversion_gradient_fd(m, L, target, xs, 1e-5 * ls));
+    const double g_end = ref::norm(ref::inversion_gradient_fd(m, L, target, xa, 1e-5 * ls));
+    MESSAGE("start frame " << r.start_frame << ", " << r.iterations << " iterations, moved " << travel
+                           << " length scales; |dE/dx| " << g_start << " -> " << g_end);
+    CHECK(travel > 0.05);
+    CHECK(r.objective == doctest::Approx(ref::inversion_objective(m, L, target, xa)).epsilon(1e-5));
+    CHECK(r.objective < ref::inversion_objective(m, L, target, xs));
+    CHECK(g_end < 1e-2 * g_start);
+    al::latent_pose_mean(m, x, ws, y);
+    al::latent_pose_mean(m, point(r.start_frame), ws, ys);
+    double err = 0.0, err_start = 0.0;
+    for (size_t j = 0; j < m.desc().pose_channels.size(); ++j) {
+      const size_t c = static_cast<size_t>(m.desc().pose_channels[j]);
+      const double w = m.desc().pose_scale[j];
+      err += w * w * (y[c] - target[c]) * (y[c] - target[c]);
+      err_start += w * w * (ys[c] - target[c]) * (ys[c] - target[c]);
+    }
+    if (i == 0) CHECK(err < 0.01 * err_start);
+  }
 }
 
 TEST_CASE("sparse predictor approximates the exact one") {

@@ -130,6 +130,47 @@ TEST_CASE("connectivity gradient holds for slow diffusion, other powers and neig
   }
 }
 
+TEST_CASE("threaded objective (N >= 64): connectivity and total gradients match central differences") {
+  // With threads = 2 and at least 64 frames, evaluate() runs the connectivity term on a second
+  // thread beside the GP terms (bake/latent/src/objective.cpp); smaller problems never take that
+  // path. 70 frames in three segments; the one-thread evaluation must agree bit for bit.
+  for (const double beta : {1000.0, 2.0}) {
+    CAPTURE(beta);
+    Rng rng(21);
+    ObjectiveOptions o;
+    o.latent_dim = 2;
+    o.threads = 2;
+    o.diffusion_rate = beta;
+    o.connectivity_weight = 0.7;
+    auto f = Objective::create(make_problem(rng, {30, 24, 16}, 3, 2), o);
+    REQUIRE(f.ok());
+    REQUIRE(f->layout().frame_count >= 64);
+    const auto p = random_params(rng, f->layout(), 0.6);
+    // Steps and tolerances from the measured error curves (the central-difference error falls
+    // as h² until rounding takes over): connectivity alone ~1.5e-6 at h = 1e-5 (β = 1000) and
+    // ~4e-5 at h = 1e-4 (β = 2, rounding below that); all terms ~6e-6 and ~2.4e-5 at h = 1e-5,
+    // larger than each term's because components of the sum cancel. A wrong term is off by O(1).
+    CHECK(gradient_error(*f, p, kTermConnectivity, beta > 100.0 ? 1e-5 : 1e-4) <
+          (beta > 100.0 ? 1e-5 : 1e-4));
+    CHECK(gradient_error(*f, p, kTermAll, 1e-5) < 1e-4);
+
+    ObjectiveOptions o1 = o;
+    o1.threads = 1;
+    Rng rng1(21);
+    auto f1 = Objective::create(make_problem(rng1, {30, 24, 16}, 3, 2), o1);
+    REQUIRE(f1.ok());
+    std::vector<double> g2(p.size()), g1(p.size());
+    TermValues t2, t1;
+    const double v2 = f->evaluate(p, g2, kTermAll, &t2);
+    const double v1 = f1->evaluate(p, g1, kTermAll, &t1);
+    CHECK(std::isfinite(v2));
+    CHECK(v2 == v1);
+    CHECK(t2.connectivity == t1.connectivity);
+    CHECK(t2.connectivity != 0.0);  // the term was evaluated, not skipped
+    CHECK(g2 == g1);
+  }
+}
+
 TEST_CASE("dynamics gradient holds for the velocity-input variant and short segments") {
   Rng rng(11);
   ObjectiveOptions o;
