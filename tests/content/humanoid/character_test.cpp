@@ -8,6 +8,7 @@
 
 #include "anima/core/pack.h"
 #include "anima/core/sections.h"
+#include "../../png_test_util.h"
 #include "author_test_util.h"
 #include "../../test_util.h"
 
@@ -195,10 +196,41 @@ TEST_CASE("anima-bake preview: writes a PNG sheet for one clip and for the libra
   REQUIRE(run(tool + " author humanoid -o " + pack.string()) == 0);
   REQUIRE(run(tool + " preview " + pack.string() + " --clip walk --frames 6 -o " + (dir / "walk.png").string()) == 0);
   REQUIRE(run(tool + " preview " + pack.string() + " -o " + (dir / "all.png").string()) == 0);
-  for (const char* name : {"walk.png", "all.png"}) {
-    const std::vector<char> png = slurp(dir / name);
-    REQUIRE(png.size() > 1000);
-    CHECK(std::string(png.begin() + 1, png.begin() + 4) == "PNG");
+  // Decoded, the sheets hold what the library draws for the humanoid: the one-clip sheet is
+  // pixel-identical to render_clip_sheet with the mesh, the library sheet has one row per clip.
+  const test::PngImage walk = test::load_png_file(dir / "walk.png");
+  const test::PngImage all = test::load_png_file(dir / "all.png");
+  bake::PreviewOptions o;
+  o.frames = 6;
+  auto expected = bake::render_clip_sheet(humanoid().skeleton, test::humanoid_clip("walk"),
+                                          &humanoid().mesh, o);
+  REQUIRE_MESSAGE(expected.ok(), expected.error().message);
+  REQUIRE(walk.width == expected->width);
+  REQUIRE(walk.height == expected->height);
+  CHECK(walk.rgb == expected->rgb);
+  CHECK(walk.width == 6 * 170 + 16);
+  const test::Rgb8 panel = test::to_rgb8(0.16f, 0.17f, 0.21f);
+  const test::Rgb8 left = test::to_rgb8(0.35f * 0.8f, 0.60f * 0.8f, 0.80f);
+  const test::Rgb8 right = test::to_rgb8(0.80f, 0.52f * 0.8f, 0.22f * 0.8f);
+  for (int i = 0; i < 6; ++i) {
+    CAPTURE(i);
+    const test::PixelRect r{8 + i * 170, 34, 166, 230};
+    // The flat-shaded mannequin covers a good part of each frame panel, in many shades.
+    const double body = test::non_background_fraction(walk, r, panel, 2);
+    CHECK(body > 0.05);
+    CHECK(body < 0.6);
+    CHECK(test::distinct_colours(walk, r) > 20);
+    // Skeleton lines over the mesh, dimmed: left limbs blue, right limbs orange.
+    CHECK(test::count_colour(walk, r, left, 1) + test::count_colour(walk, r, right, 1) > 40);
+  }
+  const int rows = static_cast<int>(humanoid().clips.size());
+  CHECK(all.height == rows * (18 + 160 + 6) + 6);
+  CHECK(all.width == 8 * 120 + 260 + 12);
+  for (int k = 0; k < rows; ++k) {
+    CAPTURE(k);
+    const test::PixelRect r{6, 6 + k * (18 + 160 + 6) + 18, 8 * 120, 160};
+    // Every row has its mannequin drawn (a row of empty panels: ~4%, the gaps and ground line).
+    CHECK(test::non_background_fraction(all, r, panel, 2) > 0.08);
   }
   CHECK(run(tool + " preview " + pack.string() + " --clip nope -o " + (dir / "x.png").string()) == 1);
   CHECK_FALSE(std::filesystem::exists(dir / "x.png"));
