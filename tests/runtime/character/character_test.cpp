@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#define ANIMA_ALLOC_COUNTER_DEFINE
+#include "../../alloc_counter.h"
 #include "anima/core/skeleton.h"
 
 using namespace anima;
@@ -331,4 +333,41 @@ TEST_CASE("hostile steering and time steps are tamed") {
   CHECK(std::isfinite(c.position().x));
   CHECK(std::isfinite(c.yaw()));
   CHECK(glm::length(c.position()) < 1.0f);
+}
+
+TEST_CASE("Character::update, pose access and skinning allocate nothing after construction") {
+  REQUIRE(anima::test::allocation_counter_works());
+  const CharacterModel model = make_model();
+  Character c(model);
+  const size_t joints = static_cast<size_t>(model.skeleton().joint_count());
+  std::vector<glm::mat4> inverse_bind(joints, glm::mat4(1.0f)), skin(joints);
+  // Every state of the clip-selection method: idle, walk, turns, run, a punch with a target and
+  // a kick, cross-fades between them, hitches and hostile steering.
+  std::vector<Steering> script;
+  for (int i = 0; i < 1200; ++i) {
+    Steering s;
+    const int phase = i / 100;
+    s.speed = phase % 4 == 0 ? 0.0f : phase % 4 == 1 ? 1.4f : phase % 4 == 2 ? 4.0f : 1.2f;
+    s.heading = (phase % 3 - 1) * 1.5f + 0.001f * i;
+    if (i % 150 == 40) {
+      s.action = Action::kPunch;
+      s.has_target = true;
+      s.target = {1.0f, 1.2f, 2.0f};
+    }
+    if (i % 150 == 110) s.action = Action::kKick;
+    if (i == 600) s.heading = NAN;
+    script.push_back(s);
+  }
+  float checksum = 0.0f;
+  const long before = anima::test::allocation_count();
+  for (size_t i = 0; i < script.size(); ++i) {
+    c.update(i % 97 == 0 ? 0.4f : 1.0f / 60.0f, script[i]);
+    c.skinning_matrices(inverse_bind, skin);
+    checksum += c.local_pose()[1].translation.y + c.model_matrices()[1][3][1] + skin[1][3][1] +
+                c.world_matrix()[3][0] + c.speed() + c.locomotion().status().blend;
+  }
+  const long after = anima::test::allocation_count();
+  CHECK(after == before);
+  CHECK(std::isfinite(checksum));
+  CHECK(glm::length(c.position()) > 1.0f);  // it did move
 }
