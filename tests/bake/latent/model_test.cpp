@@ -334,7 +334,9 @@ TEST_CASE("latent inversion from a distant start frame reaches a stationary poin
     CHECK(travel > 0.05);
     CHECK(r.objective == doctest::Approx(ref::inversion_objective(m, L, target, xa)).epsilon(1e-5));
     CHECK(r.objective < ref::inversion_objective(m, L, target, xs));
-    CHECK(g_end < 1e-2 * g_start);
+    // Measured 6e-6 and 5e-9 of the start; halving the variance term of the runtime gradient
+    // (a deliberate bug) leaves 1e-4 and 5e-4.
+    CHECK(g_end < 3e-5 * g_start);
     al::latent_pose_mean(m, x, ws, y);
     al::latent_pose_mean(m, point(r.start_frame), ws, ys);
     double err = 0.0, err_start = 0.0;
