@@ -14,6 +14,13 @@ function(anima_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS;TOOLS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:anima_test_main>)
   target_link_libraries(${name} PRIVATE doctest::doctest ${ARG_LIBS})
+  # stb_image (tests/png_test_util.h) decodes the PNGs the image-content tests check; required,
+  # so those checks cannot drop out of a build.
+  if(NOT TARGET PkgConfig::ANIMA_TEST_STB)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(ANIMA_TEST_STB REQUIRED IMPORTED_TARGET GLOBAL stb)
+  endif()
+  target_link_libraries(${name} PRIVATE PkgConfig::ANIMA_TEST_STB)
   target_compile_definitions(${name} PRIVATE
     ANIMA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ANIMA_SHARED_DIR="${ANIMA_SHARED_DIR}"
@@ -23,6 +30,9 @@ function(anima_add_test_suite name)
     add_dependencies(${name} ${ARG_TOOLS})
   endif()
   anima_warnings(${name})
+  # Skips: a test case that cannot run calls ANIMA_SKIP (test_util.h). Outside CI it prints
+  # "ANIMA-SKIP: <reason>" and exits 0, which this regular expression makes a visible ctest skip;
+  # with CI=true it fails instead and prints no "ANIMA-SKIP", so ctest counts a failure.
   doctest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
     SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endfunction()
@@ -49,9 +59,23 @@ anima_add_module_tests(bake latent LIBS anima_bake_latent anima_bake_pipeline TO
 anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
+# The realdata suite is always registered, whether or not ../shared/motiondata exists: without
+# it every case skips (a failure with CI=true, ANIMA_SKIP in test_util.h), never vanishes.
 file(GLOB_RECURSE REALDATA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
+if(NOT REALDATA_TESTS)
+  message(FATAL_ERROR "tests/realdata/ holds no test sources")
+endif()
 anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS}
   LIBS anima_bake_import anima_bake_latent)
+# The skip rule itself, on the realdata suite with a motion data folder that does not exist:
+# with CI=true the case fails, without CI it exits 0 printing ANIMA-SKIP (ctest's skip).
+add_test(NAME "harness: a missing motiondata folder skips locally and fails with CI=true"
+  COMMAND ${CMAKE_COMMAND} -DSUITE=$<TARGET_FILE:anima_realdata_tests>
+          "-DCASE=realdata: anima-bake import and export on a CMU capture"
+          -DNOWHERE=${CMAKE_BINARY_DIR}/test-tmp/anima-no-such-motiondata-folder
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/harness/check_skip_rule.cmake)
+set_tests_properties("harness: a missing motiondata folder skips locally and fails with CI=true"
+  PROPERTIES LABELS "harness;realdata")
 
 file(GLOB INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
 anima_add_test_suite(anima_integration_tests LABELS integration SOURCES ${INTEGRATION_TESTS}
