@@ -366,7 +366,7 @@ TEST_CASE("Character::update, pose access and skinning allocate nothing after co
     c.update(i % 97 == 0 ? 0.4f : 1.0f / 60.0f, script[i]);
     c.skinning_matrices(inverse_bind, skin);
     checksum += c.local_pose()[1].translation.y + c.model_matrices()[1][3][1] + skin[1][3][1] +
-                c.world_matrix()[3][0] + c.speed() + c.locomotion().status().blend;
+                c.world_matrix()[3][0] + c.speed() + c.method().status().blend;
   }
   const long after = anima::test::allocation_count();
   CHECK(after == before);

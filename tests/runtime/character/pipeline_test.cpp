@@ -13,6 +13,7 @@
 #include "anima/character/character.h"
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
+#include "../../alloc_counter.h"
 
 using namespace anima;
 
@@ -409,4 +410,35 @@ TEST_CASE("a batch checks its spans once and reports each character's failure") 
   CHECK(status[2].error == FrameError::kNonFiniteOutput);
   CHECK(status[3].ok());
   CHECK(chars[3].position().y > 0.0f);
+}
+
+TEST_CASE("batch updates, clip playback, joint-mapped outputs and the stages allocate nothing") {
+  std::vector<Clip> clips;
+  clips.push_back(swing_clip("idle", 0.0f));
+  clips.push_back(swing_clip("walk", 1.4f));
+  const CharacterModel model = model_with(std::move(clips));
+  std::vector<Character> chars = crowd(model, 8);
+  chars[5].set_method(make_clip_playback(model, 1));
+  Inputs in(8);
+  std::vector<FrameStatus> status(8);
+  const std::vector<std::string> engine = {"head", "extra", "hips", "spine"};
+  auto map = JointMap::create(model.skeleton(), engine);
+  REQUIRE(map.ok());
+  std::vector<glm::mat4> binds(4, glm::mat4(1.0f)), skin(8 * 4), engine_model(4);
+  std::vector<Transform> engine_pose(4);
+  const BatchOutput out{MatrixOutput::kSkinning, &*map, binds, skin};
+  const auto serial = [](size_t n, auto&& body) { body(0, n); };
+  bool all_ok = true;
+  const long before = anima::test::allocation_count();
+  for (int f = 0; f < 300; ++f) {
+    in.at_frame(f);
+    all_ok = update_batch(chars, 1.0f / 60.0f, in.tasks, status, serial, &out).ok() && all_ok;
+    all_ok = chars[3].model_matrices_to(*map, engine_model).ok() && all_ok;
+    all_ok = chars[3].local_pose_to(*map, engine_pose).ok() && all_ok;
+  }
+  const long after = anima::test::allocation_count();
+  CHECK(anima::test::allocation_counter_works());
+  CHECK(all_ok);
+  CHECK(after == before);
+  CHECK(chars[5].position().y > 5.0f);  // the playback character walked 5 s at 1.4 m/s
 }
