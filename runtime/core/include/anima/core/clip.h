@@ -17,6 +17,11 @@
 // Costs: clip_sample, clip_sample_root and clip_root_delta are O(joint count) / O(1) for any time
 // (a looping clip's cycles are composed in closed form), allocation-free and deterministic. The
 // clip_* builders below allocate and are meant for bake time.
+//
+// Sampling layout: Clip::create (load time) also builds a second, sampling-only copy of the keys,
+// frame-major and joint-SoA in blocks of four joints (tx[4] ty[4] tz[4] qx[4] .. qw[4], then
+// sx[4] sy[4] sz[4] only when some scale differs from 1), so that clip_sample reads two contiguous
+// streams and interpolates four joints per SSE instruction. frames() keeps the keys as given.
 #pragma once
 
 #include <cstdint>
@@ -58,12 +63,22 @@ class Clip {
   float sample_rate() const { return rate_; }
   int frame_count() const { return frame_count_; }
   int joint_count() const { return joint_count_; }
-  float duration() const { return frame_count_ > 1 ? (frame_count_ - 1) / rate_ : 0.0f; }
+  float duration() const { return duration_; }
   bool looping() const { return looping_; }
   bool has_root_motion() const { return !root_.empty(); }
   std::span<const Transform> frames() const { return frames_; }
   std::span<const Transform> frame(int f) const;
   std::span<const RootSample> root_track() const { return root_; }
+  // True when every key's scale is exactly (1, 1, 1): sampling then skips the scale streams.
+  bool unit_scale() const { return unit_scale_; }
+  // 1 / duration() in double (0 for a single frame), so that sampling a looping clip multiplies.
+  double inverse_duration() const { return inv_duration_; }
+
+  // Sampling layout (see the top of this file): floats per four-joint block and per frame, and the
+  // whole stream, frame_count() * sample_frame_stride() floats.
+  int sample_block_floats() const { return unit_scale_ ? 28 : 40; }
+  int sample_frame_stride() const { return ((joint_count_ + 3) / 4) * sample_block_floats(); }
+  std::span<const float> sample_stream() const { return soa_; }
 
  private:
   std::string name_;
@@ -71,12 +86,26 @@ class Clip {
   int frame_count_ = 0;
   int joint_count_ = 0;
   bool looping_ = false;
+  bool unit_scale_ = true;
+  float duration_ = 0.0f;       // (frame_count - 1) / rate, 0 for a single frame
+  double inv_duration_ = 0.0;   // 1 / double(duration_), 0 for a single frame
   std::vector<Transform> frames_;
+  std::vector<float> soa_;      // sampling layout
   std::vector<RootSample> root_;
 };
 
 // Samples the clip at `time` seconds: lerp translations and scales, shortest-arc slerp rotations.
-// Times outside [0, duration] clamp, or wrap when the clip loops. out.size() == joint_count.
+// Times outside [0, duration] clamp, or wrap when the clip loops. out.size() == joint_count
+// (asserted; in a release build a shorter span gets its first out.size() joints and a longer one
+// identity transforms past joint_count, never an out-of-bounds access).
+//
+// Rotations are computed as a corrected nlerp, not a trigonometric slerp: the lerp parameter is
+// remapped by t' = t + (W^2 / 3) t (t - 1) (t - 1/2), W the quaternion half-angle between the keys
+// (W^2 from a 3-term series in 1 - |dot|), which cancels nlerp's leading O(W^3) angular error. For
+// keys up to 30 degrees apart the result is within 2.5e-6 rad of the exact slerp (4e-7 rad at
+// 20 degrees, 1e-8 rad at 10 degrees) plus float rounding (a few 1e-7 rad); key pairs further apart
+// (rare: over 30 degrees between two neighbouring frames) take the exact slerp. Normalisation uses
+// IEEE sqrt and division, so the results are bit-identical on every x86-64 CPU.
 void clip_sample(const Clip& clip, float time, std::span<Transform> out);
 // Root heading frame at `time`. Past either end of a looping clip, each whole cycle applies the
 // loop's rigid ground displacement (last sample relative to first) again: O(1) for any count.
