@@ -35,6 +35,65 @@ inline void local_columns(const Transform& t, Affine& m) {
   m.c[2][2] = (1.0f - 2.0f * (qxx + qyy)) * t.scale.z;
 }
 
+#if ANIMA_POSE_SSE2
+// Local matrices T * R * S of four packed Transforms at once: the 40 floats are transposed to
+// component rows (SoA), the rotation-scale entries are computed four joints per instruction, and
+// transposed back to four column vectors per joint (w = 0 for columns 0-2, 1 for column 3).
+inline void local_matrices4(const Transform* t, __m128 cols[4][4]) {
+  const float* f0 = reinterpret_cast<const float*>(&t[0]);
+  const float* f1 = reinterpret_cast<const float*>(&t[1]);
+  const float* f2 = reinterpret_cast<const float*>(&t[2]);
+  const float* f3 = reinterpret_cast<const float*>(&t[3]);
+  // (tx ty tz qx) per joint, kept for the translation column.
+  const __m128 a0 = _mm_loadu_ps(f0), a1 = _mm_loadu_ps(f1);
+  const __m128 a2 = _mm_loadu_ps(f2), a3 = _mm_loadu_ps(f3);
+  // (qy qz qw sx) per joint; then (sy sz) pairs.
+  __m128 qy = _mm_loadu_ps(f0 + 4), qz = _mm_loadu_ps(f1 + 4);
+  __m128 qw = _mm_loadu_ps(f2 + 4), sx = _mm_loadu_ps(f3 + 4);
+  _MM_TRANSPOSE4_PS(qy, qz, qw, sx);
+  const __m128 s01 = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(f0 + 8)),
+                                  reinterpret_cast<const __m64*>(f1 + 8));  // sy0 sz0 sy1 sz1
+  const __m128 s23 = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(f2 + 8)),
+                                  reinterpret_cast<const __m64*>(f3 + 8));  // sy2 sz2 sy3 sz3
+  const __m128 sy = _mm_shuffle_ps(s01, s23, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 sz = _mm_shuffle_ps(s01, s23, _MM_SHUFFLE(3, 1, 3, 1));
+  // qx of each joint is lane 3 of a0..a3.
+  const __m128 x01 = _mm_unpackhi_ps(a0, a1);  // tz0 tz1 qx0 qx1
+  const __m128 x23 = _mm_unpackhi_ps(a2, a3);  // tz2 tz3 qx2 qx3
+  const __m128 qx = _mm_movehl_ps(x23, x01);   // qx0 qx1 qx2 qx3
+  // glm::mat3_cast's expressions, in the same order.
+  const __m128 one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f);
+  const __m128 qxx = _mm_mul_ps(qx, qx), qyy = _mm_mul_ps(qy, qy), qzz = _mm_mul_ps(qz, qz);
+  const __m128 qxz = _mm_mul_ps(qx, qz), qxy = _mm_mul_ps(qx, qy), qyz = _mm_mul_ps(qy, qz);
+  const __m128 qwx = _mm_mul_ps(qw, qx), qwy = _mm_mul_ps(qw, qy), qwz = _mm_mul_ps(qw, qz);
+  __m128 m00 = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(two, _mm_add_ps(qyy, qzz))), sx);
+  __m128 m01 = _mm_mul_ps(_mm_mul_ps(two, _mm_add_ps(qxy, qwz)), sx);
+  __m128 m02 = _mm_mul_ps(_mm_mul_ps(two, _mm_sub_ps(qxz, qwy)), sx);
+  __m128 m10 = _mm_mul_ps(_mm_mul_ps(two, _mm_sub_ps(qxy, qwz)), sy);
+  __m128 m11 = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(two, _mm_add_ps(qxx, qzz))), sy);
+  __m128 m12 = _mm_mul_ps(_mm_mul_ps(two, _mm_add_ps(qyz, qwx)), sy);
+  __m128 m20 = _mm_mul_ps(_mm_mul_ps(two, _mm_add_ps(qxz, qwy)), sz);
+  __m128 m21 = _mm_mul_ps(_mm_mul_ps(two, _mm_sub_ps(qyz, qwx)), sz);
+  __m128 m22 = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(two, _mm_add_ps(qxx, qyy))), sz);
+  __m128 z0 = _mm_setzero_ps(), z1 = _mm_setzero_ps(), z2 = _mm_setzero_ps();
+  _MM_TRANSPOSE4_PS(m00, m01, m02, z0);
+  _MM_TRANSPOSE4_PS(m10, m11, m12, z1);
+  _MM_TRANSPOSE4_PS(m20, m21, m22, z2);
+  cols[0][0] = m00, cols[1][0] = m01, cols[2][0] = m02, cols[3][0] = z0;
+  cols[0][1] = m10, cols[1][1] = m11, cols[2][1] = m12, cols[3][1] = z1;
+  cols[0][2] = m20, cols[1][2] = m21, cols[2][2] = m22, cols[3][2] = z2;
+  // Translation columns: (tx ty tz 1), lane 3 replaced with a shuffle against (tz 1).
+  auto position = [&](__m128 a) {
+    const __m128 zw = _mm_unpackhi_ps(a, one);                  // tz 1 qx 1
+    return _mm_shuffle_ps(a, zw, _MM_SHUFFLE(1, 0, 1, 0));      // tx ty tz 1
+  };
+  cols[0][3] = position(a0);
+  cols[1][3] = position(a1);
+  cols[2][3] = position(a2);
+  cols[3][3] = position(a3);
+}
+#endif
+
 }  // namespace
 
 void fk_transforms(const Skeleton& skeleton, std::span<const Transform> local,
@@ -56,32 +115,37 @@ void fk_matrices(const Skeleton& skeleton, std::span<const Transform> local,
   // Every matrix here is affine (last row 0 0 0 1), so a product needs only the 3x4 part:
   // 9 + 3 column broadcasts against the parent's columns instead of a full 4x4 product.
 #if ANIMA_POSE_SSE2
-  for (size_t i = 0; i < n; ++i) {
-    const Transform& t = local[i];
-    Affine m;
-    local_columns(t, m);
-    float* o = reinterpret_cast<float*>(&model[i]);
-    const int p = parents[i];
-    if (p < 0) {
-      _mm_storeu_ps(o + 0, _mm_setr_ps(m.c[0][0], m.c[0][1], m.c[0][2], 0.0f));
-      _mm_storeu_ps(o + 4, _mm_setr_ps(m.c[1][0], m.c[1][1], m.c[1][2], 0.0f));
-      _mm_storeu_ps(o + 8, _mm_setr_ps(m.c[2][0], m.c[2][1], m.c[2][2], 0.0f));
-      _mm_storeu_ps(o + 12, _mm_setr_ps(t.translation.x, t.translation.y, t.translation.z, 1.0f));
-      continue;
+  alignas(16) __m128 cols[4][4];  // local matrices of the current block of four joints
+  for (size_t base = 0; base < n; base += 4) {
+    const size_t count = std::min<size_t>(4, n - base);
+    if (count == 4) {
+      local_matrices4(&local[base], cols);
+    } else {
+      Transform tail[4];
+      for (size_t k = 0; k < count; ++k) tail[k] = local[base + k];
+      local_matrices4(tail, cols);
     }
-    const float* pm = reinterpret_cast<const float*>(&model[static_cast<size_t>(p)]);
-    const __m128 p0 = _mm_loadu_ps(pm + 0), p1 = _mm_loadu_ps(pm + 4);
-    const __m128 p2 = _mm_loadu_ps(pm + 8), p3 = _mm_loadu_ps(pm + 12);
-    for (int c = 0; c < 3; ++c) {
-      const __m128 col = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p0, _mm_set1_ps(m.c[c][0])),
-                                               _mm_mul_ps(p1, _mm_set1_ps(m.c[c][1]))),
-                                    _mm_mul_ps(p2, _mm_set1_ps(m.c[c][2])));
-      _mm_storeu_ps(o + 4 * c, col);
+    for (size_t k = 0; k < count; ++k) {
+      const size_t i = base + k;
+      float* o = reinterpret_cast<float*>(&model[i]);
+      const int p = parents[i];
+      if (p < 0) {
+        for (int c = 0; c < 4; ++c) _mm_storeu_ps(o + 4 * c, cols[k][c]);
+        continue;
+      }
+      const float* pm = reinterpret_cast<const float*>(&model[static_cast<size_t>(p)]);
+      const __m128 p0 = _mm_loadu_ps(pm + 0), p1 = _mm_loadu_ps(pm + 4);
+      const __m128 p2 = _mm_loadu_ps(pm + 8), p3 = _mm_loadu_ps(pm + 12);
+      for (int c = 0; c < 4; ++c) {
+        const __m128 l = cols[k][c];
+        __m128 col = _mm_add_ps(
+            _mm_add_ps(_mm_mul_ps(p0, _mm_shuffle_ps(l, l, _MM_SHUFFLE(0, 0, 0, 0))),
+                       _mm_mul_ps(p1, _mm_shuffle_ps(l, l, _MM_SHUFFLE(1, 1, 1, 1)))),
+            _mm_mul_ps(p2, _mm_shuffle_ps(l, l, _MM_SHUFFLE(2, 2, 2, 2))));
+        if (c == 3) col = _mm_add_ps(col, p3);  // the translation column carries w = 1
+        _mm_storeu_ps(o + 4 * c, col);
+      }
     }
-    const __m128 pos = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p0, _mm_set1_ps(t.translation.x)),
-                                             _mm_mul_ps(p1, _mm_set1_ps(t.translation.y))),
-                                  _mm_add_ps(_mm_mul_ps(p2, _mm_set1_ps(t.translation.z)), p3));
-    _mm_storeu_ps(o + 12, pos);
   }
 #else
   for (size_t i = 0; i < n; ++i) {
