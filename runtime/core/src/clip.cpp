@@ -324,17 +324,18 @@ void clip_sample(const Clip& clip, float time, std::span<Transform> out) {
 #endif
 }
 
-RootSample clip_sample_root(const Clip& clip, float time) {
-  if (!clip.has_root_motion()) return {};
-  int f0, f1, cycles;
-  float w;
-  locate(clip, time, f0, f1, w, cycles);
-  const auto track = clip.root_track();
+namespace {
+
+// The root track interpolated inside one cycle (cycle 0).
+RootSample root_in_cycle(std::span<const RootSample> track, int f0, int f1, float w) {
   RootSample r;
   r.position = glm::mix(track[f0].position, track[f1].position, w);
   r.yaw = track[f0].yaw + (track[f1].yaw - track[f0].yaw) * w;
-  if (cycles == 0) return r;
+  return r;
+}
 
+// The in-cycle heading frame r moved on by n whole cycles (n may be negative).
+RootSample root_after_cycles(std::span<const RootSample> track, RootSample r, double n) {
   // One loop is a rigid ground motion D = F^-1 L, where F and L are the heading frames of the
   // first and last samples. n cycles later the in-cycle frame H becomes F D^n F^-1 H: rotated by
   // n*dyaw about F's position and offset by the n-fold travel. As complex numbers (ground
@@ -348,7 +349,6 @@ RootSample clip_sample_root(const Clip& clip, float time) {
   const RootSample& last = track.back();
   const double dyaw = static_cast<double>(last.yaw) - first.yaw;
   const glm::dvec2 d = glm::dvec2(last.position) - glm::dvec2(first.position);
-  const double n = cycles;
   const double half_sin = std::sin(0.5 * dyaw);
   const double gain = half_sin == 0.0 ? n : std::sin(0.5 * n * dyaw) / half_sin;
   const glm::dvec2 travel = gain * rotate_yaw(d, 0.5 * (n - 1.0) * dyaw);
@@ -359,10 +359,34 @@ RootSample clip_sample_root(const Clip& clip, float time) {
   return r;
 }
 
+}  // namespace
+
+RootSample clip_sample_root(const Clip& clip, float time) {
+  if (!clip.has_root_motion()) return {};
+  int f0, f1, cycles;
+  float w;
+  locate(clip, time, f0, f1, w, cycles);
+  const auto track = clip.root_track();
+  const RootSample r = root_in_cycle(track, f0, f1, w);
+  return cycles == 0 ? r : root_after_cycles(track, r, cycles);
+}
+
 RootDelta clip_root_delta(const Clip& clip, float t0, float t1) {
   if (!clip.has_root_motion()) return {};
-  const RootSample a = clip_sample_root(clip, t0);
-  const RootSample b = clip_sample_root(clip, t1);
+  int a0, a1, ac, b0, b1, bc;
+  float aw, bw;
+  locate(clip, t0, a0, a1, aw, ac);
+  locate(clip, t1, b0, b1, bw, bc);
+  // The n-cycle motion is a rigid map of heading frames, M^n H = G_n H with G_{m+n} = G_m G_n, so
+  // the displacement from G_m A to G_n B seen from G_m A equals that from A to G_{n-m} B: only
+  // the cycle difference matters, which is 0 or 1 for a per-frame step and costs no trigonometry
+  // when 0. (Same result as composing both samples in full, and free of the large-coordinate
+  // rounding that composing many cycles gives.)
+  const auto track = clip.root_track();
+  const RootSample a = root_in_cycle(track, a0, a1, aw);
+  RootSample b = root_in_cycle(track, b0, b1, bw);
+  const double k = static_cast<double>(bc) - static_cast<double>(ac);
+  if (k != 0.0) b = root_after_cycles(track, b, k);
   const glm::vec2 d = b.position - a.position;
   // World (x, z) into the heading frame at a: rotate by -yaw about +Y.
   const float c = std::cos(a.yaw), s = std::sin(a.yaw);

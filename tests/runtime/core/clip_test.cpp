@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "anima/core/pack.h"
+#include "anima/core/sections.h"
 #include "core_test_util.h"
+#include "../../test_util.h"
 
 using namespace anima;
 using anima::test::angle;
@@ -390,3 +393,174 @@ TEST_CASE("clip_from_rest_pose repeats the rest pose") {
   CHECK(d.frame_count() == 1);
   CHECK(d.sample_rate() == Clip::kDefaultSampleRate);
 }
+
+// ---- Fast sampling path (clip.h: SoA stream, corrected nlerp) ----------------------------------
+
+namespace {
+
+// One clip of `joints` joints and two frames 1 s apart, key pairs `angle_lo`..`angle_hi` radians
+// apart (rotation angle), random signs, random translations and (optionally) scales.
+Clip random_pair_clip(test::Rng& rng, int joints, float angle_lo, float angle_hi, bool scaled) {
+  std::vector<Transform> frames(2 * static_cast<size_t>(joints));
+  for (int j = 0; j < joints; ++j) {
+    const glm::quat a = rng.quat();
+    const glm::vec3 axis = glm::normalize(rng.vec3(1.0f) + glm::vec3(1e-3f, 0, 0));
+    glm::quat b = glm::normalize(a * glm::angleAxis(rng.uniform(angle_lo, angle_hi), axis));
+    if (rng.uniform(0, 1) < 0.5f) b = -b;
+    const glm::vec3 s0 = scaled ? glm::vec3(rng.uniform(0.5f, 2.0f)) : glm::vec3(1.0f);
+    const glm::vec3 s1 = scaled ? glm::vec3(rng.uniform(0.5f, 2.0f), 1.0f, 0.7f) : glm::vec3(1.0f);
+    frames[j] = make_transform(rng.vec3(2.0f), a, s0);
+    frames[joints + j] = make_transform(rng.vec3(2.0f), b, s1);
+  }
+  return make_clip("pair", 1.0f, joints, std::move(frames));
+}
+
+// The worst rotation error of clip_sample against the exact slerp over `times` in each frame
+// interval, and check translations and scales against the plain lerp.
+float worst_against_slerp(const Clip& clip, std::span<const float> phases) {
+  std::vector<Transform> out(clip.joint_count());
+  float worst = 0.0f;
+  for (int f = 0; f + 1 < clip.frame_count(); ++f) {
+    for (float phase : phases) {
+      const double x = f + static_cast<double>(phase);
+      const float time = static_cast<float>(x / clip.sample_rate());
+      // The frame pair and weight clip_sample uses for this time, as clip.h defines it.
+      const double xs = static_cast<double>(time) * clip.sample_rate();
+      const int f0 = std::min(static_cast<int>(xs), clip.frame_count() - 1);
+      const int f1 = std::min(f0 + 1, clip.frame_count() - 1);
+      const float w = static_cast<float>(std::clamp(xs - f0, 0.0, 1.0));
+      clip_sample(clip, time, out);
+      for (int j = 0; j < clip.joint_count(); ++j) {
+        const Transform& a = clip.frame(f0)[j];
+        const Transform& b = clip.frame(f1)[j];
+        worst = std::max(worst, angle(out[j].rotation, quat_slerp(a.rotation, b.rotation, w)));
+        CHECK(std::fabs(glm::length(out[j].rotation) - 1.0f) < 1e-6f);
+        const glm::vec3 t = glm::mix(a.translation, b.translation, w);
+        const glm::vec3 s = glm::mix(a.scale, b.scale, w);
+        CHECK(distance(out[j].translation, t) <= 1e-6f * (1.0f + glm::length(t)));
+        CHECK(distance(out[j].scale, s) <= 1e-6f * (1.0f + glm::length(s)));
+      }
+    }
+  }
+  return worst;
+}
+
+constexpr float kPhases[] = {0.0f, 0.05f, 0.2f, 0.25f, 0.33f, 0.5f, 0.62f, 0.75f, 0.9f, 0.99f};
+
+}  // namespace
+
+TEST_CASE("clip_sample's corrected nlerp stays within 2.5e-6 rad of slerp up to 30 degrees") {
+  test::Rng rng(7);
+  constexpr float kDeg = kPi / 180.0f;
+  float worst = 0.0f;
+  // 1..9 joints cover a partial block, one full block and a full block plus a tail.
+  for (int joints = 1; joints <= 9; ++joints) {
+    for (int k = 0; k < 40; ++k) {
+      const Clip clip = random_pair_clip(rng, joints, 0.0f, 30.0f * kDeg, k % 2 == 1);
+      worst = std::max(worst, worst_against_slerp(clip, kPhases));
+    }
+  }
+  MESSAGE("worst rotation error against slerp, keys <= 30 deg apart: " << worst << " rad");
+  // 2.45e-6 rad analytic bound at 30 degrees, plus float rounding.
+  CHECK(worst < 3e-6f);
+}
+
+TEST_CASE("clip_sample takes the exact slerp for keys over 30 degrees apart") {
+  test::Rng rng(8);
+  constexpr float kDeg = kPi / 180.0f;
+  float worst = 0.0f;
+  for (int joints : {1, 4, 7}) {
+    for (int k = 0; k < 40; ++k) {
+      const Clip clip = random_pair_clip(rng, joints, 31.0f * kDeg, 179.0f * kDeg, k % 2 == 0);
+      worst = std::max(worst, worst_against_slerp(clip, kPhases));
+    }
+  }
+  MESSAGE("worst rotation error against slerp, keys 31..179 deg apart: " << worst << " rad");
+  CHECK(worst < 1e-6f);
+}
+
+TEST_CASE("clip_sample matches slerp on real clips within the corrected-nlerp bound") {
+  // The golden pack always; the baked default content (build/packs) when it has been built.
+  std::vector<std::pair<std::string, std::vector<std::byte>>> packs;
+  {
+    std::vector<std::byte> golden;
+    const std::string path = test::source_dir() + "/tests/golden/pack_v1.anpk.hex";
+    if (test::read_hex_file(path, golden)) packs.emplace_back("golden pack_v1", std::move(golden));
+  }
+  for (const char* name : {"humanoid.anpk", "cmu_walk.anpk"}) {
+    const std::string path = test::bin_dir() + "/../packs/" + name;
+    auto bytes = read_file_bytes(path);
+    if (bytes.ok()) packs.emplace_back(path, std::move(bytes).value());
+  }
+  REQUIRE(!packs.empty());
+  for (auto& [path, bytes] : packs) {
+    auto pack = Pack::open(bytes);
+    REQUIRE_MESSAGE(pack.ok(), path);
+    auto clips = read_clip_set(*pack);
+    REQUIRE_MESSAGE(clips.ok(), path);
+    float worst = 0.0f;
+    for (const Clip& clip : clips->clips) worst = std::max(worst, worst_against_slerp(clip, kPhases));
+    MESSAGE(path << ": " << clips->clips.size() << " clips, worst rotation error against slerp "
+                 << worst << " rad");
+    CHECK(worst < 3e-6f);
+  }
+}
+
+TEST_CASE("clip_sample wraps a looping clip at floor(time / duration) exactly") {
+  const Clip clip = two_joint_clip(true);
+  const double duration = clip.duration();
+  test::Rng rng(3);
+  std::vector<float> times = {0.0f, clip.duration(), 2.0f * clip.duration(), -clip.duration()};
+  for (int k = -50; k <= 50; ++k) times.push_back(static_cast<float>(k * duration));
+  for (int i = 0; i < 2000; ++i) times.push_back(rng.uniform(-100.0f, 100.0f));
+  std::vector<Transform> out(2);
+  for (float t : times) {
+    // Reference: the division the header describes, in double.
+    const double c = std::floor(double(t) / duration);
+    const double r = std::clamp(double(t) - c * duration, 0.0, duration);
+    const double x = r * clip.sample_rate();
+    const int f0 = std::min(static_cast<int>(x), clip.frame_count() - 1);
+    const int f1 = std::min(f0 + 1, clip.frame_count() - 1);
+    const float w = static_cast<float>(std::clamp(x - f0, 0.0, 1.0));
+    clip_sample(clip, t, out);
+    const glm::vec3 expected =
+        glm::mix(clip.frame(f0)[0].translation, clip.frame(f1)[0].translation, w);
+    CHECK_MESSAGE(distance(out[0].translation, expected) < 1e-6f, "time " << t);
+  }
+}
+
+TEST_CASE("Clip keeps a unit-scale flag and a frame-major SoA sampling stream") {
+  const Clip scaled = two_joint_clip(false);
+  CHECK_FALSE(scaled.unit_scale());
+  CHECK(scaled.sample_block_floats() == 40);
+  CHECK(scaled.sample_stream().size() == size_t(scaled.frame_count()) * 40);
+  std::vector<Transform> frames(3 * 6, Transform::identity());
+  frames[7].translation = {1.0f, 2.0f, 3.0f};  // frame 1, joint 1
+  const Clip unit = make_clip("unit", 30.0f, 6, frames);
+  CHECK(unit.unit_scale());
+  CHECK(unit.sample_block_floats() == 28);
+  CHECK(unit.sample_frame_stride() == 2 * 28);  // two blocks for six joints
+  REQUIRE(unit.sample_stream().size() == 3 * 56);
+  // Frame 1, block 0, row ty, lane 1; and a padding lane holds the identity (qw = 1).
+  CHECK(unit.sample_stream()[56 + 4 * 1 + 1] == 2.0f);
+  CHECK(unit.sample_stream()[56 + 28 + 4 * 6 + 3] == 1.0f);
+  CHECK(unit.duration() == doctest::Approx(2.0f / 30.0f));
+  CHECK(unit.inverse_duration() == doctest::Approx(15.0));
+}
+
+#ifdef NDEBUG
+TEST_CASE("clip_sample with a wrong span size stays in bounds (release builds)") {
+  const Clip clip = two_joint_clip(false);
+  std::vector<Transform> out(5, make_transform({9.0f, 9.0f, 9.0f}));
+  clip_sample(clip, 0.1f, out);
+  CHECK(distance(out[0].translation, clip.frame(1)[0].translation) < 1e-6f);
+  CHECK(distance(out[1].translation, clip.frame(1)[1].translation) < 1e-6f);
+  for (int j = 2; j < 5; ++j) CHECK(distance(out[j].translation, glm::vec3(0.0f)) == 0.0f);
+  std::vector<Transform> one(1);
+  clip_sample(clip, 0.1f, one);
+  CHECK(distance(one[0].translation, clip.frame(1)[0].translation) < 1e-6f);
+  clip_sample(clip, 0.1f, std::span<Transform>());
+  clip_sample(Clip{}, 0.1f, one);  // an empty clip: identity
+  CHECK(distance(one[0].translation, glm::vec3(0.0f)) == 0.0f);
+}
+#endif

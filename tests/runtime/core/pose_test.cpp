@@ -6,6 +6,8 @@
 #include <numbers>
 #include <vector>
 
+#include <string>
+
 #include "core_test_util.h"
 
 using namespace anima;
@@ -154,3 +156,88 @@ TEST_CASE("pose_blend lerps translation and scale and slerps rotation on the sho
   pose_blend(a, b, 1.0f, out);
   CHECK(angle(out[0].rotation, b[0].rotation) < 1e-6f);
 }
+
+// ---- Fast paths (pose.cpp: four-joint SoA local matrices, affine composition, SSE products) ----
+
+namespace {
+
+// A depth-first tree of `n` joints (prefixes of this parent list are valid skeletons).
+Skeleton tree_skeleton(int n) {
+  const std::vector<int16_t> all = {-1, 0, 1, 2, 1, 4, 5, 0, 7, 8, 0, 10, 11, 12, 13, 11, 15};
+  std::vector<std::string> names;
+  for (int i = 0; i < n; ++i) names.push_back("j" + std::to_string(i));
+  Result<Skeleton> s = Skeleton::create(std::move(names), {all.begin(), all.begin() + n},
+                                        std::vector<Transform>(n, Transform::identity()));
+  REQUIRE(s.ok());
+  return std::move(s).value();
+}
+
+}  // namespace
+
+TEST_CASE("fk_matrices equals the 4x4 products of transform_to_mat4 under non-uniform scale") {
+  test::Rng rng(11);
+  for (int n = 1; n <= 17; ++n) {
+    const Skeleton skeleton = tree_skeleton(n);
+    for (int round = 0; round < 20; ++round) {
+      std::vector<Transform> local(n);
+      for (Transform& t : local) {
+        t = make_transform(rng.vec3(1.0f), rng.quat(),
+                           round % 2 ? glm::vec3(1.0f)
+                                     : glm::vec3(rng.uniform(0.5f, 2.0f), rng.uniform(0.5f, 2.0f),
+                                                 rng.uniform(0.5f, 2.0f)));
+      }
+      std::vector<glm::mat4> mats(n), expected(n);
+      fk_matrices(skeleton, local, mats);
+      for (int i = 0; i < n; ++i) {
+        const glm::mat4 m = transform_to_mat4(local[i]);
+        const int p = skeleton.parents()[i];
+        expected[i] = p < 0 ? m : expected[p] * m;
+      }
+      for (int i = 0; i < n; ++i) {
+        for (int c = 0; c < 4; ++c) {
+          for (int r = 0; r < 4; ++r) {
+            // Same operations in the same order: equal up to the sign of a zero.
+            CHECK(mats[i][c][r] == expected[i][c][r]);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("skinning_matrices equals glm's 4x4 product bit for bit") {
+  test::Rng rng(12);
+  std::vector<glm::mat4> model(7), inverse_bind(7), out(7);
+  for (int i = 0; i < 7; ++i) {
+    for (int c = 0; c < 4; ++c) {
+      model[i][c] = glm::vec4(rng.vec3(3.0f), rng.uniform(-1, 1));
+      inverse_bind[i][c] = glm::vec4(rng.vec3(3.0f), rng.uniform(-1, 1));
+    }
+  }
+  skinning_matrices(model, inverse_bind, out);
+  for (int i = 0; i < 7; ++i) {
+    const glm::mat4 e = model[i] * inverse_bind[i];
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r) CHECK(out[i][c][r] == e[c][r]);
+    }
+  }
+}
+
+#ifdef NDEBUG
+TEST_CASE("fk_matrices and skinning_matrices with wrong span sizes stay in bounds (release)") {
+  const Skeleton skeleton = tree_skeleton(6);
+  std::vector<Transform> local(6, make_transform({0.0f, 1.0f, 0.0f}));
+  const glm::mat4 marker(7.0f);
+  std::vector<glm::mat4> model(9, marker);
+  fk_matrices(skeleton, local, model);  // longer output: the extra matrices are not touched
+  CHECK(distance(mat_translation(model[3]), {0, 4, 0}) < 1e-6f);
+  CHECK(model[6] == marker);
+  std::vector<glm::mat4> shorter(2);
+  fk_matrices(skeleton, local, shorter);  // shorter output: its prefix
+  CHECK(distance(mat_translation(shorter[1]), {0, 2, 0}) < 1e-6f);
+  fk_matrices(skeleton, std::span<const Transform>(local).first(3), model);
+  std::vector<glm::mat4> out(1);
+  skinning_matrices(model, std::span<const glm::mat4>(model).first(1), out);
+  CHECK(out[0] == model[0] * model[0]);
+}
+#endif

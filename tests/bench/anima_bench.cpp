@@ -1,0 +1,500 @@
+// anima-bench: runtime per-frame costs (docs/benchmarks.md, "Runtime: clip sampling and FK").
+//
+//   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
+//               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
+//
+// Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
+// character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
+// character playing clip (i mod clips) from its own phase, median of R repetitions; the columns
+// split the cost into sampling and FK, and the last one is the worst rotation error of clip_sample
+// against the exact slerp over that pack's clips. Rows (the default packs):
+//   cmu31      31-joint CMU skeleton: <packs>/cmu_walk.anpk, else
+//              <motiondata>/cmu/cmu_02_01_walk.bvh imported here (scale 0.056444, 30 Hz)
+//   humanoid   <packs>/humanoid.anpk (anima-bake author humanoid -o ...)
+//   CesiumMan  <packs>/CesiumMan.anpk, else <motiondata>/gltf/CesiumMan.glb imported here
+//   Fox        <packs>/Fox.anpk, else <motiondata>/gltf/Fox.glb imported here
+// --pack ROW=PATH takes the pack (or a .bvh/.glb/.gltf source) for that row, or adds a row. A row
+// whose pack cannot be found or read stays in the table, marked absent with the reason.
+// Defaults: <packs> = build/packs, <motiondata> = ANIMA_SHARED_DIR/motiondata (../shared).
+//
+// Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
+// by a suite function; print_table() makes one table per group from whatever columns its rows
+// carry, and print_json() writes them all. See the "More suites" note in main().
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <sys/utsname.h>
+
+#include "anima/bake/import.h"
+#include "anima/core/clip.h"
+#include "anima/core/pack.h"
+#include "anima/core/pose.h"
+#include "anima/core/sections.h"
+
+using namespace anima;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// ---- Results ---------------------------------------------------------------------------------
+
+struct Metric {
+  std::string key;   // column header and JSON key
+  double value = 0;
+  int decimals = 3;  // for the table
+};
+
+struct Row {
+  std::string group;                                   // one table per group
+  std::string name;                                    // first column
+  std::vector<std::pair<std::string, std::string>> text;  // e.g. source, status
+  std::vector<Metric> metrics;                         // empty when absent
+  std::string status = "ok";                           // "ok" or "absent: <reason>"
+};
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else out += c;
+  }
+  return out;
+}
+
+void print_table(const std::vector<Row>& rows) {
+  std::vector<std::string> groups;
+  for (const Row& r : rows) {
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+  }
+  for (const std::string& g : groups) {
+    // Columns: name, the text columns, then the metrics, in first-seen order.
+    std::vector<std::string> text_cols, metric_cols;
+    std::vector<int> decimals;
+    for (const Row& r : rows) {
+      if (r.group != g) continue;
+      for (const auto& [k, v] : r.text) {
+        if (std::find(text_cols.begin(), text_cols.end(), k) == text_cols.end()) text_cols.push_back(k);
+      }
+      for (const Metric& m : r.metrics) {
+        if (std::find(metric_cols.begin(), metric_cols.end(), m.key) == metric_cols.end()) {
+          metric_cols.push_back(m.key);
+          decimals.push_back(m.decimals);
+        }
+      }
+    }
+    std::vector<std::vector<std::string>> cells;
+    std::vector<std::string> header = {"row"};
+    header.insert(header.end(), text_cols.begin(), text_cols.end());
+    header.insert(header.end(), metric_cols.begin(), metric_cols.end());
+    std::vector<std::string> status;
+    for (const Row& r : rows) {
+      if (r.group != g) continue;
+      std::vector<std::string> line = {r.name};
+      for (const std::string& k : text_cols) {
+        std::string v = "-";
+        for (const auto& [tk, tv] : r.text) {
+          if (tk == k) v = tv;
+        }
+        line.push_back(v);
+      }
+      for (size_t c = 0; c < metric_cols.size(); ++c) {
+        std::string v = "-";
+        for (const Metric& m : r.metrics) {
+          if (m.key != metric_cols[c]) continue;
+          char buf[64];
+          if (decimals[c] < 0) std::snprintf(buf, sizeof buf, "%.1e", m.value);
+          else std::snprintf(buf, sizeof buf, "%.*f", decimals[c], m.value);
+          v = buf;
+        }
+        line.push_back(v);
+      }
+      cells.push_back(std::move(line));
+      status.push_back(r.status);
+    }
+    std::vector<size_t> width(header.size());
+    for (size_t c = 0; c < header.size(); ++c) {
+      width[c] = header[c].size();
+      for (const auto& line : cells) width[c] = std::max(width[c], line[c].size());
+    }
+    std::printf("\n[%s]\n", g.c_str());
+    auto print_line = [&](const std::vector<std::string>& line, const std::string& tail) {
+      for (size_t c = 0; c < line.size(); ++c) {
+        // Names and text left-aligned, numbers right-aligned.
+        const bool left = c <= text_cols.size();
+        std::printf(left ? "%-*s  " : "%*s  ", static_cast<int>(width[c]), line[c].c_str());
+      }
+      std::printf("%s\n", tail.c_str());
+    };
+    print_line(header, "status");
+    for (size_t i = 0; i < cells.size(); ++i) print_line(cells[i], status[i]);
+  }
+}
+
+void print_json(const std::vector<Row>& rows, const std::vector<std::pair<std::string, std::string>>& meta) {
+  std::printf("{\n  \"bench\": \"anima-bench\",\n");
+  for (const auto& [k, v] : meta) std::printf("  \"%s\": \"%s\",\n", k.c_str(), json_escape(v).c_str());
+  std::printf("  \"rows\": [");
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    std::printf("%s\n    {\"group\": \"%s\", \"name\": \"%s\", \"status\": \"%s\"", i ? "," : "",
+                json_escape(r.group).c_str(), json_escape(r.name).c_str(),
+                json_escape(r.status).c_str());
+    for (const auto& [k, v] : r.text) {
+      std::printf(", \"%s\": \"%s\"", json_escape(k).c_str(), json_escape(v).c_str());
+    }
+    for (const Metric& m : r.metrics) std::printf(", \"%s\": %.9g", json_escape(m.key).c_str(), m.value);
+    std::printf("}");
+  }
+  std::printf("\n  ]\n}\n");
+}
+
+// ---- Inputs ----------------------------------------------------------------------------------
+
+struct Options {
+  bool json = false;
+  int characters = 1000;
+  int frames = 120;
+  int repeats = 5;
+  double rate = 60.0;
+  std::string packs_dir = "build/packs";
+  std::string motiondata_dir;
+  std::vector<std::pair<std::string, std::string>> packs;  // row -> path overrides / additions
+  std::vector<std::string> only;
+};
+
+// A character's data: the skeleton and the clips it plays, from a pack or an imported source.
+struct Character {
+  Skeleton skeleton;
+  std::vector<Clip> clips;
+};
+
+struct Source {
+  std::string row;
+  std::vector<std::string> candidates;  // first one that exists is used
+  float unit_scale = 1.0f;              // for a .bvh source
+  float resample_rate = 0.0f;           // > 0: clip_resample after importing a source
+};
+
+bool has_extension(const std::string& path, const char* ext) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == ext;
+}
+
+// Loads `path` (a pack, or a source file imported in memory); "" on success, else the reason.
+std::string load(const Source& src, const std::string& path, Character& out) {
+  if (has_extension(path, ".anpk")) {
+    auto bytes = read_file_bytes(path);
+    if (!bytes) return bytes.error().message;
+    auto pack = Pack::open(*bytes);
+    if (!pack) return pack.error().message;
+    auto skeleton = read_skeleton(*pack);
+    if (!skeleton) return skeleton.error().message;
+    auto clips = read_clip_set(*pack);
+    if (!clips) return clips.error().message;
+    out.skeleton = std::move(skeleton).value();
+    out.clips = std::move(clips->clips);
+  } else {
+    bake::ImportOptions io;
+    io.unit_scale = src.unit_scale;
+    auto asset = bake::import_file(path, io);
+    if (!asset) return asset.error().message;
+    out.skeleton = std::move(asset->skeleton);
+    out.clips = std::move(asset->clips);
+    if (src.resample_rate > 0) {
+      for (Clip& c : out.clips) c = clip_resample(c, src.resample_rate);
+    }
+  }
+  if (out.clips.empty()) return path + ": no clips";
+  for (const Clip& c : out.clips) {
+    if (c.joint_count() != out.skeleton.joint_count()) {
+      return path + ": clip '" + c.name() + "' does not match the skeleton";
+    }
+  }
+  return {};
+}
+
+// ---- Suite: clip sampling + FK ---------------------------------------------------------------
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Worst angle between clip_sample's rotations and the exact slerp at ten phases per interval.
+double worst_rotation_error(const std::vector<Clip>& clips) {
+  double worst = 0;
+  for (const Clip& clip : clips) {
+    std::vector<Transform> out(clip.joint_count());
+    for (int f = 0; f + 1 < clip.frame_count(); ++f) {
+      for (int k = 0; k < 10; ++k) {
+        const float time = static_cast<float>((f + 0.1 * k + 0.05) / clip.sample_rate());
+        const double x = static_cast<double>(time) * clip.sample_rate();
+        const int f0 = std::min(static_cast<int>(x), clip.frame_count() - 1);
+        const int f1 = std::min(f0 + 1, clip.frame_count() - 1);
+        const float w = static_cast<float>(std::clamp(x - f0, 0.0, 1.0));
+        clip_sample(clip, time, out);
+        for (int j = 0; j < clip.joint_count(); ++j) {
+          const glm::quat e = quat_slerp(clip.frame(f0)[j].rotation, clip.frame(f1)[j].rotation, w);
+          worst = std::max<double>(worst, quat_angle_between(out[j].rotation, e));
+        }
+      }
+    }
+  }
+  return worst;
+}
+
+// What the three timed kernels do per character: sample, FK, or both.
+enum class Kernel { kSample, kFk, kBoth };
+
+// Seconds per character per frame for one repetition.
+double time_kernel(const Character& ch, const Options& o, Kernel kernel, std::vector<float>& times,
+                   std::vector<Transform>& local, std::vector<glm::mat4>& model) {
+  const int n = o.characters;
+  const size_t joints = static_cast<size_t>(ch.skeleton.joint_count());
+  const float dt = static_cast<float>(1.0 / o.rate);
+  const int clip_count = static_cast<int>(ch.clips.size());
+  const auto t0 = Clock::now();
+  for (int f = 0; f < o.frames; ++f) {
+    for (int i = 0; i < n; ++i) {
+      const Clip& clip = ch.clips[i % clip_count];
+      float& t = times[i];
+      t += dt;
+      if (t > clip.duration()) t -= clip.duration();  // play on (non-looping clips restart)
+      std::span<Transform> pose(local.data() + i * joints, joints);
+      std::span<glm::mat4> mats(model.data() + i * joints, joints);
+      if (kernel != Kernel::kFk) clip_sample(clip, t, pose);
+      if (kernel != Kernel::kSample) fk_matrices(ch.skeleton, pose, mats);
+    }
+  }
+  return std::chrono::duration<double>(Clock::now() - t0).count() / (double(o.frames) * n);
+}
+
+Row sample_fk_row(const std::string& name, const std::string& source, const Character* ch,
+                  const std::string& absent_reason, const Options& o) {
+  Row row;
+  row.group = "sample_fk";
+  row.name = name;
+  row.text.emplace_back("source", source);
+  if (!ch) {
+    row.status = "absent: " + absent_reason;
+    return row;
+  }
+  const int n = o.characters;
+  const size_t joints = static_cast<size_t>(ch->skeleton.joint_count());
+  std::vector<float> times(n);
+  for (int i = 0; i < n; ++i) {
+    const Clip& clip = ch->clips[i % ch->clips.size()];
+    times[i] = std::fmod(0.37f * i, std::max(clip.duration(), 1e-3f));
+  }
+  std::vector<Transform> local(n * joints);
+  std::vector<glm::mat4> model(n * joints);
+  // Warm-up (caches, page faults), then the three kernels alternately within each repetition so
+  // that machine noise hits them alike.
+  time_kernel(*ch, o, Kernel::kBoth, times, local, model);
+  std::vector<double> both, sample, fk;
+  for (int r = 0; r < o.repeats; ++r) {
+    both.push_back(time_kernel(*ch, o, Kernel::kBoth, times, local, model));
+    sample.push_back(time_kernel(*ch, o, Kernel::kSample, times, local, model));
+    fk.push_back(time_kernel(*ch, o, Kernel::kFk, times, local, model));
+  }
+  const double us = 1e6 * median(both);
+  row.metrics = {{"joints", double(joints), 0},
+                 {"clips", double(ch->clips.size()), 0},
+                 {"characters", double(n), 0},
+                 {"frames", double(o.frames), 0},
+                 {"repeats", double(o.repeats), 0},
+                 {"sample+fk us/char", us, 3},
+                 {"ns/joint", 1e3 * us / joints, 1},
+                 {"sample us/char", 1e6 * median(sample), 3},
+                 {"fk us/char", 1e6 * median(fk), 3},
+                 {"max rot err rad", worst_rotation_error(ch->clips), -1}};
+  return row;
+}
+
+void suite_sample_fk(const Options& o, std::vector<Row>& rows) {
+  const std::string md = o.motiondata_dir;
+  std::vector<Source> sources = {
+      {"cmu31", {o.packs_dir + "/cmu_walk.anpk", md + "/cmu/cmu_02_01_walk.bvh"}, 0.056444f, 30.0f},
+      {"humanoid", {o.packs_dir + "/humanoid.anpk"}},
+      {"CesiumMan", {o.packs_dir + "/CesiumMan.anpk", md + "/gltf/CesiumMan.glb"}},
+      {"Fox", {o.packs_dir + "/Fox.anpk", md + "/gltf/Fox.glb"}},
+  };
+  for (const auto& [row, path] : o.packs) {
+    auto it = std::find_if(sources.begin(), sources.end(), [&](const Source& s) { return s.row == row; });
+    if (it == sources.end()) {
+      sources.push_back({row, {path}});
+    } else {
+      it->candidates = {path};
+    }
+  }
+  for (const Source& src : sources) {
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), src.row) == o.only.end()) continue;
+    std::string path, reason;
+    for (const std::string& c : src.candidates) {
+      if (std::filesystem::exists(c)) {
+        path = c;
+        break;
+      }
+    }
+    if (path.empty()) {
+      reason = "not found (looked for";
+      for (const std::string& c : src.candidates) reason += " " + c;
+      reason += ")";
+      rows.push_back(sample_fk_row(src.row, "-", nullptr, reason, o));
+      continue;
+    }
+    Character ch;
+    reason = load(src, path, ch);
+    const std::string source =
+        has_extension(path, ".anpk") ? path : path + " (imported in memory)";
+    rows.push_back(sample_fk_row(src.row, source, reason.empty() ? &ch : nullptr, reason, o));
+  }
+}
+
+// ---- Command line ----------------------------------------------------------------------------
+
+int fail(const std::string& why) {
+  std::fprintf(stderr, "anima-bench: %s (see the top of tests/bench/anima_bench.cpp)\n", why.c_str());
+  return 2;
+}
+
+bool parse_int(const std::string& text, int lo, int hi, int& out) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < lo || v > hi) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
+std::string machine_line() {
+  std::string cpu = "unknown CPU";
+  if (FILE* f = std::fopen("/proc/cpuinfo", "r")) {
+    char line[512];
+    while (std::fgets(line, sizeof line, f)) {
+      if (std::string(line).rfind("model name", 0) == 0) {
+        const char* colon = std::strchr(line, ':');
+        if (colon) {
+          cpu = colon + 2;
+          if (!cpu.empty() && cpu.back() == '\n') cpu.pop_back();
+        }
+        break;
+      }
+    }
+    std::fclose(f);
+  }
+  utsname u{};
+  uname(&u);
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads, " +
+         u.sysname + " " + u.release;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  o.motiondata_dir =
+      (std::filesystem::path(ANIMA_BENCH_SHARED_DIR) / "motiondata").lexically_normal().string();
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](std::string& out) {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (arg == "--json") {
+      o.json = true;
+    } else if (arg == "--characters" || arg == "--frames" || arg == "--repeats") {
+      if (!value(v)) return fail("missing value after " + arg);
+      int* target = arg == "--characters" ? &o.characters : arg == "--frames" ? &o.frames : &o.repeats;
+      const int hi = arg == "--characters" ? 100000 : arg == "--frames" ? 100000 : 1000;
+      if (!parse_int(v, 1, hi, *target)) {
+        return fail("bad value '" + v + "' for " + arg + " (a whole number in [1, " + std::to_string(hi) + "])");
+      }
+    } else if (arg == "--rate") {
+      if (!value(v)) return fail("missing value after " + arg);
+      char* end = nullptr;
+      o.rate = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(o.rate >= 1.0 && o.rate <= 1000.0)) {
+        return fail("bad value '" + v + "' for --rate (Hz in [1, 1000])");
+      }
+    } else if (arg == "--packs") {
+      if (!value(o.packs_dir)) return fail("missing value after " + arg);
+    } else if (arg == "--motiondata") {
+      if (!value(o.motiondata_dir)) return fail("missing value after " + arg);
+    } else if (arg == "--pack") {
+      if (!value(v)) return fail("missing value after " + arg);
+      const size_t eq = v.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == v.size()) {
+        return fail("bad value '" + v + "' for --pack (expected ROW=PATH)");
+      }
+      o.packs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+    } else if (arg == "--only") {
+      if (!value(v)) return fail("missing value after " + arg);
+      size_t at = 0;
+      while (at <= v.size()) {
+        const size_t c = v.find(',', at);
+        const std::string item = v.substr(at, c == std::string::npos ? std::string::npos : c - at);
+        if (item.empty()) return fail("bad value '" + v + "' for --only (expected ROW,ROW,...)");
+        o.only.push_back(item);
+        if (c == std::string::npos) break;
+        at = c + 1;
+      }
+    } else if (arg == "-h" || arg == "--help") {
+      std::printf(
+          "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
+          "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n");
+      return 0;
+    } else {
+      return fail("unknown option '" + arg + "'");
+    }
+  }
+
+  std::vector<Row> rows;
+  suite_sample_fk(o, rows);
+  // More suites: append a function here that pushes Rows of its own group, e.g.
+  //   suite_character_update(o, rows);  // group "character_update": one row per method
+  //   suite_batch_update(o, rows);      // group "batch_update": rows "1x1t", "100x1t", ...,
+  //                                     //   "10000x2t" (characters x threads) once the batch API
+  //                                     //   lands
+  // Each is printed as its own table (and JSON rows) with whatever metrics its rows carry.
+
+  char date[64];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  const std::vector<std::pair<std::string, std::string>> meta = {
+      {"date", date},
+      {"machine", machine_line()},
+      {"settings", std::to_string(o.characters) + " characters, " + std::to_string(o.frames) +
+                       " frames at " + std::to_string(static_cast<int>(o.rate)) + " Hz, median of " +
+                       std::to_string(o.repeats)}};
+  if (o.json) {
+    print_json(rows, meta);
+  } else {
+    std::printf("anima-bench  %s\n", date);
+    for (const auto& [k, v] : meta) {
+      if (k != "date") std::printf("%s: %s\n", k.c_str(), v.c_str());
+    }
+    print_table(rows);
+  }
+  bool any_ok = false;
+  for (const Row& r : rows) any_ok = any_ok || r.status == "ok";
+  return any_ok ? 0 : 1;
+}
