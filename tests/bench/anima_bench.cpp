@@ -6,8 +6,9 @@
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
 // character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
 // character playing clip (i mod clips) from its own phase, median of R repetitions; the columns
-// split the cost into sampling and FK, and the last one is the worst rotation error of clip_sample
-// against the exact slerp over that pack's clips. Rows (the default packs):
+// split the cost into sampling and FK, "old" is the pre-optimisation algorithm (slerp, 4x4
+// products) timed alternately in the same run, and the last column is the worst rotation error
+// of clip_sample against the exact slerp over that pack's clips. Rows (the default packs):
 //   cmu31      31-joint CMU skeleton: <packs>/cmu_walk.anpk, else
 //              <motiondata>/cmu/cmu_02_01_walk.bvh imported here (scale 0.056444, 30 Hz)
 //   humanoid   <packs>/humanoid.anpk (anima-bake author humanoid -o ...)
@@ -50,9 +51,10 @@ using Clock = std::chrono::steady_clock;
 // ---- Results ---------------------------------------------------------------------------------
 
 struct Metric {
-  std::string key;   // column header and JSON key
+  std::string key;   // column header
+  std::string json;  // JSON key
   double value = 0;
-  int decimals = 3;  // for the table
+  int decimals = 3;  // for the table; < 0: scientific
 };
 
 struct Row {
@@ -157,7 +159,7 @@ void print_json(const std::vector<Row>& rows, const std::vector<std::pair<std::s
     for (const auto& [k, v] : r.text) {
       std::printf(", \"%s\": \"%s\"", json_escape(k).c_str(), json_escape(v).c_str());
     }
-    for (const Metric& m : r.metrics) std::printf(", \"%s\": %.9g", json_escape(m.key).c_str(), m.value);
+    for (const Metric& m : r.metrics) std::printf(", \"%s\": %.9g", json_escape(m.json).c_str(), m.value);
     std::printf("}");
   }
   std::printf("\n  ]\n}\n");
@@ -188,6 +190,7 @@ struct Source {
   std::vector<std::string> candidates;  // first one that exists is used
   float unit_scale = 1.0f;              // for a .bvh source
   float resample_rate = 0.0f;           // > 0: clip_resample after importing a source
+  std::string hint;                     // how to make the pack, shown when it is absent
 };
 
 bool has_extension(const std::string& path, const char* ext) {
@@ -260,8 +263,46 @@ double worst_rotation_error(const std::vector<Clip>& clips) {
   return worst;
 }
 
-// What the three timed kernels do per character: sample, FK, or both.
-enum class Kernel { kSample, kFk, kBoth };
+// The pre-optimisation algorithm (commit 0b05ca5's clip_sample and fk_matrices: double division
+// per call, trigonometric slerp, full 4x4 products), compiled here so that every run also gives
+// the old cost on the same machine at the same moment.
+void reference_sample(const Clip& clip, float time, std::span<Transform> out) {
+  const int n = clip.frame_count();
+  int f0 = 0, f1 = 0;
+  float w = 0.0f;
+  if (n > 1 && std::isfinite(time)) {
+    const double duration = clip.duration();
+    double t = time;
+    if (clip.looping()) {
+      constexpr double kMaxCycles = 1 << 30;
+      t -= std::clamp(std::floor(t / duration), -kMaxCycles, kMaxCycles) * duration;
+    }
+    t = std::clamp(t, 0.0, duration);
+    const double x = t * clip.sample_rate();
+    f0 = std::min(static_cast<int>(x), n - 1);
+    f1 = std::min(f0 + 1, n - 1);
+    w = static_cast<float>(std::clamp(x - f0, 0.0, 1.0));
+  }
+  const auto a = clip.frame(f0);
+  const auto b = clip.frame(f1);
+  for (size_t j = 0; j < out.size(); ++j) {
+    out[j].translation = glm::mix(a[j].translation, b[j].translation, w);
+    out[j].rotation = quat_slerp(a[j].rotation, b[j].rotation, w);
+    out[j].scale = glm::mix(a[j].scale, b[j].scale, w);
+  }
+}
+
+void reference_fk(const Skeleton& skeleton, std::span<const Transform> local,
+                  std::span<glm::mat4> model) {
+  const auto parents = skeleton.parents();
+  for (size_t i = 0; i < parents.size(); ++i) {
+    const glm::mat4 m = transform_to_mat4(local[i]);
+    model[i] = parents[i] < 0 ? m : model[parents[i]] * m;
+  }
+}
+
+// What the timed kernels do per character: sample, FK, both, or both the old way.
+enum class Kernel { kSample, kFk, kBoth, kReference };
 
 // Seconds per character per frame for one repetition.
 double time_kernel(const Character& ch, const Options& o, Kernel kernel, std::vector<float>& times,
@@ -279,6 +320,11 @@ double time_kernel(const Character& ch, const Options& o, Kernel kernel, std::ve
       if (t > clip.duration()) t -= clip.duration();  // play on (non-looping clips restart)
       std::span<Transform> pose(local.data() + i * joints, joints);
       std::span<glm::mat4> mats(model.data() + i * joints, joints);
+      if (kernel == Kernel::kReference) {
+        reference_sample(clip, t, pose);
+        reference_fk(ch.skeleton, pose, mats);
+        continue;
+      }
       if (kernel != Kernel::kFk) clip_sample(clip, t, pose);
       if (kernel != Kernel::kSample) fk_matrices(ch.skeleton, pose, mats);
     }
@@ -305,26 +351,30 @@ Row sample_fk_row(const std::string& name, const std::string& source, const Char
   }
   std::vector<Transform> local(n * joints);
   std::vector<glm::mat4> model(n * joints);
-  // Warm-up (caches, page faults), then the three kernels alternately within each repetition so
-  // that machine noise hits them alike.
+  // Warm-up (caches, page faults), then the kernels alternately within each repetition so that
+  // machine noise hits them alike.
   time_kernel(*ch, o, Kernel::kBoth, times, local, model);
-  std::vector<double> both, sample, fk;
+  std::vector<double> both, sample, fk, reference;
   for (int r = 0; r < o.repeats; ++r) {
     both.push_back(time_kernel(*ch, o, Kernel::kBoth, times, local, model));
     sample.push_back(time_kernel(*ch, o, Kernel::kSample, times, local, model));
     fk.push_back(time_kernel(*ch, o, Kernel::kFk, times, local, model));
+    reference.push_back(time_kernel(*ch, o, Kernel::kReference, times, local, model));
   }
   const double us = 1e6 * median(both);
-  row.metrics = {{"joints", double(joints), 0},
-                 {"clips", double(ch->clips.size()), 0},
-                 {"characters", double(n), 0},
-                 {"frames", double(o.frames), 0},
-                 {"repeats", double(o.repeats), 0},
-                 {"sample+fk us/char", us, 3},
-                 {"ns/joint", 1e3 * us / joints, 1},
-                 {"sample us/char", 1e6 * median(sample), 3},
-                 {"fk us/char", 1e6 * median(fk), 3},
-                 {"max rot err rad", worst_rotation_error(ch->clips), -1}};
+  const double ref_us = 1e6 * median(reference);
+  row.metrics = {{"joints", "joints", double(joints), 0},
+                 {"clips", "clips", double(ch->clips.size()), 0},
+                 {"characters", "characters", double(n), 0},
+                 {"frames", "frames", double(o.frames), 0},
+                 {"repeats", "repeats", double(o.repeats), 0},
+                 {"sample+fk us/char", "sample_fk_us_per_character", us, 3},
+                 {"ns/joint", "sample_fk_ns_per_joint", 1e3 * us / joints, 1},
+                 {"sample us/char", "sample_us_per_character", 1e6 * median(sample), 3},
+                 {"fk us/char", "fk_us_per_character", 1e6 * median(fk), 3},
+                 {"old us/char", "old_sample_fk_us_per_character", ref_us, 3},
+                 {"new/old", "ratio_new_to_old", us / ref_us, 3},
+                 {"max rot err rad", "max_rotation_error_rad", worst_rotation_error(ch->clips), -1}};
   return row;
 }
 
@@ -332,7 +382,8 @@ void suite_sample_fk(const Options& o, std::vector<Row>& rows) {
   const std::string md = o.motiondata_dir;
   std::vector<Source> sources = {
       {"cmu31", {o.packs_dir + "/cmu_walk.anpk", md + "/cmu/cmu_02_01_walk.bvh"}, 0.056444f, 30.0f},
-      {"humanoid", {o.packs_dir + "/humanoid.anpk"}},
+      {"humanoid", {o.packs_dir + "/humanoid.anpk"}, 1.0f, 0.0f,
+       "anima-bake author humanoid -o " + o.packs_dir + "/humanoid.anpk"},
       {"CesiumMan", {o.packs_dir + "/CesiumMan.anpk", md + "/gltf/CesiumMan.glb"}},
       {"Fox", {o.packs_dir + "/Fox.anpk", md + "/gltf/Fox.glb"}},
   };
@@ -357,6 +408,7 @@ void suite_sample_fk(const Options& o, std::vector<Row>& rows) {
       reason = "not found (looked for";
       for (const std::string& c : src.candidates) reason += " " + c;
       reason += ")";
+      if (!src.hint.empty()) reason += "; make it with: " + src.hint;
       rows.push_back(sample_fk_row(src.row, "-", nullptr, reason, o));
       continue;
     }
