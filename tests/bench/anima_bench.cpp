@@ -365,6 +365,9 @@ Row sample_fk_row(const std::string& name, const std::string& source, const Char
   const double ref_us = 1e6 * median(reference);
   row.metrics = {{"joints", "joints", double(joints), 0},
                  {"clips", "clips", double(ch->clips.size()), 0},
+                 {"unit-scale clips", "unit_scale_clips",
+                  double(std::count_if(ch->clips.begin(), ch->clips.end(),
+                                       [](const Clip& c) { return c.unit_scale(); })), 0},
                  {"characters", "characters", double(n), 0},
                  {"frames", "frames", double(o.frames), 0},
                  {"repeats", "repeats", double(o.repeats), 0},
