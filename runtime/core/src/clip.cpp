@@ -4,7 +4,6 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
-#include <cstring>
 
 #if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
 #include <emmintrin.h>
@@ -26,9 +25,9 @@ static_assert(sizeof(glm::quat) == 4 * sizeof(float));
 constexpr float kFastDot = 0.96592583f;
 
 // Remapped lerp parameter for corrected nlerp: t + (W^2 / 3) t (t - 1) (t - 1/2), with
-// W^2 = acos(d)^2 ~ 2x + x^2 / 3 + 4x^3 / 45, x = 1 - d (series error < 1e-6 relative for
-// W <= 15 deg). Derivation: slerp's weights sin((1-t)W), sin(tW) normalised to sum 1 give
-// t + W^2/6 * t (1-t) (1-2t) + O(W^4).
+// W^2 = acos(d)^2 ~ 2x + x^2 / 3 + 4x^3 / 45, x = 1 - d (the next term, 2x^4 / 35, is 1.1e-6 of
+// W^2 at W = 15 deg, which moves the result by under 1e-9 rad). Derivation: slerp's weights
+// sin((1-t)W), sin(tW) normalised to sum 1 give t + W^2/6 * t (1-t) (1-2t) + O(W^4).
 inline float corrected_t(float t, float d) {
   const float x = 1.0f - d;
   const float w2 = x * (2.0f + x * (1.0f / 3.0f + x * (4.0f / 45.0f)));

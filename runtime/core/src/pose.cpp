@@ -161,7 +161,7 @@ void fk_matrices(const Skeleton& skeleton, std::span<const Transform> local,
     }
     const glm::mat4 pm = model[static_cast<size_t>(p)];
     for (int c = 0; c < 3; ++c) o[c] = pm[0] * m.c[c][0] + pm[1] * m.c[c][1] + pm[2] * m.c[c][2];
-    o[3] = pm[0] * t.translation.x + pm[1] * t.translation.y + (pm[2] * t.translation.z + pm[3]);
+    o[3] = pm[0] * t.translation.x + pm[1] * t.translation.y + pm[2] * t.translation.z + pm[3];
   }
 #endif
 }
