@@ -9,21 +9,18 @@
 // The frame loop runs twice, on 1 thread and on T threads (default 2), from the same start, and
 // checks that both runs end in bit-identical poses.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
 #include "anima/core/pack.h"
+#include "worker_pool.h"
 
 namespace {
 
@@ -40,79 +37,6 @@ bool parse_number(const char* text, double lo, double hi, double& out) {
   out = std::strtod(text, &end);
   return end != text && *end == '\0' && std::isfinite(out) && out >= lo && out <= hi;
 }
-
-// The host's job system, reduced to what update_batch needs: persistent workers that take
-// fixed-size chunks of [0, count) from an atomic counter. The calling thread works too.
-class WorkerPool {
- public:
-  explicit WorkerPool(int threads) {
-    for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { work_loop(); });
-  }
-  ~WorkerPool() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    for (std::thread& t : workers_) t.join();
-  }
-  int threads() const { return static_cast<int>(workers_.size()) + 1; }
-
-  template <class Body>
-  void operator()(size_t count, Body&& body) {
-    if (workers_.empty()) return body(size_t(0), count);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      job_ = {count, &body, [](void* b, size_t begin, size_t end) { (*static_cast<Body*>(b))(begin, end); }};
-      next_.store(0);
-      busy_ = static_cast<int>(workers_.size());
-      ++generation_;
-    }
-    wake_.notify_all();
-    run_chunks();
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return busy_ == 0; });
-  }
-
- private:
-  struct Job {
-    size_t count = 0;
-    void* body = nullptr;
-    void (*call)(void*, size_t, size_t) = nullptr;
-  };
-  static constexpr size_t kChunk = 32;
-
-  void run_chunks() {
-    for (;;) {
-      const size_t begin = next_.fetch_add(kChunk);
-      if (begin >= job_.count) return;
-      job_.call(job_.body, begin, std::min(job_.count, begin + kChunk));
-    }
-  }
-  void work_loop() {
-    uint64_t seen = 0;
-    for (;;) {
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
-      }
-      run_chunks();
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (--busy_ == 0) done_.notify_one();
-    }
-  }
-
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable wake_, done_;
-  Job job_;
-  std::atomic<size_t> next_{0};
-  int busy_ = 0;
-  uint64_t generation_ = 0;
-  bool stop_ = false;
-};
 
 struct Run {
   double seconds = 0.0;  // wall time of the frame loop
@@ -132,7 +56,7 @@ Run run(const anima::CharacterModel& model, int n, int frames, float dt, int thr
   std::vector<anima::FrameStatus> status(static_cast<size_t>(n));
   std::vector<glm::mat4> matrices(static_cast<size_t>(n) * model.skeleton().joint_count());
   const anima::BatchOutput output{anima::MatrixOutput::kModel, nullptr, {}, matrices};
-  WorkerPool pool(threads);
+  embed::WorkerPool pool(threads);
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
     const anima::FrameStatus s = anima::update_batch(r.characters, dt, std::span(&task, 1), status, pool, &output);

@@ -9,3 +9,4 @@ add_executable(anima-bench anima_bench.cpp)
 target_link_libraries(anima-bench PRIVATE anima_runtime anima_bake)
 target_compile_definitions(anima-bench PRIVATE ANIMA_BENCH_SHARED_DIR="${ANIMA_SHARED_DIR}")
 anima_warnings(anima-bench)
+target_include_directories(anima-bench PRIVATE ${CMAKE_SOURCE_DIR}/samples/embed)  # worker_pool.h

@@ -1,7 +1,9 @@
-// anima-bench: runtime per-frame costs (docs/benchmarks.md, "Runtime: clip sampling and FK").
+// anima-bench: runtime per-frame costs (docs/benchmarks.md, "Runtime: clip sampling and FK" and
+// "Runtime: character and batch update").
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
+//               [--suite sample_fk|character_update|batch_update]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
 // character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
@@ -18,9 +20,15 @@
 // whose pack cannot be found or read stays in the table, marked absent with the reason.
 // Defaults: <packs> = build/packs, <motiondata> = ANIMA_SHARED_DIR/motiondata (../shared).
 //
+// Group "character_update": Character updates per method (clip playback, clip selection) of N
+// humanoids (<packs>/humanoid.anpk) with changing headings, speeds and strikes, on one thread.
+// Group "batch_update": update_batch of 1, 100, 1000 and 10000 clip-selection humanoids on 1 and 2
+// threads of a host worker pool (samples/embed/worker_pool.h), per character and per frame, with
+// the speed-up of 2 threads over 1 measured in the same run.
+//
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
-// by a suite function; print_table() makes one table per group from whatever columns its rows
-// carry, and print_json() writes them all. See the "More suites" note in main().
+// by a suite function called from main(); print_table() makes one table per group from whatever
+// columns its rows carry, and print_json() writes them all.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +49,10 @@
 #include "anima/core/pack.h"
 #include "anima/core/pose.h"
 #include "anima/core/sections.h"
+#include "anima/character/batch.h"
+#include "anima/character/character.h"
+#include "anima/registry/registry.h"
+#include "worker_pool.h"
 
 using namespace anima;
 
@@ -177,10 +189,11 @@ struct Options {
   std::string motiondata_dir;
   std::vector<std::pair<std::string, std::string>> packs;  // row -> path overrides / additions
   std::vector<std::string> only;
+  std::vector<std::string> suites;  // empty: all
 };
 
 // A character's data: the skeleton and the clips it plays, from a pack or an imported source.
-struct Character {
+struct Subject {
   Skeleton skeleton;
   std::vector<Clip> clips;
 };
@@ -200,7 +213,7 @@ bool has_extension(const std::string& path, const char* ext) {
 }
 
 // Loads `path` (a pack, or a source file imported in memory); "" on success, else the reason.
-std::string load(const Source& src, const std::string& path, Character& out) {
+std::string load(const Source& src, const std::string& path, Subject& out) {
   if (has_extension(path, ".anpk")) {
     auto bytes = read_file_bytes(path);
     if (!bytes) return bytes.error().message;
@@ -305,7 +318,7 @@ void reference_fk(const Skeleton& skeleton, std::span<const Transform> local,
 enum class Kernel { kSample, kFk, kBoth, kReference };
 
 // Seconds per character per frame for one repetition.
-double time_kernel(const Character& ch, const Options& o, Kernel kernel, std::vector<float>& times,
+double time_kernel(const Subject& ch, const Options& o, Kernel kernel, std::vector<float>& times,
                    std::vector<Transform>& local, std::vector<glm::mat4>& model) {
   const int n = o.characters;
   const size_t joints = static_cast<size_t>(ch.skeleton.joint_count());
@@ -332,7 +345,7 @@ double time_kernel(const Character& ch, const Options& o, Kernel kernel, std::ve
   return std::chrono::duration<double>(Clock::now() - t0).count() / (double(o.frames) * n);
 }
 
-Row sample_fk_row(const std::string& name, const std::string& source, const Character* ch,
+Row sample_fk_row(const std::string& name, const std::string& source, const Subject* ch,
                   const std::string& absent_reason, const Options& o) {
   Row row;
   row.group = "sample_fk";
@@ -415,11 +428,150 @@ void suite_sample_fk(const Options& o, std::vector<Row>& rows) {
       rows.push_back(sample_fk_row(src.row, "-", nullptr, reason, o));
       continue;
     }
-    Character ch;
+    Subject ch;
     reason = load(src, path, ch);
     const std::string source =
         has_extension(path, ".anpk") ? path : path + " (imported in memory)";
     rows.push_back(sample_fk_row(src.row, source, reason.empty() ? &ch : nullptr, reason, o));
+  }
+}
+
+
+// ---- Suites: character update per method, batch update ---------------------------------------
+
+// The humanoid's CharacterModel (its pack has the ROLE section clip selection needs).
+Result<CharacterModel> humanoid_model(const Options& o) {
+  const std::string path = o.packs_dir + "/humanoid.anpk";
+  auto buffer = PackBuffer::read_file(path);
+  if (!buffer) return buffer.error();
+  auto pack = buffer->open(&default_section_registry());
+  if (!pack) return make_error(path + ": " + pack.error().message);
+  return CharacterModel::from_pack(*pack);
+}
+
+// Per-character inputs that change over time: headings sweep, speeds switch between standing,
+// walking and running, every 4th character strikes now and then.
+struct Inputs {
+  std::vector<HeadingTask> heading;
+  std::vector<StrikeTask> strike;
+  std::vector<anima::Task> tasks;
+  explicit Inputs(size_t n) : heading(n), strike(n), tasks(n) {
+    for (size_t i = 0; i < n; ++i) tasks[i] = anima::Task(heading[i], strike[i]);
+  }
+  void at_frame(int f) {
+    for (size_t i = 0; i < heading.size(); ++i) {
+      const int phase = (f / 90 + int(i)) % 4;
+      heading[i] = {std::sin(0.01f * float(f) + float(i)), phase == 0 ? 0.0f : phase == 3 ? 3.5f : 1.4f};
+      strike[i].action = (i % 4 == 0 && f % 120 == 0) ? Action::kPunch : Action::kNone;
+    }
+  }
+};
+
+using MethodFactory = std::unique_ptr<MotionMethod> (*)(const CharacterModel&, size_t index);
+
+std::vector<anima::Character> make_crowd(const CharacterModel& model, size_t n, MethodFactory make) {
+  std::vector<anima::Character> out;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    out.emplace_back(model, make(model, i));
+    out.back().set_root({2.0f * float(i % 100), 2.0f * float(i / 100)}, 0.0f);
+  }
+  return out;
+}
+
+std::unique_ptr<MotionMethod> playback(const CharacterModel& m, size_t i) {
+  return make_clip_playback(m, int(i % m.clips().size()), 0.37f * float(i % 7));
+}
+std::unique_ptr<MotionMethod> selection(const CharacterModel& m, size_t) { return make_clip_selection(m); }
+
+// Seconds per character per frame of update_batch over `pool` (median of the repeats).
+double time_batch(std::vector<anima::Character>& crowd, Inputs& in, embed::WorkerPool& pool,
+                  const Options& o, int frames) {
+  std::vector<FrameStatus> status(crowd.size());
+  const float dt = static_cast<float>(1.0 / o.rate);
+  std::vector<double> per;
+  int f = 0;
+  for (int r = 0; r <= o.repeats; ++r) {  // repetition 0 warms up
+    const auto t0 = Clock::now();
+    for (int k = 0; k < frames; ++k, ++f) {
+      in.at_frame(f);
+      if (!update_batch(crowd, dt, in.tasks, status, pool).ok()) return -1.0;
+    }
+    if (r > 0) per.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / (double(frames) * crowd.size()));
+  }
+  return median(per);
+}
+
+Row absent_row(const char* group, const std::string& name, const std::string& why) {
+  Row row;
+  row.group = group;
+  row.name = name;
+  row.status = "absent: " + why;
+  return row;
+}
+
+void suite_character_update(const Options& o, std::vector<Row>& rows) {
+  auto model = humanoid_model(o);
+  const std::pair<const char*, MethodFactory> methods[] = {{"clip playback", playback},
+                                                           {"clip selection", selection}};
+  for (const auto& [name, make] : methods) {
+    if (!model) {
+      rows.push_back(absent_row("character_update", name, model.error().message));
+      continue;
+    }
+    const size_t n = static_cast<size_t>(o.characters);
+    std::vector<anima::Character> crowd = make_crowd(*model, n, make);
+    Inputs in(n);
+    embed::WorkerPool pool(1);
+    const double s = time_batch(crowd, in, pool, o, o.frames);
+    Row row;
+    row.group = "character_update";
+    row.name = name;
+    row.text.emplace_back("pack", o.packs_dir + "/humanoid.anpk");
+    if (s < 0) {
+      row.status = "absent: an update failed";
+    } else {
+      row.metrics = {{"joints", "joints", double(model->skeleton().joint_count()), 0},
+                     {"characters", "characters", double(n), 0},
+                     {"update us/char", "update_us_per_character", 1e6 * s, 3}};
+    }
+    rows.push_back(row);
+  }
+}
+
+void suite_batch_update(const Options& o, std::vector<Row>& rows) {
+  auto model = humanoid_model(o);
+  for (const int n : {1, 100, 1000, 10000}) {
+    double one = 0.0;
+    for (const int threads : {1, 2}) {
+      const std::string name = std::to_string(n) + "x" + std::to_string(threads) + "t";
+      if (!model) {
+        rows.push_back(absent_row("batch_update", name, model.error().message));
+        continue;
+      }
+      std::vector<anima::Character> crowd = make_crowd(*model, size_t(n), selection);
+      Inputs in(crowd.size());
+      embed::WorkerPool pool(threads);
+      // About the same total work per row: at least 1000 character updates per repetition.
+      const int frames = std::max(o.frames, 1000 / n);
+      const double s = time_batch(crowd, in, pool, o, frames);
+      if (threads == 1) one = s;
+      Row row;
+      row.group = "batch_update";
+      row.name = name;
+      row.text.emplace_back("method", "clip selection");
+      if (s < 0) {
+        row.status = "absent: an update failed";
+      } else {
+        row.metrics = {{"characters", "characters", double(n), 0},
+                       {"threads", "threads", double(threads), 0},
+                       {"frames", "frames", double(frames), 0},
+                       {"us/char", "us_per_character", 1e6 * s, 3},
+                       {"ms/frame", "ms_per_frame", 1e3 * s * n, 3},
+                       {"speed-up vs 1 thread", "speedup", threads == 1 || s <= 0 ? 1.0 : one / s, 2}};
+      }
+      rows.push_back(row);
+    }
   }
 }
 
@@ -512,10 +664,17 @@ int main(int argc, char** argv) {
         if (c == std::string::npos) break;
         at = c + 1;
       }
+    } else if (arg == "--suite") {
+      if (!value(v)) return fail("missing value after " + arg);
+      if (v != "sample_fk" && v != "character_update" && v != "batch_update") {
+        return fail("bad value '" + v + "' for --suite (sample_fk, character_update or batch_update)");
+      }
+      o.suites.push_back(v);
     } else if (arg == "-h" || arg == "--help") {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
-          "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n");
+          "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
+          "                   [--suite sample_fk|character_update|batch_update]...\n");
       return 0;
     } else {
       return fail("unknown option '" + arg + "'");
@@ -523,13 +682,13 @@ int main(int argc, char** argv) {
   }
 
   std::vector<Row> rows;
-  suite_sample_fk(o, rows);
-  // More suites: append a function here that pushes Rows of its own group, e.g.
-  //   suite_character_update(o, rows);  // group "character_update": one row per method
-  //   suite_batch_update(o, rows);      // group "batch_update": rows "1x1t", "100x1t", ...,
-  //                                     //   "10000x2t" (characters x threads) once the batch API
-  //                                     //   lands
-  // Each is printed as its own table (and JSON rows) with whatever metrics its rows carry.
+  // Each suite pushes Rows of its own group, printed as its own table (and JSON rows).
+  const auto wanted = [&](const char* suite) {
+    return o.suites.empty() || std::find(o.suites.begin(), o.suites.end(), suite) != o.suites.end();
+  };
+  if (wanted("sample_fk")) suite_sample_fk(o, rows);
+  if (wanted("character_update")) suite_character_update(o, rows);
+  if (wanted("batch_update")) suite_batch_update(o, rows);
 
   char date[64];
   const std::time_t now = std::time(nullptr);
