@@ -2,6 +2,8 @@
 // out; errors are one line naming the header field or the section and the byte offset.
 #include "anima/core/pack.h"
 
+#include "anima/core/section_registry.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -64,7 +66,7 @@ uint64_t pack_hash(std::span<const std::byte> bytes) {
   return h;
 }
 
-Result<Pack> Pack::open(std::span<const std::byte> bytes) {
+Result<Pack> Pack::open(std::span<const std::byte> bytes, const SectionRegistry* registry) {
   using namespace pack_format;
   const size_t file_size = bytes.size();
   const std::byte* p = bytes.data();
@@ -264,7 +266,50 @@ Result<Pack> Pack::open(std::span<const std::byte> bytes) {
                       hex64(pack.file_hash_) +
                       "): the section table or the stored hash is corrupt");
   }
+  // Payloads last: the container is sound, so each section is judged by its own codec.
+  if (registry) {
+    if (auto ok = registry->validate_all(pack); !ok) return ok.error();
+  }
   return pack;
+}
+
+PackBuffer::PackBuffer(PackBuffer&& other) noexcept
+    : owned_(std::move(other.owned_)), view_(other.view_) {
+  other.owned_.clear();
+  other.view_ = {};
+}
+
+PackBuffer& PackBuffer::operator=(PackBuffer&& other) noexcept {
+  if (this != &other) {
+    owned_ = std::move(other.owned_);
+    view_ = other.view_;
+    other.owned_.clear();
+    other.view_ = {};
+  }
+  return *this;
+}
+
+PackBuffer PackBuffer::own(std::vector<std::byte> bytes) {
+  PackBuffer b;
+  b.owned_ = std::move(bytes);
+  b.view_ = b.owned_;
+  return b;
+}
+
+PackBuffer PackBuffer::borrow(std::span<const std::byte> bytes) {
+  PackBuffer b;
+  b.view_ = bytes;
+  return b;
+}
+
+Result<PackBuffer> PackBuffer::read_file(const std::string& path, size_t max_bytes) {
+  auto bytes = read_file_bytes(path, max_bytes);
+  if (!bytes) return bytes.error();
+  return own(std::move(bytes).value());
+}
+
+Result<Pack> PackBuffer::open(const SectionRegistry* registry) const {
+  return Pack::open(view_, registry);
 }
 
 const PackSection* Pack::find(uint32_t tag, std::string_view name) const {

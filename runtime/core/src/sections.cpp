@@ -1,146 +1,18 @@
-// Section decoders for SKEL, CLIP and MESH v1 (docs/pack-format.md). Every read goes through
-// PayloadReader, which checks the bytes exist before it reads them and before anything is
-// allocated for them, so a hostile count can never make a decoder allocate more than a small
-// multiple of the payload size.
+// Section decoders for SKEL, CLIP, MESH and ROLE v1 (docs/pack-format.md). Every read goes
+// through the shared PayloadReader (anima/core/payload.h), which checks the bytes exist before it
+// reads them and before anything is allocated for them, so a hostile count can never make a
+// decoder allocate more than a small multiple of the payload size.
 #include "anima/core/sections.h"
 
+#include "anima/core/payload.h"
+
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 
 namespace anima {
 namespace {
-
-constexpr size_t kAlign = 16;
-constexpr size_t kMaxPayloadString = 255;
-
-std::string section_label(const PackSection& s) {
-  return "section " + fourcc_string(s.tag) + " '" + s.name + "': ";
-}
-
-// Sequential, bounds-checked reader over one payload. Methods return false after recording an
-// error that names the payload byte offset; callers return error() straight away.
-class PayloadReader {
- public:
-  explicit PayloadReader(const PackSection& s) : data_(s.data), label_(section_label(s)) {}
-
-  size_t offset() const { return pos_; }
-  size_t remaining() const { return data_.size() - pos_; }
-  Error error() const { return make_error(label_ + message_); }
-  Error fail(std::string message) {
-    message_ = std::move(message);
-    return error();
-  }
-
-  // True when `bytes` more bytes exist; otherwise records why `what` cannot be read.
-  bool need(uint64_t bytes, const std::string& what) {
-    if (bytes <= remaining()) return true;
-    message_ = what + " needs " + std::to_string(bytes) + " bytes at payload byte " +
-               std::to_string(pos_) + " but only " + std::to_string(remaining()) +
-               " remain (payload is " + std::to_string(data_.size()) + " bytes)";
-    return false;
-  }
-  bool u32(uint32_t& out, const std::string& what) {
-    if (!need(4, what)) return false;
-    out = load_u32(pos_);
-    pos_ += 4;
-    return true;
-  }
-  bool zero_u32(const std::string& what) {
-    const size_t at = pos_;
-    uint32_t v = 0;
-    if (!u32(v, what)) return false;
-    if (v == 0) return true;
-    message_ = what + " at payload byte " + std::to_string(at) + " is " + std::to_string(v) +
-               " (expected 0)";
-    return false;
-  }
-  bool f32(float& out, const std::string& what) {
-    uint32_t bits = 0;
-    if (!u32(bits, what)) return false;
-    out = std::bit_cast<float>(bits);
-    return true;
-  }
-  // u32 byte length, then that many bytes (no terminator, no NUL inside, at most 255).
-  bool string(std::string& out, const std::string& what) {
-    const size_t at = pos_;
-    uint32_t len = 0;
-    if (!u32(len, what + " length")) return false;
-    if (len > kMaxPayloadString) {
-      message_ = what + " at payload byte " + std::to_string(at) + " claims " +
-                 std::to_string(len) + " bytes (at most " + std::to_string(kMaxPayloadString) + ")";
-      return false;
-    }
-    if (!need(len, what)) return false;
-    out.assign(reinterpret_cast<const char*>(data_.data() + pos_), len);
-    if (out.find('\0') != std::string::npos) {
-      message_ = what + " at payload byte " + std::to_string(at) + " contains a NUL byte";
-      return false;
-    }
-    pos_ += len;
-    return true;
-  }
-  // Zero padding up to the next 16-byte boundary of the payload.
-  bool align() {
-    const size_t pad = (kAlign - pos_ % kAlign) % kAlign;
-    if (!need(pad, "alignment padding")) return false;
-    for (size_t i = 0; i < pad; ++i) {
-      if (data_[pos_ + i] != std::byte{0}) {
-        message_ = "padding byte at payload byte " + std::to_string(pos_ + i) + " is not zero";
-        return false;
-      }
-    }
-    pos_ += pad;
-    return true;
-  }
-  // `count` little-endian scalars of 2 or 4 bytes, converted with `convert`.
-  template <class T, class Convert>
-  bool array(std::vector<T>& out, uint64_t count, size_t width, const std::string& what,
-             Convert convert) {
-    if (!need(count * width, what)) return false;  // callers keep count < 2^40: no overflow
-    out.resize(static_cast<size_t>(count));
-    for (size_t i = 0; i < out.size(); ++i) {
-      out[i] = convert(pos_);
-      pos_ += width;
-    }
-    return true;
-  }
-  bool floats(std::vector<float>& out, uint64_t count, const std::string& what) {
-    return array(out, count, 4, what,
-                 [this](size_t at) { return std::bit_cast<float>(load_u32(at)); });
-  }
-  bool end() {
-    if (pos_ == data_.size()) return true;
-    message_ = std::to_string(remaining()) +
-               " unexpected bytes after the last field at payload byte " + std::to_string(pos_);
-    return false;
-  }
-
-  uint16_t load_u16(size_t at) const {
-    return static_cast<uint16_t>(uint16_t(data_[at]) | uint16_t(data_[at + 1]) << 8);
-  }
-  uint32_t load_u32(size_t at) const {
-    return uint32_t(data_[at]) | uint32_t(data_[at + 1]) << 8 | uint32_t(data_[at + 2]) << 16 |
-           uint32_t(data_[at + 3]) << 24;
-  }
-
- private:
-  std::span<const std::byte> data_;
-  std::string label_;
-  std::string message_;
-  size_t pos_ = 0;
-};
-
-Result<void> check_kind(const PackSection& s, uint32_t tag, uint16_t version) {
-  if (s.tag != tag) {
-    return make_error(section_label(s) + "is not a " + fourcc_string(tag) + " section");
-  }
-  if (s.version != version) {
-    return make_error(section_label(s) + "unknown section version " + std::to_string(s.version) +
-                      " (this runtime reads version " + std::to_string(version) + ")");
-  }
-  return {};
-}
 
 bool all_finite(const std::vector<float>& v) {
   for (float x : v) {
@@ -178,7 +50,7 @@ std::string missing(uint32_t tag, std::string_view name) {
 }  // namespace
 
 Result<Skeleton> decode_skeleton(const PackSection& section) {
-  if (auto ok = check_kind(section, kSectionSkeleton, kSkeletonSectionVersion); !ok) {
+  if (auto ok = check_section_kind(section, kSectionSkeleton, kSkeletonSectionVersion); !ok) {
     return ok.error();
   }
   PayloadReader r(section);
@@ -193,10 +65,9 @@ Result<Skeleton> decode_skeleton(const PackSection& section) {
   }
   std::vector<int16_t> parents, mirror;
   std::vector<float> rest;
-  const auto i16 = [&r](size_t at) { return static_cast<int16_t>(r.load_u16(at)); };
-  if (!r.array(parents, n, 2, "parent indices", i16) || !r.align()) return r.error();
-  if (!r.array(mirror, n, 2, "mirror map", i16) || !r.align()) return r.error();
-  if (!r.floats(rest, uint64_t(n) * 10, "rest pose")) return r.error();
+  if (!r.i16s(parents, n, "parent indices") || !r.align()) return r.error();
+  if (!r.i16s(mirror, n, "mirror map") || !r.align()) return r.error();
+  if (!r.f32s(rest, uint64_t(n) * 10, "rest pose")) return r.error();
   std::vector<std::string> names(n);
   for (uint32_t i = 0; i < n; ++i) {
     if (!r.string(names[i], "joint " + std::to_string(i) + " name")) return r.error();
@@ -217,7 +88,7 @@ Result<Skeleton> decode_skeleton(const PackSection& section) {
 }
 
 Result<ClipSet> decode_clip_set(const PackSection& section) {
-  if (auto ok = check_kind(section, kSectionClipSet, kClipSetSectionVersion); !ok) {
+  if (auto ok = check_section_kind(section, kSectionClipSet, kClipSetSectionVersion); !ok) {
     return ok.error();
   }
   PayloadReader r(section);
@@ -236,11 +107,7 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
   }
   // The smallest clip record (header, empty name, one frame of one joint) is 80 bytes.
   constexpr uint64_t kMinClipBytes = 80;
-  if (uint64_t(count) * kMinClipBytes > r.remaining()) {
-    return r.fail("clip count " + std::to_string(count) + " cannot fit in the " +
-                  std::to_string(r.remaining()) + " bytes after payload byte " +
-                  std::to_string(r.offset()));
-  }
+  if (!r.fits(count, kMinClipBytes, "clip")) return r.error();
   set.clips.reserve(count);
   for (uint32_t c = 0; c < count; ++c) {
     const std::string who = "clip " + std::to_string(c);
@@ -273,12 +140,12 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
                     std::to_string(set.clips.front().joint_count()));
     }
     std::vector<float> values, root_values;
-    if (!r.floats(values, uint64_t(frames) * joints * 10, named + " frames") || !r.align()) {
+    if (!r.f32s(values, uint64_t(frames) * joints * 10, named + " frames") || !r.align()) {
       return r.error();
     }
     std::vector<RootSample> root;
     if (flags & 2u) {
-      if (!r.floats(root_values, uint64_t(frames) * 3, named + " root track") || !r.align()) {
+      if (!r.f32s(root_values, uint64_t(frames) * 3, named + " root track") || !r.align()) {
         return r.error();
       }
       root.resize(frames);
@@ -297,7 +164,7 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
 }
 
 Result<MeshSection> decode_mesh(const PackSection& section) {
-  if (auto ok = check_kind(section, kSectionMesh, kMeshSectionVersion); !ok) return ok.error();
+  if (auto ok = check_section_kind(section, kSectionMesh, kMeshSectionVersion); !ok) return ok.error();
   PayloadReader r(section);
   uint32_t v = 0, ni = 0, nj = 0, flags = 0;
   if (!r.u32(v, "vertex count") || !r.u32(ni, "index count") || !r.u32(nj, "joint count") ||
@@ -324,7 +191,7 @@ Result<MeshSection> decode_mesh(const PackSection& section) {
   }
   std::vector<float> f;
   const auto vec3s = [&](std::vector<glm::vec3>& dst, const char* what) {
-    if (!r.floats(f, uint64_t(v) * 3, what) || !r.align()) return false;
+    if (!r.f32s(f, uint64_t(v) * 3, what) || !r.align()) return false;
     dst.resize(v);
     for (size_t i = 0; i < v; ++i) dst[i] = glm::vec3(f[i * 3], f[i * 3 + 1], f[i * 3 + 2]);
     return true;
@@ -336,9 +203,7 @@ Result<MeshSection> decode_mesh(const PackSection& section) {
     if (!all_finite(f)) return r.fail("mesh '" + m.name + "': a vertex colour is not finite");
   }
   std::vector<uint16_t> joints;
-  if (!r.array(joints, uint64_t(v) * 4, 2, "joint indices",
-               [&r](size_t at) { return r.load_u16(at); }) ||
-      !r.align()) {
+  if (!r.u16s(joints, uint64_t(v) * 4, "joint indices") || !r.align()) {
     return r.error();
   }
   m.joints.resize(v);
@@ -346,22 +211,109 @@ Result<MeshSection> decode_mesh(const PackSection& section) {
     m.joints[i] =
         glm::u16vec4(joints[i * 4], joints[i * 4 + 1], joints[i * 4 + 2], joints[i * 4 + 3]);
   }
-  if (!r.floats(f, uint64_t(v) * 4, "weights") || !r.align()) return r.error();
+  if (!r.f32s(f, uint64_t(v) * 4, "weights") || !r.align()) return r.error();
   m.weights.resize(v);
   for (size_t i = 0; i < v; ++i) {
     m.weights[i] = glm::vec4(f[i * 4], f[i * 4 + 1], f[i * 4 + 2], f[i * 4 + 3]);
   }
-  if (!r.array(m.indices, ni, 4, "indices", [&r](size_t at) { return r.load_u32(at); }) ||
-      !r.align()) {
+  if (!r.u32s(m.indices, ni, "indices") || !r.align()) {
     return r.error();
   }
-  if (!r.floats(f, uint64_t(nj) * 16, "inverse bind matrices") || !r.end()) return r.error();
+  if (!r.f32s(f, uint64_t(nj) * 16, "inverse bind matrices") || !r.end()) return r.error();
   m.inverse_bind.resize(nj);
   for (size_t j = 0; j < nj; ++j) {
     std::memcpy(&m.inverse_bind[j][0][0], &f[j * 16], 16 * sizeof(float));
   }
   if (auto ok = m.validate(int(nj)); !ok) return r.fail(ok.error().message);
   return out;
+}
+
+Result<ClipRoles> decode_clip_roles(const PackSection& section) {
+  if (auto ok = check_section_kind(section, kSectionClipRoles, kClipRolesSectionVersion); !ok) {
+    return ok.error();
+  }
+  PayloadReader r(section);
+  uint32_t count = 0;
+  if (!r.u32_in(count, 0, kMaxClipRoles, "role count")) return r.error();
+  for (int k = 0; k < 3; ++k) {
+    if (!r.zero_u32("reserved field")) return r.error();
+  }
+  ClipRoles roles;
+  const size_t set_at = r.offset();
+  if (!r.string(roles.clip_set, "clip set name")) return r.error();
+  if (roles.clip_set.empty()) return r.fail("clip set name at payload byte " +
+                                            std::to_string(set_at) + " is empty");
+  // Each entry is two strings, at least 4 + 1 bytes each.
+  if (!r.fits(count, 10, "role")) return r.error();
+  roles.entries.reserve(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    const std::string who = "role " + std::to_string(i);
+    const size_t at = r.offset();
+    ClipRoleEntry e;
+    if (!r.string(e.role, who + " name")) return r.error();
+    const size_t clip_at = r.offset();
+    if (!r.string(e.clip, who + " clip name")) return r.error();
+    if (e.role.empty()) return r.fail(who + " name at payload byte " + std::to_string(at) +
+                                      " is empty");
+    if (e.clip.empty()) {
+      return r.fail(who + " '" + e.role + "' clip name at payload byte " +
+                    std::to_string(clip_at) + " is empty");
+    }
+    for (const ClipRoleEntry& earlier : roles.entries) {
+      if (earlier.role == e.role) {
+        return r.fail(who + " '" + e.role + "' at payload byte " + std::to_string(at) +
+                      " repeats an earlier role");
+      }
+    }
+    roles.entries.push_back(std::move(e));
+  }
+  if (!r.align() || !r.end()) return r.error();
+  return roles;
+}
+
+const std::string* ClipRoles::clip_for(std::string_view role) const {
+  for (const ClipRoleEntry& e : entries) {
+    if (e.role == role) return &e.clip;
+  }
+  return nullptr;
+}
+
+Result<std::vector<std::string>> read_clip_names(const PackSection& section) {
+  if (auto ok = check_section_kind(section, kSectionClipSet, kClipSetSectionVersion); !ok) {
+    return ok.error();
+  }
+  PayloadReader r(section);
+  uint32_t count = 0;
+  if (!r.u32(count, "clip count")) return r.error();
+  for (int k = 0; k < 3; ++k) {
+    if (!r.zero_u32("reserved field")) return r.error();
+  }
+  std::string set_name, skeleton;
+  if (!r.string(set_name, "clip set name") || !r.string(skeleton, "skeleton name") ||
+      !r.align() || !r.fits(count, 80, "clip")) {
+    return r.error();
+  }
+  std::vector<std::string> names;
+  names.reserve(count);
+  for (uint32_t c = 0; c < count; ++c) {
+    const std::string who = "clip " + std::to_string(c);
+    float rate = 0.0f;
+    uint32_t frames = 0, joints = 0, flags = 0;
+    std::string name;
+    if (!r.f32(rate, who + " sample rate") || !r.u32(frames, who + " frame count") ||
+        !r.u32(joints, who + " joint count") || !r.u32(flags, who + " flags") ||
+        !r.string(name, who + " name") || !r.align()) {
+      return r.error();
+    }
+    const std::string named = who + " '" + name + "'";
+    if (!r.skip(uint64_t(frames) * joints * 40, named + " frames") || !r.align()) return r.error();
+    if ((flags & 2u) && (!r.skip(uint64_t(frames) * 12, named + " root track") || !r.align())) {
+      return r.error();
+    }
+    names.push_back(std::move(name));
+  }
+  if (!r.end()) return r.error();
+  return names;
 }
 
 Result<Skeleton> read_skeleton(const Pack& pack, std::string_view name) {
@@ -396,6 +348,24 @@ Result<MeshSection> read_mesh(const Pack& pack, std::string_view name) {
                       std::to_string(joints) + " joints");
   }
   return mesh;
+}
+
+Result<ClipRoles> read_clip_roles(const Pack& pack, std::string_view name) {
+  const PackSection* s = pack.find(kSectionClipRoles, name);
+  if (!s) return make_error(missing(kSectionClipRoles, name));
+  auto roles = decode_clip_roles(*s);
+  if (!roles) return roles;
+  const PackSection* set = pack.find(kSectionClipSet, roles->clip_set);
+  if (!set || set->version != kClipSetSectionVersion) return roles;
+  auto names = read_clip_names(*set);
+  if (!names) return names.error();
+  for (const ClipRoleEntry& e : roles->entries) {
+    if (std::find(names->begin(), names->end(), e.clip) == names->end()) {
+      return make_error(section_label(*s) + "role '" + e.role + "' names clip '" + e.clip +
+                        "', which clip set '" + roles->clip_set + "' in this pack does not hold");
+    }
+  }
+  return roles;
 }
 
 }  // namespace anima

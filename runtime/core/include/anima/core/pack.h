@@ -6,6 +6,23 @@
 // Errors name the section (tag and name) or the header field and the byte offset involved.
 // The typed readers in sections.h decode section payloads into runtime objects, validating every
 // count and index again. Thread-safe once opened (immutable).
+//
+// Given a SectionRegistry (anima/core/section_registry.h; anima::default_section_registry() in
+// anima/registry/registry.h knows every kind of this runtime), open() also decodes and validates
+// every section whose tag the registry knows, after the container checks, so that a pack that
+// opens is known to be readable; unknown tags stay allowed (forward compatibility).
+//
+// Lifetime rules:
+// - A Pack never owns bytes. Its PackSection::data views point into the buffer it was opened
+//   from, which must stay alive and unchanged for as long as the Pack, any copy of it, or any
+//   PackSection or span taken from it is used.
+// - PackBuffer is the usual owner of those bytes: it either owns them (read_file, or a vector
+//   handed over by move) or borrows memory the engine owns (borrow(): no copy; the engine promises
+//   the memory outlives the PackBuffer and every Pack opened from it). Moving a PackBuffer keeps
+//   the bytes where they are, so Packs opened from it stay valid across the move; destroying or
+//   reassigning it invalidates them.
+// - Objects decoded from sections (Skeleton, ClipSet, LatentModel, ...) own their data and do not
+//   borrow from the buffer; they may outlive it.
 #pragma once
 
 #include <cstddef>
@@ -50,9 +67,13 @@ struct PackSection {
   uint64_t hash = 0;    // FNV-1a 64 of data, as stored in the table (verified by open)
 };
 
+class SectionRegistry;
+
 class Pack {
  public:
-  static Result<Pack> open(std::span<const std::byte> bytes);
+  // Container checks (docs/pack-format.md); with `registry`, then registry->validate_all().
+  static Result<Pack> open(std::span<const std::byte> bytes,
+                           const SectionRegistry* registry = nullptr);
 
   uint16_t format_version() const { return version_; }
   uint64_t file_size() const { return file_size_; }
@@ -69,6 +90,40 @@ class Pack {
   uint64_t file_size_ = 0;
   uint64_t file_hash_ = 0;
   std::vector<PackSection> sections_;
+};
+
+// The bytes of one pack, owned or borrowed (see the lifetime rules above). Move-only, so that an
+// owned buffer cannot be copied by accident; default-constructed it is empty.
+class PackBuffer {
+ public:
+  PackBuffer() = default;
+  // The moved-from buffer is left empty; the bytes themselves do not move.
+  PackBuffer(PackBuffer&& other) noexcept;
+  PackBuffer& operator=(PackBuffer&& other) noexcept;
+  PackBuffer(const PackBuffer&) = delete;
+  PackBuffer& operator=(const PackBuffer&) = delete;
+
+  // Takes ownership of `bytes` without copying them.
+  static PackBuffer own(std::vector<std::byte> bytes);
+  // Borrows engine-owned memory without copying: `bytes` must outlive this PackBuffer and every
+  // Pack opened from it, and must not change meanwhile.
+  static PackBuffer borrow(std::span<const std::byte> bytes);
+  // Reads a whole file into an owned buffer (read_file_bytes; refuses files over max_bytes).
+  static Result<PackBuffer> read_file(const std::string& path,
+                                      size_t max_bytes = size_t(1) << 31);
+
+  std::span<const std::byte> bytes() const { return view_; }
+  size_t size() const { return view_.size(); }
+  bool empty() const { return view_.empty(); }
+  // True when this buffer owns its bytes (own, read_file); false when borrowed or empty.
+  bool owns() const { return !owned_.empty(); }
+
+  // Pack::open over bytes(); the Pack borrows from this buffer.
+  Result<Pack> open(const SectionRegistry* registry = nullptr) const;
+
+ private:
+  std::vector<std::byte> owned_;
+  std::span<const std::byte> view_;
 };
 
 // Reads a whole file into memory (runtime-side convenience for hosts and tools; engines usually
