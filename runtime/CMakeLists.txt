@@ -4,7 +4,10 @@
 #   core       skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
 #   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
 #   character  per-frame orchestration: models, locomotion methods, characters -> core
+#   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
-anima_add_umbrella(anima_runtime EXPORT_NAME runtime MODULES anima_core anima_latent anima_character)
+add_subdirectory(registry)
+anima_add_umbrella(anima_runtime EXPORT_NAME runtime
+  MODULES anima_core anima_latent anima_character anima_registry)

@@ -38,9 +38,10 @@ function(anima_add_module_tests side module)
     SOURCES ${sources} LIBS ${ARG_LIBS} TOOLS ${ARG_TOOLS})
 endfunction()
 
-anima_add_module_tests(runtime core LIBS anima_core anima_latent)
+anima_add_module_tests(runtime core LIBS anima_core)
 anima_add_module_tests(runtime latent LIBS anima_latent)
-anima_add_module_tests(runtime character LIBS anima_character anima_latent TOOLS anima-bake)
+anima_add_module_tests(runtime character LIBS anima_character TOOLS anima-bake)
+anima_add_module_tests(runtime registry LIBS anima_registry)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)

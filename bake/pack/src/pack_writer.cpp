@@ -1,9 +1,12 @@
-// Pack writer and section encoders: the byte-for-byte mirror of runtime/src/core/pack.cpp and
-// sections.cpp (docs/pack-format.md).
+// Pack writer and section encoders: the byte-for-byte mirror of runtime/core/src/pack.cpp and
+// sections.cpp (docs/pack-format.md). Every payload is written through the shared PayloadWriter.
 #include "anima/bake/pack_writer.h"
+
+#include "anima/bake/payload_writer.h"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstdio>
@@ -13,64 +16,12 @@
 namespace anima::bake {
 namespace {
 
-class ByteWriter {
- public:
-  void u8(uint8_t v) { out_.push_back(std::byte{v}); }
-  void u16(uint16_t v) {
-    u8(uint8_t(v));
-    u8(uint8_t(v >> 8));
-  }
-  void u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) u8(uint8_t(v >> (8 * i)));
-  }
-  void u64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) u8(uint8_t(v >> (8 * i)));
-  }
-  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
-  void vec3(const glm::vec3& v) {
-    f32(v.x);
-    f32(v.y);
-    f32(v.z);
-  }
-  void transform(const Transform& t) {
-    vec3(t.translation);
-    f32(t.rotation.x);
-    f32(t.rotation.y);
-    f32(t.rotation.z);
-    f32(t.rotation.w);
-    vec3(t.scale);
-  }
-  void string(const std::string& s) {
-    u32(static_cast<uint32_t>(s.size()));
-    for (char c : s) u8(static_cast<uint8_t>(c));
-  }
-  void align() {
-    while (out_.size() % pack_format::kAlignment != 0) u8(0);
-  }
-  void bytes(const std::vector<std::byte>& b) { out_.insert(out_.end(), b.begin(), b.end()); }
-  std::vector<std::byte>& out() { return out_; }
-
- private:
-  std::vector<std::byte> out_;
-};
-
 bool printable(char c) { return c >= 0x20 && c <= 0x7e; }
-
-constexpr size_t kMaxPayloadString = 255;
-
-Result<void> check_payload_string(const std::string& s, const std::string& what) {
-  if (s.size() > kMaxPayloadString) {
-    return make_error(what + " '" + s + "' is longer than " + std::to_string(kMaxPayloadString) +
-                      " bytes");
-  }
-  if (s.find('\0') != std::string::npos) return make_error(what + " contains a NUL byte");
-  return {};
-}
 
 }  // namespace
 
 std::vector<std::byte> encode_skeleton(const Skeleton& skeleton) {
-  ByteWriter w;
+  PayloadWriter w;
   const int n = skeleton.joint_count();
   w.u32(static_cast<uint32_t>(n));
   for (int k = 0; k < 3; ++k) w.u32(0);
@@ -81,11 +32,11 @@ std::vector<std::byte> encode_skeleton(const Skeleton& skeleton) {
   for (const Transform& t : skeleton.rest_pose()) w.transform(t);
   for (const std::string& name : skeleton.names()) w.string(name);
   w.align();
-  return std::move(w.out());
+  return w.take();
 }
 
 std::vector<std::byte> encode_clip_set(const ClipSet& clips) {
-  ByteWriter w;
+  PayloadWriter w;
   w.u32(static_cast<uint32_t>(clips.clips.size()));
   for (int k = 0; k < 3; ++k) w.u32(0);
   w.string(clips.name);
@@ -109,12 +60,12 @@ std::vector<std::byte> encode_clip_set(const ClipSet& clips) {
       w.align();
     }
   }
-  return std::move(w.out());
+  return w.take();
 }
 
 std::vector<std::byte> encode_mesh(const MeshSection& section) {
   const SkinnedMesh& m = section.mesh;
-  ByteWriter w;
+  PayloadWriter w;
   w.u32(static_cast<uint32_t>(m.positions.size()));
   w.u32(static_cast<uint32_t>(m.indices.size()));
   w.u32(static_cast<uint32_t>(m.inverse_bind.size()));
@@ -145,7 +96,20 @@ std::vector<std::byte> encode_mesh(const MeshSection& section) {
       for (int r = 0; r < 4; ++r) w.f32(ib[c][r]);
     }
   }
-  return std::move(w.out());
+  return w.take();
+}
+
+std::vector<std::byte> encode_clip_roles(const ClipRoles& roles) {
+  PayloadWriter w;
+  w.u32(static_cast<uint32_t>(roles.entries.size()));
+  for (int k = 0; k < 3; ++k) w.u32(0);
+  w.string(roles.clip_set);
+  for (const ClipRoleEntry& e : roles.entries) {
+    w.string(e.role);
+    w.string(e.clip);
+  }
+  w.align();
+  return w.take();
 }
 
 Result<void> PackWriter::add_section(uint32_t tag, uint16_t version, std::string name,
@@ -177,6 +141,12 @@ Result<void> PackWriter::add_section(uint32_t tag, uint16_t version, std::string
 Result<void> PackWriter::add_skeleton(std::string name, const Skeleton& skeleton) {
   if (skeleton.joint_count() == 0) {
     return make_error("pack writer: skeleton '" + name + "' has no joints");
+  }
+  for (const std::string& joint : skeleton.names()) {
+    if (auto ok = check_payload_string(joint, "pack writer: skeleton '" + name + "': joint name");
+        !ok) {
+      return ok;
+    }
   }
   return add_section(kSectionSkeleton, kSkeletonSectionVersion, std::move(name),
                      encode_skeleton(skeleton));
@@ -212,6 +182,47 @@ Result<void> PackWriter::add_mesh(std::string name, const MeshSection& mesh) {
   return add_section(kSectionMesh, kMeshSectionVersion, std::move(name), encode_mesh(mesh));
 }
 
+Result<void> PackWriter::add_clip_roles(std::string name, const ClipRoles& roles) {
+  const std::string who = "pack writer: clip roles '" + name + "'";
+  if (roles.clip_set.empty()) return make_error(who + ": no clip set named");
+  if (auto ok = check_payload_string(roles.clip_set, who + ": clip set name"); !ok) return ok;
+  if (roles.entries.size() > kMaxClipRoles) {
+    return make_error(who + ": " + std::to_string(roles.entries.size()) + " roles (at most " +
+                      std::to_string(kMaxClipRoles) + ")");
+  }
+  for (size_t i = 0; i < roles.entries.size(); ++i) {
+    const ClipRoleEntry& e = roles.entries[i];
+    if (e.role.empty()) return make_error(who + ": role " + std::to_string(i) + " has no name");
+    if (e.clip.empty()) return make_error(who + ": role '" + e.role + "' names no clip");
+    if (auto ok = check_payload_string(e.role, who + ": role name"); !ok) return ok;
+    if (auto ok = check_payload_string(e.clip, who + ": clip name"); !ok) return ok;
+    for (size_t k = 0; k < i; ++k) {
+      if (roles.entries[k].role == e.role) return make_error(who + ": role '" + e.role +
+                                                             "' is listed twice");
+    }
+  }
+  // When this pack already holds the clip set, every clip named must be in it (what
+  // read_clip_roles checks on the runtime side).
+  for (const Entry& entry : entries_) {
+    if (entry.tag != kSectionClipSet || entry.name != roles.clip_set) continue;
+    PackSection set;
+    set.tag = entry.tag;
+    set.version = entry.version;
+    set.name = entry.name;
+    set.data = entry.payload;
+    auto names = read_clip_names(set);
+    if (!names) return make_error(who + ": " + names.error().message);
+    for (const ClipRoleEntry& e : roles.entries) {
+      if (std::find(names->begin(), names->end(), e.clip) == names->end()) {
+        return make_error(who + ": role '" + e.role + "' names clip '" + e.clip +
+                          "', which clip set '" + roles.clip_set + "' does not hold");
+      }
+    }
+  }
+  return add_section(kSectionClipRoles, kClipRolesSectionVersion, std::move(name),
+                     encode_clip_roles(roles));
+}
+
 std::vector<std::byte> PackWriter::bytes() const {
   using namespace pack_format;
   const auto aligned = [](uint64_t x) { return (x + kAlignment - 1) / kAlignment * kAlignment; };
@@ -223,7 +234,7 @@ std::vector<std::byte> PackWriter::bytes() const {
   }
   const uint64_t total = cursor;
 
-  ByteWriter w;
+  PayloadWriter w;
   for (char c : kMagic) w.u8(static_cast<uint8_t>(c));
   w.u16(kVersion);
   w.u8(kLittleEndian);
@@ -247,10 +258,10 @@ std::vector<std::byte> PackWriter::bytes() const {
     w.bytes(e.payload);
   }
   w.align();
-  std::vector<std::byte>& out = w.out();
+  std::vector<std::byte> out = w.take();
   const uint64_t h = pack_hash(std::span<const std::byte>(out).subspan(kHeaderSize));
   for (int i = 0; i < 8; ++i) out[24 + i] = std::byte(uint8_t(h >> (8 * i)));
-  return std::move(out);
+  return out;
 }
 
 Result<void> PackWriter::write_file(const std::string& path) const {

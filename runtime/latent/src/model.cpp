@@ -1,10 +1,14 @@
-// LatentModel validation and the LATM v1 section decoder (layout in docs/latent-model.md).
+// LatentModel validation, the LATM v1 section decoder (through the shared PayloadReader of
+// anima/core/payload.h; layout in docs/latent-model.md) and the LATM section kind.
 #include "anima/latent/model.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 
+#include "anima/core/payload.h"
+#include "anima/core/section_registry.h"
 #include "anima/latent/pose_vector.h"
 
 namespace anima::latent {
@@ -204,110 +208,11 @@ Result<LatentModel> LatentModel::create(LatentModelDesc d) {
 // ---------------------------------------------------------------------------------------------
 // LATM v1 decoder.
 
-namespace {
-
-class Reader {
- public:
-  explicit Reader(const PackSection& s)
-      : data_(s.data), label_("section LATM '" + s.name + "': ") {}
-  Error error() const { return make_error(label_ + message_); }
-  Error fail(const std::string& m) {
-    message_ = m;
-    return error();
-  }
-  size_t pos() const { return pos_; }
-  bool need(uint64_t bytes, const std::string& what) {
-    if (bytes <= data_.size() - pos_) return true;
-    message_ = what + " needs " + std::to_string(bytes) + " bytes at byte " + sz(pos_) +
-               " but " + sz(data_.size() - pos_) + " remain";
-    return false;
-  }
-  uint64_t le(size_t at, int bytes) const {
-    uint64_t v = 0;
-    for (int i = 0; i < bytes; ++i) v |= uint64_t(data_[at + size_t(i)]) << (8 * i);
-    return v;
-  }
-  bool u32(uint32_t& out, const std::string& what) {
-    if (!need(4, what)) return false;
-    out = static_cast<uint32_t>(le(pos_, 4));
-    pos_ += 4;
-    return true;
-  }
-  bool f32(float& out, const std::string& what) {
-    uint32_t b = 0;
-    if (!u32(b, what)) return false;
-    out = std::bit_cast<float>(b);
-    return true;
-  }
-  bool f64(double& out, const std::string& what) {
-    if (!need(8, what)) return false;
-    out = std::bit_cast<double>(le(pos_, 8));
-    pos_ += 8;
-    return true;
-  }
-  bool string(std::string& out, const std::string& what) {
-    uint32_t len = 0;
-    if (!u32(len, what + " length")) return false;
-    if (len > 255) {
-      message_ = what + " at byte " + sz(pos_ - 4) + " claims " + std::to_string(len) +
-                 " bytes (at most 255)";
-      return false;
-    }
-    if (!need(len, what)) return false;
-    out.assign(reinterpret_cast<const char*>(data_.data() + pos_), len);
-    pos_ += len;
-    return true;
-  }
-  bool align() {
-    const size_t pad = (16 - pos_ % 16) % 16;
-    if (!need(pad, "padding")) return false;
-    for (size_t i = 0; i < pad; ++i) {
-      if (data_[pos_ + i] != std::byte{0}) {
-        message_ = "padding byte " + sz(pos_ + i) + " is not zero";
-        return false;
-      }
-    }
-    pos_ += pad;
-    return true;
-  }
-  // Checks the bytes exist before allocating; count is bounded by the header checks.
-  bool doubles(std::vector<double>& out, uint64_t count, const std::string& what) {
-    if (!need(count * 8, what)) return false;
-    out.resize(static_cast<size_t>(count));
-    for (size_t i = 0; i < out.size(); ++i, pos_ += 8) out[i] = std::bit_cast<double>(le(pos_, 8));
-    return align();
-  }
-  bool ints(std::vector<int32_t>& out, uint64_t count, const std::string& what) {
-    if (!need(count * 4, what)) return false;
-    out.resize(static_cast<size_t>(count));
-    for (size_t i = 0; i < out.size(); ++i, pos_ += 4) {
-      out[i] = static_cast<int32_t>(static_cast<uint32_t>(le(pos_, 4)));
-    }
-    return align();
-  }
-  bool end() {
-    if (pos_ == data_.size()) return true;
-    message_ = sz(data_.size() - pos_) + " unexpected bytes after the last field at byte " +
-               sz(pos_);
-    return false;
-  }
-
- private:
-  std::span<const std::byte> data_;
-  std::string label_, message_;
-  size_t pos_ = 0;
-};
-
-}  // namespace
-
 Result<LatentModel> decode_latent_model(const PackSection& section) {
-  Reader r(section);
-  if (section.tag != kSectionLatentModel) return r.fail("is not a LATM section");
-  if (section.version != kLatentModelSectionVersion) {
-    return r.fail("unknown section version " + std::to_string(section.version) +
-                  " (this runtime reads version " + std::to_string(kLatentModelSectionVersion) +
-                  ")");
+  if (auto ok = check_section_kind(section, kSectionLatentModel, kLatentModelSectionVersion); !ok) {
+    return ok.error();
   }
+  PayloadReader r(section);
   uint32_t h[12];
   static const char* const kNames[12] = {
       "joint count",    "latent dim",    "frame count",    "pose dim",
@@ -320,7 +225,7 @@ Result<LatentModel> decode_latent_model(const PackSection& section) {
                  vc = h[6], m = h[7], md = h[8], clips = h[10], sm = h[11];
   auto range = [&](uint32_t v, uint32_t lo, uint32_t hi, int field) -> bool {
     return v >= lo && v <= hi ? true : (r.fail(std::string(kNames[field]) + " " +
-                                               std::to_string(v) + " at byte " +
+                                               std::to_string(v) + " at payload byte " +
                                                std::to_string(4 * field) + " is outside [" +
                                                std::to_string(lo) + ", " + std::to_string(hi) +
                                                "]"),
@@ -341,11 +246,9 @@ Result<LatentModel> decode_latent_model(const PackSection& section) {
   d.joint_count = static_cast<int32_t>(joints);
   d.latent_dim = static_cast<int32_t>(q);
   d.dynamics_input = static_cast<DynamicsInput>(h[9]);
-  uint32_t reserved = 0;
   if (!r.f32(d.sample_rate, "sample rate")) return r.error();
   for (int i = 0; i < 3; ++i) {
-    if (!r.u32(reserved, "reserved")) return r.error();
-    if (reserved != 0) return r.fail("reserved field at byte " + sz(r.pos() - 4) + " is not 0");
+    if (!r.zero_u32("reserved field")) return r.error();
   }
   double* scalars[11] = {&d.alpha[0], &d.alpha[1], &d.alpha[2], &d.beta[0], &d.beta[1],
                          &d.beta[2],  &d.beta[3],  &d.gamma[0], &d.gamma[1], &d.gamma[2],
@@ -353,50 +256,62 @@ Result<LatentModel> decode_latent_model(const PackSection& section) {
   for (double* s : scalars) {
     if (!r.f64(*s, "hyperparameters")) return r.error();
   }
-  double pad = 0.0;
-  if (!r.f64(pad, "reserved")) return r.error();
+  uint64_t reserved = 0;
+  const size_t reserved_at = r.offset();
+  if (!r.u64(reserved, "reserved field")) return r.error();
+  if (reserved != 0) {
+    return r.fail("reserved field at payload byte " + sz(reserved_at) + " is not 0");
+  }
   if (!r.string(d.skeleton, "skeleton name") || !r.align()) return r.error();
+  // Every array is followed by zero padding to 16 bytes.
+  const auto f64s = [&r](std::vector<double>& out, uint64_t count, const char* what) {
+    return r.f64s(out, count, what) && r.align();
+  };
+  const auto i32s = [&r](std::vector<int32_t>& out, uint64_t count, const char* what) {
+    return r.i32s(out, count, what) && r.align();
+  };
   const uint64_t N = n, Q = q;
-  if (!r.doubles(d.x, N * Q, "latent points") ||
-      !r.doubles(d.pose_mean, pose_dim, "pose mean") ||
-      !r.ints(d.pose_channels, pc, "pose channels") ||
-      !r.doubles(d.pose_scale, pc, "pose scale") ||
-      !r.doubles(d.pose_weights, N * pc, "pose weights") ||
-      !r.doubles(d.pose_kinv, N * N, "pose inverse kernel") ||
-      !r.ints(d.velocity_frames, m, "velocity frames") ||
-      !r.ints(d.velocity_channels, vc, "velocity channels") ||
-      !r.doubles(d.velocity_scale, vc, "velocity scale") ||
-      !r.doubles(d.velocity_weights, uint64_t(m) * vc, "velocity weights") ||
-      !r.doubles(d.velocity_kinv, uint64_t(m) * m, "velocity inverse kernel") ||
-      !r.ints(d.dynamics_frames, md, "dynamics frames") ||
-      !r.doubles(d.dynamics_weights, uint64_t(md) * Q, "dynamics weights") ||
-      !r.doubles(d.dynamics_kinv, uint64_t(md) * md, "dynamics inverse kernel")) {
+  if (!f64s(d.x, N * Q, "latent points") ||
+      !f64s(d.pose_mean, pose_dim, "pose mean") ||
+      !i32s(d.pose_channels, pc, "pose channels") ||
+      !f64s(d.pose_scale, pc, "pose scale") ||
+      !f64s(d.pose_weights, N * pc, "pose weights") ||
+      !f64s(d.pose_kinv, N * N, "pose inverse kernel") ||
+      !i32s(d.velocity_frames, m, "velocity frames") ||
+      !i32s(d.velocity_channels, vc, "velocity channels") ||
+      !f64s(d.velocity_scale, vc, "velocity scale") ||
+      !f64s(d.velocity_weights, uint64_t(m) * vc, "velocity weights") ||
+      !f64s(d.velocity_kinv, uint64_t(m) * m, "velocity inverse kernel") ||
+      !i32s(d.dynamics_frames, md, "dynamics frames") ||
+      !f64s(d.dynamics_weights, uint64_t(md) * Q, "dynamics weights") ||
+      !f64s(d.dynamics_kinv, uint64_t(md) * md, "dynamics inverse kernel")) {
     return r.error();
   }
-  if (!r.need(uint64_t(clips) * 16, "clip table")) return r.error();  // 16 bytes per clip at least
+  if (!r.fits(clips, 16, "clip")) return r.error();  // 16 bytes per clip at least
   d.clips.resize(clips);
   for (LatentClipRange& c : d.clips) {
     uint32_t start = 0, count = 0, mirrored = 0;
+    const size_t at = r.offset();
     if (!r.string(c.name, "clip name") || !r.u32(start, "clip start") ||
-        !r.u32(count, "clip count") || !r.u32(mirrored, "clip mirrored flag")) {
+        !r.u32(count, "clip frame count") || !r.u32(mirrored, "clip mirrored flag")) {
       return r.error();
     }
     if (start > n || count > n || mirrored > 1) {
-      return r.fail("clip '" + c.name + "' has start " + std::to_string(start) + ", count " +
-                    std::to_string(count) + ", mirrored " + std::to_string(mirrored) +
-                    " ending at byte " + sz(r.pos()));
+      return r.fail("clip '" + c.name + "' at payload byte " + sz(at) + " has start " +
+                    std::to_string(start) + ", count " + std::to_string(count) + ", mirrored " +
+                    std::to_string(mirrored));
     }
     c.start = static_cast<int32_t>(start);
     c.count = static_cast<int32_t>(count);
     c.mirrored = mirrored != 0;
   }
-  if (!r.align() || !r.doubles(d.sparse_points, uint64_t(sm) * Q, "sparse points") ||
-      !r.doubles(d.sparse_weights, uint64_t(sm) * pc, "sparse weights") ||
-      !r.doubles(d.sparse_vinv, uint64_t(sm) * sm, "sparse variance matrix") || !r.end()) {
+  if (!r.align() || !f64s(d.sparse_points, uint64_t(sm) * Q, "sparse points") ||
+      !f64s(d.sparse_weights, uint64_t(sm) * pc, "sparse weights") ||
+      !f64s(d.sparse_vinv, uint64_t(sm) * sm, "sparse variance matrix") || !r.end()) {
     return r.error();
   }
   auto model = LatentModel::create(std::move(d));
-  if (!model) return make_error("section LATM '" + section.name + "': " + model.error().message);
+  if (!model) return r.fail(model.error().message);
   return model;
 }
 
@@ -408,5 +323,84 @@ Result<LatentModel> read_latent_model(const Pack& pack, std::string_view name) {
   }
   return decode_latent_model(*s);
 }
+
+namespace {
+
+constexpr const char* kLatentTitle = "latent model";
+
+Result<void> validate_latent_model(const Pack&, const PackSection& s) {
+  auto m = decode_latent_model(s);
+  if (!m) return m.error();
+  return {};
+}
+
+void describe_values(const char* what, const std::vector<double>& v, size_t row, std::string& out) {
+  append_printf(out, "  %s (%zu values):\n", what, v.size());
+  for (size_t i = 0; i < v.size(); i += row) {
+    out += "   ";
+    for (size_t k = i; k < std::min(v.size(), i + row); ++k) append_printf(out, " %.9g", v[k]);
+    out += '\n';
+  }
+}
+
+void describe_latent_model(const Pack&, const PackSection& s, const DescribeOptions& o,
+                           std::string& out) {
+  auto m = decode_latent_model(s);
+  if (!m) {
+    append_printf(out, "%s\n  error: %s\n", kLatentTitle, m.error().message.c_str());
+    return;
+  }
+  const LatentModelDesc& d = m->desc();
+  append_printf(out, "%s for skeleton '%s', latent dim %d, %d frames at %.3f Hz, %zu clips\n",
+                kLatentTitle, d.skeleton.c_str(), d.latent_dim, m->frame_count(),
+                double(d.sample_rate), d.clips.size());
+  append_printf(out, "  joints %d, pose vector %d channels (%zu modelled), velocity vector %d "
+                "channels (%zu modelled)\n",
+                d.joint_count, m->pose_dim(), d.pose_channels.size(), m->velocity_dim(),
+                d.velocity_channels.size());
+  append_printf(out, "  pose GP      alpha = (%.6g, %.6g, %.6g), noise variance %.6g, mean "
+                "variance %.6g\n",
+                d.alpha[0], d.alpha[1], d.alpha[2], m->pose_noise(), d.mu_sigma);
+  append_printf(out, "  velocity GP  beta = (%.6g, %.6g, %.6g, %.6g), %d rows\n", d.beta[0],
+                d.beta[1], d.beta[2], d.beta[3], m->velocity_rows());
+  append_printf(out, "  dynamics GP  gamma = (%.6g, %.6g, %.6g), input %s, %d rows\n",
+                d.gamma[0], d.gamma[1], d.gamma[2],
+                d.dynamics_input == DynamicsInput::kPreviousTwo ? "previous_two"
+                                                                : "previous_velocity",
+                m->dynamics_rows());
+  append_printf(out, "  sparse predictor: %d inducing points\n", m->sparse_count());
+  const size_t doubles = d.x.size() + d.pose_mean.size() + d.pose_scale.size() +
+                         d.pose_weights.size() + d.pose_kinv.size() + d.velocity_scale.size() +
+                         d.velocity_weights.size() + d.velocity_kinv.size() +
+                         d.dynamics_weights.size() + d.dynamics_kinv.size() +
+                         d.sparse_points.size() + d.sparse_weights.size() + d.sparse_vinv.size();
+  append_printf(out, "  sizes: %zu doubles (%zu bytes) in a %zu-byte payload; inverse kernels "
+                "%dx%d (pose), %dx%d (velocity), %dx%d (dynamics)\n",
+                doubles, doubles * 8, s.data.size(), m->frame_count(), m->frame_count(),
+                m->velocity_rows(), m->velocity_rows(), m->dynamics_rows(), m->dynamics_rows());
+  size_t width = 4;
+  for (const LatentClipRange& c : d.clips) width = std::max(width, c.name.size());
+  append_printf(out, "  %-*s  %6s  %6s  %s\n", int(width), "clip", "start", "frames",
+                "mirrored");
+  for (const LatentClipRange& c : d.clips) {
+    append_printf(out, "  %-*s  %6d  %6d  %s\n", int(width), c.name.c_str(), c.start, c.count,
+                  c.mirrored ? "yes" : "no");
+  }
+  if (!o.full) return;
+  const size_t q = size_t(d.latent_dim);
+  describe_values("latent points x (one frame per row)", d.x, q, out);
+  describe_values("pose mean", d.pose_mean, 8, out);
+  describe_values("pose scale W", d.pose_scale, 8, out);
+  describe_values("velocity scale W_v", d.velocity_scale, 8, out);
+}
+
+constexpr SectionKind kLatentKinds[] = {
+    {kSectionLatentModel, kLatentModelSectionVersion, kLatentTitle, validate_latent_model,
+     describe_latent_model},
+};
+
+}  // namespace
+
+std::span<const SectionKind> section_kinds() { return kLatentKinds; }
 
 }  // namespace anima::latent

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "anima/bake/latent_section.h"
 #include "anima/bake/pack_writer.h"
+#include "anima/latent/pose_vector.h"
 #include "anima/core/sections.h"
 
 namespace anima::test {
@@ -127,6 +129,82 @@ inline std::vector<std::byte> sample_pack_bytes() {
   REQUIRE(w.add_section(fourcc("XTST"), 1, "notes",
                         text_bytes("unknown section kept by the golden v1 pack\n"))
               .ok());
+  return w.bytes();
+}
+
+// ROLE 'moves' over the sample clip set: three roles, two naming the same clip.
+inline ClipRoles sample_clip_roles() {
+  ClipRoles r;
+  r.clip_set = "moves";
+  r.entries = {{"idle", "idle"},
+               {"walk", "walk"},
+               {"walk_turn_left_gentle", "turn_loop"},
+               {"run", "walk"}};
+  return r;
+}
+
+// A small latent model that LatentModel::create accepts, with every field in use (two clips, one
+// mirrored; velocity and dynamics rows; one sparse inducing point) and every value exactly
+// representable, so that its LATM bytes are the same in every build. Not trained: the numbers
+// only need to satisfy the model's rules.
+inline latent::LatentModelDesc sample_latent_desc() {
+  latent::LatentModelDesc d;
+  d.skeleton = "mannequin";
+  d.joint_count = 7;
+  d.latent_dim = 2;
+  d.sample_rate = 30.0f;
+  d.x = {0.0, 0.0, 0.5, 0.25, 1.0, 0.5, -0.5, 0.75};  // 4 frames
+  d.clips = {{"walk", 0, 3, false}, {"walk~mirror", 3, 1, true}};
+  const size_t pose_dim = size_t(latent::pose_vector_size(d.joint_count));
+  d.pose_mean.resize(pose_dim);
+  for (size_t i = 0; i < pose_dim; ++i) d.pose_mean[i] = 0.125 * double(i % 8);
+  d.pose_channels = {0, 1, 5};
+  d.pose_scale = {1.0, 2.0, 0.5};
+  d.alpha[0] = 1.5;
+  d.alpha[1] = 0.75;
+  d.alpha[2] = 256.0;
+  for (int i = 0; i < 12; ++i) d.pose_weights.push_back(0.0625 * (i - 6));
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) d.pose_kinv.push_back(r == c ? 2.0 : -0.125);
+  }
+  d.mu_sigma = 0.03125;
+  d.velocity_frames = {1, 2};
+  d.velocity_channels = {0, 3};
+  d.velocity_scale = {0.5, 4.0};
+  d.beta[0] = 1.25;
+  d.beta[1] = 0.5;
+  d.beta[2] = 0.25;
+  d.beta[3] = 128.0;
+  d.velocity_weights = {0.5, -0.5, 0.25, -0.25};
+  d.velocity_kinv = {1.0, -0.25, -0.25, 1.0};
+  d.dynamics_input = latent::DynamicsInput::kPreviousVelocity;
+  d.gamma[0] = 0.005;
+  d.gamma[1] = 0.5;
+  d.gamma[2] = 0.0001;
+  d.dynamics_frames = {2};
+  d.dynamics_weights = {0.375, -0.375};
+  d.dynamics_kinv = {3.0};
+  d.sparse_points = {0.5, 0.25};
+  d.sparse_weights = {0.125, 0.25, 0.5};
+  d.sparse_vinv = {0.75};
+  return d;
+}
+
+// tests/golden/pack_v1_role_v1.anpk.hex: SKEL 'mannequin', CLIP 'moves' and ROLE 'moves'.
+inline std::vector<std::byte> sample_role_pack_bytes() {
+  bake::PackWriter w;
+  REQUIRE(w.add_skeleton("mannequin", sample_skeleton()).ok());
+  REQUIRE(w.add_clip_set(sample_clip_set()).ok());
+  REQUIRE(w.add_clip_roles("moves", sample_clip_roles()).ok());
+  return w.bytes();
+}
+
+// tests/golden/pack_v1_latm_v1.anpk.hex: SKEL 'mannequin' and LATM 'tiny'.
+inline std::vector<std::byte> sample_latent_pack_bytes() {
+  bake::PackWriter w;
+  REQUIRE(w.add_skeleton("mannequin", sample_skeleton()).ok());
+  const auto added = bake::add_latent_model(w, "tiny", sample_latent_desc());
+  REQUIRE_MESSAGE(added.ok(), added.error().message);
   return w.bytes();
 }
 

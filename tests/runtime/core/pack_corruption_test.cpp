@@ -243,7 +243,9 @@ TEST_CASE("pack layout: table order need not follow file order; empty sections a
   pack = Pack::open(b);
   REQUIRE_MESSAGE(pack.ok(), pack.error().message);
   CHECK(pack->sections()[3].data.empty());
-  CHECK(exercise_pack(*pack) == 3);
+  CHECK(read_skeleton(*pack).ok());
+  CHECK(read_clip_set(*pack).ok());
+  CHECK(read_mesh(*pack).ok());
 }
 
 }  // namespace anima::test

@@ -1,8 +1,10 @@
 // What a host does with untrusted pack bytes, shared by the pack fuzzer (tests/fuzz/fuzz_pack.cpp)
-// and the regression test that replays its findings (fuzz_regressions_test.cpp): open the pack,
-// decode every section, use what decodes; then the same after re-sealing the hashes (so mutations
-// reach the structural and payload checks behind them); then the raw bytes as each typed payload.
-// Must never crash, hang or allocate unboundedly, whatever the bytes.
+// and the regression test that replays its findings (tests/runtime/registry/
+// fuzz_regressions_test.cpp): open the pack with and without the default section registry, decode
+// every section, use what decodes; then the same after re-sealing the hashes (so mutations reach
+// the structural and payload checks behind them); then the raw bytes as each typed payload.
+// Must never crash, hang or allocate unboundedly, whatever the bytes. Needs anima_registry
+// (every runtime section kind), so it is not for the core-only suite.
 #pragma once
 
 #include <cstddef>
@@ -14,37 +16,10 @@
 #include "anima/core/sections.h"
 #include "anima/latent/model.h"
 #include "anima/latent/predict.h"
+#include "anima/registry/registry.h"
+#include "pack_bytes.h"
 
 namespace anima::test {
-
-inline uint64_t le_load(const std::byte* p, int n) {
-  uint64_t v = 0;
-  for (int i = 0; i < n; ++i) v |= uint64_t(p[i]) << (8 * i);
-  return v;
-}
-inline void le_store(std::byte* p, int n, uint64_t v) {
-  for (int i = 0; i < n; ++i) p[i] = std::byte(uint8_t(v >> (8 * i)));
-}
-
-// Sets the total size, recomputes every in-range section hash and then the file hash, in place, so
-// that a mutated pack passes those checks and is judged by its structure alone.
-inline void reseal_pack(std::vector<std::byte>& b) {
-  if (b.size() < pack_format::kHeaderSize) return;
-  le_store(b.data() + 16, 8, b.size());
-  const uint64_t count = le_load(b.data() + 8, 4);
-  if (count > pack_format::kMaxSections) return;
-  for (uint64_t i = 0; i < count; ++i) {
-    const uint64_t e = pack_format::kHeaderSize + i * pack_format::kSectionEntrySize;
-    if (e + pack_format::kSectionEntrySize > b.size()) break;
-    const uint64_t offset = le_load(b.data() + e + 8, 8);
-    const uint64_t size = le_load(b.data() + e + 16, 8);
-    if (offset > b.size() || size > b.size() - offset) continue;
-    le_store(b.data() + e + 24, 8,
-             pack_hash(std::span<const std::byte>(b).subspan(size_t(offset), size_t(size))));
-  }
-  le_store(b.data() + 24, 8,
-           pack_hash(std::span<const std::byte>(b).subspan(pack_format::kHeaderSize)));
-}
 
 // Uses a decoded clip the way the runtime would, so that broken invariants surface as sanitizer
 // reports rather than passing silently.
@@ -85,6 +60,8 @@ inline int exercise_pack(const Pack& pack) {
       }
     } else if (s.tag == kSectionMesh) {
       decoded += read_mesh(pack, s.name).ok();
+    } else if (s.tag == kSectionClipRoles) {
+      decoded += read_clip_roles(pack, s.name).ok();
     } else if (s.tag == latent::kSectionLatentModel) {
       if (auto m = latent::decode_latent_model(s)) {
         use_latent_model(*m);
@@ -103,6 +80,9 @@ inline int exercise_pack_bytes(std::span<const std::byte> data) {
   std::vector<std::byte> sealed(data.begin(), data.end());
   reseal_pack(sealed);
   if (auto pack = Pack::open(sealed)) decoded += exercise_pack(*pack);
+  // The registry path: every known section validated at open (result not counted: it decodes
+  // the same sections again).
+  (void)Pack::open(sealed, &default_section_registry());
   // The raw bytes as each payload kind.
   PackSection raw;
   raw.version = 1;
@@ -123,6 +103,8 @@ inline int exercise_pack_bytes(std::span<const std::byte> data) {
   }
   raw.tag = kSectionMesh;
   decoded += decode_mesh(raw).ok();
+  raw.tag = kSectionClipRoles;
+  decoded += decode_clip_roles(raw).ok();
   raw.tag = latent::kSectionLatentModel;
   if (auto m = latent::decode_latent_model(raw)) {
     use_latent_model(*m);

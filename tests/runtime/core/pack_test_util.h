@@ -8,7 +8,7 @@
 
 #include "../../test_util.h"
 #include "anima/core/pack.h"
-#include "pack_exercise.h"
+#include "pack_bytes.h"
 
 namespace anima::test {
 

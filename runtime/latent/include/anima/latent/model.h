@@ -26,6 +26,7 @@
 
 #include "anima/core/pack.h"
 #include "anima/core/result.h"
+#include "anima/core/section_registry.h"
 
 namespace anima::latent {
 
@@ -121,10 +122,15 @@ class LatentModel {
   std::vector<double> vel_pos_, vel_step_, dyn_u_, pose_var_scale_, recon_;
 };
 
-// Section payload decoder (the bake side's encode_latent_model in anima/bake/latent/section.h
-// writes exactly this; layout in docs/latent-model.md).
+// Section payload decoder, reading through the shared anima::PayloadReader (anima/core/payload.h).
+// The bake side's encoder (anima/bake/latent_section.h, through anima::bake::PayloadWriter)
+// writes exactly this; layout in docs/latent-model.md and docs/pack-format.md.
 Result<LatentModel> decode_latent_model(const PackSection& section);
 // An empty name selects the first LATM section.
 Result<LatentModel> read_latent_model(const Pack& pack, std::string_view name = {});
+
+// The latent module's section kinds (LATM v1) for a SectionRegistry
+// (anima::default_section_registry() in anima/registry/registry.h lists them).
+std::span<const SectionKind> section_kinds();
 
 }  // namespace anima::latent

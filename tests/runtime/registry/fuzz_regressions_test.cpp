@@ -6,7 +6,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "pack_test_util.h"
+#include "../core/pack_exercise.h"
+#include "../core/pack_test_util.h"
 
 namespace anima::test {
 
