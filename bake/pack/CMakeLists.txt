@@ -1,1 +1,1 @@
-anima_add_module(anima_bake_pack EXPORT_NAME bake_pack PUBLIC_DEPS anima_core anima_latent PRIVATE_DEPS anima_registry)
+anima_add_module(anima_bake_pack EXPORT_NAME bake_pack PUBLIC_DEPS anima_core anima_latent anima_registry)

@@ -58,6 +58,8 @@ TEST_CASE("golden packs: the writer reproduces every checked-in golden file byte
   check_or_update("pack_format_v2.anpk", with_format_version(v1, 2));
   check_or_update("pack_format_vffff.anpk", with_format_version(v1, 0xFFFF));
   check_or_update("pack_v1_skel_v2.anpk", skeleton_v2_pack());
+  check_or_update("pack_v1_role_v1.anpk", sample_role_pack_bytes());
+  check_or_update("pack_v1_latm_v1.anpk", sample_latent_pack_bytes());
 }
 
 }  // namespace anima::test

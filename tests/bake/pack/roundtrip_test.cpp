@@ -1,5 +1,5 @@
 // Round trip: PackWriter -> file -> Pack::open -> typed readers gives back exactly what was
-// written, bit for bit.
+// written, bit for bit, for every section kind (SKEL, CLIP, MESH, ROLE, LATM).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -8,6 +8,8 @@
 #include "../../test_util.h"
 #include "anima/bake/pack_writer.h"
 #include "anima/core/pack.h"
+#include "anima/latent/model.h"
+#include "anima/registry/registry.h"
 #include "sample_content.h"
 
 namespace anima::test {
@@ -203,6 +205,155 @@ TEST_CASE("pack writer refuses what the reader would refuse") {
   auto pack = Pack::open(bytes);
   REQUIRE(pack.ok());
   CHECK(pack->sections().size() == 3);
+}
+
+}  // namespace anima::test
+
+namespace anima::test {
+namespace {
+
+template <class T>
+bool same_values(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+// Every field of the description, bit for bit.
+void check_same_latent(const latent::LatentModelDesc& a, const latent::LatentModelDesc& b) {
+  CHECK(a.skeleton == b.skeleton);
+  CHECK(a.joint_count == b.joint_count);
+  CHECK(a.latent_dim == b.latent_dim);
+  CHECK(same_bits(a.sample_rate, b.sample_rate));
+  CHECK(same_values(a.x, b.x));
+  REQUIRE(a.clips.size() == b.clips.size());
+  for (size_t i = 0; i < a.clips.size(); ++i) {
+    CHECK(a.clips[i].name == b.clips[i].name);
+    CHECK(a.clips[i].start == b.clips[i].start);
+    CHECK(a.clips[i].count == b.clips[i].count);
+    CHECK(a.clips[i].mirrored == b.clips[i].mirrored);
+  }
+  CHECK(same_values(a.pose_mean, b.pose_mean));
+  CHECK(a.pose_channels == b.pose_channels);
+  CHECK(same_values(a.pose_scale, b.pose_scale));
+  CHECK(std::memcmp(a.alpha, b.alpha, sizeof a.alpha) == 0);
+  CHECK(same_values(a.pose_weights, b.pose_weights));
+  CHECK(same_values(a.pose_kinv, b.pose_kinv));
+  CHECK(same_bits(a.mu_sigma, b.mu_sigma));
+  CHECK(a.velocity_frames == b.velocity_frames);
+  CHECK(a.velocity_channels == b.velocity_channels);
+  CHECK(same_values(a.velocity_scale, b.velocity_scale));
+  CHECK(std::memcmp(a.beta, b.beta, sizeof a.beta) == 0);
+  CHECK(same_values(a.velocity_weights, b.velocity_weights));
+  CHECK(same_values(a.velocity_kinv, b.velocity_kinv));
+  CHECK(a.dynamics_input == b.dynamics_input);
+  CHECK(std::memcmp(a.gamma, b.gamma, sizeof a.gamma) == 0);
+  CHECK(a.dynamics_frames == b.dynamics_frames);
+  CHECK(same_values(a.dynamics_weights, b.dynamics_weights));
+  CHECK(same_values(a.dynamics_kinv, b.dynamics_kinv));
+  CHECK(same_values(a.sparse_points, b.sparse_points));
+  CHECK(same_values(a.sparse_weights, b.sparse_weights));
+  CHECK(same_values(a.sparse_vinv, b.sparse_vinv));
+}
+
+}  // namespace
+
+TEST_CASE("pack round trip: clip roles come back with every field") {
+  const ClipRoles roles = sample_clip_roles();
+  const auto bytes = sample_role_pack_bytes();
+  auto pack = Pack::open(bytes, &default_section_registry());
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  auto back = read_clip_roles(*pack, "moves");
+  REQUIRE_MESSAGE(back.ok(), back.error().message);
+  CHECK(back->clip_set == roles.clip_set);
+  REQUIRE(back->entries.size() == roles.entries.size());
+  for (size_t i = 0; i < roles.entries.size(); ++i) {
+    CHECK(back->entries[i].role == roles.entries[i].role);
+    CHECK(back->entries[i].clip == roles.entries[i].clip);
+  }
+  CHECK(*back == roles);
+  REQUIRE(back->clip_for("run") != nullptr);
+  CHECK(*back->clip_for("run") == "walk");
+  CHECK(back->clip_for("jump") == nullptr);
+  // No entries at all is a valid section too.
+  ClipRoles none;
+  none.clip_set = "elsewhere";
+  bake::PackWriter w;
+  REQUIRE(w.add_clip_roles("none", none).ok());
+  const auto empty_bytes = w.bytes();
+  auto empty_pack = Pack::open(empty_bytes, &default_section_registry());
+  REQUIRE_MESSAGE(empty_pack.ok(), empty_pack.error().message);
+  auto e = read_clip_roles(*empty_pack);
+  REQUIRE(e.ok());
+  CHECK(*e == none);
+}
+
+TEST_CASE("pack round trip: a latent model comes back with every field") {
+  const latent::LatentModelDesc desc = sample_latent_desc();
+  const auto bytes = sample_latent_pack_bytes();
+  auto pack = Pack::open(bytes, &default_section_registry());
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  auto model = latent::read_latent_model(*pack, "tiny");
+  REQUIRE_MESSAGE(model.ok(), model.error().message);
+  check_same_latent(desc, model->desc());
+  CHECK(bake::encode_latent_model(model->desc()) == bake::encode_latent_model(desc));
+}
+
+TEST_CASE("pack writer refuses clip roles and latent models the reader would refuse") {
+  bake::PackWriter w;
+  REQUIRE(w.add_clip_set(sample_clip_set()).ok());
+  ClipRoles r = sample_clip_roles();
+  r.entries.push_back({"walk", "idle"});
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': role 'walk' is listed twice");
+  r = sample_clip_roles();
+  r.entries[1].clip = "wlak";
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': role 'walk' names clip 'wlak', which clip set 'moves' "
+        "does not hold");
+  r = sample_clip_roles();
+  r.entries[0].role.clear();
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': role 0 has no name");
+  r = sample_clip_roles();
+  r.entries[0].clip.clear();
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': role 'idle' names no clip");
+  r = sample_clip_roles();
+  r.clip_set.clear();
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': no clip set named");
+  r = sample_clip_roles();
+  r.entries[2].role = std::string(256, 'r');
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': role name is 256 bytes (at most 255)");
+  r = sample_clip_roles();
+  r.entries[2].clip = std::string("a\0b", 3);
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': clip name contains a NUL byte");
+  r = sample_clip_roles();
+  r.entries.assign(kMaxClipRoles + 1, {"x", "walk"});
+  CHECK(w.add_clip_roles("moves", r).error().message ==
+        "pack writer: clip roles 'moves': 1025 roles (at most 1024)");
+  // A clip set that is not in this writer is not checked (it may live in another pack).
+  r = sample_clip_roles();
+  r.clip_set = "other";
+  r.entries[0].clip = "anything";
+  CHECK(w.add_clip_roles("other", r).ok());
+
+  latent::LatentModelDesc d = sample_latent_desc();
+  d.pose_channels = {0, 0, 5};
+  const auto bad = bake::add_latent_model(w, "bad", d);
+  REQUIRE_FALSE(bad.ok());
+  CHECK(bad.error().message.rfind("pack writer: latent model 'bad': latent model: pose_channels", 0) == 0);
+  d = sample_latent_desc();
+  d.clips[0].name = std::string(300, 'c');
+  CHECK(bake::add_latent_model(w, "long", d).error().message ==
+        "pack writer: latent model 'long': clip name is 300 bytes (at most 255)");
+  // Nothing refused made it into the pack.
+  const auto bytes = w.bytes();
+  auto pack = Pack::open(bytes, &default_section_registry());
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  CHECK(pack->sections().size() == 2);
 }
 
 }  // namespace anima::test
