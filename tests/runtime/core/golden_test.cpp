@@ -3,6 +3,9 @@
 // sections of unknown versions, are refused with a clear message.
 #include <doctest/doctest.h>
 
+#include <cstring>
+
+#include "anima/core/section_registry.h"
 #include "anima/core/sections.h"
 #include "pack_test_util.h"
 
@@ -130,6 +133,51 @@ TEST_CASE("typed decoders refuse a section of the wrong type") {
   CHECK(wrong.error().message == "section SKEL 'mannequin': is not a CLIP section");
   CHECK_FALSE(decode_mesh(pack->sections()[3]).ok());
   CHECK_FALSE(decode_skeleton(pack->sections()[2]).ok());
+}
+
+}  // namespace anima::test
+
+namespace anima::test {
+
+TEST_CASE("golden ROLE pack decodes to the roles it was written with") {
+  const auto bytes = golden_bytes("pack_v1_role_v1.anpk");
+  SectionRegistry registry;
+  REQUIRE(registry.add(core_section_kinds()).ok());
+  auto pack = Pack::open(bytes, &registry);
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  REQUIRE(pack->sections().size() == 3);
+  const PackSection& s = pack->sections()[2];
+  CHECK(fourcc_string(s.tag) == "ROLE");
+  CHECK(s.version == 1);
+  CHECK(s.name == "moves");
+  auto roles = read_clip_roles(*pack, "moves");
+  REQUIRE_MESSAGE(roles.ok(), roles.error().message);
+  CHECK(roles->clip_set == "moves");
+  const std::vector<ClipRoleEntry> expected = {{"idle", "idle"},
+                                               {"walk", "walk"},
+                                               {"walk_turn_left_gentle", "turn_loop"},
+                                               {"run", "walk"}};
+  CHECK(roles->entries == expected);
+  CHECK(read_clip_names(*pack->find(kSectionClipSet, "moves")).value() ==
+        std::vector<std::string>{"walk", "idle", "turn_loop"});
+
+  // The clip name 'turn_loop' patched to 'turn_lxop' (same length): the clip set does not hold it,
+  // and the registry refuses the pack naming the ROLE section.
+  auto patched = bytes;
+  const std::string needle = "turn_loop";
+  const size_t start = size_t(s.offset);
+  size_t at = 0;
+  for (size_t i = start; i + needle.size() <= start + s.data.size(); ++i) {
+    if (std::memcmp(patched.data() + i, needle.data(), needle.size()) == 0) at = i;
+  }
+  REQUIRE(at != 0);
+  patched[at + 6] = std::byte{'x'};
+  reseal_pack(patched);
+  auto refused = Pack::open(patched, &registry);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message ==
+        "section ROLE 'moves': role 'walk_turn_left_gentle' names clip 'turn_lxop', which clip "
+        "set 'moves' in this pack does not hold");
 }
 
 }  // namespace anima::test
