@@ -145,3 +145,80 @@ TEST_CASE("anima-bake dump: output, --full, and one-line errors with exit 1") {
 }
 
 }  // namespace anima::test
+
+namespace anima::test {
+
+TEST_CASE("dump: the latent model is shown decoded through the registry") {
+  const auto bytes = sample_latent_pack_bytes();
+  std::string text;
+  auto ok = bake::dump_pack(bytes, {}, text);
+  REQUIRE_MESSAGE(ok.ok(), ok.error().message);
+  CHECK(has(text, "section 1 LATM 'tiny' (version 1, "));
+  CHECK(has(text, "bytes): latent model for skeleton 'mannequin', latent dim 2, 4 frames at "
+                  "30.000 Hz, 2 clips\n"));
+  CHECK(has(text, "  joints 7, pose vector "));
+  CHECK(has(text, "channels (3 modelled), velocity vector "));
+  CHECK(has(text, "channels (2 modelled)\n"));
+  CHECK(has(text, "  pose GP      alpha = (1.5, 0.75, 256), noise variance 0.00390625, mean "
+                  "variance 0.03125\n"));
+  CHECK(has(text, "  velocity GP  beta = (1.25, 0.5, 0.25, 128), 2 rows\n"));
+  CHECK(has(text, "  dynamics GP  gamma = (0.005, 0.5, 0.0001), input previous_velocity, 1 rows\n"));
+  CHECK(has(text, "  sparse predictor: 1 inducing points\n"));
+  CHECK(has(text, "inverse kernels 4x4 (pose), 2x2 (velocity), 1x1 (dynamics)\n"));
+  CHECK(has(text, "  walk~mirror       3       1  yes\n"));
+  CHECK_FALSE(has(text, "shown raw"));
+  std::string full;
+  REQUIRE(bake::dump_pack(bytes, {.full = true}, full).ok());
+  CHECK(has(full, "  latent points x (one frame per row) (8 values):\n    0 0\n    0.5 0.25\n"));
+}
+
+TEST_CASE("dump: clip roles, and unknown tags listed as unknown") {
+  const auto bytes = sample_role_pack_bytes();
+  std::string text;
+  auto ok = bake::dump_pack(bytes, {}, text);
+  REQUIRE_MESSAGE(ok.ok(), ok.error().message);
+  CHECK(has(text, "section 2 ROLE 'moves' (version 1, "));
+  CHECK(has(text, "bytes): clip roles for clip set 'moves', 4 roles\n"
+                  "  role                   clip\n"
+                  "  idle                   idle\n"
+                  "  walk                   walk\n"
+                  "  walk_turn_left_gentle  turn_loop\n"
+                  "  run                    walk\n"));
+  // Roles whose clip set lives in another pack say so.
+  ClipRoles elsewhere = sample_clip_roles();
+  elsewhere.clip_set = "other";
+  bake::PackWriter w;
+  REQUIRE(w.add_clip_roles("other", elsewhere).ok());
+  REQUIRE(w.add_section(fourcc("QQQQ"), 3, "future", text_bytes("abc")).ok());
+  const auto b2 = w.bytes();
+  std::string t2;
+  REQUIRE(bake::dump_pack(b2, {}, t2).ok());
+  CHECK(has(t2, "clip roles for clip set 'other' (not in this pack), 4 roles\n"));
+  CHECK(has(t2, "section 1 QQQQ 'future' (version 3, 3 bytes): unknown section type, shown raw\n"));
+  // A corrupt ROLE section: the dump goes on, marks it, and returns the error.
+  ClipRoles bad = sample_clip_roles();
+  bad.entries[0].clip = "nope";
+  bake::PackWriter w3;
+  REQUIRE(w3.add_clip_set(sample_clip_set()).ok());
+  REQUIRE(w3.add_section(kSectionClipRoles, 1, "moves", bake::encode_clip_roles(bad)).ok());
+  const auto b3 = w3.bytes();
+  std::string t3;
+  auto r3 = bake::dump_pack(b3, {}, t3);
+  REQUIRE_FALSE(r3.ok());
+  CHECK(has(t3, "section 1 ROLE 'moves' (version 1, "));
+  CHECK(has(t3, "bytes): clip roles\n  error: section ROLE 'moves': role 'idle' names clip "
+                "'nope', which clip set 'moves' in this pack does not hold\n"));
+  CHECK(has(t3, "section 0 CLIP 'moves'"));
+}
+
+TEST_CASE("anima-bake dump: the golden latent pack from the command line") {
+  const auto dir = scratch_dir("dump_latm");
+  const auto path = (dir / "tiny.anpk").string();
+  REQUIRE(bake::write_file_atomic(path, sample_latent_pack_bytes()).ok());
+  const Run r = run_bake("dump " + path, dir);
+  CHECK(r.status == 0);
+  CHECK(has(r.out, "latent model for skeleton 'mannequin', latent dim 2, 4 frames"));
+  CHECK(r.err.empty());
+}
+
+}  // namespace anima::test
