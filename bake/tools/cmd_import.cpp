@@ -1,6 +1,8 @@
-// anima-bake import FILE -o OUT.anpk [--scale S] [--name NAME] [--rate HZ]
+// anima-bake import FILE -o OUT.anpk [--scale S] [--name NAME] [--rate HZ] [--role ROLE=CLIP]...
 // Imports a BVH or glTF file and writes its skeleton, clips and (glTF) skinned mesh as one pack
-// (SKEL, CLIP and MESH sections named NAME, default the file stem). --rate resamples every clip
+// (SKEL, CLIP and MESH sections named NAME, default the file stem). Each --role maps a role name
+// (idle, walk, ..., jump; anima/bake/clip_roles.h) to one of the imported clips; with any, the pack
+// also holds a ROLE section NAME for clip set NAME. --rate resamples every clip
 // (glTF animations are then sampled at HZ directly); without it BVH clips keep 1 / Frame Time and
 // glTF animations keep their own uniform key rate (30 Hz when keys are not uniform).
 // Errors: one line "anima-bake import: <file>:<line>: <message>" on stderr, exit 1, nothing
@@ -9,7 +11,9 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
+#include "anima/bake/clip_roles.h"
 #include "anima/bake/import.h"
 #include "anima/bake/pack_writer.h"
 #include "anima/core/pack.h"
@@ -23,6 +27,7 @@ struct ImportArgs {
   float scale = 1.0f;
   std::string name;
   float rate = 0.0f;
+  std::vector<std::string> roles;  // ROLE=CLIP
 };
 
 void run_import(const ImportArgs& a) {
@@ -59,7 +64,18 @@ void run_import(const ImportArgs& a) {
       if (c.sample_rate() != a.rate) c = clip_resample(c, a.rate);
     }
   }
-  auto bytes = bake::pack_asset(*asset, name);
+  std::optional<ClipRoles> roles;
+  if (!a.roles.empty()) {
+    std::vector<std::string> clips;
+    for (const Clip& c : asset->clips) clips.push_back(c.name());
+    auto parsed = bake::parse_role_args(a.roles, name, clips);
+    if (!parsed) {
+      fail("import", a.input + ": " + parsed.error().message);
+      return;
+    }
+    roles = std::move(parsed).value();
+  }
+  auto bytes = bake::pack_asset(*asset, name, roles ? &*roles : nullptr);
   if (!bytes) {
     fail("import", a.input + ": " + bytes.error().message);
     return;
@@ -71,11 +87,12 @@ void run_import(const ImportArgs& a) {
   size_t frames = 0;
   for (const Clip& c : asset->clips) frames += static_cast<size_t>(c.frame_count());
   std::printf(
-      "anima-bake import: wrote %s: skeleton '%s' (%d joints), %zu clip(s), %zu frames%s\n",
+      "anima-bake import: wrote %s: skeleton '%s' (%d joints), %zu clip(s), %zu frames%s%s\n",
       a.output.c_str(), name.c_str(), asset->skeleton.joint_count(), asset->clips.size(), frames,
       asset->mesh
           ? (", mesh of " + std::to_string(asset->mesh->vertex_count()) + " vertices").c_str()
-          : "");
+          : "",
+      roles ? (", " + std::to_string(roles->entries.size()) + " role(s)").c_str() : "");
 }
 }  // namespace
 
@@ -87,6 +104,9 @@ void register_import(CLI::App& app) {
   cmd->add_option("--scale", args->scale, "Unit scale applied to every length (e.g. 0.01 for cm)");
   cmd->add_option("--name", args->name, "Section name (default: the file stem)");
   cmd->add_option("--rate", args->rate, "Resample every clip to this rate in Hz (default: keep)");
+  cmd->add_option("--role", args->roles,
+                  "ROLE=CLIP: what an imported clip is for (repeatable; writes a ROLE section)")
+      ->allow_extra_args(false);
   cmd->callback([args] { run_import(*args); });
 }
 }  // namespace anima::tools

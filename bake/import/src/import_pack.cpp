@@ -15,7 +15,8 @@ std::string section_name_from_path(const std::string& path) {
   return stem.empty() ? std::string("asset") : stem;
 }
 
-Result<std::vector<std::byte>> pack_asset(const ImportedAsset& asset, const std::string& name) {
+Result<std::vector<std::byte>> pack_asset(const ImportedAsset& asset, const std::string& name,
+                                          const ClipRoles* roles) {
   if (name.empty() || name.size() > pack_format::kMaxSectionName) {
     return make_error("section name '" + name + "' must be 1 to " +
                       std::to_string(pack_format::kMaxSectionName) + " bytes");
@@ -34,6 +35,13 @@ Result<std::vector<std::byte>> pack_asset(const ImportedAsset& asset, const std:
     mesh.skeleton = name;
     mesh.mesh = *asset.mesh;
     if (auto r = writer.add_mesh(name, mesh); !r) return r.error();
+  }
+  if (roles) {
+    if (roles->clip_set != name && !asset.clips.empty()) {
+      return make_error("clip roles name clip set '" + roles->clip_set + "', but the asset's is '" +
+                        name + "'");
+    }
+    if (auto r = writer.add_clip_roles(name, *roles); !r) return r.error();
   }
   return writer.bytes();
 }

@@ -7,6 +7,8 @@
 // and turned into an Error at the public boundary, so nothing throws across the API.
 #include "anima/bake/manifest.h"
 
+#include "anima/bake/clip_roles.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -356,16 +358,48 @@ constexpr SectionInfo kSections[] = {
 // reads that its command line does not name, e.g. a .gltf's .bin buffers) and a comment.
 constexpr std::string_view kCommonFields[] = {"name", "inputs", "comment"};
 
-// characters[]: {"source": "author", "program": P} -> anima-bake author P -o OUT
+// characters[].roles: {"idle": "idle", "walk": "walk", ...} -> --role idle=idle --role walk=walk
+// (in role-name order: JSON objects are unordered, and sorted keys keep step keys stable). Keys must be known role names (anima::kRoleNames); values clip names.
+// Whether each clip exists is known only once the character is built, so the step checks that
+// (anima-bake author/import --role) and fails naming the role and clip.
+void add_role_args(const Entry& e, Draft& d) {
+  if (!e.has("roles")) return;
+  const Json& roles = e.json("roles");
+  if (!roles.is_object()) {
+    e.error("roles", std::string("expected an object mapping role names to clip names, got ") +
+                         roles.type_name());
+  }
+  for (const auto& [role, clip] : roles.items()) {
+    const std::string where = "roles." + role;
+    if (!is_known_clip_role(role)) {
+      e.error(where, "unknown role " + quote(role) + " (expected one of " +
+                         known_clip_roles_text() + ")");
+    }
+    if (!clip.is_string()) {
+      e.error(where, std::string("expected a clip name, got ") + clip.type_name());
+    }
+    const std::string name = clip.get<std::string>();
+    if (name.empty() || name.size() > 255 || std::any_of(name.begin(), name.end(), [](char c) {
+          return static_cast<unsigned char>(c) < 0x20 || c == ';';
+        })) {
+      e.error(where, "expected a clip name of 1-255 bytes without control characters or ';'");
+    }
+    d.args.insert(d.args.end(), {"--role", role + "=" + name});
+  }
+}
+
+// characters[]: {"source": "author", "program": P, "roles": {...}}
+//   -> anima-bake author P -o OUT [--role ROLE=CLIP]...
 void expand_author(const Entry& e, Draft& d, const Context& ctx) {
   d.kind_label = "author";
   std::string program = e.name("program", false);
   if (program.empty()) program = d.name;
   d.args = {"author", program, "-o", ctx.output_for(d.name)};
+  add_role_args(e, d);
 }
 
-// characters[]: {"source": "file", "file": F, "scale": S, "rate": HZ}
-//   -> anima-bake import F -o OUT [--scale S] [--rate HZ]
+// characters[]: {"source": "file", "file": F, "scale": S, "rate": HZ, "roles": {...}}
+//   -> anima-bake import F -o OUT [--scale S] [--rate HZ] [--role ROLE=CLIP]...
 void expand_import(const Entry& e, Draft& d, const Context& ctx) {
   d.kind_label = "import";
   const std::string file =
@@ -378,6 +412,7 @@ void expand_import(const Entry& e, Draft& d, const Context& ctx) {
   if (auto r = e.number("rate", 0.0, 1000.0, true)) {
     d.args.insert(d.args.end(), {"--rate", format_number(*r)});
   }
+  add_role_args(e, d);
 }
 
 // clip_sets[]: {"character": C, "clips": [...], "rate": HZ, "mirror": bool}
@@ -480,8 +515,8 @@ void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
 
 const std::vector<KindInfo>& kinds() {
   static const std::vector<KindInfo> k = {
-      {"characters", "author", {"source", "program"}, expand_author},
-      {"characters", "file", {"source", "file", "scale", "rate"}, expand_import},
+      {"characters", "author", {"source", "program", "roles"}, expand_author},
+      {"characters", "file", {"source", "file", "scale", "rate", "roles"}, expand_import},
       {"clip_sets", "clips", {"kind", "character", "clips", "rate", "mirror"}, expand_clip_set},
       {"models",
        "embed",

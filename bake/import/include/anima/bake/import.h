@@ -16,6 +16,7 @@
 #include "anima/core/clip.h"
 #include "anima/core/mesh.h"
 #include "anima/core/result.h"
+#include "anima/core/sections.h"
 #include "anima/core/skeleton.h"
 
 namespace anima::bake {
@@ -93,9 +94,11 @@ Result<ImportedAsset> import_file(const std::string& path, const ImportOptions& 
 Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
                          const std::vector<Clip>& clips, const SkinnedMesh* mesh = nullptr);
 
-// The pack `anima-bake import` writes: a SKEL section, a CLIP section (when there are clips) and a
-// MESH section (when there is a mesh), all named `name` (1 to pack_format::kMaxSectionName bytes).
-Result<std::vector<std::byte>> pack_asset(const ImportedAsset& asset, const std::string& name);
+// The pack `anima-bake import` writes: a SKEL section, a CLIP section (when there are clips), a
+// MESH section (when there is a mesh) and, given `roles`, a ROLE section (its clips must be the
+// asset's), all named `name` (1 to pack_format::kMaxSectionName bytes).
+Result<std::vector<std::byte>> pack_asset(const ImportedAsset& asset, const std::string& name,
+                                          const ClipRoles* roles = nullptr);
 // What `anima-bake export` reads back from any pack: the skeleton of the first CLIP section (or
 // the first SKEL section when there is none), the clips of every CLIP section bound to that
 // skeleton in file order, and the first MESH section bound to it. `source` names the pack in
