@@ -96,7 +96,7 @@ TEST_CASE("manifest: each bad character field gives its own message") {
         "m.json: characters[0].source: expected a string, got number");
   CHECK(f.error_for_character(R"("name": "a", "source": "author", "colour": "red")") ==
         "m.json: characters[0].colour: unknown field (expected name, inputs, comment, source, "
-        "program)");
+        "program, roles)");
   CHECK(f.error_for_character(R"("source": "author")") ==
         "m.json: characters[0].name: missing (expected a name)");
   CHECK(f.error_for_character(R"("name": "a b", "source": "author")") ==
@@ -136,7 +136,7 @@ TEST_CASE("manifest: each bad character field gives its own message") {
   // A field of the other source kind is unknown for this one.
   CHECK(f.error_for_character(R"("name": "a", "source": "author", "file": "walk.bvh")") ==
         "m.json: characters[0].file: unknown field (expected name, inputs, comment, source, "
-        "program)");
+        "program, roles)");
   CHECK(f.error(R"({"anima_manifest": 1, "characters": [{"name": "a", "source": "author"},
                    {"name": "a", "source": "author"}]})") ==
         "m.json: characters[1].name: 'a' is already the name of characters[0]");
