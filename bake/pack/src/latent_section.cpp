@@ -79,8 +79,9 @@ Result<void> add_latent_model(PackWriter& writer, std::string name,
   if (auto model = anima::latent::LatentModel::create(desc); !model) {
     return make_error(who + ": " + model.error().message);
   }
-  return writer.add_section(anima::latent::kSectionLatentModel, anima::latent::kLatentModelSectionVersion,
-                            std::move(name), encode_latent_model(desc));
+  return writer.add_section(anima::latent::kSectionLatentModel,
+                            anima::latent::kLatentModelSectionVersion, std::move(name),
+                            encode_latent_model(desc));
 }
 
 }  // namespace anima::bake

@@ -2,8 +2,6 @@
 // sections.cpp (docs/pack-format.md). Every payload is written through the shared PayloadWriter.
 #include "anima/bake/pack_writer.h"
 
-#include "anima/bake/payload_writer.h"
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+
+#include "anima/bake/payload_writer.h"
 
 namespace anima::bake {
 namespace {
@@ -197,8 +197,8 @@ Result<void> PackWriter::add_clip_roles(std::string name, const ClipRoles& roles
     if (auto ok = check_payload_string(e.role, who + ": role name"); !ok) return ok;
     if (auto ok = check_payload_string(e.clip, who + ": clip name"); !ok) return ok;
     for (size_t k = 0; k < i; ++k) {
-      if (roles.entries[k].role == e.role) return make_error(who + ": role '" + e.role +
-                                                             "' is listed twice");
+      if (roles.entries[k].role == e.role)
+        return make_error(who + ": role '" + e.role + "' is listed twice");
     }
   }
   // When this pack already holds the clip set, every clip named must be in it (what

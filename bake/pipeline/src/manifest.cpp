@@ -7,8 +7,6 @@
 // and turned into an Error at the public boundary, so nothing throws across the API.
 #include "anima/bake/manifest.h"
 
-#include "anima/bake/clip_roles.h"
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -22,6 +20,8 @@
 #include <set>
 #include <sstream>
 #include <utility>
+
+#include "anima/bake/clip_roles.h"
 
 namespace anima::bake {
 namespace {
@@ -359,9 +359,10 @@ constexpr SectionInfo kSections[] = {
 constexpr std::string_view kCommonFields[] = {"name", "inputs", "comment"};
 
 // characters[].roles: {"idle": "idle", "walk": "walk", ...} -> --role idle=idle --role walk=walk
-// (in role-name order: JSON objects are unordered, and sorted keys keep step keys stable). Keys must be known role names (anima::kRoleNames); values clip names.
-// Whether each clip exists is known only once the character is built, so the step checks that
-// (anima-bake author/import --role) and fails naming the role and clip.
+// (in role-name order: JSON objects are unordered, and sorted keys keep step keys stable). Keys
+// must be known role names (anima::kRoleNames); values clip names. Whether each clip exists is
+// known only once the character is built, so the step checks that (anima-bake author/import --role)
+// and fails naming the role and clip.
 void add_role_args(const Entry& e, Draft& d) {
   if (!e.has("roles")) return;
   const Json& roles = e.json("roles");
@@ -372,8 +373,8 @@ void add_role_args(const Entry& e, Draft& d) {
   for (const auto& [role, clip] : roles.items()) {
     const std::string where = "roles." + role;
     if (!is_known_clip_role(role)) {
-      e.error(where, "unknown role " + quote(role) + " (expected one of " +
-                         known_clip_roles_text() + ")");
+      e.error(where,
+              "unknown role " + quote(role) + " (expected one of " + known_clip_roles_text() + ")");
     }
     if (!clip.is_string()) {
       e.error(where, std::string("expected a clip name, got ") + clip.type_name());

@@ -2,13 +2,13 @@
 // out; errors are one line naming the header field or the section and the byte offset.
 #include "anima/core/pack.h"
 
-#include "anima/core/section_registry.h"
-
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <numeric>
+
+#include "anima/core/section_registry.h"
 
 namespace anima {
 namespace {

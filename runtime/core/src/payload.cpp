@@ -119,8 +119,8 @@ bool PayloadReader::u32_in(uint32_t& out, uint32_t lo, uint32_t hi, std::string_
   if (!u32(out, what)) return false;
   if (out >= lo && out <= hi) return true;
   message_ = std::string(what) + " " + std::to_string(out) + " at payload byte " +
-             std::to_string(at) + " is outside [" + std::to_string(lo) + ", " +
-             std::to_string(hi) + "]";
+             std::to_string(at) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
+             "]";
   return false;
 }
 
@@ -136,7 +136,8 @@ bool PayloadReader::string(std::string& out, std::string_view what) {
   if (!need(len, what)) return false;
   const char* p = reinterpret_cast<const char*>(data_.data() + pos_);
   if (std::memchr(p, 0, len) != nullptr) {
-    message_ = std::string(what) + " at payload byte " + std::to_string(at) + " contains a NUL byte";
+    message_ =
+        std::string(what) + " at payload byte " + std::to_string(at) + " contains a NUL byte";
     return false;
   }
   out.assign(p, len);

@@ -15,8 +15,8 @@
 namespace anima {
 
 Result<void> SectionRegistry::add(const SectionKind& kind) {
-  const std::string who = "section registry: " + fourcc_string(kind.tag) + " version " +
-                          std::to_string(kind.version);
+  const std::string who =
+      "section registry: " + fourcc_string(kind.tag) + " version " + std::to_string(kind.version);
   for (int i = 0; i < 4; ++i) {
     const auto c = static_cast<uint8_t>(kind.tag >> (8 * i));
     if (c < 0x20 || c > 0x7e) return make_error(who + ": tag is not four printable characters");
@@ -225,7 +225,6 @@ void dump_mesh(const MeshSection& ms, bool full, std::string& out) {
     out += '\n';
   }
 }
-
 
 // The heading continuation of a section that did not decode.
 void describe_error(const char* title, const Error& e, std::string& out) {

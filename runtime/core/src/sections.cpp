@@ -4,12 +4,12 @@
 // decoder allocate more than a small multiple of the payload size.
 #include "anima/core/sections.h"
 
-#include "anima/core/payload.h"
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
+
+#include "anima/core/payload.h"
 
 namespace anima {
 namespace {
@@ -164,7 +164,8 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
 }
 
 Result<MeshSection> decode_mesh(const PackSection& section) {
-  if (auto ok = check_section_kind(section, kSectionMesh, kMeshSectionVersion); !ok) return ok.error();
+  if (auto ok = check_section_kind(section, kSectionMesh, kMeshSectionVersion); !ok)
+    return ok.error();
   PayloadReader r(section);
   uint32_t v = 0, ni = 0, nj = 0, flags = 0;
   if (!r.u32(v, "vertex count") || !r.u32(ni, "index count") || !r.u32(nj, "joint count") ||
@@ -241,8 +242,8 @@ Result<ClipRoles> decode_clip_roles(const PackSection& section) {
   ClipRoles roles;
   const size_t set_at = r.offset();
   if (!r.string(roles.clip_set, "clip set name")) return r.error();
-  if (roles.clip_set.empty()) return r.fail("clip set name at payload byte " +
-                                            std::to_string(set_at) + " is empty");
+  if (roles.clip_set.empty())
+    return r.fail("clip set name at payload byte " + std::to_string(set_at) + " is empty");
   // Each entry is two strings, at least 4 + 1 bytes each.
   if (!r.fits(count, 10, "role")) return r.error();
   roles.entries.reserve(count);
@@ -253,11 +254,11 @@ Result<ClipRoles> decode_clip_roles(const PackSection& section) {
     if (!r.string(e.role, who + " name")) return r.error();
     const size_t clip_at = r.offset();
     if (!r.string(e.clip, who + " clip name")) return r.error();
-    if (e.role.empty()) return r.fail(who + " name at payload byte " + std::to_string(at) +
-                                      " is empty");
+    if (e.role.empty())
+      return r.fail(who + " name at payload byte " + std::to_string(at) + " is empty");
     if (e.clip.empty()) {
-      return r.fail(who + " '" + e.role + "' clip name at payload byte " +
-                    std::to_string(clip_at) + " is empty");
+      return r.fail(who + " '" + e.role + "' clip name at payload byte " + std::to_string(clip_at) +
+                    " is empty");
     }
     for (const ClipRoleEntry& earlier : roles.entries) {
       if (earlier.role == e.role) {
@@ -289,8 +290,8 @@ Result<std::vector<std::string>> read_clip_names(const PackSection& section) {
     if (!r.zero_u32("reserved field")) return r.error();
   }
   std::string set_name, skeleton;
-  if (!r.string(set_name, "clip set name") || !r.string(skeleton, "skeleton name") ||
-      !r.align() || !r.fits(count, 80, "clip")) {
+  if (!r.string(set_name, "clip set name") || !r.string(skeleton, "skeleton name") || !r.align() ||
+      !r.fits(count, 80, "clip")) {
     return r.error();
   }
   std::vector<std::string> names;

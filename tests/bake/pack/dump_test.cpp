@@ -154,15 +154,18 @@ TEST_CASE("dump: the latent model is shown decoded through the registry") {
   auto ok = bake::dump_pack(bytes, {}, text);
   REQUIRE_MESSAGE(ok.ok(), ok.error().message);
   CHECK(has(text, "section 1 LATM 'tiny' (version 1, "));
-  CHECK(has(text, "bytes): latent model for skeleton 'mannequin', latent dim 2, 4 frames at "
-                  "30.000 Hz, 2 clips\n"));
+  CHECK(has(text,
+            "bytes): latent model for skeleton 'mannequin', latent dim 2, 4 frames at "
+            "30.000 Hz, 2 clips\n"));
   CHECK(has(text, "  joints 7, pose vector "));
   CHECK(has(text, "channels (3 modelled), velocity vector "));
   CHECK(has(text, "channels (2 modelled)\n"));
-  CHECK(has(text, "  pose GP      alpha = (1.5, 0.75, 256), noise variance 0.00390625, mean "
-                  "variance 0.03125\n"));
+  CHECK(has(text,
+            "  pose GP      alpha = (1.5, 0.75, 256), noise variance 0.00390625, mean "
+            "variance 0.03125\n"));
   CHECK(has(text, "  velocity GP  beta = (1.25, 0.5, 0.25, 128), 2 rows\n"));
-  CHECK(has(text, "  dynamics GP  gamma = (0.005, 0.5, 0.0001), input previous_velocity, 1 rows\n"));
+  CHECK(
+      has(text, "  dynamics GP  gamma = (0.005, 0.5, 0.0001), input previous_velocity, 1 rows\n"));
   CHECK(has(text, "  sparse predictor: 1 inducing points\n"));
   CHECK(has(text, "inverse kernels 4x4 (pose), 2x2 (velocity), 1x1 (dynamics)\n"));
   CHECK(has(text, "  walk~mirror       3       1  yes\n"));
@@ -178,12 +181,13 @@ TEST_CASE("dump: clip roles, and unknown tags listed as unknown") {
   auto ok = bake::dump_pack(bytes, {}, text);
   REQUIRE_MESSAGE(ok.ok(), ok.error().message);
   CHECK(has(text, "section 2 ROLE 'moves' (version 1, "));
-  CHECK(has(text, "bytes): clip roles for clip set 'moves', 4 roles\n"
-                  "  role                   clip\n"
-                  "  idle                   idle\n"
-                  "  walk                   walk\n"
-                  "  walk_turn_left_gentle  turn_loop\n"
-                  "  run                    walk\n"));
+  CHECK(has(text,
+            "bytes): clip roles for clip set 'moves', 4 roles\n"
+            "  role                   clip\n"
+            "  idle                   idle\n"
+            "  walk                   walk\n"
+            "  walk_turn_left_gentle  turn_loop\n"
+            "  run                    walk\n"));
   // Roles whose clip set lives in another pack say so.
   ClipRoles elsewhere = sample_clip_roles();
   elsewhere.clip_set = "other";
@@ -206,8 +210,9 @@ TEST_CASE("dump: clip roles, and unknown tags listed as unknown") {
   auto r3 = bake::dump_pack(b3, {}, t3);
   REQUIRE_FALSE(r3.ok());
   CHECK(has(t3, "section 1 ROLE 'moves' (version 1, "));
-  CHECK(has(t3, "bytes): clip roles\n  error: section ROLE 'moves': role 'idle' names clip "
-                "'nope', which clip set 'moves' in this pack does not hold\n"));
+  CHECK(has(t3,
+            "bytes): clip roles\n  error: section ROLE 'moves': role 'idle' names clip "
+            "'nope', which clip set 'moves' in this pack does not hold\n"));
   CHECK(has(t3, "section 0 CLIP 'moves'"));
 }
 

@@ -39,7 +39,8 @@ void check_or_update(const std::string& name, const std::vector<std::byte>& byte
   if (std::getenv("ANIMA_UPDATE_GOLDEN")) {
     const std::string text = to_hex_lines(bytes);
     const auto* p = reinterpret_cast<const std::byte*>(text.data());
-    REQUIRE(bake::write_file_atomic(path.string(), std::vector<std::byte>(p, p + text.size())).ok());
+    REQUIRE(
+        bake::write_file_atomic(path.string(), std::vector<std::byte>(p, p + text.size())).ok());
     MESSAGE("wrote " << path.string());
     return;
   }

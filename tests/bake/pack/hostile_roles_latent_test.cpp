@@ -79,27 +79,33 @@ TEST_CASE("hostile payloads: clip roles") {
                               " bytes after payload byte 25");
   b = good;
   put32(b, 8, 7);
-  CHECK(roles_error(b) == "section ROLE 'moves': reserved field at payload byte 8 is 7 (expected 0)");
+  CHECK(roles_error(b) ==
+        "section ROLE 'moves': reserved field at payload byte 8 is 7 (expected 0)");
   b = good;
   put32(b, kFirstRole, 0x10000);
   CHECK(roles_error(b) ==
         "section ROLE 'moves': role 0 name at payload byte 25 claims 65536 bytes (at most 255)");
   b = good;
   b[kFirstRole + 5] = std::byte{0};
-  CHECK(roles_error(b) == "section ROLE 'moves': role 0 name at payload byte 25 contains a NUL byte");
+  CHECK(roles_error(b) ==
+        "section ROLE 'moves': role 0 name at payload byte 25 contains a NUL byte");
   b = good;
   put32(b, kFirstRole + 8, 200);  // clip name runs off the end
-  CHECK(roles_error(b) == "section ROLE 'moves': role 0 clip name needs 200 bytes at payload byte 37 "
-                          "but only " + std::to_string(good.size() - 37) + " remain (payload is " +
-                              std::to_string(good.size()) + " bytes)");
+  CHECK(roles_error(b) ==
+        "section ROLE 'moves': role 0 clip name needs 200 bytes at payload byte 37 "
+        "but only " +
+            std::to_string(good.size() - 37) + " remain (payload is " +
+            std::to_string(good.size()) + " bytes)");
   b = good;
   b.back() = std::byte{1};
   CHECK(roles_error(b) == "section ROLE 'moves': padding byte at payload byte " +
                               std::to_string(good.size() - 1) + " is not zero");
   b = good;
   b.resize(good.size() + 16);
-  CHECK(roles_error(b) == "section ROLE 'moves': 16 unexpected bytes after the last field at "
-                          "payload byte " + std::to_string(good.size()));
+  CHECK(roles_error(b) ==
+        "section ROLE 'moves': 16 unexpected bytes after the last field at "
+        "payload byte " +
+            std::to_string(good.size()));
 
   CHECK(roles_error(roles_payload(0, "", {})) ==
         "section ROLE 'moves': clip set name at payload byte 16 is empty");
@@ -162,7 +168,8 @@ TEST_CASE("hostile payloads: latent model") {
         "section LATM 'tiny': clip count 4294967295 at payload byte 40 is outside [1, 4]");
   b = good;
   put32(b, 56, 1);
-  CHECK(latent_error(b) == "section LATM 'tiny': reserved field at payload byte 56 is 1 (expected 0)");
+  CHECK(latent_error(b) ==
+        "section LATM 'tiny': reserved field at payload byte 56 is 1 (expected 0)");
   b = good;
   b[155] = std::byte{1};
   CHECK(latent_error(b) == "section LATM 'tiny': reserved field at payload byte 152 is not 0");
@@ -179,8 +186,10 @@ TEST_CASE("hostile payloads: latent model") {
   CHECK(latent_error(b) == "section LATM 'tiny': padding byte at payload byte 173 is not zero");
   b = good;
   b.resize(good.size() + 16);
-  CHECK(latent_error(b) == "section LATM 'tiny': 16 unexpected bytes after the last field at "
-                           "payload byte " + std::to_string(good.size()));
+  CHECK(latent_error(b) ==
+        "section LATM 'tiny': 16 unexpected bytes after the last field at "
+        "payload byte " +
+            std::to_string(good.size()));
   // Model rules after the bytes: the message still names the section.
   b = good;
   put32(b, 48, 0);  // sample rate 0

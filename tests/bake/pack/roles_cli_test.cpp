@@ -110,7 +110,8 @@ TEST_CASE("manifest roles: anima-bake build writes the character's ROLE section"
   const std::string manifest = (dir / "anima.json").string();
   const auto write_manifest = [&](const std::string& roles) {
     write_text(manifest, R"({"anima_manifest": 1, "characters": [
-      {"name": "humanoid", "source": "author", "roles": )" + roles + "}]}");
+      {"name": "humanoid", "source": "author", "roles": )" +
+                             roles + "}]}");
   };
   write_manifest(R"({"walk": "walk", "idle": "idle", "run_turn_left": "run_turn_left"})");
   Run r = run_bake("build " + manifest + " -o " + packs.string(), dir);
@@ -159,13 +160,13 @@ TEST_CASE("manifest roles: anima-bake build writes the character's ROLE section"
 
 TEST_CASE("content/anima.json: the humanoid declares all 16 roles, each its own clip") {
   const auto dir = scratch_dir("roles_content");
-  const Run r = run_bake("build " + source_dir() + "/content --list -o " + (dir / "p").string(),
-                         dir);
+  const Run r =
+      run_bake("build " + source_dir() + "/content --list -o " + (dir / "p").string(), dir);
   REQUIRE_MESSAGE(r.status == 0, r.err);
-  for (const char* role : {"idle", "walk", "walk_turn_left_gentle", "walk_turn_right_gentle",
-                           "walk_turn_left_sharp", "walk_turn_right_sharp", "run", "run_turn_left",
-                           "run_turn_right", "punch_forward", "punch_left", "punch_right",
-                           "punch_high", "punch_low", "kick", "jump"}) {
+  for (const char* role :
+       {"idle", "walk", "walk_turn_left_gentle", "walk_turn_right_gentle", "walk_turn_left_sharp",
+        "walk_turn_right_sharp", "run", "run_turn_left", "run_turn_right", "punch_forward",
+        "punch_left", "punch_right", "punch_high", "punch_low", "kick", "jump"}) {
     CAPTURE(role);
     CHECK(has(r.out, std::string(" --role ") + role + "=" + role));
   }

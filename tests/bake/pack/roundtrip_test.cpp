@@ -344,7 +344,8 @@ TEST_CASE("pack writer refuses clip roles and latent models the reader would ref
   d.pose_channels = {0, 0, 5};
   const auto bad = bake::add_latent_model(w, "bad", d);
   REQUIRE_FALSE(bad.ok());
-  CHECK(bad.error().message.rfind("pack writer: latent model 'bad': latent model: pose_channels", 0) == 0);
+  CHECK(bad.error().message.rfind("pack writer: latent model 'bad': latent model: pose_channels",
+                                  0) == 0);
   d = sample_latent_desc();
   d.clips[0].name = std::string(300, 'c');
   CHECK(bake::add_latent_model(w, "long", d).error().message ==

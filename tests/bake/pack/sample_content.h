@@ -10,8 +10,8 @@
 
 #include "anima/bake/latent_section.h"
 #include "anima/bake/pack_writer.h"
-#include "anima/latent/pose_vector.h"
 #include "anima/core/sections.h"
+#include "anima/latent/pose_vector.h"
 
 namespace anima::test {
 
@@ -136,10 +136,8 @@ inline std::vector<std::byte> sample_pack_bytes() {
 inline ClipRoles sample_clip_roles() {
   ClipRoles r;
   r.clip_set = "moves";
-  r.entries = {{"idle", "idle"},
-               {"walk", "walk"},
-               {"walk_turn_left_gentle", "turn_loop"},
-               {"run", "walk"}};
+  r.entries = {
+      {"idle", "idle"}, {"walk", "walk"}, {"walk_turn_left_gentle", "turn_loop"}, {"run", "walk"}};
   return r;
 }
 

@@ -153,10 +153,8 @@ TEST_CASE("golden ROLE pack decodes to the roles it was written with") {
   auto roles = read_clip_roles(*pack, "moves");
   REQUIRE_MESSAGE(roles.ok(), roles.error().message);
   CHECK(roles->clip_set == "moves");
-  const std::vector<ClipRoleEntry> expected = {{"idle", "idle"},
-                                               {"walk", "walk"},
-                                               {"walk_turn_left_gentle", "turn_loop"},
-                                               {"run", "walk"}};
+  const std::vector<ClipRoleEntry> expected = {
+      {"idle", "idle"}, {"walk", "walk"}, {"walk_turn_left_gentle", "turn_loop"}, {"run", "walk"}};
   CHECK(roles->entries == expected);
   CHECK(read_clip_names(*pack->find(kSectionClipSet, "moves")).value() ==
         std::vector<std::string>{"walk", "idle", "turn_loop"});

@@ -19,8 +19,8 @@ std::vector<std::byte> bytes_of(std::initializer_list<int> v) {
 }  // namespace
 
 TEST_CASE("payload reader: scalars, strings and padding, little-endian") {
-  std::vector<std::byte> b = bytes_of({0x34, 0x12, 0x78, 0x56, 0x34, 0x12, 3, 'a', 'b', 'c', 0, 0,
-                                       0, 0, 0, 0});
+  std::vector<std::byte> b =
+      bytes_of({0x34, 0x12, 0x78, 0x56, 0x34, 0x12, 3, 'a', 'b', 'c', 0, 0, 0, 0, 0, 0});
   PackSection s;
   s.tag = fourcc("XTST");
   s.name = "t";
@@ -101,8 +101,9 @@ TEST_CASE("payload reader: reserved fields, ranges, NUL bytes, padding, trailing
   uint8_t one = 0;
   REQUIRE(p.u8(one, "one"));
   CHECK_FALSE(p.align());
-  CHECK(p.error().message == "s: alignment padding needs 15 bytes at payload byte 1 but only 7 "
-                             "remain (payload is 8 bytes)");
+  CHECK(p.error().message ==
+        "s: alignment padding needs 15 bytes at payload byte 1 but only 7 "
+        "remain (payload is 8 bytes)");
   std::vector<std::byte> pad16(16, std::byte{0});
   pad16[9] = std::byte{7};
   PayloadReader p16(pad16, "s: ");

@@ -35,8 +35,7 @@ TEST_CASE("section registry: add refuses duplicates, null callbacks and bad tags
   static const SectionKind bad_tag{0x01020304u, 1, "test", count_validate, no_describe};
   CHECK_FALSE(r.add(bad_tag).ok());
   // A second version of a known tag is a separate kind.
-  static const SectionKind skel_v9{kSectionSkeleton, 9, "skeleton v9", count_validate,
-                                   no_describe};
+  static const SectionKind skel_v9{kSectionSkeleton, 9, "skeleton v9", count_validate, no_describe};
   REQUIRE(r.add(skel_v9).ok());
   CHECK(r.versions(kSectionSkeleton) == std::vector<uint16_t>{1, 9});
   CHECK(r.find(kSectionSkeleton, 9) == &skel_v9);

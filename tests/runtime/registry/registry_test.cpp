@@ -1,11 +1,12 @@
 // The default section registry: every kind the runtime knows, Pack::open validating through it,
 // and the golden LATM pack decoding to the values it was written with.
+#include "anima/registry/registry.h"
+
 #include <doctest/doctest.h>
 
 #include "../core/pack_test_util.h"
 #include "anima/core/sections.h"
 #include "anima/latent/model.h"
-#include "anima/registry/registry.h"
 
 namespace anima::test {
 
@@ -131,7 +132,8 @@ TEST_CASE("describe: every kind describes its golden section, and a corrupt one 
   std::string out;
   kind->describe(*pack, latm, {}, out);
   CHECK(out.rfind("latent model for skeleton 'mannequin', latent dim 2, 4 frames at 30.000 Hz, "
-                  "2 clips\n", 0) == 0);
+                  "2 clips\n",
+                  0) == 0);
   CHECK(out.find("beta = (1.25, 0.5, 0.25, 128), 2 rows") != std::string::npos);
   CHECK(out.find("walk~mirror") != std::string::npos);
   // The same kind on bytes that do not decode: an error line, no crash.

@@ -6,8 +6,9 @@
 // joint tree with parents, mirror partners and rest transforms; each clip's rate, frames,
 // duration, looping and root-motion travel; a mesh's counts and bounds; clip roles; a latent
 // model's dimensions, clips, hyperparameters, channel counts and sizes. Unknown tags, and known
-// tags of a version this build does not read, are shown as raw bytes. `full` adds every frame, vertex, index and matrix value (large for real packs).
-// Costs are linear in the pack size; nothing is written anywhere.
+// tags of a version this build does not read, are shown as raw bytes. `full` adds every frame,
+// vertex, index and matrix value (large for real packs). Costs are linear in the pack size; nothing
+// is written anywhere.
 #pragma once
 
 #include <cstddef>

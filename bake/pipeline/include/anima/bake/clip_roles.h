@@ -17,11 +17,22 @@ namespace anima::bake {
 // module, in its order (clip_roles.cpp static_asserts that the two lists are equal). Spelled out
 // here because the manifest planner (cmake/anima_plan) compiles manifest.cpp without the runtime
 // character module.
-inline constexpr std::string_view kKnownClipRoles[] = {
-    "idle",          "walk",         "walk_turn_left_gentle", "walk_turn_right_gentle",
-    "walk_turn_left_sharp", "walk_turn_right_sharp", "run", "run_turn_left",
-    "run_turn_right", "punch_forward", "punch_left", "punch_right",
-    "punch_high",    "punch_low",    "kick",         "jump"};
+inline constexpr std::string_view kKnownClipRoles[] = {"idle",
+                                                       "walk",
+                                                       "walk_turn_left_gentle",
+                                                       "walk_turn_right_gentle",
+                                                       "walk_turn_left_sharp",
+                                                       "walk_turn_right_sharp",
+                                                       "run",
+                                                       "run_turn_left",
+                                                       "run_turn_right",
+                                                       "punch_forward",
+                                                       "punch_left",
+                                                       "punch_right",
+                                                       "punch_high",
+                                                       "punch_low",
+                                                       "kick",
+                                                       "jump"};
 
 inline bool is_known_clip_role(std::string_view role) {
   for (std::string_view r : kKnownClipRoles) {

@@ -1,4 +1,5 @@
-// Pack: a versioned, checksummed, 16-byte-aligned binary container of sections (docs/pack-format.md).
+// Pack: a versioned, checksummed, 16-byte-aligned binary container of sections
+// (docs/pack-format.md).
 //
 // Pack::open() validates the header, the section table, every section's offset, size and
 // alignment, the per-section hashes and the whole-file hash before it returns; afterwards the
@@ -109,8 +110,7 @@ class PackBuffer {
   // Pack opened from it, and must not change meanwhile.
   static PackBuffer borrow(std::span<const std::byte> bytes);
   // Reads a whole file into an owned buffer (read_file_bytes; refuses files over max_bytes).
-  static Result<PackBuffer> read_file(const std::string& path,
-                                      size_t max_bytes = size_t(1) << 31);
+  static Result<PackBuffer> read_file(const std::string& path, size_t max_bytes = size_t(1) << 31);
 
   std::span<const std::byte> bytes() const { return view_; }
   size_t size() const { return view_.size(); }
@@ -128,7 +128,7 @@ class PackBuffer {
 
 // Reads a whole file into memory (runtime-side convenience for hosts and tools; engines usually
 // hand Pack::open their own buffer). Refuses files over max_bytes.
-Result<std::vector<std::byte>> read_file_bytes(const std::string& path,
-                                               size_t max_bytes = size_t(1) << 31);
+Result<std::vector<std::byte>> read_file_bytes(const std::string& path, size_t max_bytes = size_t(1)
+                                                                                           << 31);
 
 }  // namespace anima

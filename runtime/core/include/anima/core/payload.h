@@ -51,8 +51,9 @@ class PayloadReader {
 
   // True when `bytes` more bytes exist; otherwise records why `what` cannot be read.
   bool need(uint64_t bytes, std::string_view what);
-  // True when `count` elements of at least `min_bytes` each can fit in what remains (overflow-safe);
-  // otherwise records "<what> count N cannot fit ...". Use before reserving variable-size elements.
+  // True when `count` elements of at least `min_bytes` each can fit in what remains
+  // (overflow-safe); otherwise records "<what> count N cannot fit ...". Use before reserving
+  // variable-size elements.
   bool fits(uint64_t count, uint64_t min_bytes, std::string_view what);
 
   bool u8(uint8_t& out, std::string_view what);
