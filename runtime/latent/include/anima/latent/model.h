@@ -50,7 +50,7 @@ struct LatentModelDesc {
   int32_t joint_count = 0;
   int32_t latent_dim = 0;
   float sample_rate = 30.0f;
-  std::vector<double> x;               // frame_count x latent_dim, row-major
+  std::vector<double> x;  // frame_count x latent_dim, row-major
   std::vector<LatentClipRange> clips;  // tile [0, frame_count) in order
 
   // Pose GP. Channels of the pose vector (pose_vector.h) that varied in the data are modelled;
@@ -60,8 +60,8 @@ struct LatentModelDesc {
   std::vector<double> pose_scale;      // W, one per modelled channel
   double alpha[3] = {1.0, 1.0, 100.0};
   std::vector<double> pose_weights;  // frame_count x channels: K⁻¹ (Y - b) W W⁻¹ = K⁻¹ (Y - b)
-  std::vector<double> pose_kinv;  // frame_count x frame_count
-  double mu_sigma = 0.0;          // mean of s²(x_i) over the training points
+  std::vector<double> pose_kinv;     // frame_count x frame_count
+  double mu_sigma = 0.0;             // mean of s²(x_i) over the training points
 
   // Velocity GP over consecutive frames (t - 1, t) of one clip; not centred.
   std::vector<int32_t> velocity_frames;    // t per row, rows = velocity_frames.size()
@@ -99,9 +99,7 @@ class LatentModel {
   int velocity_dim() const { return velocity_dim_; }
   int velocity_rows() const { return static_cast<int>(desc_.velocity_frames.size()); }
   int dynamics_rows() const { return static_cast<int>(desc_.dynamics_frames.size()); }
-  int sparse_count() const {
-    return static_cast<int>(desc_.sparse_points.size()) / desc_.latent_dim;
-  }
+  int sparse_count() const { return static_cast<int>(desc_.sparse_points.size()) / desc_.latent_dim; }
   std::span<const double> latent_point(int frame) const;
   // Noise variances of the three GPs: 1/α3, 1/β4, γ3.
   double pose_noise() const { return 1.0 / desc_.alpha[2]; }
