@@ -39,7 +39,8 @@ void check_or_update(const std::string& name, const std::vector<std::byte>& byte
   if (std::getenv("ANIMA_UPDATE_GOLDEN")) {
     const std::string text = to_hex_lines(bytes);
     const auto* p = reinterpret_cast<const std::byte*>(text.data());
-    REQUIRE(bake::write_file_atomic(path.string(), std::vector<std::byte>(p, p + text.size())).ok());
+    REQUIRE(
+        bake::write_file_atomic(path.string(), std::vector<std::byte>(p, p + text.size())).ok());
     MESSAGE("wrote " << path.string());
     return;
   }
@@ -58,6 +59,8 @@ TEST_CASE("golden packs: the writer reproduces every checked-in golden file byte
   check_or_update("pack_format_v2.anpk", with_format_version(v1, 2));
   check_or_update("pack_format_vffff.anpk", with_format_version(v1, 0xFFFF));
   check_or_update("pack_v1_skel_v2.anpk", skeleton_v2_pack());
+  check_or_update("pack_v1_role_v1.anpk", sample_role_pack_bytes());
+  check_or_update("pack_v1_latm_v1.anpk", sample_latent_pack_bytes());
 }
 
 }  // namespace anima::test
