@@ -20,6 +20,7 @@
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
 #include "anima/core/pack.h"
+#include "anima/registry/registry.h"
 #include "worker_pool.h"
 
 namespace {
@@ -106,9 +107,11 @@ int main(int argc, char** argv) {
   }
   if (path.empty()) return usage("no pack given");
 
-  auto bytes = anima::read_file_bytes(path);
-  if (!bytes) return std::fprintf(stderr, "anima-embed: %s\n", bytes.error().message.c_str()), 1;
-  auto pack = anima::Pack::open(*bytes);
+  // The pack's bytes (owned here; an engine may borrow its own memory with PackBuffer::borrow),
+  // opened with every section kind the runtime knows, so each is validated once, now.
+  auto buffer = anima::PackBuffer::read_file(path);
+  if (!buffer) return std::fprintf(stderr, "anima-embed: %s\n", buffer.error().message.c_str()), 1;
+  auto pack = buffer->open(&anima::default_section_registry());
   if (!pack) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), pack.error().message.c_str()), 1;
   auto model = anima::CharacterModel::from_pack(*pack);
   if (!model) return std::fprintf(stderr, "anima-embed: %s: %s\n", path.c_str(), model.error().message.c_str()), 1;

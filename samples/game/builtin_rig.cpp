@@ -239,7 +239,7 @@ anima::Result<anima::CharacterModel> make_builtin_model() {
     clips.push_back(std::move(c).value());
   }
   // The built-in rig's clips are authored under their role names.
-  const std::vector<anima::RoleBinding> roles = anima::roles_named_like_clips(clips);
+  const std::vector<anima::ClipRoleEntry> roles = anima::roles_named_like_clips(clips);
   return anima::CharacterModel::create("builtin", std::move(skeleton).value(), std::move(clips), roles);
 }
 

@@ -7,6 +7,7 @@
 #include "anima/core/pack.h"
 #include "anima/core/pose.h"
 #include "anima/core/sections.h"
+#include "anima/registry/registry.h"
 #include "builtin_rig.h"
 #include "geometry.h"
 
@@ -57,7 +58,8 @@ int Content::pick(const std::string& name) const {
 anima::Result<void> load_pack(const std::string& path, Content& content) {
   auto bytes = anima::read_file_bytes(path);
   if (!bytes) return anima::make_error(bytes.error().message);
-  auto pack = anima::Pack::open(*bytes);
+  // Every section kind the runtime knows is validated once, here.
+  auto pack = anima::Pack::open(*bytes, &anima::default_section_registry());
   if (!pack) return anima::make_error(path + ": " + pack.error().message);
   const auto skeletons = pack->find_all(anima::kSectionSkeleton);
   if (skeletons.empty())

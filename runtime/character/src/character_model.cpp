@@ -50,8 +50,8 @@ bool role_from_name(std::string_view name, ClipRole& role) {
   return false;
 }
 
-std::vector<RoleBinding> roles_named_like_clips(std::span<const Clip> clips) {
-  std::vector<RoleBinding> out;
+std::vector<ClipRoleEntry> roles_named_like_clips(std::span<const Clip> clips) {
+  std::vector<ClipRoleEntry> out;
   for (const char* role : kRoleNames) {
     for (const Clip& c : clips) {
       if (c.name() == role) {
@@ -65,7 +65,7 @@ std::vector<RoleBinding> roles_named_like_clips(std::span<const Clip> clips) {
 
 Result<CharacterModel> CharacterModel::create(std::string name, Skeleton skeleton,
                                               std::vector<Clip> clips,
-                                              std::span<const RoleBinding> roles) {
+                                              std::span<const ClipRoleEntry> roles) {
   if (clips.empty()) return make_error("character '" + name + "': no clips");
   for (const Clip& c : clips) {
     if (c.joint_count() != skeleton.joint_count()) {
@@ -81,7 +81,7 @@ Result<CharacterModel> CharacterModel::create(std::string name, Skeleton skeleto
   m.stats_.reserve(m.clips_.size());
   for (const Clip& c : m.clips_) m.stats_.push_back(clip_stats(c));
   m.roles_.fill(-1);
-  for (const RoleBinding& b : roles) {
+  for (const ClipRoleEntry& b : roles) {
     ClipRole role{};
     if (!role_from_name(b.role, role)) {
       return make_error("character '" + m.name_ + "': unknown clip role '" + b.role + "'");

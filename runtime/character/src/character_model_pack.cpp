@@ -24,7 +24,17 @@ Result<CharacterModel> CharacterModel::from_pack(const Pack& pack, std::string_v
     if (!clips) clips = std::move(set);
   }
   if (!clips) return clips.error();
-  return CharacterModel::create(name, std::move(skeleton).value(), std::move(clips->clips));
+  // The roles bound to that clip set: the ROLE section naming it (none: no roles).
+  std::vector<ClipRoleEntry> roles;
+  for (const PackSection* s : pack.find_all(kSectionClipRoles)) {
+    auto r = decode_clip_roles(*s);
+    if (!r) return r.error();
+    if (r->clip_set == clips->name) {
+      roles = std::move(r->entries);
+      break;
+    }
+  }
+  return CharacterModel::create(name, std::move(skeleton).value(), std::move(clips->clips), roles);
 }
 
 }  // namespace anima

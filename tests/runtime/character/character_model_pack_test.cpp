@@ -103,11 +103,8 @@ TEST_CASE("CharacterModel::from_pack reads the golden pack's skeleton, clips and
   CHECK(model->find_clip("turn_loop") == 2);
   CHECK(model->find_clip("Walk") == -1);
   CHECK(model->find_clip("") == -1);
-  CHECK(model->clip_for(ClipRole::kWalk) == 0);
-  CHECK(model->clip_for(ClipRole::kIdle) == 1);
-  CHECK(model->clip_for(ClipRole::kRun) == -1);
-  CHECK(model->clip_for(ClipRole::kWalkTurnLeftGentle) == -1);
-  CHECK(model->clip_for(ClipRole::kJump) == -1);
+  // This pack has no ROLE section: no clip has a role, whatever its name.
+  for (size_t r = 0; r < kRoleNames.size(); ++r) CHECK(model->clip_for(static_cast<ClipRole>(r)) == -1);
 
   // Per-clip statistics come from each clip's own root track: walk ends 1 m ahead of where it
   // starts after 4 frames at 30 Hz; idle has no root motion; turn_loop turns.
@@ -130,9 +127,50 @@ TEST_CASE("CharacterModel::from_pack reads the golden pack's skeleton, clips and
   REQUIRE_MESSAGE(named.ok(), named.error().message);
   CHECK(named->clips().size() == 3);
   Character c(*model);
-  c.update(1.0f / 60.0f, Steering{});
-  CHECK(c.method().status().clip == 1);
+  CHECK(c.update(1.0f / 60.0f, Steering{}).ok());
+  CHECK(c.method().status().clip == 0);  // no idle role: clip selection stands in clip 0
   CHECK(c.model_matrices().size() == 7);
+}
+
+TEST_CASE("CharacterModel::from_pack binds the roles of the ROLE section naming its clip set") {
+  const auto bytes = golden_bytes("pack_v1_role_v1.anpk");
+  auto pack = Pack::open(bytes);
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  auto model = CharacterModel::from_pack(*pack);
+  REQUIRE_MESSAGE(model.ok(), model.error().message);
+  // ROLE 'moves': idle -> idle, walk -> walk, walk_turn_left_gentle -> turn_loop, run -> walk.
+  CHECK(model->clip_for(ClipRole::kIdle) == 1);
+  CHECK(model->clip_for(ClipRole::kWalk) == 0);
+  CHECK(model->clip_for(ClipRole::kWalkTurnLeftGentle) == 2);
+  CHECK(model->clip_for(ClipRole::kRun) == 0);
+  CHECK(model->clip_for(ClipRole::kJump) == -1);
+  Character c(*model);
+  CHECK(c.update(1.0f / 60.0f, Steering{}).ok());
+  CHECK(c.method().status().clip == 1);  // stands in the idle role's clip
+}
+
+TEST_CASE("CharacterModel::create refuses unknown, doubly bound and dangling roles") {
+  const auto bytes = golden_bytes("pack_v1.anpk");
+  auto pack = Pack::open(bytes);
+  REQUIRE(pack.ok());
+  auto skeleton = read_skeleton(*pack);
+  auto clips = read_clip_set(*pack);
+  REQUIRE(skeleton.ok());
+  REQUIRE(clips.ok());
+  const auto make = [&](std::vector<ClipRoleEntry> roles) {
+    auto m = CharacterModel::create("m", *skeleton, clips->clips, roles);
+    return m.ok() ? std::string() : m.error().message;
+  };
+  CHECK(make({{"walk", "walk"}, {"idle", "idle"}}) == "");
+  CHECK(make({{"stroll", "walk"}}) == "character 'm': unknown clip role 'stroll'");
+  CHECK(make({{"walk", "walk"}, {"walk", "idle"}}) == "character 'm': role 'walk' is bound twice");
+  CHECK(make({{"run", "sprint"}}) ==
+        "character 'm': role 'run' names clip 'sprint', which is not one of its clips");
+  // The explicit opt-in for clips named after roles.
+  const auto named = roles_named_like_clips(clips->clips);
+  REQUIRE(named.size() == 2);
+  CHECK(named[0].role == "idle");
+  CHECK(named[1].role == "walk");
 }
 
 TEST_CASE("CharacterModel::from_pack refuses packs without the sections it needs") {

@@ -79,7 +79,7 @@ CharacterModel make_model() {
   clips.push_back(make_clip("punch_left", 0.9f, 0.0f, 0.0f, false));
   clips.push_back(make_clip("punch_right", 0.9f, 0.0f, 0.0f, false));
   clips.push_back(make_clip("kick", 1.1f, 0.0f, 0.0f, false));
-  const std::vector<RoleBinding> roles = roles_named_like_clips(clips);
+  const std::vector<ClipRoleEntry> roles = roles_named_like_clips(clips);
   auto m = CharacterModel::create("test", make_skeleton(), std::move(clips), roles);
   REQUIRE(m.ok());
   return std::move(m).value();

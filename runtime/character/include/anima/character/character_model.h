@@ -22,6 +22,7 @@
 #include "anima/core/clip.h"
 #include "anima/core/pack.h"
 #include "anima/core/result.h"
+#include "anima/core/sections.h"
 #include "anima/core/skeleton.h"
 
 namespace anima {
@@ -71,17 +72,14 @@ struct ClipStats {
   float duration = 0.0f;   // seconds
 };
 
-// One role bound to one clip, by name.
-struct RoleBinding {
-  std::string role;  // one of kRoleNames
-  std::string clip;
-};
+// Roles are bound by ClipRoleEntry {role, clip} (core/sections.h, the ROLE section's entries);
+// `role` is one of kRoleNames.
 // The role name for a role, and the role for a name (false when the name is not a role).
 const char* role_name(ClipRole role);
 bool role_from_name(std::string_view name, ClipRole& role);
 // Every role whose name is also the name of one of `clips` (authoring tools and tests whose
 // clips are named after roles; the runtime itself never calls it).
-std::vector<RoleBinding> roles_named_like_clips(std::span<const Clip> clips);
+std::vector<ClipRoleEntry> roles_named_like_clips(std::span<const Clip> clips);
 
 class CharacterModel {
  public:
@@ -89,7 +87,7 @@ class CharacterModel {
   // Rejects: an empty clip list, a clip whose joint count differs from the skeleton's, a binding
   // whose role is unknown, bound twice, or whose clip is not among `clips`.
   static Result<CharacterModel> create(std::string name, Skeleton skeleton, std::vector<Clip> clips,
-                                       std::span<const RoleBinding> roles = {});
+                                       std::span<const ClipRoleEntry> roles = {});
   // Reads the first (or the named) SKEL section, the CLIP set bound to it and the ROLE section
   // bound to that clip set (no ROLE section: no roles).
   static Result<CharacterModel> from_pack(const Pack& pack, std::string_view skeleton_name = {});
