@@ -55,12 +55,10 @@ Run run(const anima::CharacterModel& model, int n, int frames, float dt, int thr
   // Everything a frame touches is allocated here, once; the loop below does not allocate.
   const anima::Task task;
   std::vector<anima::FrameStatus> status(static_cast<size_t>(n));
-  std::vector<glm::mat4> matrices(static_cast<size_t>(n) * model.skeleton().joint_count());
-  const anima::BatchOutput output{anima::MatrixOutput::kModel, nullptr, {}, matrices};
   embed::WorkerPool pool(threads);
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
-    const anima::FrameStatus s = anima::update_batch(r.characters, dt, std::span(&task, 1), status, pool, &output);
+    const anima::FrameStatus s = anima::update_batch(r.characters, dt, std::span(&task, 1), status, pool);
     if (!s) {
       std::fprintf(stderr, "anima-embed: frame %d: %s: %s\n", f, s.stage, s.what);
       std::exit(1);

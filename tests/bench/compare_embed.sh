@@ -20,7 +20,7 @@ while [ $# -gt 0 ] && [ "$1" != "--" ]; do packs+=("$1"); shift; done
 args=("$@")
 [[ $rounds =~ ^[1-9][0-9]*$ ]] || { echo "compare_embed.sh: bad ROUNDS '$rounds'" >&2; exit 2; }
 for b in "$base" "$new"; do [ -x "$b" ] || { echo "compare_embed.sh: $b is not executable" >&2; exit 2; }; done
-run() { "$1" "$2" "${args[@]}" | sed -n 's/.* \([0-9.]*\) us per character/\1/p'; }
+run() { "$1" "$2" "${args[@]}" | sed -n 's/.* \([0-9.]*\) us per character\( (1 thread)\)\{0,1\}$/\1/p'; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 printf "%-40s %-8s %s\n" pack binary "us/char per round"
 for p in "${packs[@]}"; do

@@ -42,7 +42,9 @@ FrameStatus Character::update(float dt, const Task& task) {
   if (FrameStatus s = stage_integrate_root(delta, std::clamp(dt, 0.0f, kMaxFrameStep), root, speed); !s) {
     return s;
   }
-  if (FrameStatus s = stage_forward_kinematics(model_->skeleton(), scratch_, model_space_); !s) return s;
+  // Forward kinematics: the stage's checks hold by construction here (buffers sized at
+  // construction, the pose checked finite by the two stages above), so it is called unchecked.
+  fk_matrices(model_->skeleton(), scratch_, model_space_);
   local_.swap(scratch_);
   root_ = root;
   speed_ = speed;

@@ -3,6 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "anima/core/pose.h"
 
@@ -41,14 +46,28 @@ float wrap_angle(float radians) {
 }
 
 bool pose_is_finite(std::span<const Transform> pose) {
-  // x * 0 is 0 for finite x and NaN for NaN or infinity; the sum is NaN iff any value is.
-  float acc = 0.0f;
-  for (const Transform& t : pose) {
-    acc += t.translation.x * 0.0f + t.translation.y * 0.0f + t.translation.z * 0.0f;
-    acc += t.rotation.x * 0.0f + t.rotation.y * 0.0f + t.rotation.z * 0.0f + t.rotation.w * 0.0f;
-    acc += t.scale.x * 0.0f + t.scale.y * 0.0f + t.scale.z * 0.0f;
+  // A float is NaN or infinite when its exponent bits are all ones; the test is OR-ed over every
+  // value, four at a time with SSE2, without a floating-point dependency chain.
+  static_assert(sizeof(Transform) == 10 * sizeof(float), "Transform is ten packed floats");
+  const size_t n = pose.size() * 10;
+  const unsigned char* bytes = reinterpret_cast<const unsigned char*>(pose.data());
+  size_t i = 0;
+  uint32_t bad = 0;
+#if defined(__SSE2__)
+  const __m128i exponent = _mm_set1_epi32(0x7f800000);
+  __m128i acc = _mm_setzero_si128();
+  for (; i + 4 <= n; i += 4) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bytes + i * sizeof(float)));
+    acc = _mm_or_si128(acc, _mm_cmpeq_epi32(_mm_and_si128(v, exponent), exponent));
   }
-  return acc == 0.0f;
+  bad = static_cast<uint32_t>(_mm_movemask_epi8(acc));
+#endif
+  for (; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, bytes + i * sizeof(float), sizeof bits);
+    bad |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  return bad == 0;
 }
 
 FrameStatus stage_advance(MotionMethod& method, float dt, const Task& task, const RootState& root,
