@@ -1,10 +1,10 @@
 # The bake side: one static library per module plus the anima-bake command (bake/tools).
 #
-#   pack      pack writer and section encoders, atomic writes, text dump  -> runtime core, latent
+#   pack      payload writer, section encoders, atomic writes, text dump -> runtime core, latent, registry
 #   import    BVH and glTF importers, glTF exporter                        -> pack
 #   preview   software rasterizer and clip contact sheets (PNG)            -> pack
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
-#   pipeline  the content manifest and `anima-bake build`                  -> pack
+#   pipeline  the content manifest and `anima-bake build`                  -> pack (+ character: role names)
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

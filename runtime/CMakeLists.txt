@@ -3,7 +3,7 @@
 #
 #   core       skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
 #   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
-#   character  per-frame orchestration: models, locomotion methods, characters -> core
+#   character  frame stages, tasks, motion methods, characters, batch update -> core
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 add_subdirectory(core)
 add_subdirectory(latent)

@@ -114,20 +114,21 @@ class ClipSelection final : public MotionMethod {
     }
     dwell_ += dt;
 
-    // Pose: the current layer, blended over the fading one.
-    sample(cur_, pose_a_);
+    // Pose: the current layer, blended over the fading one. last_ (the source of a frozen fade)
+    // is kept only while a blend shows: begin_fade() reads it only then.
     if (fading() && w < 1.0f) {
+      sample(cur_, pose_a_);
       if (from_frozen_) {
-        std::copy(frozen_.begin(), frozen_.end(), pose_b_.begin());
+        pose_blend(frozen_, pose_a_, w, last_);
       } else {
         sample(prev_, pose_b_);
+        pose_blend(pose_b_, pose_a_, w, last_);
       }
-      pose_blend(pose_b_, pose_a_, w, last_);
+      std::copy(last_.begin(), last_.end(), local_pose.begin());
     } else {
-      std::copy(pose_a_.begin(), pose_a_.end(), last_.begin());
+      sample(cur_, local_pose);
       prev_.clip = -1;
     }
-    std::copy(last_.begin(), last_.end(), local_pose.begin());
     return true;
   }
 
