@@ -4,7 +4,7 @@
 #   import    BVH and glTF importers, glTF exporter                        -> pack
 #   preview   software rasterizer and clip contact sheets (PNG)            -> pack
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
-#   pipeline  the content manifest and `anima-bake build`                  -> pack (+ character: role names)
+#   pipeline  the content manifest and `anima-bake build`                  -> pack
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -1,2 +1,2 @@
 anima_add_module(anima_bake_pipeline EXPORT_NAME bake_pipeline PUBLIC_DEPS anima_bake_pack
-  PRIVATE_DEPS nlohmann_json::nlohmann_json anima_character)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

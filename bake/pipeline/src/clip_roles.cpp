@@ -4,19 +4,7 @@
 #include <algorithm>
 #include <iterator>
 
-#include "anima/character/character_model.h"
-
 namespace anima::bake {
-
-// The planner's copy of the role names must be the character module's list.
-constexpr bool same_roles() {
-  if (std::size(kKnownClipRoles) != kRoleNames.size()) return false;
-  for (size_t i = 0; i < kRoleNames.size(); ++i) {
-    if (kKnownClipRoles[i] != std::string_view(kRoleNames[i])) return false;
-  }
-  return true;
-}
-static_assert(same_roles(), "kKnownClipRoles must equal anima::kRoleNames (character_model.h)");
 
 Result<ClipRoles> parse_role_args(const std::vector<std::string>& args, const std::string& clip_set,
                                   std::span<const std::string> clips) {

@@ -360,7 +360,7 @@ constexpr std::string_view kCommonFields[] = {"name", "inputs", "comment"};
 
 // characters[].roles: {"idle": "idle", "walk": "walk", ...} -> --role idle=idle --role walk=walk
 // (in role-name order: JSON objects are unordered, and sorted keys keep step keys stable). Keys
-// must be known role names (anima::kRoleNames); values clip names. Whether each clip exists is
+// must be known role names (anima::kClipRoleNames); values clip names. Whether each clip exists is
 // known only once the character is built, so the step checks that (anima-bake author/import --role)
 // and fails naming the role and clip.
 void add_role_args(const Entry& e, Draft& d) {

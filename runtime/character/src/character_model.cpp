@@ -37,7 +37,7 @@ ClipStats clip_stats(const Clip& clip) {
 
 const char* role_name(ClipRole role) {
   const size_t r = static_cast<size_t>(role);
-  return r < kRoleNames.size() ? kRoleNames[r] : "";
+  return r < kRoleNames.size() ? kRoleNames[r].data() : "";  // literals: NUL-terminated
 }
 
 bool role_from_name(std::string_view name, ClipRole& role) {
@@ -52,10 +52,10 @@ bool role_from_name(std::string_view name, ClipRole& role) {
 
 std::vector<ClipRoleEntry> roles_named_like_clips(std::span<const Clip> clips) {
   std::vector<ClipRoleEntry> out;
-  for (const char* role : kRoleNames) {
+  for (std::string_view role : kRoleNames) {
     for (const Clip& c : clips) {
       if (c.name() == role) {
-        out.push_back({role, c.name()});
+        out.push_back({std::string(role), c.name()});
         break;
       }
     }

@@ -11,6 +11,7 @@
 #define ANIMA_ALLOC_COUNTER_DEFINE
 #include "../../alloc_counter.h"
 #include "anima/core/skeleton.h"
+#include "character_fixtures.h"
 
 using namespace anima;
 
@@ -19,15 +20,7 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 constexpr float kRate = 30.0f;
 
-Skeleton make_skeleton() {
-  std::vector<Transform> rest(3);
-  rest[0].translation = {0.0f, 1.0f, 0.0f};
-  rest[1].translation = {0.0f, 0.5f, 0.0f};
-  rest[2].translation = {0.0f, 0.3f, 0.0f};
-  auto s = Skeleton::create({"hips", "spine", "head"}, {-1, 0, 1}, rest);
-  REQUIRE(s.ok());
-  return std::move(s).value();
-}
+Skeleton make_skeleton() { return anima::test::three_joint_skeleton(); }
 
 // A clip of `seconds` whose root moves at `speed` m/s while turning at `turn` rad/s, with a spine
 // swing so that poses differ over time (and a blend between clips is visible).

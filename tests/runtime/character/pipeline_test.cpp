@@ -14,6 +14,7 @@
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
 #include "../../alloc_counter.h"
+#include "character_fixtures.h"
 
 using namespace anima;
 
@@ -21,15 +22,7 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-Skeleton three_joints() {
-  std::vector<Transform> rest(3);
-  rest[0].translation = {0.0f, 1.0f, 0.0f};
-  rest[1].translation = {0.0f, 0.5f, 0.0f};
-  rest[2].translation = {0.0f, 0.3f, 0.0f};
-  auto s = Skeleton::create({"hips", "spine", "head"}, {-1, 0, 1}, rest);
-  REQUIRE(s.ok());
-  return std::move(s).value();
-}
+using anima::test::three_joint_skeleton;
 
 // A looping clip moving forward at `speed` m/s while the spine bends back and forth.
 Clip swing_clip(const char* name, float speed) {
@@ -53,7 +46,7 @@ Clip swing_clip(const char* name, float speed) {
 
 CharacterModel model_with(std::vector<Clip> clips) {
   const auto roles = roles_named_like_clips(clips);
-  auto m = CharacterModel::create("fixture", three_joints(), std::move(clips), roles);
+  auto m = CharacterModel::create("fixture", three_joint_skeleton(), std::move(clips), roles);
   REQUIRE(m.ok());
   return std::move(m).value();
 }
@@ -138,7 +131,7 @@ TEST_CASE("a task holds one part per type, borrowed, and methods read only what 
 }
 
 TEST_CASE("stages report wrong span sizes and non-finite inputs as errors and write nothing") {
-  const Skeleton skeleton = three_joints();
+  const Skeleton skeleton = three_joint_skeleton();
   std::vector<Transform> local(skeleton.rest_pose().begin(), skeleton.rest_pose().end());
   std::vector<glm::mat4> model(3, glm::mat4(7.0f)), two(2, glm::mat4(7.0f));
 

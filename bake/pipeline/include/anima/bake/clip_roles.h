@@ -13,29 +13,8 @@
 
 namespace anima::bake {
 
-// The role names a runtime character understands: exactly anima::kRoleNames of the character
-// module, in its order (clip_roles.cpp static_asserts that the two lists are equal). Spelled out
-// here because the manifest planner (cmake/anima_plan) compiles manifest.cpp without the runtime
-// character module.
-inline constexpr std::string_view kKnownClipRoles[] = {"idle",
-                                                       "walk",
-                                                       "walk_turn_left_gentle",
-                                                       "walk_turn_right_gentle",
-                                                       "walk_turn_left_sharp",
-                                                       "walk_turn_right_sharp",
-                                                       "run",
-                                                       "run_turn_left",
-                                                       "run_turn_right",
-                                                       "punch_forward",
-                                                       "punch_left",
-                                                       "punch_right",
-                                                       "punch_high",
-                                                       "punch_low",
-                                                       "kick",
-                                                       "jump"};
-
 inline bool is_known_clip_role(std::string_view role) {
-  for (std::string_view r : kKnownClipRoles) {
+  for (std::string_view r : kClipRoleNames) {
     if (r == role) return true;
   }
   return false;
@@ -43,7 +22,7 @@ inline bool is_known_clip_role(std::string_view role) {
 // "idle, walk, ..." for messages.
 inline std::string known_clip_roles_text() {
   std::string out;
-  for (std::string_view r : kKnownClipRoles) {
+  for (std::string_view r : kClipRoleNames) {
     if (!out.empty()) out += ", ";
     out += r;
   }

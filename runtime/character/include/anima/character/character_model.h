@@ -47,23 +47,9 @@ enum class ClipRole : uint8_t {
   kCount
 };
 
-inline constexpr std::array<const char*, static_cast<size_t>(ClipRole::kCount)> kRoleNames = {
-    "idle",
-    "walk",
-    "walk_turn_left_gentle",
-    "walk_turn_right_gentle",
-    "walk_turn_left_sharp",
-    "walk_turn_right_sharp",
-    "run",
-    "run_turn_left",
-    "run_turn_right",
-    "punch_forward",
-    "punch_left",
-    "punch_right",
-    "punch_high",
-    "punch_low",
-    "kick",
-    "jump"};
+// The role names, in ClipRole order (the vocabulary of the ROLE section, core/sections.h).
+inline constexpr std::span<const std::string_view> kRoleNames = kClipRoleNames;
+static_assert(std::size(kClipRoleNames) == static_cast<size_t>(ClipRole::kCount));
 
 // Measured from a clip's root track; all zero without root motion.
 struct ClipStats {

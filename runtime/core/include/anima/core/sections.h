@@ -44,11 +44,30 @@ struct MeshSection {
 };
 
 // Clip roles (ROLE): what each clip of one clip set is for, as (role name, clip name) pairs,
-// e.g. ("walk_turn_left_gentle", "walk_turn_left_gentle"). Role names are free strings to this
-// module (the character module interprets them; anima/character/character_model.h kRoleNames);
-// they are non-empty and unique in one section. Clip names are non-empty; two roles may name the
+// e.g. ("walk_turn_left_gentle", "walk_turn_left_gentle"). Role names are free strings to the
+// section (non-empty and unique in one section); the ones the runtime's methods ask for are
+// kClipRoleNames, which the bake tools accept and the character module's ClipRole enumerates. Clip names are non-empty; two roles may name the
 // same clip. The section is named after whatever the bake chose (a character's pack names it after
 // the character); `clip_set` names the CLIP section the clips belong to.
+inline constexpr std::string_view kClipRoleNames[] = {
+    "idle",
+    "walk",
+    "walk_turn_left_gentle",
+    "walk_turn_right_gentle",
+    "walk_turn_left_sharp",
+    "walk_turn_right_sharp",
+    "run",
+    "run_turn_left",
+    "run_turn_right",
+    "punch_forward",
+    "punch_left",
+    "punch_right",
+    "punch_high",
+    "punch_low",
+    "kick",
+    "jump",
+};
+
 struct ClipRoleEntry {
   std::string role;
   std::string clip;
