@@ -1,8 +1,8 @@
 // libFuzzer target for the pack reader: Pack::open, then every typed decoder, on raw and on
-// re-sealed bytes (see tes../runtime/core/pack_exercise.h). Seed it with the golden packs
+// re-sealed bytes (see tests/runtime/core/pack_exercise.h). Seed it with the golden packs
 // (tests/golden/*.anpk.hex, decoded with `xxd -r -p`; docs/testing.md).
 // Crashers go to tests/fuzz/regressions/pack/, replayed by
-// tests/runtime/pack/fuzz_regressions_test.cpp.
+// tests/runtime/registry/fuzz_regressions_test.cpp.
 #include <cstddef>
 #include <cstdint>
 

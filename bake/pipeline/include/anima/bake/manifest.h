@@ -4,7 +4,7 @@
 // into anima-bake, or imported from a BVH/glTF file), clip sets (clips selected from a character,
 // optionally resampled and mirrored) and models (kind "embed": a latent motion model trained by
 // `anima-bake embed` on a character's or clip set's clips; every kind not registered in
-// bake/src/content/manifest.cpp is an error). plan_content() validates the
+// bake/pipeline/src/manifest.cpp is an error). plan_content() validates the
 // manifest and expands each entry into one BakeStep: exactly one output file, the input files it
 // reads (source files and other steps' outputs) and the anima-bake command line that makes it.
 // The same expansion feeds `anima-bake build` and the CMake function anima_add_content(), so a
@@ -35,7 +35,7 @@ inline constexpr size_t kMaxManifestEntries = 10000;
 inline constexpr const char* kDefaultManifestName = "anima.json";
 
 // The keys a models[] "embed" entry accepts in its "options" object: exactly the keys of
-// `anima-bake embed --options` / --set (bake/src/latent/embed.cpp; a test keeps them equal). The
+// `anima-bake embed --options` / --set (bake/latent/src/embed.cpp; a test keeps them equal). The
 // planner is built without the latent code, so it checks key names and value types only.
 inline constexpr std::string_view kEmbedOptionKeys[] = {
     "latent_dim",
