@@ -2,6 +2,7 @@
 #pragma once
 
 #include <doctest/doctest.h>
+#include <sys/wait.h>
 
 #include <cctype>
 #include <cstddef>
@@ -18,8 +19,34 @@ namespace anima::test {
 // The name of the running test case (set by the listener in test_main.cpp).
 extern std::string g_current_test_case;
 
+// A whole file as text ("" when it cannot be read), and text written to a file, creating its
+// folder.
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// `anima-bake ARGS` run by the shell, its stdout and stderr captured in files under `dir`.
+struct BakeRun {
+  int status = -1;  // the exit code, -1 when it did not exit normally
+  std::string out, err;
+};
+
 inline std::string source_dir() { return ANIMA_SOURCE_DIR; }
 inline std::string bin_dir() { return ANIMA_BIN_DIR; }
+
+inline BakeRun run_bake(const std::string& args, const std::filesystem::path& dir) {
+  const std::string cmd = bin_dir() + "/anima-bake " + args + " >" + (dir / "out.txt").string() +
+                          " 2>" + (dir / "err.txt").string();
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(dir / "out.txt"), read_text(dir / "err.txt")};
+}
 
 // True when the run is a CI run (environment variable CI set to "true", any case, or "1"): there a
 // test that cannot run FAILS instead of skipping (ANIMA_SKIP below, docs/testing.md).

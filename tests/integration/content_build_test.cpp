@@ -16,20 +16,10 @@
 #include "anima/core/sections.h"
 
 namespace fs = std::filesystem;
+using anima::test::read_text;
+using anima::test::write_text;
 
 namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
 
 struct Run {
   int rc = -1;

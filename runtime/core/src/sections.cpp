@@ -47,6 +47,33 @@ std::string missing(uint32_t tag, std::string_view name) {
          (name.empty() ? std::string() : " named '" + std::string(name) + "'");
 }
 
+
+// The CLIP payload's header: clip count, three reserved words, the set's and the skeleton's names.
+bool read_clip_set_header(PayloadReader& r, uint32_t& count, std::string& name, std::string& skeleton) {
+  if (!r.u32(count, "clip count")) return false;
+  for (int k = 0; k < 3; ++k) {
+    if (!r.zero_u32("reserved field")) return false;
+  }
+  return r.string(name, "clip set name") && r.string(skeleton, "skeleton name") && r.align();
+}
+
+// The smallest clip record (header, empty name, one frame of one joint) is 80 bytes.
+constexpr uint64_t kMinClipBytes = 80;
+
+// One clip record's fixed fields and name, up to its frames.
+struct ClipRecordHeader {
+  size_t at = 0;  // payload offset of the record
+  float rate = 0.0f;
+  uint32_t frames = 0, joints = 0, flags = 0;
+  std::string name;
+};
+bool read_clip_record_header(PayloadReader& r, const std::string& who, ClipRecordHeader& h) {
+  h.at = r.offset();
+  return r.f32(h.rate, who + " sample rate") && r.u32(h.frames, who + " frame count") &&
+         r.u32(h.joints, who + " joint count") && r.u32(h.flags, who + " flags") &&
+         r.string(h.name, who + " name") && r.align();
+}
+
 }  // namespace
 
 Result<Skeleton> decode_skeleton(const PackSection& section) {
@@ -93,34 +120,20 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
   }
   PayloadReader r(section);
   uint32_t count = 0;
-  if (!r.u32(count, "clip count")) return r.error();
-  for (int k = 0; k < 3; ++k) {
-    if (!r.zero_u32("reserved field")) return r.error();
-  }
   ClipSet set;
-  if (!r.string(set.name, "clip set name") || !r.string(set.skeleton, "skeleton name") ||
-      !r.align()) {
-    return r.error();
-  }
+  if (!read_clip_set_header(r, count, set.name, set.skeleton)) return r.error();
   if (set.name != section.name) {
     return r.fail("clip set name '" + set.name + "' differs from the section name");
   }
-  // The smallest clip record (header, empty name, one frame of one joint) is 80 bytes.
-  constexpr uint64_t kMinClipBytes = 80;
   if (!r.fits(count, kMinClipBytes, "clip")) return r.error();
   set.clips.reserve(count);
   for (uint32_t c = 0; c < count; ++c) {
     const std::string who = "clip " + std::to_string(c);
-    const size_t at = r.offset();
-    float rate = 0.0f;
-    uint32_t frames = 0, joints = 0, flags = 0;
-    if (!r.f32(rate, who + " sample rate") || !r.u32(frames, who + " frame count") ||
-        !r.u32(joints, who + " joint count") || !r.u32(flags, who + " flags")) {
-      return r.error();
-    }
-    std::string name;
-    if (!r.string(name, who + " name") || !r.align()) return r.error();
-    const std::string named = who + " '" + name + "'";
+    ClipRecordHeader h;
+    if (!read_clip_record_header(r, who, h)) return r.error();
+    const size_t at = h.at;
+    const uint32_t frames = h.frames, joints = h.joints, flags = h.flags;
+    const std::string named = who + " '" + h.name + "'";
     if (flags & ~3u) {
       return r.fail(named + ": unknown flags " + std::to_string(flags) + " at payload byte " +
                     std::to_string(at + 12));
@@ -154,7 +167,7 @@ Result<ClipSet> decode_clip_set(const PackSection& section) {
         root[f].yaw = root_values[f * 3 + 2];
       }
     }
-    auto clip = Clip::create(std::move(name), rate, int(joints), to_transforms(values),
+    auto clip = Clip::create(std::move(h.name), h.rate, int(joints), to_transforms(values),
                              std::move(root), (flags & 1u) != 0);
     if (!clip) return r.fail(clip.error().message);
     set.clips.push_back(std::move(clip).value());
@@ -285,33 +298,22 @@ Result<std::vector<std::string>> read_clip_names(const PackSection& section) {
   }
   PayloadReader r(section);
   uint32_t count = 0;
-  if (!r.u32(count, "clip count")) return r.error();
-  for (int k = 0; k < 3; ++k) {
-    if (!r.zero_u32("reserved field")) return r.error();
-  }
   std::string set_name, skeleton;
-  if (!r.string(set_name, "clip set name") || !r.string(skeleton, "skeleton name") || !r.align() ||
-      !r.fits(count, 80, "clip")) {
+  if (!read_clip_set_header(r, count, set_name, skeleton) || !r.fits(count, kMinClipBytes, "clip")) {
     return r.error();
   }
   std::vector<std::string> names;
   names.reserve(count);
   for (uint32_t c = 0; c < count; ++c) {
     const std::string who = "clip " + std::to_string(c);
-    float rate = 0.0f;
-    uint32_t frames = 0, joints = 0, flags = 0;
-    std::string name;
-    if (!r.f32(rate, who + " sample rate") || !r.u32(frames, who + " frame count") ||
-        !r.u32(joints, who + " joint count") || !r.u32(flags, who + " flags") ||
-        !r.string(name, who + " name") || !r.align()) {
+    ClipRecordHeader h;
+    if (!read_clip_record_header(r, who, h)) return r.error();
+    const std::string named = who + " '" + h.name + "'";
+    if (!r.skip(uint64_t(h.frames) * h.joints * 40, named + " frames") || !r.align()) return r.error();
+    if ((h.flags & 2u) && (!r.skip(uint64_t(h.frames) * 12, named + " root track") || !r.align())) {
       return r.error();
     }
-    const std::string named = who + " '" + name + "'";
-    if (!r.skip(uint64_t(frames) * joints * 40, named + " frames") || !r.align()) return r.error();
-    if ((flags & 2u) && (!r.skip(uint64_t(frames) * 12, named + " root track") || !r.align())) {
-      return r.error();
-    }
-    names.push_back(std::move(name));
+    names.push_back(std::move(h.name));
   }
   if (!r.end()) return r.error();
   return names;

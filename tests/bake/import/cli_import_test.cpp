@@ -1,13 +1,11 @@
 // anima-bake import / export as a user runs them: exit codes, one-line errors with file and line,
 // nothing written on failure, --clips selection, --rate resampling.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "../../test_util.h"
@@ -19,29 +17,9 @@ using namespace anima;
 
 namespace {
 
-struct Run {
-  int code;
-  std::string err;
-  std::string out;
-};
-
-Run run(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt", out = dir / "stdout.txt";
-  const std::string cmd =
-      test::bin_dir() + "/anima-bake " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(err), slurp(out)};
-}
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+using test::BakeRun;
+using test::run_bake;
+using test::write_text;
 
 const char* kBvh =
     "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation "
@@ -54,11 +32,11 @@ const char* kBvh =
 
 TEST_CASE("cli: import a BVH, export it, import the glTF back") {
   const auto dir = test::scratch_dir("cli_import");
-  write(dir / "walk.bvh", kBvh);
-  Run r = run("import " + (dir / "walk.bvh").string() + " -o " + (dir / "walk.anpk").string() +
+  write_text(dir / "walk.bvh", kBvh);
+  BakeRun r = run_bake("import " + (dir / "walk.bvh").string() + " -o " + (dir / "walk.anpk").string() +
                   " --scale 0.01",
               dir);
-  REQUIRE_MESSAGE(r.code == 0, r.err);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
   CHECK(r.out.find("skeleton 'walk' (2 joints), 1 clip(s), 3 frames") != std::string::npos);
   auto bytes = read_file_bytes((dir / "walk.anpk").string());
   REQUIRE(bytes.ok());
@@ -67,13 +45,13 @@ TEST_CASE("cli: import a BVH, export it, import the glTF back") {
   CHECK(asset->skeleton.rest_pose()[1].translation.x == doctest::Approx(0.1f));
   CHECK(asset->clips[0].sample_rate() == 2.0f);
 
-  r = run("export " + (dir / "walk.anpk").string() + " -o " + (dir / "walk.glb").string(), dir);
-  REQUIRE_MESSAGE(r.code == 0, r.err);
+  r = run_bake("export " + (dir / "walk.anpk").string() + " -o " + (dir / "walk.glb").string(), dir);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
   CHECK(fs::file_size(dir / "walk.glb") > 100);
-  r = run("import " + (dir / "walk.glb").string() + " -o " + (dir / "again.anpk").string() +
+  r = run_bake("import " + (dir / "walk.glb").string() + " -o " + (dir / "again.anpk").string() +
               " --name again",
           dir);
-  REQUIRE_MESSAGE(r.code == 0, r.err);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
   auto again_bytes = read_file_bytes((dir / "again.anpk").string());
   REQUIRE(again_bytes.ok());
   auto again = bake::unpack_asset(*again_bytes, "again.anpk");
@@ -82,10 +60,10 @@ TEST_CASE("cli: import a BVH, export it, import the glTF back") {
   CHECK(again->clips[0].sample_rate() == 2.0f);
 
   // --rate resamples.
-  r = run(
+  r = run_bake(
       "import " + (dir / "walk.bvh").string() + " -o " + (dir / "r.anpk").string() + " --rate 4",
       dir);
-  REQUIRE_MESSAGE(r.code == 0, r.err);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
   auto rb = read_file_bytes((dir / "r.anpk").string());
   auto ra = bake::unpack_asset(*rb, "r.anpk");
   REQUIRE(ra.ok());
@@ -96,10 +74,10 @@ TEST_CASE("cli: import errors name file and line, exit 1 and write nothing") {
   const auto dir = test::scratch_dir("cli_import_errors");
   std::string bad = kBvh;
   bad.replace(bad.find("1 90 0 0 10 0 20 0 0"), 20, "1 90 0 0 10 0 20 0");
-  write(dir / "bad.bvh", bad);
+  write_text(dir / "bad.bvh", bad);
   const fs::path out = dir / "bad.anpk";
-  Run r = run("import " + (dir / "bad.bvh").string() + " -o " + out.string(), dir);
-  CHECK(r.code == 1);
+  BakeRun r = run_bake("import " + (dir / "bad.bvh").string() + " -o " + out.string(), dir);
+  CHECK(r.status == 1);
   CHECK(r.err == "anima-bake import: " + (dir / "bad.bvh").string() +
                      ":20: motion frame 2 has 8 values, expected 9 (one per channel)\n");
   CHECK_FALSE(fs::exists(out));
@@ -107,44 +85,44 @@ TEST_CASE("cli: import errors name file and line, exit 1 and write nothing") {
     CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   }
 
-  r = run("import " + (dir / "missing.bvh").string() + " -o " + out.string(), dir);
-  CHECK(r.code == 1);
+  r = run_bake("import " + (dir / "missing.bvh").string() + " -o " + out.string(), dir);
+  CHECK(r.status == 1);
   CHECK(r.err.rfind("anima-bake import: " + (dir / "missing.bvh").string() + ": cannot open", 0) ==
         0);
-  r = run("import " + (dir / "bad.bvh").string() + " -o " + out.string() + " --scale -1", dir);
-  CHECK(r.code == 1);
+  r = run_bake("import " + (dir / "bad.bvh").string() + " -o " + out.string() + " --scale -1", dir);
+  CHECK(r.status == 1);
   CHECK(r.err.find("--scale must be a positive number") != std::string::npos);
-  r = run("import " + (dir / "bad.bvh").string() + " -o " + out.string() +
+  r = run_bake("import " + (dir / "bad.bvh").string() + " -o " + out.string() +
               " --name a_name_that_is_much_longer_than_31_bytes",
           dir);
-  CHECK(r.code == 1);
+  CHECK(r.status == 1);
   CHECK(r.err.find("is longer than 31 bytes") != std::string::npos);
-  r = run("import " + (dir / "bad.bvh").string(), dir);  // -o missing
-  CHECK(r.code != 0);
+  r = run_bake("import " + (dir / "bad.bvh").string(), dir);  // -o missing
+  CHECK(r.status != 0);
   CHECK_FALSE(fs::exists(out));
 }
 
 TEST_CASE("cli: export selects clips and rejects unknown ones") {
   const auto dir = test::scratch_dir("cli_export");
-  write(dir / "walk.bvh", kBvh);
-  Run r = run("import " + (dir / "walk.bvh").string() + " -o " + (dir / "walk.anpk").string(), dir);
-  REQUIRE(r.code == 0);
-  r = run("export " + (dir / "walk.anpk").string() + " -o " + (dir / "x.glb").string() +
+  write_text(dir / "walk.bvh", kBvh);
+  BakeRun r = run_bake("import " + (dir / "walk.bvh").string() + " -o " + (dir / "walk.anpk").string(), dir);
+  REQUIRE(r.status == 0);
+  r = run_bake("export " + (dir / "walk.anpk").string() + " -o " + (dir / "x.glb").string() +
               " --clips walk,run",
           dir);
-  CHECK(r.code == 1);
+  CHECK(r.status == 1);
   CHECK(r.err == "anima-bake export: " + (dir / "walk.anpk").string() +
                      ": no clip 'run' (the pack has: walk)\n");
   CHECK_FALSE(fs::exists(dir / "x.glb"));
-  r = run("export " + (dir / "walk.anpk").string() + " -o " + (dir / "x.gltf").string() +
+  r = run_bake("export " + (dir / "walk.anpk").string() + " -o " + (dir / "x.gltf").string() +
               " --clips walk",
           dir);
-  CHECK(r.code == 0);
+  CHECK(r.status == 0);
   CHECK(fs::exists(dir / "x.gltf"));
   // A corrupted pack is refused with the pack reader's message.
-  write(dir / "junk.anpk", "not a pack at all, just some text of a reasonable length....");
-  r = run("export " + (dir / "junk.anpk").string() + " -o " + (dir / "y.glb").string(), dir);
-  CHECK(r.code == 1);
+  write_text(dir / "junk.anpk", "not a pack at all, just some text of a reasonable length....");
+  r = run_bake("export " + (dir / "junk.anpk").string() + " -o " + (dir / "y.glb").string(), dir);
+  CHECK(r.status == 1);
   CHECK(r.err.rfind("anima-bake export: " + (dir / "junk.anpk").string() + ": ", 0) == 0);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
   CHECK_FALSE(fs::exists(dir / "y.glb"));

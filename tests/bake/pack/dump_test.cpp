@@ -3,11 +3,9 @@
 #include "anima/bake/dump.h"
 
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 #include "../../test_util.h"
 #include "anima/bake/pack_writer.h"
@@ -18,25 +16,6 @@ namespace {
 
 bool has(const std::string& text, const std::string& needle) {
   return text.find(needle) != std::string::npos;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Run {
-  int status;
-  std::string out, err;
-};
-
-Run run_bake(const std::string& args, const std::filesystem::path& dir) {
-  const std::string cmd = bin_dir() + "/anima-bake " + args + " >" + (dir / "out.txt").string() +
-                          " 2>" + (dir / "err.txt").string();
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "out.txt"), slurp(dir / "err.txt")};
 }
 
 }  // namespace
@@ -117,7 +96,7 @@ TEST_CASE("anima-bake dump: output, --full, and one-line errors with exit 1") {
   const auto dir = scratch_dir("pack_dump_cli");
   const auto pack = dir / "sample.anpk";
   REQUIRE(bake::write_file_atomic(pack.string(), sample_pack_bytes()).ok());
-  Run r = run_bake("dump " + pack.string(), dir);
+  BakeRun r = run_bake("dump " + pack.string(), dir);
   CHECK(r.status == 0);
   CHECK(r.err == "");
   CHECK(has(r.out, "section 1 CLIP 'moves'"));
@@ -220,7 +199,7 @@ TEST_CASE("anima-bake dump: the golden latent pack from the command line") {
   const auto dir = scratch_dir("dump_latm");
   const auto path = (dir / "tiny.anpk").string();
   REQUIRE(bake::write_file_atomic(path, sample_latent_pack_bytes()).ok());
-  const Run r = run_bake("dump " + path, dir);
+  const BakeRun r = run_bake("dump " + path, dir);
   CHECK(r.status == 0);
   CHECK(has(r.out, "latent model for skeleton 'mannequin', latent dim 2, 4 frames"));
   CHECK(r.err.empty());

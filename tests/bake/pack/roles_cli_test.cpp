@@ -3,11 +3,9 @@
 // character pack's ROLE section (with up-to-date detection), plus the one-line errors for unknown
 // roles and clips the character does not have.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 #include "../../test_util.h"
 #include "anima/core/pack.h"
@@ -16,30 +14,6 @@
 
 namespace anima::test {
 namespace {
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-struct Run {
-  int status;
-  std::string out, err;
-};
-
-Run run_bake(const std::string& args, const std::filesystem::path& dir) {
-  const std::string cmd = bin_dir() + "/anima-bake " + args + " >" + (dir / "out.txt").string() +
-                          " 2>" + (dir / "err.txt").string();
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "out.txt"), slurp(dir / "err.txt")};
-}
 
 bool has(const std::string& text, const std::string& needle) {
   return text.find(needle) != std::string::npos;
@@ -70,7 +44,7 @@ TEST_CASE("anima-bake import --role writes a ROLE section for the imported clips
   write_text(dir / "stroll.bvh", kBvh);
   const std::string in = (dir / "stroll.bvh").string();
   const std::string out = (dir / "stroll.anpk").string();
-  Run r = run_bake("import " + in + " -o " + out + " --role walk=stroll --role idle=stroll", dir);
+  BakeRun r = run_bake("import " + in + " -o " + out + " --role walk=stroll --role idle=stroll", dir);
   REQUIRE_MESSAGE(r.status == 0, r.err);
   CHECK(has(r.out, ", 2 role(s)"));
   const ClipRoles roles = roles_of(out);
@@ -114,7 +88,7 @@ TEST_CASE("manifest roles: anima-bake build writes the character's ROLE section"
                              roles + "}]}");
   };
   write_manifest(R"({"walk": "walk", "idle": "idle", "run_turn_left": "run_turn_left"})");
-  Run r = run_bake("build " + manifest + " -o " + packs.string(), dir);
+  BakeRun r = run_bake("build " + manifest + " -o " + packs.string(), dir);
   REQUIRE_MESSAGE(r.status == 0, r.out << r.err);
   const std::string pack = (packs / "humanoid.anpk").string();
   ClipRoles roles = roles_of(pack);
@@ -160,7 +134,7 @@ TEST_CASE("manifest roles: anima-bake build writes the character's ROLE section"
 
 TEST_CASE("content/anima.json: the humanoid declares all 16 roles, each its own clip") {
   const auto dir = scratch_dir("roles_content");
-  const Run r =
+  const BakeRun r =
       run_bake("build " + source_dir() + "/content --list -o " + (dir / "p").string(), dir);
   REQUIRE_MESSAGE(r.status == 0, r.err);
   for (const char* role :

@@ -17,6 +17,8 @@
 #include "anima/bake/manifest.h"
 
 namespace fs = std::filesystem;
+using anima::test::read_text;
+using anima::test::write_text;
 using anima::bake::BuildOptions;
 using anima::bake::BuildReport;
 using anima::bake::ContentPlan;
@@ -24,18 +26,6 @@ using anima::bake::StepState;
 using anima::test::step_states;
 
 namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
 
 // Characters named FAIL make it exit 3 with a message; NOWRITE exits 0 without an output.
 constexpr const char* kFakeBake = R"SH(#!/bin/sh

@@ -11,17 +11,13 @@
 #include "../../test_util.h"
 
 namespace fs = std::filesystem;
+using anima::test::write_text;
 using anima::bake::BakeStep;
 using anima::bake::ContentPlan;
 using anima::bake::plan_manifest;
 using anima::bake::PlanOptions;
 
 namespace {
-
-void write_text(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
 
 struct Fixture {
   fs::path dir = anima::test::scratch_dir("manifest_test");
