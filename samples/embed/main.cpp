@@ -60,7 +60,7 @@ Run run(const anima::CharacterModel& model, int n, int frames, float dt, int thr
   for (int f = 0; f < frames; ++f) {
     const anima::FrameStatus s = anima::update_batch(r.characters, dt, std::span(&task, 1), status, pool);
     if (!s) {
-      std::fprintf(stderr, "anima-embed: frame %d: %s: %s\n", f, s.stage, s.what);
+      std::fprintf(stderr, "anima-embed: frame %d: %s (%s): %s\n", f, s.stage, anima::frame_error_name(s.error), s.what);
       std::exit(1);
     }
   }

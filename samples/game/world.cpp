@@ -160,7 +160,8 @@ void World::step_agents(float dt) {
   for (Agent& a : agents_) {
     const anima::FrameStatus st = a.character.update(dt, a.steering);
     if (!st && !update_error_reported_) {  // the character keeps its last good pose
-      std::fprintf(stderr, "anima-game: character update failed in %s: %s\n", st.stage, st.what);
+      std::fprintf(stderr, "anima-game: character update failed in %s (%s): %s\n", st.stage,
+                   anima::frame_error_name(st.error), st.what);
       update_error_reported_ = true;
     }
   }
