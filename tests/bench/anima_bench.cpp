@@ -3,7 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
-//               [--suite sample_fk|character_update|batch_update]...
+//               [--suite sample_fk|character_update|batch_update|constraints]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
 // character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
@@ -25,6 +25,8 @@
 // Group "batch_update": update_batch of 1, 100, 1000 and 10000 clip-selection humanoids on 1 and 2
 // threads of a host worker pool (samples/embed/worker_pool.h), per character and per frame, with
 // the speed-up of 2 threads over 1 measured in the same run.
+// Group "constraints": runtime constraints (docs/constraints.md), one core, per call: the analytic
+// two-bone IK job over 1024 varied leg poses and targets.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -51,6 +53,7 @@
 #include "anima/core/sections.h"
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
+#include "anima/constraints/two_bone_ik.h"
 #include "anima/registry/registry.h"
 #include "worker_pool.h"
 
@@ -612,6 +615,57 @@ std::string machine_line() {
          u.sysname + " " + u.release;
 }
 
+// ---- Suite: runtime constraints -----------------------------------------------------------
+
+void suite_constraints(const Options& o, std::vector<Row>& rows) {
+  // Two-bone IK: 1024 leg poses (hip at the origin, thigh 0.45 m, shin 0.42 m, hip swung and knee
+  // bent by varied angles) with targets at 0.2-0.85 m, solved and applied round-robin.
+  constexpr int kCases = 1024;
+  std::vector<constraints::TwoBoneIKInput> inputs(kCases);
+  uint32_t seed = 12345;
+  const auto uniform = [&seed] {  // [-1, 1), a fixed LCG so every run times the same inputs
+    seed = seed * 1664525u + 1013904223u;
+    return static_cast<float>(seed >> 8) / 8388608.0f - 1.0f;
+  };
+  for (auto& in : inputs) {
+    const glm::quat hip = glm::angleAxis(0.8f * uniform(), glm::normalize(glm::vec3(uniform(), 0.3f, uniform())));
+    const glm::quat knee = hip * glm::angleAxis(1.2f * (0.5f + 0.5f * uniform()), glm::vec3(1, 0, 0));
+    in.start.rotation = hip;
+    in.mid.rotation = knee;
+    in.mid.translation = hip * glm::vec3(0.0f, -0.45f, 0.0f);
+    in.end.translation = in.mid.translation + knee * glm::vec3(0.0f, -0.42f, 0.0f);
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.4f * uniform(), -1.0f, 0.4f * uniform()));
+    in.target = (0.525f + 0.325f * uniform()) * dir;
+    in.pole = {0.0f, 0.0f, 1.0f};
+    in.soften = 0.97f;
+  }
+  std::vector<Transform> pose(3);
+  const int calls = std::max(o.frames, 1) * 1000;
+  std::vector<double> times;
+  double checksum = 0.0;
+  int reached = 0;
+  for (int r = 0; r < o.repeats; ++r) {
+    reached = 0;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < calls; ++i) {
+      const constraints::TwoBoneIKResult res = constraints::solve_two_bone_ik(inputs[i & (kCases - 1)]);
+      constraints::apply_two_bone_ik(res, 1, 2, pose);
+      reached += res.reached;
+    }
+    times.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / calls);
+    checksum += pose[1].rotation.w + pose[2].rotation.x;
+  }
+  Row row;
+  row.group = "constraints";
+  row.name = "two-bone IK";
+  row.text.emplace_back("what", "solve_two_bone_ik + apply, 1024 legs round-robin");
+  row.metrics = {{"calls", "calls", double(calls), 0},
+                 {"reached %", "reached_percent", 100.0 * reached / calls, 1},
+                 {"ns/call", "ns_per_call", 1e9 * median(times), 1}};
+  if (!std::isfinite(checksum)) row.status = "absent: a non-finite result";
+  rows.push_back(row);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -666,15 +720,15 @@ int main(int argc, char** argv) {
       }
     } else if (arg == "--suite") {
       if (!value(v)) return fail("missing value after " + arg);
-      if (v != "sample_fk" && v != "character_update" && v != "batch_update") {
-        return fail("bad value '" + v + "' for --suite (sample_fk, character_update or batch_update)");
+      if (v != "sample_fk" && v != "character_update" && v != "batch_update" && v != "constraints") {
+        return fail("bad value '" + v + "' for --suite (sample_fk, character_update, batch_update or constraints)");
       }
       o.suites.push_back(v);
     } else if (arg == "-h" || arg == "--help") {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
-          "                   [--suite sample_fk|character_update|batch_update]...\n");
+          "                   [--suite sample_fk|character_update|batch_update|constraints]...\n");
       return 0;
     } else {
       return fail("unknown option '" + arg + "'");
@@ -689,6 +743,7 @@ int main(int argc, char** argv) {
   if (wanted("sample_fk")) suite_sample_fk(o, rows);
   if (wanted("character_update")) suite_character_update(o, rows);
   if (wanted("batch_update")) suite_batch_update(o, rows);
+  if (wanted("constraints")) suite_constraints(o, rows);
 
   char date[64];
   const std::time_t now = std::time(nullptr);
