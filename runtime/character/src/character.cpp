@@ -36,12 +36,13 @@ FrameStatus Character::update(float dt, const Task& task) {
   // only when every stage succeeded.
   RootDelta delta;
   if (FrameStatus s = stage_advance(*method_, dt, task, root_, scratch_, delta); !s) return s;
-  if (FrameStatus s = stage_constraints(constraint_, dt, task, root_, scratch_); !s) return s;
   RootState root = root_;
   float speed = 0.0f;
   if (FrameStatus s = stage_integrate_root(delta, std::clamp(dt, 0.0f, kMaxFrameStep), root, speed); !s) {
     return s;
   }
+  // Constraints see the root the pose will be shown at (world-space locks and obstacles).
+  if (FrameStatus s = stage_constraints(constraint_, dt, task, root, scratch_); !s) return s;
   // Forward kinematics: the stage's checks hold by construction here (buffers sized at
   // construction, the pose checked finite by the two stages above), so it is called unchecked.
   fk_matrices(model_->skeleton(), scratch_, model_space_);

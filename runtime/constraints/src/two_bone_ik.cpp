@@ -1,15 +1,9 @@
 #include "anima/constraints/two_bone_ik.h"
 
+#include "rotation.h"
+
 #include <algorithm>
 #include <cmath>
-
-// GCC leaves glm's small quaternion functions out of line here; inlining them into the two entry
-// points halves their cost.
-#if defined(__GNUC__)
-#define ANIMA_FLATTEN __attribute__((flatten))
-#else
-#define ANIMA_FLATTEN
-#endif
 
 namespace anima::constraints {
 namespace {
@@ -18,28 +12,6 @@ constexpr float kPi = 3.14159265358979f;
 
 bool finite3(const glm::vec3& v) { return std::isfinite(v.x + v.y + v.z); }
 bool finite4(const glm::quat& q) { return std::isfinite(q.x + q.y + q.z + q.w); }
-
-// The shortest rotation taking unit vector `from` onto unit vector `to` (a half-turn about an
-// axis perpendicular to `from` when they are opposite).
-glm::quat rotation_between(const glm::vec3& from, const glm::vec3& to) {
-  const float c = glm::dot(from, to);
-  if (c < -0.999999f) {
-    glm::vec3 axis = glm::cross(glm::vec3(1.0f, 0.0f, 0.0f), from);
-    if (glm::dot(axis, axis) < 1e-6f) axis = glm::cross(glm::vec3(0.0f, 1.0f, 0.0f), from);
-    axis = glm::normalize(axis);
-    return glm::quat(0.0f, axis.x, axis.y, axis.z);
-  }
-  const glm::vec3 x = glm::cross(from, to);
-  return glm::normalize(glm::quat(1.0f + c, x.x, x.y, x.z));
-}
-
-// The rotation about unit `axis` taking `from` onto `to` (unit vectors perpendicular to it).
-glm::quat rotation_about(const glm::vec3& axis, const glm::vec3& from, const glm::vec3& to) {
-  const float c = glm::dot(from, to);
-  if (c < -0.999999f) return glm::quat(0.0f, axis.x, axis.y, axis.z);
-  const float s = glm::dot(glm::cross(from, to), axis);
-  return glm::normalize(glm::quat(1.0f + c, s * axis.x, s * axis.y, s * axis.z));
-}
 
 glm::quat weighted(const glm::quat& q, float w) {
   if (w >= 1.0f) return q;

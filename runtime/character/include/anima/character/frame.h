@@ -7,6 +7,8 @@
 // every build, Release included: a span of the wrong size, a non-finite time, root delta or
 // pose value is returned as a FrameStatus naming the stage and the problem, and the stage writes
 // nothing. Nothing allocates; every stage is deterministic (same inputs, bit-identical outputs).
+// (Character::update integrates the root into a copy before the constraints run, so that they
+// see the root of the pose being shown; see PoseConstraint.)
 #pragma once
 
 #include <cstdint>
@@ -40,6 +42,8 @@ const char* frame_error_name(FrameError error);
 
 // The constraints stage's interface: a solver that edits the local pose after the method (IK
 // targets, foot locks, non-penetration). It must not allocate and must leave the pose finite.
+// `root` is the root the pose will be shown at: Character::update integrates the step's root
+// delta first and passes the result, so a world-space lock or obstacle maps into the pose's frame.
 class PoseConstraint {
  public:
   virtual ~PoseConstraint() = default;

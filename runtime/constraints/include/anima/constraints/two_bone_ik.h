@@ -26,7 +26,7 @@
 // - soften in (0, 1]: the target distance is eased (exponentially) once it exceeds soften times
 //   the maximum reach, so a leg approaching full extension slows instead of snapping straight;
 //   1 disables it.
-// Allocation-free, branch-light, deterministic. About 100 ns per call (docs/constraints.md).
+// Allocation-free, deterministic. Under 200 ns per call on one core (docs/constraints.md).
 #pragma once
 
 #include <span>

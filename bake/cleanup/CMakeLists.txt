@@ -1,0 +1,1 @@
+anima_add_module(anima_bake_cleanup EXPORT_NAME bake_cleanup PUBLIC_DEPS anima_bake_pack anima_constraints)
