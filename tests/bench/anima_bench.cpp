@@ -26,7 +26,9 @@
 // threads of a host worker pool (samples/embed/worker_pool.h), per character and per frame, with
 // the speed-up of 2 threads over 1 measured in the same run.
 // Group "constraints": runtime constraints (docs/constraints.md), one core, per call: the analytic
-// two-bone IK job over 1024 varied leg poses and targets.
+// two-bone IK job over 1024 varied leg poses and targets; the foot-skate cleanup and the
+// constrained pose solve (hands on hips + both feet locked: four constraints) per frame on the
+// humanoid (<packs>/humanoid.anpk) playing its walk.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -53,6 +55,8 @@
 #include "anima/core/sections.h"
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
+#include "anima/constraints/foot_cleanup.h"
+#include "anima/constraints/pose_solver.h"
 #include "anima/constraints/two_bone_ik.h"
 #include "anima/registry/registry.h"
 #include "worker_pool.h"
@@ -664,6 +668,92 @@ void suite_constraints(const Options& o, std::vector<Row>& rows) {
                  {"ns/call", "ns_per_call", 1e9 * median(times), 1}};
   if (!std::isfinite(checksum)) row.status = "absent: a non-finite result";
   rows.push_back(row);
+
+  // Per-frame constraint stages on the humanoid walk, 60 Hz, frames x characters... one character.
+  auto model = humanoid_model(o);
+  if (!model) {
+    rows.push_back(absent_row("constraints", "foot cleanup", model.error().message));
+    rows.push_back(absent_row("constraints", "pose solve, 4 constraints", model.error().message));
+    return;
+  }
+  const Skeleton& skel = model->skeleton();
+  const int walk = model->find_clip("walk");
+  if (walk < 0) {
+    rows.push_back(absent_row("constraints", "foot cleanup", "the humanoid pack has no walk"));
+    return;
+  }
+  const Clip& clip = model->clips()[walk];
+  const int frames = std::max(o.frames, 1) * 10;
+  std::vector<std::vector<Transform>> poses(frames, std::vector<Transform>(skel.joint_count()));
+  std::vector<RootState> roots(frames);
+  for (int f = 0; f < frames; ++f) {
+    const float t = f / 60.0f;
+    clip_sample(clip, t, poses[f]);
+    const RootSample r = clip_sample_root(clip, t);
+    roots[f] = {r.position, r.yaw};
+  }
+  const auto time_stage = [&](const char* name, const char* what, auto&& step) {
+    std::vector<double> per;
+    std::vector<Transform> pose(skel.joint_count());
+    double check = 0.0;
+    for (int r = 0; r < o.repeats; ++r) {
+      double spent = 0.0;
+      for (int f = 0; f < frames; ++f) {
+        std::copy(poses[f].begin(), poses[f].end(), pose.begin());
+        const auto t0 = Clock::now();
+        step(f, pose);
+        spent += std::chrono::duration<double>(Clock::now() - t0).count();
+        check += pose[1].rotation.w;
+      }
+      per.push_back(spent / frames);
+    }
+    Row rr;
+    rr.group = "constraints";
+    rr.name = name;
+    rr.text.emplace_back("what", what);
+    rr.metrics = {{"calls", "calls", double(frames), 0},
+                  {"joints", "joints", double(skel.joint_count()), 0},
+                  {"ns/call", "ns_per_call", 1e9 * median(per), 1}};
+    if (!std::isfinite(check)) rr.status = "absent: a non-finite result";
+    rows.push_back(rr);
+  };
+  auto legs = constraints::FootCleanup::find_legs(skel);
+  auto cleanup = constraints::FootCleanup::create(skel, legs ? *legs : std::vector<constraints::FootLeg>{});
+  if (!cleanup) {
+    rows.push_back(absent_row("constraints", "foot cleanup", cleanup.error().message));
+  } else {
+    const Task task;
+    time_stage("foot cleanup", "FootCleanup::apply per frame (FK + 2 legs)", [&](int f, std::span<Transform> pose) {
+      if (f == 0) cleanup->reset();
+      (void)cleanup->apply(1.0f / 60.0f, task, roots[f], pose);
+    });
+  }
+  auto solver = constraints::PoseSolver::create(skel);
+  const int hips = skel.find("Hips"), lhand = skel.find("LeftHand"), rhand = skel.find("RightHand");
+  const int lfoot = skel.find("LeftFoot"), rfoot = skel.find("RightFoot");
+  if (!solver || hips < 0 || lhand < 0 || rhand < 0 || lfoot < 0 || rfoot < 0) {
+    rows.push_back(absent_row("constraints", "pose solve, 4 constraints", "no humanoid joints"));
+    return;
+  }
+  std::array<constraints::Constraint, 4> cs{};
+  cs[0].kind = constraints::ConstraintKind::kPosition;
+  cs[0].joint = lhand;
+  cs[0].local = true;
+  cs[1] = cs[0];
+  cs[1].joint = rhand;
+  cs[2].kind = constraints::ConstraintKind::kFootLock;
+  cs[2].joint = lfoot;
+  cs[3] = cs[2];
+  cs[3].joint = rfoot;
+  std::vector<Transform> model_pose(skel.joint_count());
+  time_stage("pose solve, 4 constraints", "PoseSolver::solve, hands on hips + 2 foot locks, 6 GN iterations",
+             [&](int f, std::span<Transform> pose) {
+               fk_transforms(skel, poses[f], model_pose);
+               cs[0].target = model_pose[hips].translation + glm::vec3(0.2f, 0.05f, 0.0f);
+               cs[1].target = model_pose[hips].translation + glm::vec3(-0.2f, 0.05f, 0.0f);
+               if (f % 30 == 0) solver->reset();  // a new pair of foot anchors twice a second
+               (void)solver->solve(roots[f], pose, cs);
+             });
 }
 
 }  // namespace

@@ -1,0 +1,250 @@
+// The constrained pose solver (Eq. 8) on the authored humanoid: every kind meets its target,
+// bone lengths hold, inequalities only act when violated, bad input is refused, no allocation.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "../../alloc_counter.h"
+#include "../../test_util.h"
+#include "anima/character/frame.h"
+#include "anima/constraints/pose_solver.h"
+#include "anima/core/pack.h"
+#include "anima/core/pose.h"
+#include "anima/core/sections.h"
+
+using namespace anima;
+using namespace anima::constraints;
+
+namespace {
+
+struct Humanoid {
+  Skeleton skeleton;
+  std::vector<Clip> clips;
+};
+const Humanoid& humanoid() {
+  static Humanoid h = [] {
+    const auto dir = test::scratch_dir("constraints-solver-humanoid");
+    REQUIRE(test::run_bake("author humanoid -o " + (dir / "h.anpk").string(), dir).status == 0);
+    const auto bytes = read_file_bytes((dir / "h.anpk").string()).value();
+    auto pack = Pack::open(bytes);
+    REQUIRE(pack.ok());
+    Humanoid out{read_skeleton(*pack).value(), read_clip_set(*pack).value().clips};
+    return out;
+  }();
+  return h;
+}
+
+std::vector<Transform> walk_pose(float t) {
+  const Humanoid& h = humanoid();
+  const Clip* walk = nullptr;
+  for (const Clip& c : h.clips) {
+    if (c.name() == "walk") walk = &c;
+  }
+  REQUIRE(walk);
+  std::vector<Transform> pose(h.skeleton.joint_count());
+  clip_sample(*walk, t, pose);
+  return pose;
+}
+
+std::vector<Transform> model_of(const std::vector<Transform>& pose) {
+  std::vector<Transform> m(pose.size());
+  fk_transforms(humanoid().skeleton, pose, m);
+  return m;
+}
+
+int joint(const char* name) { return humanoid().skeleton.find(name); }
+
+void check_bones(const std::vector<Transform>& a, const std::vector<Transform>& b) {
+  const auto parents = humanoid().skeleton.parents();
+  for (size_t j = 1; j < a.size(); ++j) {
+    const float la = glm::length(a[j].translation - a[parents[j]].translation);
+    const float lb = glm::length(b[j].translation - b[parents[j]].translation);
+    CHECK(la == doctest::Approx(lb).epsilon(1e-4));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("pose solver: position and aim targets are met within 1 mm / 1 mrad; bones keep their lengths") {
+  const Skeleton& s = humanoid().skeleton;
+  auto solver = PoseSolver::create(s).value();
+  const auto mu = walk_pose(0.3f);
+  const auto m0 = model_of(mu);
+  std::vector<Constraint> cs(2);
+  // Left hand to the left hip's side (hands on hips), right forearm pointing forward-up.
+  cs[0].kind = ConstraintKind::kPosition;
+  cs[0].joint = joint("LeftHand");
+  cs[0].local = true;
+  cs[0].target = m0[joint("Hips")].translation + glm::vec3(0.2f, 0.05f, 0.0f);
+  cs[1].kind = ConstraintKind::kAim;
+  cs[1].joint = joint("RightLowerArm");
+  cs[1].offset = {-1.0f, 0.0f, 0.0f};  // the right arm's bones run along -X
+  cs[1].local = true;
+  cs[1].target = m0[joint("RightShoulder")].translation + glm::vec3(-0.3f, 0.4f, 1.5f);
+  std::vector<Transform> pose = mu;
+  REQUIRE(solver.solve({}, pose, cs));
+  CHECK(solver.reached());
+  const auto m1 = model_of(pose);
+  CHECK(glm::length(m1[cs[0].joint].translation - cs[0].target) < 1e-3f);
+  const glm::vec3 axis = glm::normalize(m1[cs[1].joint].rotation * cs[1].offset);
+  const glm::vec3 dir = glm::normalize(cs[1].target - m1[cs[1].joint].translation);
+  CHECK(std::acos(std::min(1.0f, glm::dot(axis, dir))) < 1e-3f);
+  check_bones(m0, m1);
+  // The legs, far from both constraints, move little (the metric puts the change in the arms and
+  // spine; the hips turn a little).
+  CHECK(glm::length(m1[joint("LeftFoot")].translation - m0[joint("LeftFoot")].translation) < 0.03f);
+
+  // Half weight: the hand goes halfway.
+  cs[0].weight = 0.5f;
+  cs[1].enabled = false;
+  pose = mu;
+  REQUIRE(solver.solve({}, pose, cs));
+  const glm::vec3 half = 0.5f * (m0[cs[0].joint].translation + cs[0].target);
+  CHECK(glm::length(model_of(pose)[cs[0].joint].translation - half) < 1e-3f);
+}
+
+TEST_CASE("pose solver: world targets use the root; a foot lock pins where it started") {
+  const Skeleton& s = humanoid().skeleton;
+  auto solver = PoseSolver::create(s).value();
+  std::vector<Constraint> cs(1);
+  cs[0].kind = ConstraintKind::kFootLock;
+  cs[0].joint = joint("LeftFoot");
+  RootState root{{1.0f, 2.0f}, 0.7f};
+  glm::vec3 anchor{};
+  for (int f = 0; f < 10; ++f) {
+    std::vector<Transform> pose = walk_pose(0.1f + 0.01f * f);  // the foot slides in μ
+    root.position.y += 0.005f;
+    REQUIRE(solver.solve(root, pose, cs));
+    const glm::vec3 p = quat_from_yaw(root.yaw) * model_of(pose)[cs[0].joint].translation +
+                        glm::vec3(root.position.x, 0.0f, root.position.y);
+    if (f == 0) anchor = p;
+    CHECK(glm::length(p - anchor) < 1e-3f);
+    CHECK(solver.reached());
+  }
+}
+
+TEST_CASE("pose solver: non-penetration only acts on contact and pushes the limb out") {
+  const Skeleton& s = humanoid().skeleton;
+  auto solver = PoseSolver::create(s).value();
+  const auto mu = walk_pose(0.5f);
+  const auto m0 = model_of(mu);
+  const int arm = joint("LeftLowerArm"), hand = joint("LeftHand");
+  std::vector<Constraint> cs(1);
+  cs[0].kind = ConstraintKind::kNonPenetration;
+  cs[0].joint = arm;
+  cs[0].child = hand;
+  cs[0].samples = 4;
+  cs[0].radius = 0.04f;
+  cs[0].local = true;
+  cs[0].shape.kind = ShapeKind::kCylinder;
+  SUBCASE("far away: nothing changes") {
+    cs[0].shape.a = {5.0f, 0.0f, 5.0f};
+    cs[0].shape.b = {5.0f, 2.0f, 5.0f};
+    cs[0].shape.radius = 0.15f;
+    std::vector<Transform> pose = mu;
+    REQUIRE(solver.solve({}, pose, cs));
+    CHECK(solver.active_rows() == 0);
+    for (size_t j = 0; j < pose.size(); ++j) {
+      CHECK(quat_angle_between(pose[j].rotation, mu[j].rotation) < 1e-5f);
+    }
+  }
+  SUBCASE("a punch into a pole: the fist and forearm end outside it") {
+    // A vertical pole (radius 10 cm) whose axis lies 5 cm beyond the hand along the forearm: the
+    // hand (radius 4 cm) is 9 cm deep.
+    const glm::vec3 along = glm::normalize(m0[hand].translation - m0[arm].translation);
+    const glm::vec3 axis_at = m0[hand].translation + 0.05f * glm::normalize(glm::vec3(along.x, 0.0f, along.z));
+    cs[0].shape.a = axis_at - glm::vec3(0.0f, 1.0f, 0.0f);
+    cs[0].shape.b = axis_at + glm::vec3(0.0f, 1.0f, 0.0f);
+    cs[0].shape.radius = 0.10f;
+    std::vector<Transform> pose = mu;
+    REQUIRE(solver.solve({}, pose, cs));
+    CHECK(solver.reached());
+    const auto m1 = model_of(pose);
+    for (int k = 0; k <= 8; ++k) {
+      const glm::vec3 q = m1[arm].translation + (k / 8.0f) * (m1[hand].translation - m1[arm].translation);
+      const glm::vec2 radial(q.x - axis_at.x, q.z - axis_at.z);
+      CHECK(glm::length(radial) > 0.10f + 0.04f - 2e-3f);
+    }
+    check_bones(m0, m1);
+  }
+  SUBCASE("a floor plane under the hand") {
+    cs[0].shape.kind = ShapeKind::kPlane;
+    cs[0].shape.a = m0[hand].translation + glm::vec3(0.0f, 0.1f, 0.0f);
+    cs[0].shape.b = {0.0f, 1.0f, 0.0f};
+    std::vector<Transform> pose = mu;
+    REQUIRE(solver.solve({}, pose, cs));
+    CHECK(solver.reached());
+    CHECK(model_of(pose)[hand].translation.y >= cs[0].shape.a.y + 0.04f - 1e-3f);
+  }
+}
+
+TEST_CASE("pose solver: joint limits hold a knee inside its hinge range") {
+  const Skeleton& s = humanoid().skeleton;
+  auto solver = PoseSolver::create(s).value();
+  std::vector<Transform> mu = walk_pose(0.0f);
+  const int knee = joint("LeftLowerLeg");
+  mu[knee].rotation = glm::angleAxis(-0.5f, glm::vec3(1.0f, 0.0f, 0.0f));  // bent backwards
+  std::vector<Constraint> cs(1);
+  cs[0].kind = ConstraintKind::kJointLimit;
+  cs[0].joint = knee;
+  cs[0].axis = {1.0f, 0.0f, 0.0f};
+  cs[0].min_angle = 0.0f;
+  cs[0].max_angle = 2.5f;
+  std::vector<Transform> pose = mu;
+  REQUIRE(solver.solve({}, pose, cs));
+  CHECK(solver.reached());
+  const glm::quat d = glm::conjugate(s.rest_pose()[knee].rotation) * pose[knee].rotation;
+  const float twist = 2.0f * std::atan2(d.x, d.w);
+  CHECK(twist > -2e-3f);
+  CHECK(twist < 0.1f);
+}
+
+TEST_CASE("pose solver: unreachable and bad input; four constraints allocation-free and deterministic") {
+  const Skeleton& s = humanoid().skeleton;
+  auto solver = PoseSolver::create(s).value();
+  const auto mu = walk_pose(0.2f);
+  std::vector<Constraint> cs(4);
+  cs[0].kind = ConstraintKind::kPosition;
+  cs[0].joint = joint("LeftHand");
+  cs[0].local = true;
+  cs[0].target = {10.0f, 1.0f, 0.0f};  // 9 m out of reach
+  std::vector<Transform> pose = mu;
+  REQUIRE(solver.solve({}, pose, std::span<Constraint>(cs).first(1)));
+  CHECK_FALSE(solver.reached());
+  CHECK(pose_is_finite(pose));
+
+  cs[0].target = {NAN, 0.0f, 0.0f};
+  pose = mu;
+  CHECK_FALSE(solver.solve({}, pose, std::span<Constraint>(cs).first(1)));
+  CHECK(std::memcmp(pose.data(), mu.data(), sizeof(Transform) * mu.size()) == 0);
+  cs[0].target = {0.3f, 1.0f, 0.2f};
+  cs[0].joint = 99;
+  CHECK_FALSE(solver.solve({}, pose, std::span<Constraint>(cs).first(1)));
+  cs[0].joint = joint("LeftHand");
+  CHECK_FALSE(solver.solve({}, std::span<Transform>(pose).first(5), std::span<Constraint>(cs).first(1)));
+
+  // Hands on hips, both feet locked (Fig. 8c).
+  const auto m0 = model_of(mu);
+  cs[0].target = m0[joint("Hips")].translation + glm::vec3(0.2f, 0.05f, 0.0f);
+  cs[1] = cs[0];
+  cs[1].joint = joint("RightHand");
+  cs[1].target = m0[joint("Hips")].translation + glm::vec3(-0.2f, 0.05f, 0.0f);
+  cs[2].kind = ConstraintKind::kFootLock;
+  cs[2].joint = joint("LeftFoot");
+  cs[3].kind = ConstraintKind::kFootLock;
+  cs[3].joint = joint("RightFoot");
+  std::vector<Transform> first = mu;
+  REQUIRE(solver.solve({}, first, cs));
+  CHECK(solver.reached());
+  solver.reset();
+  const long before = test::allocation_count();
+  pose = mu;
+  const bool ok = solver.solve({}, pose, cs);
+  const long after = test::allocation_count();
+  CHECK(ok);
+  CHECK(test::allocation_counter_works());
+  CHECK(after == before);
+  CHECK(std::memcmp(pose.data(), first.data(), sizeof(Transform) * mu.size()) == 0);
+}
