@@ -578,3 +578,40 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK(on_punch.at("latent").rfind("'strike-model' for humanoid", 0) == 0);
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
+
+TEST_CASE("the constraints mode shows its scenes: the cylinder punch and the planted-foot markers") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_constraints");
+  // S four times: scene 5, punching the cylinder without penetrating it.
+  const fs::path script = dir / "cylinder.txt";
+  anima::test::write_text(script, "0.1 key s tap\n0.2 key s tap\n0.3 key s tap\n0.4 key s tap\n");
+  const auto count = [&](const char* name, bool cleanup) {
+    const fs::path png = dir / (std::string(name) + ".png"), report = dir / (std::string(name) + ".txt");
+    if (!cleanup) anima::test::write_text(script, "0.1 key s tap\n0.2 key s tap\n0.3 key s tap\n0.4 key s tap\n0.5 key q tap\n");
+    const Run r = run_game(content_args() + " --headless --no-hud --mode constraints --frames 60 --width 480" +
+                               " --height 270 --input " + quote(script.string()) + " --screenshot " +
+                               quote(png.string()) + " --report " + quote(report.string()),
+                           dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK(read_report(report).at("mode") == "constraints");
+    const Image img = load_png(png);
+    REQUIRE(img.w == 480);
+    int magenta = 0, green = 0;
+    for (int y = 0; y < img.h; ++y) {
+      for (int x = 0; x < img.w; ++x) {
+        const glm::vec3 c = img.at(x, y);
+        magenta += c.x > 0.8f && c.y < 0.4f && c.z > 0.7f;  // the cylinder's wireframe
+        green += c.x < 0.4f && c.y > 0.8f && c.z < 0.45f;   // the planted feet's markers
+      }
+    }
+    return std::pair(magenta, green);
+  };
+  const auto [magenta, green] = count("with_cleanup", true);
+  CHECK(magenta > 200);
+  CHECK(green > 4);
+  // Q turns the cleanup off: the markers go, the cylinder stays.
+  const auto [magenta_off, green_off] = count("without_cleanup", false);
+  CHECK(magenta_off > 200);
+  CHECK(green_off < green);
+}

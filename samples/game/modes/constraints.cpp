@@ -1,0 +1,290 @@
+// Runtime constraints ("constraints"): the paper's Fig. 8 cases on clip output (Levine et al.
+// 2012 §6.1, docs/constraints.md). One character plays a clip through anima::Character with a
+// PoseConstraint that runs the foot-skate cleanup and then the constrained pose solver; W/S (or
+// the HUD) pick a scene, Q toggles the cleanup and E the scene's constraint:
+//   1 foot-skate cleanup on the walk (the planted feet drawn as green markers)
+//   2 hands on hips while walking (Fig. 8c)
+//   3 pointing the right forearm at a target circling the character (Fig. 8d)
+//   4 punching with the left hand holding a pole (Fig. 8b)
+//   5 punching a cylinder without penetrating it (Fig. 8a)
+// The pole, the cylinder and the target are drawn as magenta lines.
+#include <imgui.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "anima/character/character.h"
+#include "anima/constraints/foot_cleanup.h"
+#include "anima/constraints/pose_solver.h"
+#include "anima/core/pose.h"
+#include "hud.h"
+#include "mode.h"
+#include "world.h"
+
+namespace game {
+namespace {
+
+namespace ac = anima::constraints;
+
+constexpr glm::vec4 kPropColour{1.0f, 0.1f, 0.9f, 1.0f};   // magenta: the pole, cylinder, target
+constexpr glm::vec4 kLockColour{0.1f, 1.0f, 0.2f, 1.0f};   // green: planted feet
+
+// The constraints stage of the mode's character: cleanup, then the solver.
+class SceneConstraint final : public anima::PoseConstraint {
+ public:
+  std::optional<ac::FootCleanup> cleanup;
+  std::optional<ac::PoseSolver> solver;
+  std::array<ac::Constraint, 4> slots{};
+  int used = 0;
+  bool cleanup_on = true;
+
+  const char* name() const override { return "constraints mode"; }
+  void reset() override {
+    if (cleanup) cleanup->reset();
+    if (solver) solver->reset();
+  }
+  anima::FrameStatus apply(float dt, const anima::Task& task, const anima::RootState& root,
+                           std::span<anima::Transform> pose) override {
+    if (cleanup && cleanup_on) {
+      if (anima::FrameStatus s = cleanup->apply(dt, task, root, pose); !s) return s;
+    }
+    if (solver && used > 0) (void)solver->solve(root, pose, std::span(slots.data(), size_t(used)));
+    return {};
+  }
+};
+
+enum Scene { kCleanup, kHips, kPoint, kPole, kCylinder, kSceneCount };
+constexpr const char* kSceneNames[kSceneCount] = {"foot-skate cleanup", "hands on hips",
+                                                  "pointing at a target", "punch, hand on a pole",
+                                                  "punch without penetrating"};
+
+class ConstraintsMode final : public GameMode {
+ public:
+  const char* name() const override { return "constraints"; }
+  const char* keys() const override { return "W/S scene  Q cleanup on/off  E constraint on/off"; }
+
+  void init(World& w) override {
+    asset_ = w.hero().asset;
+    const anima::CharacterModel& m = *w.content().characters[size_t(asset_)].model;
+    const anima::Skeleton& s = m.skeleton();
+    model_.resize(size_t(s.joint_count()));
+    if (auto legs = ac::FootCleanup::find_legs(s)) {
+      if (auto c = ac::FootCleanup::create(s, *legs)) stage_.cleanup.emplace(std::move(c).value());
+    }
+    if (auto solver = ac::PoseSolver::create(s)) stage_.solver.emplace(std::move(solver).value());
+    hips_ = s.find("Hips");
+    lhand_ = s.find("LeftHand"), rhand_ = s.find("RightHand");
+    rforearm_ = s.find("RightLowerArm");
+    walk_ = std::max(m.find_clip("walk"), 0);
+    punch_ = m.find_clip("punch_forward");
+    if (punch_ < 0) punch_ = walk_;
+  }
+
+  void enter(World& w, const GameMode*) override { start(w, scene_); }
+
+  void update(World& w, const InputState& in, float dt) override {
+    if (in.pressed(Key::kS) || in.pressed(Key::kDown)) start(w, (scene_ + 1) % kSceneCount);
+    if (in.pressed(Key::kW) || in.pressed(Key::kUp)) start(w, (scene_ + kSceneCount - 1) % kSceneCount);
+    if (in.pressed(Key::kQ)) stage_.cleanup_on = !stage_.cleanup_on;
+    if (in.pressed(Key::kE)) constraint_on_ = !constraint_on_;
+    time_ += dt;
+    configure();
+    if (character_) (void)character_->update(dt, anima::Task{});
+  }
+
+  CameraGoal camera(World& w) override {
+    CameraGoal g;
+    const glm::vec2 p = character_ ? character_->position() : glm::vec2(0.0f);
+    g.focus = glm::vec3(p.x, 0.55f * w.content().characters[size_t(asset_)].height, p.y);
+    g.subject_height = w.content().characters[size_t(asset_)].height;
+    g.frame = reframe_;
+    reframe_ = false;
+    return g;
+  }
+
+  void build_frame(World& w, FrameBuilder& fb) override {
+    if (!character_) return;
+    const CharacterAsset& a = w.content().characters[size_t(asset_)];
+    fb.character(a, character_->model_matrices(), character_->world_matrix(),
+                 a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.8f, 0.8f, 0.85f));
+    fb.skeleton_lines(a.model->skeleton(), character_->model_matrices(), character_->world_matrix());
+    if (scene_ == kPole || scene_ == kCylinder) {
+      const float r = scene_ == kPole ? 0.03f : cylinder_radius_;
+      wire_cylinder(fb, prop_, r, 0.0f, 2.0f);
+    }
+    if (scene_ == kPoint) {
+      const glm::vec3 t = target();
+      for (int k = 0; k < 3; ++k) {
+        glm::vec3 d(0.0f);
+        d[k] = 0.12f;
+        fb.line(t - d, t + d, kPropColour);
+      }
+      wire_cylinder(fb, t - glm::vec3(0.0f, 0.08f, 0.0f), 0.08f, 0.0f, 0.16f);
+    }
+    if (stage_.cleanup && stage_.cleanup_on) {
+      for (int i = 0; i < stage_.cleanup->leg_count(); ++i) {
+        for (int k = 0; k < 2; ++k) {
+          const ac::ContactState& c = stage_.cleanup->contact(i, k);
+          if (!c.locked) continue;
+          const glm::vec3 p(c.lock.x, 0.005f, c.lock.z);
+          fb.line(p - glm::vec3(0.05f, 0, 0), p + glm::vec3(0.05f, 0, 0), kLockColour);
+          fb.line(p - glm::vec3(0, 0, 0.05f), p + glm::vec3(0, 0, 0.05f), kLockColour);
+        }
+      }
+    }
+  }
+
+  void hud_status(World&) override {
+    ImGui::Text("scene  %s", kSceneNames[scene_]);
+    ImGui::Text("constraint  %s", constraint_on_ ? "on" : "off");
+  }
+
+  void hud_panels(World& w, HudContext& hud) override {
+    ImGuiIO& io = ImGui::GetIO();
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, 10), ImGuiCond_Always, ImVec2(1, 0));
+    ImGui::SetNextWindowSize(ImVec2(300, 0), ImGuiCond_Always);
+    ImGui::SetNextWindowBgAlpha(0.0f);
+    if (!ImGui::Begin("Constraints", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize)) {
+      ImGui::End();
+      return;
+    }
+    hud.panel_background(true);
+    for (int i = 0; i < kSceneCount; ++i) {
+      if (ImGui::RadioButton(kSceneNames[i], scene_ == i)) start(w, i);
+    }
+    ImGui::Checkbox("foot-skate cleanup", &stage_.cleanup_on);
+    ImGui::Checkbox("scene constraint", &constraint_on_);
+    if (stage_.solver) {
+      ImGui::Text("solver: %d rows, %s", stage_.solver->active_rows(),
+                  stage_.solver->reached() ? "reached" : "best effort");
+    }
+    if (scene_ == kCylinder && character_) ImGui::Text("fist depth  %.1f cm", 100.0f * depth());
+    ImGui::End();
+  }
+
+ private:
+  void start(World& w, int scene) {
+    scene_ = scene;
+    const anima::CharacterModel& m = *w.content().characters[size_t(asset_)].model;
+    const int clip = scene == kPole || scene == kCylinder ? punch_ : walk_;
+    character_ = std::make_unique<anima::Character>(m, anima::make_clip_playback(m, clip));
+    character_->set_constraint(&stage_);
+    stage_.reset();
+    time_ = 0.0f;
+    reframe_ = true;
+    // Props in front of the character (it faces +Z): the pole at the left hand's side, the
+    // cylinder where the punching fist goes at full reach, 8 cm nearer.
+    const anima::Clip& c = m.clips()[size_t(clip)];
+    std::vector<anima::Transform> local(size_t(m.skeleton().joint_count()));
+    float reach = 0.6f;
+    glm::vec3 fist(0.0f, 1.3f, 0.6f), left(0.3f, 1.0f, 0.2f);
+    for (int f = 0; f < c.frame_count() && rhand_ >= 0 && lhand_ >= 0; ++f) {
+      anima::fk_transforms(m.skeleton(), c.frame(f), model_);
+      const glm::vec3 p = model_[size_t(rhand_)].translation;
+      if (f == 0) left = model_[size_t(lhand_)].translation;
+      if (p.z > reach || f == 0) reach = p.z, fist = p;
+    }
+    cylinder_radius_ = 0.15f;
+    if (scene == kCylinder) prop_ = glm::vec3(fist.x, 0.0f, fist.z + cylinder_radius_ - 0.08f);
+    if (scene == kPole) prop_ = glm::vec3(left.x + 0.1f, 0.0f, left.z + 0.25f);
+    configure();
+  }
+
+  glm::vec3 target() const {
+    const float a = 0.6f * time_;
+    const glm::vec2 p = character_ ? character_->position() : glm::vec2(0.0f);
+    return glm::vec3(p.x + 2.0f * std::sin(a), 1.6f + 0.3f * std::sin(1.7f * a), p.y + 2.0f * std::cos(a));
+  }
+
+  float depth() const {
+    if (rhand_ < 0) return 0.0f;
+    const glm::vec3 p = glm::vec3(character_->world_matrix() * character_->model_matrices()[size_t(rhand_)][3]);
+    return std::max(0.0f, cylinder_radius_ + 0.04f - glm::length(glm::vec2(p.x - prop_.x, p.z - prop_.z)));
+  }
+
+  // The solver's constraints for the scene on show.
+  void configure() {
+    stage_.used = 0;
+    if (!constraint_on_ || !stage_.solver || !character_) return;
+    auto& cs = stage_.slots;
+    cs = {};
+    switch (scene_) {
+      case kCleanup:
+        break;
+      case kHips:
+        if (hips_ < 0 || lhand_ < 0 || rhand_ < 0) break;
+        for (int side = 0; side < 2; ++side) {
+          ac::Constraint& c = cs[size_t(stage_.used++)];
+          c.kind = ac::ConstraintKind::kPosition;
+          c.joint = side == 0 ? lhand_ : rhand_;
+          c.local = true;
+          // Beside the hips (their height in the walk, about 1 m), 20 cm out, a little forward.
+          c.target = glm::vec3(side == 0 ? 0.2f : -0.2f, 1.0f, 0.03f);
+        }
+        break;
+      case kPoint:
+        if (rforearm_ < 0) break;
+        cs[0].kind = ac::ConstraintKind::kAim;
+        cs[0].joint = rforearm_;
+        cs[0].offset = {-1.0f, 0.0f, 0.0f};  // the right arm's bones run along -X
+        cs[0].target = target();
+        stage_.used = 1;
+        break;
+      case kPole:
+        if (lhand_ < 0) break;
+        cs[0].kind = ac::ConstraintKind::kPosition;
+        cs[0].joint = lhand_;
+        cs[0].target = glm::vec3(prop_.x - 0.03f, 1.05f, prop_.z);  // gripping the pole's side
+        stage_.used = 1;
+        break;
+      case kCylinder:
+        if (rforearm_ < 0 || rhand_ < 0) break;
+        cs[0].kind = ac::ConstraintKind::kNonPenetration;
+        cs[0].joint = rforearm_;
+        cs[0].child = rhand_;
+        cs[0].samples = 3;
+        cs[0].radius = 0.04f;
+        cs[0].shape.kind = ac::ShapeKind::kCylinder;
+        cs[0].shape.a = prop_;
+        cs[0].shape.b = prop_ + glm::vec3(0.0f, 2.0f, 0.0f);
+        cs[0].shape.radius = cylinder_radius_;
+        stage_.used = 1;
+        break;
+    }
+  }
+
+  static void wire_cylinder(FrameBuilder& fb, const glm::vec3& base, float r, float y0, float y1) {
+    constexpr int kSides = 16;
+    for (int i = 0; i < kSides; ++i) {
+      const float a0 = 6.2831853f * i / kSides, a1 = 6.2831853f * (i + 1) / kSides;
+      const glm::vec3 p0 = base + glm::vec3(r * std::cos(a0), 0.0f, r * std::sin(a0));
+      const glm::vec3 p1 = base + glm::vec3(r * std::cos(a1), 0.0f, r * std::sin(a1));
+      for (float y : {y0, 0.5f * (y0 + y1), y1}) {
+        fb.line(p0 + glm::vec3(0, y, 0), p1 + glm::vec3(0, y, 0), kPropColour);
+      }
+      fb.line(p0 + glm::vec3(0, y0, 0), p0 + glm::vec3(0, y1, 0), kPropColour);
+    }
+  }
+
+  int asset_ = 0;
+  int scene_ = kCleanup;
+  bool constraint_on_ = true;
+  bool reframe_ = true;
+  float time_ = 0.0f;
+  int hips_ = -1, lhand_ = -1, rhand_ = -1, rforearm_ = -1, walk_ = 0, punch_ = 0;
+  float cylinder_radius_ = 0.15f;
+  glm::vec3 prop_{0.0f};
+  SceneConstraint stage_;
+  std::unique_ptr<anima::Character> character_;
+  std::vector<anima::Transform> model_;
+};
+
+}  // namespace
+
+std::unique_ptr<GameMode> make_constraints_mode() { return std::make_unique<ConstraintsMode>(); }
+
+}  // namespace game
