@@ -248,3 +248,58 @@ TEST_CASE("pose solver: unreachable and bad input; four constraints allocation-f
   CHECK(after == before);
   CHECK(std::memcmp(pose.data(), first.data(), sizeof(Transform) * mu.size()) == 0);
 }
+
+TEST_CASE("pose solver: the punching fist stays out of the cylinder (penetration depth with and without)") {
+  // punch_forward with a 15 cm cylinder 8 cm short of the right fist's full reach, as in the game's
+  // constraints mode: the forearm (3 samples, 4 cm radius) against it every frame.
+  const Humanoid& h = humanoid();
+  const Skeleton& s = h.skeleton;
+  const Clip* punch = nullptr;
+  for (const Clip& c : h.clips) {
+    if (c.name() == "punch_forward") punch = &c;
+  }
+  REQUIRE(punch);
+  const int arm = joint("RightLowerArm"), hand = joint("RightHand");
+  glm::vec3 fist(0.0f, 0.0f, -1e9f);
+  for (int f = 0; f < punch->frame_count(); ++f) {
+    std::vector<Transform> pose(punch->frame(f).begin(), punch->frame(f).end());
+    const glm::vec3 p = model_of(pose)[hand].translation;
+    if (p.z > fist.z) fist = p;
+  }
+  std::vector<Constraint> cs(1);
+  cs[0].kind = ConstraintKind::kNonPenetration;
+  cs[0].joint = arm;
+  cs[0].child = hand;
+  cs[0].samples = 3;
+  cs[0].radius = 0.04f;
+  cs[0].local = true;
+  cs[0].shape.kind = ShapeKind::kCylinder;
+  cs[0].shape.radius = 0.15f;
+  cs[0].shape.a = glm::vec3(fist.x, 0.0f, fist.z + 0.15f - 0.08f);
+  cs[0].shape.b = cs[0].shape.a + glm::vec3(0.0f, 2.0f, 0.0f);
+  auto solver = PoseSolver::create(s).value();
+  const auto depth = [&](const std::vector<Transform>& pose) {
+    const auto m = model_of(pose);
+    float worst = 0.0f;
+    for (int k = 0; k <= 10; ++k) {
+      const glm::vec3 q = m[arm].translation + (k / 10.0f) * (m[hand].translation - m[arm].translation);
+      const float r = glm::length(glm::vec2(q.x - cs[0].shape.a.x, q.z - cs[0].shape.a.z));
+      worst = std::max(worst, 0.15f + 0.04f - r);
+    }
+    return worst;
+  };
+  float without = 0.0f, with = 0.0f;
+  int touching = 0;
+  for (int f = 0; f < punch->frame_count(); ++f) {
+    std::vector<Transform> pose(punch->frame(f).begin(), punch->frame(f).end());
+    without = std::max(without, depth(pose));
+    REQUIRE(solver.solve({}, pose, cs));
+    with = std::max(with, depth(pose));
+    touching += solver.active_rows() > 0;
+  }
+  MESSAGE("punch_forward into the cylinder: max penetration " << 100.0f * without << " cm without the constraint, "
+          << 100.0f * with << " cm with it (" << touching << " of " << punch->frame_count() << " frames in contact)");
+  CHECK(without > 0.07f);
+  CHECK(with < 0.005f);  // under 5 mm between the samples
+  CHECK(touching > 0);
+}
