@@ -28,7 +28,8 @@
 // Group "constraints": runtime constraints (docs/constraints.md), one core, per call: the analytic
 // two-bone IK job over 1024 varied leg poses and targets; the foot-skate cleanup and the
 // constrained pose solve (hands on hips + both feet locked: four constraints) per frame on the
-// humanoid (<packs>/humanoid.anpk) playing its walk.
+// humanoid (<packs>/humanoid.anpk) playing its walk. These rows time this thread's CPU time
+// (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -621,6 +622,14 @@ std::string machine_line() {
 
 // ---- Suite: runtime constraints -----------------------------------------------------------
 
+// This thread's CPU time in seconds: the constraint rows time with it, so that other processes
+// sharing the core (a loaded build machine) do not inflate them the way they inflate wall time.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 void suite_constraints(const Options& o, std::vector<Row>& rows) {
   // Two-bone IK: 1024 leg poses (hip at the origin, thigh 0.45 m, shin 0.42 m, hip swung and knee
   // bent by varied angles) with targets at 0.2-0.85 m, solved and applied round-robin.
@@ -650,13 +659,13 @@ void suite_constraints(const Options& o, std::vector<Row>& rows) {
   int reached = 0;
   for (int r = 0; r < o.repeats; ++r) {
     reached = 0;
-    const auto t0 = Clock::now();
+    const double t0 = thread_seconds();
     for (int i = 0; i < calls; ++i) {
       const constraints::TwoBoneIKResult res = constraints::solve_two_bone_ik(inputs[i & (kCases - 1)]);
       constraints::apply_two_bone_ik(res, 1, 2, pose);
       reached += res.reached;
     }
-    times.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / calls);
+    times.push_back((thread_seconds() - t0) / calls);
     checksum += pose[1].rotation.w + pose[2].rotation.x;
   }
   Row row;
@@ -700,9 +709,9 @@ void suite_constraints(const Options& o, std::vector<Row>& rows) {
       double spent = 0.0;
       for (int f = 0; f < frames; ++f) {
         std::copy(poses[f].begin(), poses[f].end(), pose.begin());
-        const auto t0 = Clock::now();
+        const double t0 = thread_seconds();
         step(f, pose);
-        spent += std::chrono::duration<double>(Clock::now() - t0).count();
+        spent += thread_seconds() - t0;
         check += pose[1].rotation.w;
       }
       per.push_back(spent / frames);
