@@ -98,6 +98,10 @@ Result<FootCleanup> FootCleanup::create(const Skeleton& skeleton, std::span<cons
     sole = std::min(sole, c.model_[l.ankle].translation.y);
     if (l.toe >= 0) sole = std::min(sole, c.model_[l.toe].translation.y);
   }
+  // A root joint on the ground just below the feet (authored rigs: "Root" at y = 0) marks the
+  // floor itself: the toe joint then sits its own height above it.
+  const float root_y = c.model_[0].translation.y;
+  if (root_y <= sole && root_y > sole - 0.1f) sole = root_y;
   for (size_t i = 0; i < legs.size(); ++i) {
     FootLeg& l = c.legs_[i];
     c.rest_lift_[i][0] = c.model_[l.ankle].translation.y - sole;

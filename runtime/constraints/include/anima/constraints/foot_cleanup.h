@@ -96,7 +96,8 @@ class FootCleanup final : public PoseConstraint {
   const FootLeg& leg(int i) const { return legs_[i]; }
   // Contact point state: point 0 is the ankle, 1 the toe.
   const ContactState& contact(int leg, int point) const { return state_[leg][point]; }
-  // Rest-pose height of a contact point above the sole (the rest pose's lowest joint).
+  // Rest-pose height of a contact point above the sole: the rest pose's lowest contact point, or
+  // a root joint on the ground up to 10 cm below it.
   float rest_lift(int leg, int point) const { return rest_lift_[leg][point]; }
   // Whether the last apply's leg IK met its target (true when the leg was not constrained).
   bool reached(int leg) const { return reached_[leg]; }
