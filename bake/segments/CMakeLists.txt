@@ -1,0 +1,2 @@
+anima_add_module(anima_bake_segments EXPORT_NAME bake_segments
+  PUBLIC_DEPS anima_bake_pack anima_segments)

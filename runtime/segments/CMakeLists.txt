@@ -1,0 +1,1 @@
+anima_add_module(anima_segments EXPORT_NAME segments PUBLIC_DEPS anima_core)
