@@ -64,6 +64,7 @@ file(GLOB ANIMA_GAME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_executable(anima-game ${ANIMA_GAME_SOURCES})
 add_dependencies(anima-game anima_game_shaders)
 target_include_directories(anima-game PRIVATE ${ANIMA_SPIRV_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(anima-game PRIVATE anima_bake_segments)  # path_follow: the default walk database
 target_link_libraries(anima-game PRIVATE anima_runtime anima_imgui_backends PkgConfig::STB
                                          Vulkan::Vulkan glfw X11::X11 X11::Xext)
 anima_warnings(anima-game)

@@ -153,6 +153,31 @@ void transform_points(const GroundTransform& m, const float* in, int count, floa
   }
 }
 
+// best[p] = min over live i of c[i] + sum_k A[k][i] B[k][p] (first i on ties), p < np. The
+// width is a template parameter for the common four-point target (12 floats), so that the p loop
+// vectorizes with the k sum unrolled; kK = 0 takes the width at run time.
+template <int kK>
+void min_plus(const float* A, const float* c, const float* B, int P, int nl, int np, float* __restrict best,
+              int32_t* __restrict arg, float* __restrict acc, int width = kK) {
+  const int K = kK > 0 ? kK : width;
+  for (int i = 0; i < nl; ++i) {
+    const float ci = c[i];
+    for (int p = 0; p < np; ++p) acc[p] = ci;
+    for (int k = 0; k < K; ++k) {
+      const float a = A[size_t(k) * P + i];
+      const float* __restrict b = B + size_t(k) * P;
+      for (int p = 0; p < np; ++p) acc[p] += a * b[p];
+    }
+    for (int p = 0; p < np; ++p) {
+      // Branch-free so that it vectorizes: mask all ones where v is strictly better.
+      const float v = acc[p], o = best[p];
+      const int32_t m = -int32_t(v < o);
+      best[p] = std::min(o, v);
+      arg[p] = (arg[p] & ~m) | (i & m);
+    }
+  }
+}
+
 }  // namespace
 
 Result<Interpretation> interpret(const Interpreter& in, std::span<const float> input, int frames,
@@ -184,7 +209,7 @@ Result<Interpretation> interpret(const Interpreter& in, std::span<const float> i
   // The loop over p runs innermost and vectorizes; r ascending with a strict < keeps the first
   // of equal candidates, as the paper's forward pushes in order of t then r would.
   const size_t Pn = static_cast<size_t>(P);
-  std::vector<float> A(K * Pn), c(Pn), B(K * Pn), bb(Pn), best(Pn);
+  std::vector<float> A(K * Pn), c(Pn), B(K * Pn), bb(Pn), best(Pn), acc(Pn);
   std::vector<int32_t> arg(Pn), live(Pn);
   const int cp = in.control_points();
   for (int t = in.min_duration(); t + in.min_duration() <= T; ++t) {
@@ -227,20 +252,10 @@ Result<Interpretation> interpret(const Interpreter& in, std::span<const float> i
       best[size_t(p)] = kInf;
       arg[size_t(p)] = 0;
     }
-    for (int i = 0; i < nl; ++i) {
-      float* __restrict bp = best.data();
-      int32_t* __restrict ap = arg.data();
-      const float ci = c[size_t(i)];
-      float ak[3 * kMaxPoints];
-      for (int k = 0; k < K; ++k) ak[k] = A[size_t(k) * P + i];
-      const float* __restrict Bk = B.data();
-      for (int p = 0; p < np; ++p) {
-        float v = ci;
-        for (int k = 0; k < K; ++k) v += ak[k] * Bk[size_t(k) * P + p];
-        const bool better = v < bp[p];
-        bp[p] = better ? v : bp[p];
-        ap[p] = better ? i : ap[p];
-      }
+    if (K == 12) {
+      min_plus<12>(A.data(), c.data(), B.data(), P, nl, np, best.data(), arg.data(), acc.data());
+    } else {
+      min_plus<0>(A.data(), c.data(), B.data(), P, nl, np, best.data(), arg.data(), acc.data(), K);
     }
     const float* Dt = &D[size_t(t) * P];
     for (int p = 0; p < np; ++p) {

@@ -114,7 +114,8 @@ void StreamingInterpreter::filter_live(int upto) {
       for (;;) {
         const Cell& c = cells_[row(t) * P_ + size_t(p)];
         if (c.back_time == frontier_time_) {
-          ok = c.back_pair == frontier_pair_ || (frontier_pair_ < 0 && c.back_pair < 0);
+          // back_pair -1: it was extended from the frontier itself after the frontier moved there.
+          ok = c.back_pair < 0 || c.back_pair == frontier_pair_;
           break;
         }
         if (c.back_time < frontier_time_ || c.back_pair < 0) break;
@@ -156,7 +157,6 @@ int StreamingInterpreter::push(std::span<const float> frame) {
     if (u == frontier_time_) {
       const float c = frontier_pair_ < 0 ? 0.0f : kw * continuity(frontier_tail_.data(), head, in_->target_points());
       best = {dist + c, u, -1};
-      if (frontier_pair_ >= 0) best.back_pair = -1;
       ++evaluations_;
     } else {
       const int32_t* l = &live_[row(u) * o_.max_live];

@@ -21,7 +21,7 @@ namespace anima::segments {
 struct StreamOptions {
   SolveOptions solve;
   int lag = 0;        // frames at the interpreter's rate; 0: 2 * the longest duration
-  int max_live = 48;  // predecessors expanded per row
+  int max_live = 16;  // predecessors expanded per row
   int queue = 256;    // committed placements held until pop()
 };
 
