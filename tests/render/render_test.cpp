@@ -578,3 +578,32 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK(on_punch.at("latent").rfind("'strike-model' for humanoid", 0) == 0);
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
+
+TEST_CASE("path following: the character walks the drawn path, interpreted live by segments") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_path_follow");
+  const fs::path png = dir / "path_follow.png", report = dir / "report.txt";
+  // 10 s: the auto pen has drawn 12 m of S curve; the character trails it by about 3 s.
+  const Run r = run_game(content_args() + " --headless --mode path_follow --no-hud --frames 600 --width 480 " +
+                             "--height 270 --screenshot " + quote(png.string()) + " --report " +
+                             quote(report.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(read_report(report).at("mode") == "path_follow");
+  const Image img = load_png(png);
+  REQUIRE(img.w == 480);
+  // The path's yellow trail, and the character (its blue-white tint) at the centre of the view,
+  // where the camera follows it: ground and props are grey, white, red or brown there.
+  int trail = 0, body = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      trail += c.x > 0.8f && c.y > 0.6f && c.z < 0.4f;
+      if (y > img.h * 45 / 100 && std::abs(x - img.w / 2) < img.w / 5) body += c.z > c.x + 0.35f;
+    }
+  }
+  MESSAGE("trail " << trail << ", body " << body);
+  CHECK(trail > 60);  // 26 after 1 s, 166 after 10 s
+  CHECK(body > 100);  // 21 before the first segment is committed, 283 after 10 s
+}

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 namespace anima::segments {
@@ -185,49 +186,70 @@ Result<Interpretation> interpret(const Interpreter& in, std::span<const float> i
   if (auto ok = check_input(in, input, frames); !ok) return ok.error();
   const int T = frames - 1, P = in.pair_count(), K = in.target_points() * 3;
   const size_t cells = size_t(T + 1) * P;
-  std::vector<float> D(cells, kInf), H(cells * K, 0.0f), tails(cells * K, 0.0f), Q(cells, kInf);
-  std::vector<int32_t> back(cells, -1);
-  // Caches of Eq. 1, 2 and the placed heads / tails, by window start (Section 4 impl. note).
-  for (int t0 = 0; t0 + in.min_duration() <= T; ++t0) {
-    for (int p = 0, e = in.group_begin(T - t0 + 1); p < e; ++p) {
-      GroundTransform m;
-      D[size_t(t0) * P + p] = in.window(p, input.data(), t0, &m);
-      float h[3 * kMaxPoints];
-      transform_points(m, in.head(p), in.target_points(), h);
-      for (int k = 0; k < K; ++k) H[(size_t(t0) * K + k) * P + p] = h[k];
-      transform_points(m, in.tail(p), in.target_points(),
-                       &tails[(size_t(t0 + in.pair_duration(p)) * P + p) * K]);
-    }
-  }
+  // Q and backpointers over (end time, pair); back is only read where Q is finite.
+  std::vector<float> Q(cells, kInf);
+  std::unique_ptr<int32_t[]> back(new int32_t[cells]);
+  // Placed tails by end time, in a ring of max_duration + 1 rows: the row of end time t is
+  // written by windows starting before t and read when t is expanded (Section 4 impl. note:
+  // D, M and the placed head / tail depend only on (pair, start), so each is computed once).
+  const int ring = in.max_duration() + 1;
+  const size_t Pn = static_cast<size_t>(P);
+  std::unique_ptr<float[]> tails(new float[size_t(ring) * Pn * K]);
+  std::vector<float> A(K * Pn), c(Pn), B(K * Pn), bb(Pn), best(Pn), acc(Pn), Dt(Pn);
+  std::vector<int32_t> arg(Pn), live(Pn);
   Interpretation r;
   r.rate = in.rate();
-  for (int p = 0, e = in.group_begin(T + 1); p < e; ++p) Q[size_t(in.pair_duration(p)) * P + p] = D[size_t(p)];
   const float kw = o.continuity_weight;
+  const int cp = in.control_points();
   // Expansion at time t (Eq. 8), arranged as a min-plus product: for every pair p starting at t,
   // min over live cells r of Q_r + k |tail_r - head_p|^2 = Q_r + k|a_r|^2 - 2k a_r.b_p + k|b_p|^2,
   // with a and b taken relative to the input's centre at t (so the expansion loses no precision).
   // The loop over p runs innermost and vectorizes; r ascending with a strict < keeps the first
-  // of equal candidates, as the paper's forward pushes in order of t then r would.
-  const size_t Pn = static_cast<size_t>(P);
-  std::vector<float> A(K * Pn), c(Pn), B(K * Pn), bb(Pn), best(Pn), acc(Pn);
-  std::vector<int32_t> arg(Pn), live(Pn);
-  const int cp = in.control_points();
-  for (int t = in.min_duration(); t + in.min_duration() <= T; ++t) {
+  // of equal candidates, as the paper's forward pushes in order of t then r would. t = 0 is the
+  // base case (Eq. 7).
+  for (int t = 0; t + in.min_duration() <= T; ++t) {
     const float* row = &Q[size_t(t) * P];
-    float lowest = kInf;
-    for (int p = 0; p < P; ++p) lowest = std::min(lowest, row[p]);
-    if (!(lowest < kInf)) continue;
+    float lowest = t == 0 ? 0.0f : kInf;
+    for (int p = 0; p < P && t > 0; ++p) lowest = std::min(lowest, row[p]);
+    if (!(lowest < kInf)) continue;  // nothing ends here: no window starting here is needed
     const float limit = o.beam_width > 0.0f ? lowest + o.beam_width : kInf;
     float ref[3] = {0.0f, 0.0f, 0.0f};
     for (int k = 0; k < cp; ++k) {
       ref[0] += input[size_t((t * cp + k) * 3)] / float(cp);
       ref[2] += input[size_t((t * cp + k) * 3 + 2)] / float(cp);
     }
+    const int np = in.group_begin(T - t + 1);  // pairs that fit before the end
+    // Windows starting at t: D, the placed head (into B, centred) and tail (into the ring).
+    for (int p = 0; p < np; ++p) {
+      GroundTransform m;
+      Dt[size_t(p)] = in.window(p, input.data(), t, &m);
+      float h[3 * kMaxPoints];
+      transform_points(m, in.head(p), in.target_points(), h);
+      float b2 = 0.0f;
+      for (int k = 0; k < K; ++k) {
+        const float v = h[k] - ref[k % 3];
+        B[size_t(k) * P + p] = v;
+        b2 += v * v;
+      }
+      bb[size_t(p)] = kw * b2;
+      best[size_t(p)] = kInf;
+      arg[size_t(p)] = 0;
+      const int end = t + in.pair_duration(p);
+      transform_points(m, in.tail(p), in.target_points(), &tails[(size_t(end % ring) * P + p) * K]);
+    }
+    if (t == 0) {
+      for (int p = 0; p < np; ++p) {
+        const size_t at = size_t(in.pair_duration(p)) * P + p;
+        Q[at] = Dt[size_t(p)];
+        back[at] = -1;
+      }
+      continue;
+    }
     int nl = 0;
     for (int rp = 0; rp < P; ++rp) {
       const float q = row[rp];
       if (!(q < kInf) || !(q <= limit)) continue;
-      const float* tl = &tails[(size_t(t) * P + rp) * K];
+      const float* tl = &tails[(size_t(t % ring) * P + rp) * K];
       float aa = 0.0f;
       for (int k = 0; k < K; ++k) {
         const float v = tl[k] - ref[k % 3];
@@ -238,28 +260,14 @@ Result<Interpretation> interpret(const Interpreter& in, std::span<const float> i
       live[size_t(nl++)] = rp;
     }
     r.expanded += uint64_t(nl);
-    const int np = in.group_begin(T - t + 1);  // pairs that fit before the end
     r.evaluations += uint64_t(nl) * uint64_t(np);
-    const float* Ht = &H[size_t(t) * K * P];
-    for (int p = 0; p < np; ++p) {
-      float b2 = 0.0f;
-      for (int k = 0; k < K; ++k) {
-        const float v = Ht[size_t(k) * P + p] - ref[k % 3];
-        B[size_t(k) * P + p] = v;
-        b2 += v * v;
-      }
-      bb[size_t(p)] = kw * b2;
-      best[size_t(p)] = kInf;
-      arg[size_t(p)] = 0;
-    }
     if (K == 12) {
       min_plus<12>(A.data(), c.data(), B.data(), P, nl, np, best.data(), arg.data(), acc.data());
     } else {
       min_plus<0>(A.data(), c.data(), B.data(), P, nl, np, best.data(), arg.data(), acc.data(), K);
     }
-    const float* Dt = &D[size_t(t) * P];
     for (int p = 0; p < np; ++p) {
-      const float z = best[size_t(p)] + bb[size_t(p)] + Dt[p];
+      const float z = best[size_t(p)] + bb[size_t(p)] + Dt[size_t(p)];
       const size_t at = size_t(t + in.pair_duration(p)) * P + p;
       if (z < Q[at]) {
         Q[at] = z;
