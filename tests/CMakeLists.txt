@@ -69,7 +69,7 @@ if(NOT REALDATA_TESTS)
   message(FATAL_ERROR "tests/realdata/ holds no test sources")
 endif()
 anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS}
-  LIBS anima_bake_import anima_bake_latent)
+  LIBS anima_bake_import anima_bake_latent anima_bake_segments)
 # The skip rule itself, on the realdata suite with a motion data folder that does not exist:
 # with CI=true the case fails, without CI it exits 0 printing ANIMA-SKIP (ctest's skip).
 add_test(NAME "harness: a missing motiondata folder skips locally and fails with CI=true"
