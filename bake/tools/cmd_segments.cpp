@@ -1,6 +1,6 @@
 // anima-bake segments (--walk FILE... | --dance LEADER FOLLOWER...) -o DB.anpk [--scale S]
 //   [--trim N] [--rate HZ] [--threshold T] [--segments N] [--mirror] [--cuts CUTS.csv]
-//   [--tempo BPM:OFFSET]... [--separation M]
+//   [--tempo BPM:OFFSET]... [--separation M] [--demo CLIP...]
 // Builds a segment database (docs/segments.md): walks are cut at footplants (or at the frames a
 // cut list gives), dances every two beats (tempo given per pair or detected); instances are
 // clustered with complete linkage; the pack holds SKEL, CLIP (the source clips) and SEGD, all
@@ -26,7 +26,7 @@ namespace {
 namespace bs = bake::segments;
 
 struct SegmentsArgs {
-  std::vector<std::string> walk, dance, tempos;
+  std::vector<std::string> walk, dance, tempos, demo;
   std::string output, cuts;
   float scale = 1.0f, rate = 30.0f, threshold = 0.0f, separation = 0.2f;
   int trim = 0, segments = 0;
@@ -155,7 +155,13 @@ void run_segments(const SegmentsArgs& a) {
     built = bs::build_dance_database(leader, skeleton, std::move(ex), name, o);
   }
   if (!built) return fail(cmd, built.error().message);
-  auto bytes = bs::database_pack(skeleton, *built);
+  std::vector<Clip> demo;
+  for (const std::string& f : a.demo) {
+    auto asset = load(f, a);
+    if (!asset) return fail(cmd, asset.error().message);
+    demo.push_back(std::move(asset->clips[0]));
+  }
+  auto bytes = bs::database_pack(skeleton, *built, &demo);
   if (!bytes) return fail(cmd, bytes.error().message);
   if (auto ok = bake::write_file_atomic(a.output, *bytes); !ok) return fail(cmd, ok.error().message);
   for (const std::string& n : built->notes) std::printf("  %s\n", n.c_str());
@@ -179,6 +185,7 @@ void register_segments(CLI::App& app) {
   c->add_flag("--mirror", args->mirror, "Add every example mirrored left/right");
   c->add_option("--cuts", args->cuts, "Explicit cuts: lines 'name,frame,frame,...' (name = file stem)");
   c->add_option("--tempo", args->tempos, "Per dance pair BPM:OFFSET (default: detected from the motion)");
+  c->add_option("--demo", args->demo, "Control clips stored beside the database (CLIP NAME_demo), e.g. a held-out leader for the game's dance mode");
   c->add_option("--separation", args->separation, "Walk control: normalised hip separation in metres (default 0.2)");
   c->callback([args] { run_segments(*args); });
 }

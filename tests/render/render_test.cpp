@@ -607,3 +607,41 @@ TEST_CASE("path following: the character walks the drawn path, interpreted live 
   CHECK(trail > 60);  // 26 after 1 s, 166 after 10 s
   CHECK(body > 100);  // 21 before the first segment is committed, 283 after 10 s
 }
+
+TEST_CASE("dance partner: a CMU salsa leader plays and the synthetic follower dances with it") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  ANIMA_REQUIRE_MOTIONDATA(data);
+  const fs::path dir = anima::test::scratch_dir("render_dance");
+  const std::string p = data + "/pairs/salsa_";
+  const fs::path pack = dir / "salsa.anpk";
+  const auto bake = anima::test::run_bake(
+      "segments --dance " + p + "01_leader_cmu60.bvh " + p + "01_follower_cmu61.bvh " + p +
+          "02_leader_cmu60.bvh " + p + "02_follower_cmu61.bvh --scale 1.4 --mirror --demo " + p +
+          "04_leader_cmu60.bvh -o " + pack.string(),
+      dir);
+  REQUIRE_MESSAGE(bake.status == 0, bake.err);
+  auto count = [&](const std::string& packs, const std::string& name) {
+    const fs::path png = dir / (name + ".png");
+    const Run r = run_game(packs + " --headless --mode dance --no-hud --frames 200 --width 480 --height 270 "
+                                   "--screenshot " + quote(png.string()),
+                           dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    const Image img = load_png(png);
+    // The two dancers' tints near the centre of the view: warm (leader) and cool (follower).
+    int warm = 0, cool = 0;
+    for (int y = img.h * 3 / 10; y < img.h * 9 / 10; ++y) {
+      for (int x = img.w / 4; x < img.w * 3 / 4; ++x) {
+        const glm::vec3 c = img.at(x, y);
+        warm += c.x > c.z + 0.3f && c.y > 0.3f;  // gold: not the red targets (little green)
+        cool += c.z > c.x + 0.35f;
+      }
+    }
+    MESSAGE(name << ": warm " << warm << ", cool " << cool);
+    return std::pair<int, int>{warm, cool};
+  };
+  const auto with = count(content_args() + " --pack " + quote(pack.string()), "dance");
+  const auto without = count(content_args(), "no_database");
+  CHECK(with.first > without.first + 100);   // measured 178 against 27
+  CHECK(with.second > without.second + 300);  // measured 751 against 142
+}

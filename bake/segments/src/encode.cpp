@@ -29,12 +29,22 @@ std::vector<std::byte> encode_segment_database(const as::SegmentDatabase& db) {
   return w.take();
 }
 
-Result<std::vector<std::byte>> database_pack(const Skeleton& skeleton, const BuiltDatabase& b) {
+Result<std::vector<std::byte>> database_pack(const Skeleton& skeleton, const BuiltDatabase& b,
+                                             const std::vector<Clip>* demo) {
   if (auto ok = as::check_segment_database(b.db); !ok) return ok.error();
   PackWriter pw;
   const std::string& name = b.db.clip_set;
   if (auto ok = pw.add_skeleton(name, skeleton); !ok) return ok.error();
   if (auto ok = pw.add_clip_set(b.clips); !ok) return ok.error();
+  if (demo && !demo->empty()) {
+    ClipSet d{name + "_demo", name, *demo};
+    for (const Clip& c : d.clips) {
+      if (c.joint_count() != skeleton.joint_count()) {
+        return make_error("segments: demo clip '" + c.name() + "' animates another skeleton");
+      }
+    }
+    if (auto ok = pw.add_clip_set(d); !ok) return ok.error();
+  }
   if (auto ok = pw.add_section(as::kSectionSegments, as::kSegmentsSectionVersion, name,
                                encode_segment_database(b.db));
       !ok) {

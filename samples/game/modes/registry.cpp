@@ -9,7 +9,8 @@
 #define GAME_MODES(X) \
   X(free_roam)        \
   X(viewer)           \
-  X(path_follow)
+  X(path_follow)      \
+  X(dance)
 
 namespace game {
 

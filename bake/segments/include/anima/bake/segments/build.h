@@ -115,8 +115,11 @@ std::vector<float> leader_control(const Skeleton& skeleton, const Clip& clip);
 Clip prepare_clip(const Clip& clip, float rate, int trim = 0);
 
 std::vector<std::byte> encode_segment_database(const as::SegmentDatabase& db);
-// SKEL `name` (the skeleton), CLIP `name` (the source clips) and SEGD `name`.
-Result<std::vector<std::byte>> database_pack(const Skeleton& skeleton, const BuiltDatabase& built);
+// SKEL `name` (the skeleton), CLIP `name` (the source clips) and SEGD `name`; with `demo`, also
+// CLIP `name_demo` (control clips to try the database on, e.g. a held-out dance leader for the
+// game's dance mode; they must animate a skeleton with the same joint count).
+Result<std::vector<std::byte>> database_pack(const Skeleton& skeleton, const BuiltDatabase& built,
+                                             const std::vector<Clip>* demo = nullptr);
 
 }  // namespace anima::bake::segments
 
