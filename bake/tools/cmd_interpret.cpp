@@ -47,8 +47,6 @@ std::string trim_ws(const std::string& s) {
   return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
 }
 
-}  // namespace
-
 // PATH.csv: "t,x,z" then rows of seconds and metres, t strictly increasing. Resampled to `rate`.
 Result<std::vector<float>> read_path_csv(const std::string& path, float rate) {
   std::ifstream in(path);
@@ -100,8 +98,6 @@ Result<std::vector<float>> read_path_csv(const std::string& path, float rate) {
   }
   return out;
 }
-
-namespace {
 
 void run_interpret(const InterpretArgs& a) {
   const char* cmd = "interpret";
