@@ -6,6 +6,7 @@
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
 #   pipeline  the content manifest and `anima-bake build`                  -> pack
 #   cleanup   foot-skate cleanup of a pack's clips (`anima-bake cleanup`)  -> pack, runtime constraints
+#   segments  segment databases: cuts, beats, clustering, SEGD encoder     -> pack, runtime segments
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -18,8 +19,9 @@ add_subdirectory(preview)
 add_subdirectory(latent)
 add_subdirectory(pipeline)
 add_subdirectory(cleanup)
+add_subdirectory(segments)
 anima_add_umbrella(anima_bake EXPORT_NAME bake
-  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_cleanup)
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_cleanup anima_bake_segments)
 
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})

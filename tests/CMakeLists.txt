@@ -53,6 +53,7 @@ anima_add_module_tests(runtime latent LIBS anima_latent)
 anima_add_module_tests(runtime character LIBS anima_character TOOLS anima-bake)
 anima_add_module_tests(runtime registry LIBS anima_registry)
 anima_add_module_tests(runtime constraints LIBS anima_constraints anima_bake_import TOOLS anima-bake)
+anima_add_module_tests(runtime segments LIBS anima_segments)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
@@ -60,6 +61,7 @@ anima_add_module_tests(bake preview LIBS anima_bake_preview)
 anima_add_module_tests(bake latent LIBS anima_bake_latent anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(bake cleanup LIBS anima_bake_cleanup TOOLS anima-bake)
+anima_add_module_tests(bake segments LIBS anima_bake_segments anima_bake_import anima_registry TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
 # The realdata suite is always registered, whether or not ../shared/motiondata exists: without
@@ -69,7 +71,7 @@ if(NOT REALDATA_TESTS)
   message(FATAL_ERROR "tests/realdata/ holds no test sources")
 endif()
 anima_add_test_suite(anima_realdata_tests LABELS realdata SOURCES ${REALDATA_TESTS}
-  LIBS anima_bake_import anima_bake_latent)
+  LIBS anima_bake_import anima_bake_latent anima_bake_segments)
 # The skip rule itself, on the realdata suite with a motion data folder that does not exist:
 # with CI=true the case fails, without CI it exits 0 printing ANIMA-SKIP (ctest's skip).
 add_test(NAME "harness: a missing motiondata folder skips locally and fails with CI=true"

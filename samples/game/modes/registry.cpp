@@ -9,7 +9,9 @@
 #define GAME_MODES(X) \
   X(free_roam)        \
   X(viewer)           \
-  X(constraints)
+  X(constraints)      \
+  X(path_follow)      \
+  X(dance)
 
 namespace game {
 
