@@ -5,9 +5,12 @@
 #   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
 #   character  frame stages, tasks, motion methods, characters, batch update -> core
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
+#   planner    grasp-based walk/climb/swing/crawl planner (Kalisiak 1999)       -> core
 add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
 add_subdirectory(registry)
+add_subdirectory(planner)
 anima_add_umbrella(anima_runtime EXPORT_NAME runtime
   MODULES anima_core anima_latent anima_character anima_registry)
+target_link_libraries(anima_runtime INTERFACE anima_planner)

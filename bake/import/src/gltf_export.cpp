@@ -108,6 +108,20 @@ std::vector<Transform> baked_frames(const Clip& clip) {
 
 Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
                          const std::vector<Clip>& clips, const SkinnedMesh* mesh) {
+  return export_gltf(path, skeleton, clips, mesh, {});
+}
+
+Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
+                         const std::vector<Clip>& clips, const SkinnedMesh* mesh,
+                         const std::vector<GltfStaticMesh>& statics) {
+  for (const GltfStaticMesh& sm : statics) {
+    if (sm.positions.empty() || sm.normals.size() != sm.positions.size() || sm.indices.size() % 3) {
+      return make_error(path + ": static mesh '" + sm.name + "' needs positions, one normal each and whole triangles");
+    }
+    for (uint32_t i : sm.indices) {
+      if (i >= sm.positions.size()) return make_error(path + ": static mesh '" + sm.name + "' has an index past its vertices");
+    }
+  }
   const int n = skeleton.joint_count();
   if (n == 0) return make_error(path + ": cannot export an empty skeleton");
   const std::string ext = lower_extension(path);
@@ -203,6 +217,32 @@ Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
     mesh_node.skin = 0;
     m.nodes.push_back(std::move(mesh_node));
     scene.nodes.push_back(n);
+  }
+  for (const GltfStaticMesh& sm : statics) {
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes["POSITION"] = b.add_floats(sm.positions, TINYGLTF_TYPE_VEC3, true, true);
+    prim.attributes["NORMAL"] = b.add_floats(sm.normals, TINYGLTF_TYPE_VEC3, true, false);
+    const int iv = b.add_view(sm.indices.data(), sm.indices.size() * sizeof(uint32_t),
+                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0);
+    prim.indices = b.add_accessor(iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                                  sm.indices.size());
+    tinygltf::Material material;
+    material.name = sm.name;
+    material.pbrMetallicRoughness.baseColorFactor = {sm.color.x, sm.color.y, sm.color.z, 1.0};
+    material.pbrMetallicRoughness.metallicFactor = 0.0;
+    material.pbrMetallicRoughness.roughnessFactor = 0.9;
+    prim.material = static_cast<int>(m.materials.size());
+    m.materials.push_back(std::move(material));
+    tinygltf::Mesh gm;
+    gm.name = sm.name;
+    gm.primitives.push_back(std::move(prim));
+    tinygltf::Node node;
+    node.name = sm.name;
+    node.mesh = static_cast<int>(m.meshes.size());
+    m.meshes.push_back(std::move(gm));
+    scene.nodes.push_back(static_cast<int>(m.nodes.size()));
+    m.nodes.push_back(std::move(node));
   }
   m.scenes.push_back(std::move(scene));
   m.defaultScene = 0;

@@ -94,6 +94,19 @@ Result<ImportedAsset> import_file(const std::string& path, const ImportOptions& 
 Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
                          const std::vector<Clip>& clips, const SkinnedMesh* mesh = nullptr);
 
+// A static (unskinned) triangle mesh that export_gltf writes as its own node beside the character,
+// with one plain material of `color` (the planner's obstacles and grasp markers).
+struct GltfStaticMesh {
+  std::string name;
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;  // one per position
+  std::vector<uint32_t> indices;   // triangles
+  glm::vec3 color{0.6f};
+};
+Result<void> export_gltf(const std::string& path, const Skeleton& skeleton,
+                         const std::vector<Clip>& clips, const SkinnedMesh* mesh,
+                         const std::vector<GltfStaticMesh>& statics);
+
 // The pack `anima-bake import` writes: a SKEL section, a CLIP section (when there are clips), a
 // MESH section (when there is a mesh) and, given `roles`, a ROLE section (its clips must be the
 // asset's), all named `name` (1 to pack_format::kMaxSectionName bytes).

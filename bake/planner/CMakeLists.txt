@@ -1,0 +1,2 @@
+anima_add_module(anima_bake_planner EXPORT_NAME bake_planner PUBLIC_DEPS anima_planner anima_core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,1 @@
+anima_add_module(anima_planner EXPORT_NAME planner PUBLIC_DEPS anima_core)

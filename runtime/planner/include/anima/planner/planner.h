@@ -1,0 +1,211 @@
+// Grasp-based motion planner after Kalisiak (1999): a planar 10-link figure walks, climbs, swings
+// and crawls through a 2D world of polygons and grasp points (docs/planner.md).
+//
+// Conventions: metres, y up, the figure faces +x when `facing` is +1. The thesis's figure (3.2
+// units tall) is scaled by Params::figure_scale so that it stands as tall as the default humanoid
+// (1.75 m). Angles are radians in the API; the comfort heuristics use degrees as printed.
+//
+// plan() takes a Scenario (no file I/O here; bake/planner reads the JSON), is seeded and
+// deterministic (one xorshift stream, no clocks except the time budget), and can run on a worker
+// thread: it reports progress through a callback and stops when the cancel flag is set.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "anima/core/result.h"
+
+namespace anima::planner {
+
+// ---------------------------------------------------------------------------------------------
+// The figure: 10 links, 9 joints, 12-D configuration.
+// ---------------------------------------------------------------------------------------------
+
+// Links (thesis numbering minus one): head, trunk, upper arm A, forearm A, upper arm B,
+// forearm B, thigh A, shin A, thigh B, shin B.
+enum Link : int { kHead, kTrunk, kUpperArmA, kForearmA, kUpperArmB, kForearmB, kThighA, kShinA,
+                  kThighB, kShinB, kLinkCount };
+// Joints (thesis joint k is index k-1): neck, shoulder A/B, elbow A/B, hip A/B, knee A/B.
+enum Joint : int { kNeck, kShoulderA, kShoulderB, kElbowA, kElbowB, kHipA, kHipB, kKneeA, kKneeB,
+                   kJointCount };
+// Extremities, the only points that grasp.
+enum Limb : int { kHandA, kHandB, kFootA, kFootB, kLimbCount };
+// The figure's named points.
+enum Point : int { kPelvis, kNeckPt, kHeadTop, kElbowAPt, kHandAPt, kElbowBPt, kHandBPt, kKneeAPt,
+                   kFootAPt, kKneeBPt, kFootBPt, kPointCount };
+
+inline constexpr int kDof = 12;
+inline bool is_hand(int limb) { return limb == kHandA || limb == kHandB; }
+inline int sibling(int limb) { return limb ^ 1; }
+
+// Canonical configuration: q = (pelvis x, pelvis y, trunk angle, θ1..θ9). The trunk angle is the
+// world direction of the hip->neck vector (π/2 upright); joint angles follow the thesis: each is
+// the counter-clockwise rotation of link b from the extension of link a, mirrored when facing -x
+// (the neck angle is the forward tilt of the head). The planner moves the root to a grasping
+// extremity (Figure::root_frame / from_root_frame); this struct is what it stores.
+struct Pose {
+  std::array<float, kDof> q{};
+  int facing = 1;  // +1 faces +x, -1 faces -x (mirror turn-around)
+};
+
+struct FigureModel {
+  std::array<float, kLinkCount> length{};            // metres
+  std::array<float, kLinkCount> mass{};              // fractions, sum 1
+  std::array<float, kJointCount> min{}, max{};       // radians
+  float scale = 1.0f;                                // metres per thesis unit
+};
+
+// The thesis figure (Table of Fig. 3.4/3.5) scaled by `scale` metres per unit; masses from
+// Winter's anthropometric table (head 8.1 %, trunk 49.7 %, upper arm 2.8 %, forearm+hand 2.2 %,
+// thigh 10 %, shin+foot 6.1 %), each at its link's midpoint.
+FigureModel thesis_figure(float scale);
+
+// All named points of a pose.
+using Points = std::array<glm::vec2, kPointCount>;
+Points figure_points(const FigureModel& m, const Pose& p);
+glm::vec2 figure_com(const FigureModel& m, const Points& pts);
+// Limb endpoints: base (shoulder or hip), middle (elbow or knee), tip (hand or foot).
+int limb_tip(int limb);
+int limb_middle(int limb);
+int limb_base(int limb);
+
+// A standing pose with the feet at `feet` (both on it), facing `facing`, arms hanging.
+Pose standing_pose(const FigureModel& m, glm::vec2 feet, int facing);
+// Hanging from both hands at `hands`, legs down.
+Pose hanging_pose(const FigureModel& m, glm::vec2 hands, int facing);
+
+// ---------------------------------------------------------------------------------------------
+// Scenario
+// ---------------------------------------------------------------------------------------------
+
+enum class GraspType : uint8_t { kPendent, kLoad, kHybrid };
+enum class Mode : uint8_t { kWalking, kClimbing, kSwinging, kCrawling };
+const char* mode_name(Mode m);
+const char* grasp_type_name(GraspType t);
+
+struct GraspPoint {
+  glm::vec2 at{0.0f};
+  GraspType type = GraspType::kLoad;
+};
+
+struct Scenario {
+  std::string name;
+  glm::vec4 bounds{0.0f};                         // xmin, ymin, xmax, ymax
+  std::vector<std::vector<glm::vec2>> obstacles;  // simple polygons
+  std::vector<GraspPoint> grasps;                 // empty: generated along obstacle surfaces
+  glm::vec2 start{0.0f};                          // where the feet stand (hands hang: swinging)
+  int start_facing = 1;
+  Mode start_mode = Mode::kWalking;
+  glm::vec2 goal{0.0f};  // reached when the COM is within goal_radius
+  float goal_radius = 0.15f;
+  std::vector<glm::vec2> milestones;  // COM positions passed through in order before the goal
+};
+
+struct Params;
+// Checks a scenario without planning: bounds, polygons (>= 3 finite vertices, simple), start and
+// goal inside the bounds, the start not inside an obstacle, the start pose collision-free, the
+// goal reachable by the distance map from the start's centre of mass. The message names the
+// problem in one line.
+Result<void> validate(const Scenario& s, const Params& params);
+
+// Grasps generated along every obstacle edge, spaced `spacing` apart, typed from the outward
+// normal N and up u = (0, 1): load u·N > 1/√2, pendent u·N < -1/√2, hybrid otherwise. Points on
+// edges that lie inside another obstacle or outside the bounds are dropped.
+std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing);
+
+// ---------------------------------------------------------------------------------------------
+// Parameters (docs/planner.md: where each default comes from)
+// ---------------------------------------------------------------------------------------------
+
+struct Params {
+  float figure_scale = 1.75f / 3.2f;  // metres per thesis unit: 3.2 units stand 1.75 m
+  float cell = 0.07f;                 // bitmap cell (m), aspect ratio 1
+  float step_cells = 2.0f;            // no point moves more than this many cells per Δq step
+  int max_neighs = 12;                // best-of-N in the gradient step
+  int max_walks = 6;                  // random walks tried at a local minimum
+  int max_walk_len = 16;              // steps per random walk (and blind walk)
+  int max_samples = 24;               // neighbours per discomfort-descent step
+  int max_attempts = 2;               // walk + descent escapes in posture correction
+  int max_len = 6;                    // length of those walks
+  int max_correction_steps = 60;      // bound on one discomfort descent
+  float comfort_threshold = 1.25f;    // posture correction stops below this D
+  float min_limb_sep = 0.15f;         // m: a new grasp this far from the sibling's at least
+  float min_hand_foot_sep = 0.3f;     // m
+  int stall_iterations = 40;          // "hasn't advanced in a long while"
+  float crawl_distance = 1.0f;        // m crawled before crawling -> walking may fire
+  float stretched = 0.65f;            // crawling: hand-foot distance over max reach (4.3 units)
+  float grasp_spacing = 0.2f;         // m, generated grasps
+  int max_step_candidates = 3;        // grasp points tried tentatively per self-loop test
+  int neighbour_retries = 12;         // grasp-aware neighbour draws before returning q_cur
+  float step_clearance = 0.12f;       // m, arc height of a limb moving to a new grasp
+  int max_iterations = 200000;        // outer loop bound (besides the time budget)
+  double budget_seconds = 10.0;       // wall-clock budget; over it the plan fails
+  bool smooth = true;                 // whole-body then per-limb smoothing
+  int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
+  uint32_t seed = 1;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The plan
+// ---------------------------------------------------------------------------------------------
+
+// One keyframe: the pose and the state the thesis stores with it (for backtracking).
+struct PlanState {
+  Pose pose;
+  std::array<int16_t, kLimbCount> grasp{-1, -1, -1, -1};  // grasp point index per limb, -1 free
+  int8_t root = kFootA;                                   // the grasping extremity at the root
+  Mode mode = Mode::kWalking;
+  bool from_walk = false;  // produced by a random walk (backtrack candidates)
+};
+
+struct PlanStats {
+  bool success = false;
+  std::string failure;  // why, when !success ("time budget", "cancelled", "no progress")
+  double wall_seconds = 0.0;
+  double correction_seconds = 0.0;  // in posture correction
+  int raw_poses = 0;
+  int smoothed_poses = 0;
+  int backtracks = 0;
+  int random_walks = 0;
+  int mode_transitions = 0;  // edges between different modes
+  int regrasps = 0;          // self-loops taken
+  int turnarounds = 0;
+  int resteps = 0;
+  int iterations = 0;
+  long long evaluations = 0;  // distance-map / discomfort evaluations
+  std::array<int, 4> mode_poses{};  // raw poses per mode
+};
+
+struct Plan {
+  std::vector<PlanState> states;  // smoothed when Params::smooth
+  std::vector<GraspPoint> grasps;  // the grasp points the indices refer to
+  PlanStats stats;
+};
+
+struct Progress {
+  float fraction = 0.0f;  // 1 - P/P_start of the best pose so far, over all milestones
+  int poses = 0;
+  Mode mode = Mode::kWalking;
+};
+
+struct PlanControl {
+  std::function<void(const Progress&)> progress;  // called about every 200 iterations
+  const std::atomic<bool>* cancel = nullptr;      // set from another thread to stop
+};
+
+// Plans `s` (validate() first: an invalid scenario is an error result, not a failed plan). A
+// plan that does not reach the goal within the budget is returned with stats.success false and
+// the poses it made.
+Result<Plan> plan(const Scenario& s, const Params& params, const PlanControl& control = {});
+
+// Playback timing: seconds from each state to the next at `speed` m/s of the fastest point.
+std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanState>& states,
+                                  float speed);
+
+}  // namespace anima::planner
