@@ -6,9 +6,12 @@
 // nothing and exits 1 with one line on stderr.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include "anima/bake/import.h"
+#include "anima/bake/canvas.h"
+#include "anima/bake/preview.h"
 #include "anima/bake/planner_scenario.h"
 #include "anima/content/humanoid.h"
 #include "commands.h"
@@ -23,7 +26,56 @@ struct PlanArgs {
   double budget = 10.0;
   float speed = 1.0f;
   bool no_smooth = false;
+  std::string png;
+  int png_every = 10;
 };
+
+// A side view: obstacles, grasp points by type (load green, pendent blue, hybrid orange), the
+// goal (magenta), the centre-of-mass path and every `every`-th pose coloured by mode (walking
+// black, climbing red, swinging blue, crawling green; limbs B thinner).
+bake::Image plan_sheet(const planner::Scenario& s, const planner::Plan& plan,
+                                const planner::Params& params, int every) {
+  using bake::preview::Rgb;
+  const float ppm = std::min(120.0f, 2400.0f / std::max(s.bounds.z - s.bounds.x, s.bounds.w - s.bounds.y));
+  const int w = int((s.bounds.z - s.bounds.x) * ppm) + 1, h = int((s.bounds.w - s.bounds.y) * ppm) + 1;
+  bake::preview::Canvas c(w, h, Rgb(1.0f));
+  const bake::preview::Rect all{0, 0, w, h};
+  auto px = [&](glm::vec2 p) { return glm::vec2((p.x - s.bounds.x) * ppm, (s.bounds.w - p.y) * ppm); };
+  for (const auto& poly : s.obstacles) {
+    const std::vector<uint32_t> tri = bake::triangulate_polygon(poly);
+    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+      auto v = [&](uint32_t i) { return glm::vec3(px(poly[i]), 0.5f); };
+      c.triangle(v(tri[t]), v(tri[t + 1]), v(tri[t + 2]), Rgb(0.66f, 0.62f, 0.57f), all);
+    }
+  }
+  for (const planner::GraspPoint& g : plan.grasps) {
+    const Rgb col = g.type == planner::GraspType::kLoad ? Rgb(0.1f, 0.65f, 0.1f)
+                    : g.type == planner::GraspType::kPendent ? Rgb(0.1f, 0.1f, 0.85f) : Rgb(0.95f, 0.5f, 0.0f);
+    c.dot(px(g.at), 3.0f, col, all);
+  }
+  const planner::FigureModel m = planner::thesis_figure(params.figure_scale);
+  for (size_t i = 1; i < plan.states.size(); ++i) {
+    c.line(px(planner::figure_com(m, planner::figure_points(m, plan.states[i - 1].pose))),
+           px(planner::figure_com(m, planner::figure_points(m, plan.states[i].pose))), Rgb(0.9f, 0.3f, 0.9f), 1.0f, all);
+  }
+  c.dot(px(s.goal), std::max(3.0f, s.goal_radius * ppm), Rgb(0.9f, 0.0f, 0.9f), all);
+  const Rgb mode_col[4] = {Rgb(0.0f), Rgb(0.8f, 0.0f, 0.0f), Rgb(0.0f, 0.0f, 0.8f), Rgb(0.0f, 0.5f, 0.0f)};
+  const int links[10][2] = {{planner::kNeckPt, planner::kHeadTop}, {planner::kPelvis, planner::kNeckPt},
+                            {planner::kNeckPt, planner::kElbowAPt}, {planner::kElbowAPt, planner::kHandAPt},
+                            {planner::kNeckPt, planner::kElbowBPt}, {planner::kElbowBPt, planner::kHandBPt},
+                            {planner::kPelvis, planner::kKneeAPt}, {planner::kKneeAPt, planner::kFootAPt},
+                            {planner::kPelvis, planner::kKneeBPt}, {planner::kKneeBPt, planner::kFootBPt}};
+  for (size_t i = 0; i < plan.states.size(); ++i) {
+    if (every > 1 && i % size_t(every) != 0 && i + 1 != plan.states.size()) continue;
+    const planner::PlanState& st = plan.states[i];
+    const planner::Points p = planner::figure_points(m, st.pose);
+    for (int l = 0; l < 10; ++l) {
+      const bool side_b = l == 4 || l == 5 || l == 8 || l == 9;
+      c.line(px(p[size_t(links[l][0])]), px(p[size_t(links[l][1])]), mode_col[int(st.mode)], side_b ? 1.0f : 2.0f, all);
+    }
+  }
+  return bake::Image{w, h, c.rgb()};
+}
 
 void run_plan(const PlanArgs& a) {
   if (!(a.budget > 0.0) || a.budget > 86400.0) {
@@ -57,6 +109,12 @@ void run_plan(const PlanArgs& a) {
   if (!s.success) {
     fail("plan", a.scenario + ": no plan within the budget (" + s.failure + ")");
     return;
+  }
+  if (!a.png.empty()) {
+    if (auto r = bake::write_png(a.png, plan_sheet(file->scenario, *result, file->params, a.png_every)); !r) {
+      fail("plan", r.error().message);
+      return;
+    }
   }
   if (a.output.empty()) return;
   const Skeleton skeleton = content::humanoid_skeleton();
@@ -92,6 +150,9 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--budget", args->budget, "Planning time budget in seconds (default 10)");
   cmd->add_option("--speed", args->speed, "Playback speed of the fastest point, m/s (default 1)");
   cmd->add_flag("--no-smooth", args->no_smooth, "Keep the raw search path (no smoothing passes)");
+  cmd->add_option("--png", args->png, "Also write a side view of the plan as PNG");
+  cmd->add_option("--png-every", args->png_every, "Draw every N-th pose in the PNG (default 10)")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("-o,--output", args->output, "Output .glb or .gltf (omit: statistics only)");
   cmd->callback([args] { run_plan(*args); });
 }

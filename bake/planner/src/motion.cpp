@@ -158,10 +158,7 @@ Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& para
   return Clip::create(name, rate, int(n), std::move(out));
 }
 
-namespace {
-
-// Ear clipping of a simple polygon (counter-clockwise or not).
-std::vector<uint32_t> triangulate(const std::vector<glm::vec2>& poly) {
+std::vector<uint32_t> triangulate_polygon(const std::vector<glm::vec2>& poly) {
   std::vector<uint32_t> out;
   std::vector<uint32_t> idx(poly.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
@@ -199,6 +196,8 @@ std::vector<uint32_t> triangulate(const std::vector<glm::vec2>& poly) {
   return out;
 }
 
+namespace {
+
 void add_quad(PlannerMesh& m, glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d, glm::vec3 n) {
   const uint32_t base = uint32_t(m.positions.size());
   for (const glm::vec3& p : {a, b, c, d}) m.positions.push_back(p), m.normals.push_back(n);
@@ -212,7 +211,7 @@ PlannerMesh scenario_obstacle_mesh(const planner::Scenario& s, float width) {
   const float hw = 0.5f * width;
   auto w = [](glm::vec2 p, float x) { return glm::vec3(x, p.y, p.x); };
   for (const auto& poly : s.obstacles) {
-    const std::vector<uint32_t> tri = triangulate(poly);
+    const std::vector<uint32_t> tri = triangulate_polygon(poly);
     for (int side = 0; side < 2; ++side) {
       const float x = side ? hw : -hw;
       const uint32_t base = uint32_t(m.positions.size());

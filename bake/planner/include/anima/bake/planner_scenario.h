@@ -65,6 +65,8 @@ struct PlannerMesh {
 // The obstacles extruded across the sagittal plane (x -> +Z, y -> +Y, X from -width/2 to
 // +width/2), triangulated by ear clipping, and one small marker per grasp point.
 PlannerMesh scenario_obstacle_mesh(const planner::Scenario& s, float width = 1.0f);
+// Ear clipping of a simple polygon: triangles as vertex index triples, counter-clockwise.
+std::vector<uint32_t> triangulate_polygon(const std::vector<glm::vec2>& poly);
 PlannerMesh scenario_grasp_mesh(const std::vector<planner::GraspPoint>& grasps, float size = 0.04f);
 
 }  // namespace anima::bake
