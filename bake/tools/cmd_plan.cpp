@@ -3,7 +3,7 @@
 // motion on the default humanoid (the planar figure in its sagittal plane) with the scenario's
 // obstacles as meshes beside it, and prints one JSON line of statistics on stdout. A plan that
 // does not reach the goal within the budget prints its statistics ("success": false), writes
-// nothing and exits 1 with one line on stderr.
+// no glb and exits 1 with one line on stderr (--png still shows how far it got).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstring>
@@ -106,15 +106,15 @@ void run_plan(const PlanArgs& a) {
   const planner::PlanStats& s = result->stats;
   std::printf("%s\n", bake::plan_stats_json(file->scenario, file->params, s).c_str());
   std::fflush(stdout);
-  if (!s.success) {
-    fail("plan", a.scenario + ": no plan within the budget (" + s.failure + ")");
-    return;
-  }
   if (!a.png.empty()) {
     if (auto r = bake::write_png(a.png, plan_sheet(file->scenario, *result, file->params, a.png_every)); !r) {
       fail("plan", r.error().message);
       return;
     }
+  }
+  if (!s.success) {
+    fail("plan", a.scenario + ": no plan within the budget (" + s.failure + ")");
+    return;
   }
   if (a.output.empty()) return;
   const Skeleton skeleton = content::humanoid_skeleton();

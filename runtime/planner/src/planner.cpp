@@ -158,6 +158,7 @@ class Planner {
   glm::vec2 goal_{0.0f};
   float best_p_ = 0;
   int since_best_ = 0;
+  int last_turn_ = -1000000;
   float crawl_start_x_ = 0;
   Clock::time_point t0_;
   double correction_s_ = 0;
@@ -545,9 +546,15 @@ bool Planner::low_ceiling_ahead(const PlanState& st, const Points& pts) const {
   const float h = (m_.length[kThighA] + m_.length[kShinA] + m_.length[kTrunk] + m_.length[kHead]);
   const float x0 = figure_com(m_, pts).x;
   const float c = w_.cell();
+  // A column is under a low ceiling when it is free from the ground up to crawling height and
+  // blocked somewhere between there and standing height (a wall ahead is not a ceiling).
   for (float dx = 0; dx <= 0.5f * h; dx += c) {
+    const float x = x0 + s * dx;
+    bool open_below = true;
+    for (float y = foot_y + c; y < foot_y + 0.55f * h && open_below; y += c) open_below = !w_.occupied({x, y});
+    if (!open_below) continue;
     for (float y = foot_y + 0.55f * h; y <= foot_y + 1.02f * h; y += c) {
-      if (w_.occupied({x0 + s * dx, y})) return true;
+      if (w_.occupied({x, y})) return true;
     }
   }
   return false;
@@ -927,8 +934,7 @@ void Planner::backtrack() {
     while (i > problem_start_ && path_[i - 1].mode == Mode::kCrawling) --i;
     crawl_start_x_ = figure_com(m_, figure_points(m_, path_[i].pose)).x;
   }
-  since_best_ = 0;
-  best_p_ = potential(figure_points(m_, path_.back().pose));
+  // since_best_ and best_p_ keep counting: "no progress in a long while" spans backtracks.
 }
 
 bool Planner::turn_around() {
@@ -940,8 +946,12 @@ bool Planner::turn_around() {
   const Points pts = figure_points(m_, st.pose);
   const glm::vec2 c = figure_com(m_, pts);
   const float s = float(st.pose.facing), d = 3 * w_.cell();
-  const float ahead = w_.potential(c + glm::vec2(s * d, 0)), behind = w_.potential(c - glm::vec2(s * d, 0));
+  const glm::vec2 fwd = c + glm::vec2(s * d, 0), back = c - glm::vec2(s * d, 0);
+  // Only in the open (both probes free) and not again soon after the last turn.
+  if (w_.occupied(fwd) || w_.occupied(back) || stats_.iterations - last_turn_ < P_.stall_iterations) return false;
+  const float ahead = w_.potential(fwd), behind = w_.potential(back);
   if (!(behind < ahead - 1.5f)) return false;
+  last_turn_ = stats_.iterations;
   PlanState t = st;
   mirror_pose(m_, t.pose, pts[size_t(limb_tip(st.root))]);
   t.from_walk = false;
@@ -1009,6 +1019,7 @@ bool Planner::solve_to(glm::vec2 goal) {
     std::vector<PlanState> seg;
     if (consult_fsm(seg)) {
       append(seg);
+      if (path_.back().mode != cur.mode) since_best_ = 0;  // a new mode starts its own "while"
       continue;
     }
     // Best of N.
