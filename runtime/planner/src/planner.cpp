@@ -44,26 +44,6 @@ uint8_t mask_of(GraspType t) {
   return t == GraspType::kPendent ? kPend : (t == GraspType::kLoad ? kLoadM : kHyb);
 }
 
-// Heuristic bits (Table 5.1).
-enum Heuristic : uint8_t {
-  kHeadUp = 1,
-  kComfyLimbs = 2,
-  kBalance = 4,
-  kUprightSpine = 8,
-  kCounterBalance = 16,
-  kHangDown = 32,
-  kKneesDown = 64,
-};
-uint8_t mode_heuristics(Mode m) {
-  switch (m) {
-    case Mode::kWalking: return kBalance | kUprightSpine | kCounterBalance | kComfyLimbs | kHeadUp;
-    case Mode::kClimbing: return kHeadUp | kHangDown;
-    case Mode::kSwinging: return kBalance | kUprightSpine | kHeadUp | kHangDown;
-    case Mode::kCrawling: return kHeadUp | kKneesDown;
-  }
-  return 0;
-}
-
 struct Rng {
   uint64_t s;
   explicit Rng(uint32_t seed) : s(0x9E3779B97F4A7C15ull ^ (uint64_t(seed) * 0xD1B54A32D192ED03ull)) {
@@ -96,7 +76,7 @@ class Planner {
   // --- evaluation -----------------------------------------------------------------------------
   bool collides(const PlanState& st, const Points& pts) const;
   float potential(const Points& pts) const { return w_.potential(figure_com(m_, pts)); }
-  float discomfort(const PlanState& st, uint8_t set) const;
+  float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
   bool neighbour(const PlanState& cur, PlanState& out, bool keep_root_point = true);
   bool reach(const PlanState& st, int limb, int g, Pose& out) const;
@@ -350,63 +330,6 @@ bool Planner::reach(const PlanState& st, int limb, int g, Pose& out) const {
   t.pose = out;
   t.grasp[size_t(limb)] = int16_t(g);
   return !collides(t, figure_points(m_, out));
-}
-
-float Planner::discomfort(const PlanState& st, uint8_t set) const {
-  const Points pts = figure_points(m_, st.pose);
-  const Angles ang = link_angles(m_, st.pose);
-  const auto& q = st.pose.q;
-  const float u = 1.0f / m_.scale;  // metres to thesis units
-  float d = 1;
-  if (set & kHeadUp) d *= 1 + std::fabs(q[3 + kNeck] * kRad2Deg) / 180;
-  if (set & kComfyLimbs) {
-    d *= 1 + (std::fabs(q[3 + kElbowA] * kRad2Deg - 20) + std::fabs(q[3 + kElbowB] * kRad2Deg - 20) +
-              std::fabs(q[3 + kKneeA] * kRad2Deg + 20) + std::fabs(q[3 + kKneeB] * kRad2Deg + 20)) / 720;
-  }
-  if (set & kBalance) {
-    float sx = 0;
-    int n = 0;
-    for (int l = 0; l < kLimbCount; ++l) {
-      if (st.grasp[size_t(l)] >= 0) sx += pts[size_t(limb_tip(l))].x, ++n;
-    }
-    if (n) {
-      const float off = (figure_com(m_, pts).x - sx / float(n)) * u;
-      d *= 1 + off * off;
-    }
-  }
-  if (set & kUprightSpine) {
-    const glm::vec2 v = pts[kPelvis] - pts[kNeckPt];
-    d *= 1 + std::fabs(angle_diff(std::atan2(v.y, v.x), -kPi / 2)) * kRad2Deg / 90;
-  }
-  if (set & kCounterBalance) {
-    const float s = float(st.pose.facing);
-    auto from_vertical = [&](glm::vec2 lo, glm::vec2 hi) {
-      const glm::vec2 v = hi - lo;
-      return s * std::atan2(v.x, v.y) * kRad2Deg;
-    };
-    const float arm_a = from_vertical(pts[kHandAPt], pts[kNeckPt]);
-    const float arm_b = from_vertical(pts[kHandBPt], pts[kNeckPt]);
-    const float leg_a = from_vertical(pts[kFootAPt], pts[kPelvis]);
-    const float leg_b = from_vertical(pts[kFootBPt], pts[kPelvis]);
-    d *= 1 + (std::fabs(arm_a + leg_a) + std::fabs(arm_b + leg_b)) / 90;
-  }
-  if (set & kHangDown) {
-    const float l_arm = (m_.length[kUpperArmA] + m_.length[kForearmA]) * u;
-    const float l_leg = (m_.length[kThighA] + m_.length[kShinA]) * u;
-    float hand_y = -1e9f;
-    for (int l : {kHandA, kHandB}) {
-      if (st.grasp[size_t(l)] >= 0) hand_y = std::max(hand_y, pts[size_t(limb_tip(l))].y);
-    }
-    const float y_arm = hand_y > -1e8f ? (hand_y - pts[kNeckPt].y) * u : l_arm;
-    const float y_leg = (pts[kPelvis].y - 0.5f * (pts[kFootAPt].y + pts[kFootBPt].y)) * u;
-    d *= 1 + (std::max(0.0f, l_arm - y_arm) + std::max(0.0f, l_leg - y_leg)) / 4;
-  }
-  if (set & kKneesDown) {
-    const float k = (std::fabs(pts[kFootAPt].y - pts[kKneeAPt].y) + std::fabs(pts[kFootBPt].y - pts[kKneeBPt].y)) * u;
-    d *= 1 + k * k;
-  }
-  (void)ang;
-  return d;
 }
 
 void Planner::set_root(PlanState& st, Mode m) const {
@@ -985,6 +908,7 @@ void Planner::restep() {
   }
   get_comfy(seg, t, mode_heuristics(Mode::kWalking));
   seg.push_back(t);
+  if (!goal_reached(t)) return;  // the restep must not leave the goal
   append(seg);
   ++stats_.resteps;
 }
@@ -1202,6 +1126,71 @@ Result<Plan> Planner::run() {
 }
 
 }  // namespace
+
+uint8_t mode_heuristics(Mode m) {
+  switch (m) {
+    case Mode::kWalking: return kBalance | kUprightSpine | kCounterBalance | kComfyLimbs | kHeadUp;
+    case Mode::kClimbing: return kHeadUp | kHangDown;
+    case Mode::kSwinging: return kBalance | kUprightSpine | kHeadUp | kHangDown;
+    case Mode::kCrawling: return kHeadUp | kKneesDown;
+  }
+  return 0;
+}
+
+float discomfort(const FigureModel& m_, const PlanState& st, uint8_t set) {
+  const Points pts = figure_points(m_, st.pose);
+  const auto& q = st.pose.q;
+  const float u = 1.0f / m_.scale;  // metres to thesis units
+  float d = 1;
+  if (set & kHeadUp) d *= 1 + std::fabs(q[3 + kNeck] * (180.0f / 3.14159265358979f)) / 180;
+  if (set & kComfyLimbs) {
+    d *= 1 + (std::fabs(q[3 + kElbowA] * (180.0f / 3.14159265358979f) - 20) + std::fabs(q[3 + kElbowB] * (180.0f / 3.14159265358979f) - 20) +
+              std::fabs(q[3 + kKneeA] * (180.0f / 3.14159265358979f) + 20) + std::fabs(q[3 + kKneeB] * (180.0f / 3.14159265358979f) + 20)) / 720;
+  }
+  if (set & kBalance) {
+    float sx = 0;
+    int n = 0;
+    for (int l = 0; l < kLimbCount; ++l) {
+      if (st.grasp[size_t(l)] >= 0) sx += pts[size_t(limb_tip(l))].x, ++n;
+    }
+    if (n) {
+      const float off = (figure_com(m_, pts).x - sx / float(n)) * u;
+      d *= 1 + off * off;
+    }
+  }
+  if (set & kUprightSpine) {
+    const glm::vec2 v = pts[kPelvis] - pts[kNeckPt];
+    d *= 1 + std::fabs(wrap_angle(std::atan2(v.y, v.x) + 3.14159265358979f / 2)) * (180.0f / 3.14159265358979f) / 90;
+  }
+  if (set & kCounterBalance) {
+    const float s = float(st.pose.facing);
+    auto from_vertical = [&](glm::vec2 lo, glm::vec2 hi) {
+      const glm::vec2 v = hi - lo;
+      return s * std::atan2(v.x, v.y) * (180.0f / 3.14159265358979f);
+    };
+    const float arm_a = from_vertical(pts[kHandAPt], pts[kNeckPt]);
+    const float arm_b = from_vertical(pts[kHandBPt], pts[kNeckPt]);
+    const float leg_a = from_vertical(pts[kFootAPt], pts[kPelvis]);
+    const float leg_b = from_vertical(pts[kFootBPt], pts[kPelvis]);
+    d *= 1 + (std::fabs(arm_a + leg_a) + std::fabs(arm_b + leg_b)) / 90;
+  }
+  if (set & kHangDown) {
+    const float l_arm = (m_.length[kUpperArmA] + m_.length[kForearmA]) * u;
+    const float l_leg = (m_.length[kThighA] + m_.length[kShinA]) * u;
+    float hand_y = -1e9f;
+    for (int l : {kHandA, kHandB}) {
+      if (st.grasp[size_t(l)] >= 0) hand_y = std::max(hand_y, pts[size_t(limb_tip(l))].y);
+    }
+    const float y_arm = hand_y > -1e8f ? (hand_y - pts[kNeckPt].y) * u : l_arm;
+    const float y_leg = (pts[kPelvis].y - 0.5f * (pts[kFootAPt].y + pts[kFootBPt].y)) * u;
+    d *= 1 + (std::max(0.0f, l_arm - y_arm) + std::max(0.0f, l_leg - y_leg)) / 4;
+  }
+  if (set & kKneesDown) {
+    const float k = (std::fabs(pts[kFootAPt].y - pts[kKneeAPt].y) + std::fabs(pts[kFootBPt].y - pts[kKneeBPt].y)) * u;
+    d *= 1 + k * k;
+  }
+  return d;
+}
 
 Result<void> validate(const Scenario& s, const Params& params) {
   PlanControl none;

@@ -164,6 +164,28 @@ struct PlanState {
   bool from_walk = false;  // produced by a random walk (backtrack candidates)
 };
 
+// The seven comfort heuristics (§4.3, §5.2), each in [1, inf), 1 ideal, angles in degrees and
+// lengths in thesis units as printed: head_up 1+|θneck|/180; comfy_limbs 1+Σ|θ-θrest|/720 over
+// elbows (rest +20°) and knees (rest -20°); balance 1+(x_COM - mean grasping x)²; upright_spine
+// 1+|∠(hip-neck)+90|/90; limb_counter_balance 1+(|θarmA+θlegA|+|θarmB+θlegB|)/90 (angles from
+// vertical of hand->shoulder and foot->hip); hang_down 1+((l_arm-y_arm)+(l_leg-y_leg))/4;
+// knees_down 1+(|y_footA-y_kneeA|+|y_footB-y_kneeB|)².
+enum Heuristic : uint8_t {
+  kHeadUp = 1,
+  kComfyLimbs = 2,
+  kBalance = 4,
+  kUprightSpine = 8,
+  kCounterBalance = 16,
+  kHangDown = 32,
+  kKneesDown = 64,
+};
+// Table 5.1 as read here: walking balance, upright_spine, limb_counter_balance, comfy_limbs,
+// head_up; climbing head_up, hang_down; swinging balance, upright_spine, head_up, hang_down;
+// crawling head_up, knees_down.
+uint8_t mode_heuristics(Mode m);
+// The product of the heuristics in `set` (the discomfort D).
+float discomfort(const FigureModel& m, const PlanState& st, uint8_t set);
+
 struct PlanStats {
   bool success = false;
   std::string failure;  // why, when !success ("time budget", "cancelled", "no progress")
