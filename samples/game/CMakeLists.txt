@@ -66,4 +66,7 @@ add_dependencies(anima-game anima_game_shaders)
 target_include_directories(anima-game PRIVATE ${ANIMA_SPIRV_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(anima-game PRIVATE anima_runtime anima_imgui_backends PkgConfig::STB
                                          Vulkan::Vulkan glfw X11::X11 X11::Xext)
+# The climbing-gym mode reads planner scenarios (bake/planner) from the source tree's content.
+target_link_libraries(anima-game PRIVATE anima_bake_planner)
+target_compile_definitions(anima-game PRIVATE ANIMA_PLANNER_CONTENT="${CMAKE_SOURCE_DIR}/content/planner")
 anima_warnings(anima-game)

@@ -578,3 +578,35 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK(on_punch.at("latent").rfind("'strike-model' for humanoid", 0) == 0);
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
+
+TEST_CASE("the climbing gym shows its course, holds and the planned figure") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_climbing_gym");
+  const fs::path png = dir / "gym.png", report = dir / "report.txt";
+  // 3 s of game time: the plan (about 0.1 s of work, on a worker thread) plays from 0.5 s.
+  const Run r = run_game(content_args() +
+                             " --headless --mode climbing_gym --no-hud --frames 180 --dt 0.0166667"
+                             " --width 480 --height 270 --screenshot " +
+                             quote(png.string()) + " --report " + quote(report.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(read_report(report).at("mode") == "climbing_gym");
+  const Image img = load_png(png);
+  REQUIRE(img.w == 480);
+  int load = 0, hybrid = 0, figure = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      load += c.y > 0.7f && c.x < 0.5f && c.z < 0.5f;                  // load-bearing holds
+      hybrid += c.x > 0.85f && c.y > 0.4f && c.y < 0.8f && c.z < 0.35f;  // the wall's holds
+      figure += c.x < 0.15f && c.y < 0.15f && c.z < 0.15f;              // the planar figure
+    }
+  }
+  CAPTURE(load);
+  CAPTURE(hybrid);
+  CAPTURE(figure);
+  CHECK(load > 20);
+  CHECK(hybrid > 10);
+  CHECK(figure > 20);
+}

@@ -40,20 +40,25 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
 namespace {
 
 struct HumanoidJoints {
-  int hips, spine, chest, upper_chest, neck, head;
+  int hips, neck;
   int upper_arm[2], lower_arm[2], hand[2], upper_leg[2], lower_leg[2], foot[2];
 };
 
+// The default humanoid's joint names, or the built-in rig's (Arm, ForeArm, UpLeg, Leg).
 bool find_joints(const Skeleton& sk, HumanoidJoints& j) {
-  auto f = [&](const char* n, int& out) { return (out = sk.find(n)) >= 0; };
-  bool ok = f("Hips", j.hips) && f("Spine", j.spine) && f("Chest", j.chest) &&
-            f("UpperChest", j.upper_chest) && f("Neck", j.neck) && f("Head", j.head);
+  auto f = [&](std::initializer_list<std::string> names, int& out) {
+    for (const std::string& n : names) {
+      if ((out = sk.find(n)) >= 0) return true;
+    }
+    return false;
+  };
+  bool ok = f({"Hips"}, j.hips) && f({"Neck"}, j.neck);
   const char* side[2] = {"Left", "Right"};
   for (int s = 0; s < 2 && ok; ++s) {
     const std::string p = side[s];
-    ok = f((p + "UpperArm").c_str(), j.upper_arm[s]) && f((p + "LowerArm").c_str(), j.lower_arm[s]) &&
-         f((p + "Hand").c_str(), j.hand[s]) && f((p + "UpperLeg").c_str(), j.upper_leg[s]) &&
-         f((p + "LowerLeg").c_str(), j.lower_leg[s]) && f((p + "Foot").c_str(), j.foot[s]);
+    ok = f({p + "UpperArm", p + "Arm"}, j.upper_arm[s]) && f({p + "LowerArm", p + "ForeArm"}, j.lower_arm[s]) &&
+         f({p + "Hand"}, j.hand[s]) && f({p + "UpperLeg", p + "UpLeg"}, j.upper_leg[s]) &&
+         f({p + "LowerLeg", p + "Leg"}, j.lower_leg[s]) && f({p + "Foot"}, j.foot[s]);
   }
   return ok;
 }
