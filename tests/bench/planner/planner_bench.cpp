@@ -1,0 +1,100 @@
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] SCENARIO.json...
+// Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
+// prints a Markdown table: success rate within the budget, median and interquartile range of
+// wall time and of this thread's CPU time, median backtracks and random walks, and the share of
+// time in posture correction. docs/planner.md quotes its output.
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "anima/bake/planner_scenario.h"
+
+namespace {
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + double(t.tv_nsec) * 1e-9;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double at = q * double(v.size() - 1);
+  const size_t i = size_t(at);
+  const double f = at - double(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 100;
+  unsigned first = 1;
+  double budget = 10.0;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "anima-planner-bench: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--seeds") seeds = std::atoi(next());
+    else if (a == "--first-seed") first = unsigned(std::atol(next()));
+    else if (a == "--budget") budget = std::atof(next());
+    else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "anima-planner-bench: unknown option %s\n", a.c_str());
+      return 2;
+    } else files.push_back(a);
+  }
+  if (files.empty() || seeds < 1 || !(budget > 0)) {
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] SCENARIO.json...\n");
+    return 2;
+  }
+  std::printf("| scenario | success | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& f : files) {
+    auto file = anima::bake::load_planner_scenario(f);
+    if (!file) {
+      std::fprintf(stderr, "anima-planner-bench: %s\n", file.error().message.c_str());
+      return 1;
+    }
+    std::vector<double> wall, cpu, back, walks;
+    double corr = 0, total = 0;
+    int ok = 0, max_back = 0;
+    for (int s = 0; s < seeds; ++s) {
+      anima::planner::Params p = file->params;
+      p.seed = first + unsigned(s);
+      p.budget_seconds = budget;
+      const double c0 = thread_cpu_seconds();
+      auto r = anima::planner::plan(file->scenario, p);
+      const double c1 = thread_cpu_seconds();
+      if (!r) {
+        std::fprintf(stderr, "anima-planner-bench: %s: %s\n", f.c_str(), r.error().message.c_str());
+        return 1;
+      }
+      const auto& st = r->stats;
+      ok += st.success;
+      wall.push_back(st.wall_seconds * 1e3);
+      cpu.push_back((c1 - c0) * 1e3);
+      back.push_back(st.backtracks);
+      walks.push_back(st.random_walks);
+      max_back = std::max(max_back, st.backtracks);
+      corr += st.correction_seconds;
+      total += st.wall_seconds;
+    }
+    std::printf("| %s | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% |\n",
+                file->scenario.name.c_str(), ok, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
+                quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
+                quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
