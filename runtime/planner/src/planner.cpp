@@ -33,8 +33,6 @@ const char* grasp_type_name(GraspType t) {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-constexpr float kRad2Deg = 180.0f / kPi;
 constexpr float kMaxReachUnits = 4.3f;  // thesis: largest hand-foot distance
 
 using Clock = std::chrono::steady_clock;
@@ -105,7 +103,7 @@ class Planner {
   bool stalled() const { return since_best_ >= P_.stall_iterations; }
   int grasping(const PlanState& st, int limb) const { return st.grasp[size_t(limb)]; }
   bool low_ceiling_ahead(const PlanState& st, const Points& pts) const;
-  bool room_to_stand(const PlanState& st, const Points& pts) const;
+  bool room_to_stand(const Points& pts) const;
 
   // --- search ---------------------------------------------------------------------------------
   bool solve_to(glm::vec2 goal);
@@ -483,8 +481,7 @@ bool Planner::low_ceiling_ahead(const PlanState& st, const Points& pts) const {
   return false;
 }
 
-bool Planner::room_to_stand(const PlanState& st, const Points& pts) const {
-  (void)st;
+bool Planner::room_to_stand(const Points& pts) const {
   const float h = (m_.length[kThighA] + m_.length[kShinA] + m_.length[kTrunk] + m_.length[kHead]);
   const float x0 = std::min(pts[kFootAPt].x, pts[kFootBPt].x) - 0.1f * h;
   const float x1 = std::max(pts[kFootAPt].x, pts[kFootBPt].x) + 0.1f * h;
@@ -772,7 +769,7 @@ bool Planner::crawling_edges(std::vector<PlanState>& seg, PlanState st) {
   const Points pts = figure_points(m_, st.pose);
   const float com_x = figure_com(m_, pts).x;
   const bool feet = st.grasp[kFootA] >= 0 && st.grasp[kFootB] >= 0;
-  if (feet && std::fabs(com_x - crawl_start_x_) >= P_.crawl_distance && room_to_stand(st, pts)) {
+  if (feet && std::fabs(com_x - crawl_start_x_) >= P_.crawl_distance && room_to_stand(pts)) {
     PlanState t = st;
     t.grasp[kHandA] = t.grasp[kHandB] = -1;
     t.mode = Mode::kWalking;
@@ -1138,14 +1135,15 @@ uint8_t mode_heuristics(Mode m) {
 }
 
 float discomfort(const FigureModel& m_, const PlanState& st, uint8_t set) {
+  constexpr float kRad2Deg = 180.0f / 3.14159265358979f;
   const Points pts = figure_points(m_, st.pose);
   const auto& q = st.pose.q;
   const float u = 1.0f / m_.scale;  // metres to thesis units
   float d = 1;
-  if (set & kHeadUp) d *= 1 + std::fabs(q[3 + kNeck] * (180.0f / 3.14159265358979f)) / 180;
+  if (set & kHeadUp) d *= 1 + std::fabs(q[3 + kNeck] * kRad2Deg) / 180;
   if (set & kComfyLimbs) {
-    d *= 1 + (std::fabs(q[3 + kElbowA] * (180.0f / 3.14159265358979f) - 20) + std::fabs(q[3 + kElbowB] * (180.0f / 3.14159265358979f) - 20) +
-              std::fabs(q[3 + kKneeA] * (180.0f / 3.14159265358979f) + 20) + std::fabs(q[3 + kKneeB] * (180.0f / 3.14159265358979f) + 20)) / 720;
+    d *= 1 + (std::fabs(q[3 + kElbowA] * kRad2Deg - 20) + std::fabs(q[3 + kElbowB] * kRad2Deg - 20) +
+              std::fabs(q[3 + kKneeA] * kRad2Deg + 20) + std::fabs(q[3 + kKneeB] * kRad2Deg + 20)) / 720;
   }
   if (set & kBalance) {
     float sx = 0;
@@ -1160,13 +1158,13 @@ float discomfort(const FigureModel& m_, const PlanState& st, uint8_t set) {
   }
   if (set & kUprightSpine) {
     const glm::vec2 v = pts[kPelvis] - pts[kNeckPt];
-    d *= 1 + std::fabs(wrap_angle(std::atan2(v.y, v.x) + 3.14159265358979f / 2)) * (180.0f / 3.14159265358979f) / 90;
+    d *= 1 + std::fabs(wrap_angle(std::atan2(v.y, v.x) + 3.14159265358979f / 2)) * kRad2Deg / 90;
   }
   if (set & kCounterBalance) {
     const float s = float(st.pose.facing);
     auto from_vertical = [&](glm::vec2 lo, glm::vec2 hi) {
       const glm::vec2 v = hi - lo;
-      return s * std::atan2(v.x, v.y) * (180.0f / 3.14159265358979f);
+      return s * std::atan2(v.x, v.y) * kRad2Deg;
     };
     const float arm_a = from_vertical(pts[kHandAPt], pts[kNeckPt]);
     const float arm_b = from_vertical(pts[kHandBPt], pts[kNeckPt]);

@@ -277,7 +277,7 @@ TEST_CASE("planner: swinging along bars moves hand over hand") {
   CHECK(r->stats.regrasps >= 4);
 }
 
-TEST_CASE("planner: a hopeless scenario fails within its budget; cancel stops a plan") {
+TEST_CASE("planner: a hopeless scenario fails within its budget, and cancel stops a plan") {
   // The goal is on top of a 3 m wall with no holds: the distance map reaches it, the figure
   // cannot.
   Scenario s = flat_walk(4.0f);
