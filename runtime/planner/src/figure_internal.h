@@ -72,5 +72,7 @@ class WorldMap {
 };
 
 bool point_in_polygon(const std::vector<glm::vec2>& poly, glm::vec2 p);
+// The geometric checks of validate() (everything but the figure and the distance map).
+Result<void> validate_geometry(const Scenario& s);
 
 }  // namespace anima::planner

@@ -10,8 +10,6 @@
 
 namespace anima::planner {
 
-Result<void> validate_geometry(const Scenario& s);
-
 const char* mode_name(Mode m) {
   switch (m) {
     case Mode::kWalking: return "walking";
@@ -76,7 +74,7 @@ class Planner {
   float potential(const Points& pts) const { return w_.potential(figure_com(m_, pts)); }
   float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
-  bool neighbour(const PlanState& cur, PlanState& out, bool keep_root_point = true);
+  bool neighbour(const PlanState& cur, PlanState& out);
   bool reach(const PlanState& st, int limb, int g, Pose& out) const;
   float grasp_dist(int g) const { return gdist_[size_t(g)]; }
   glm::vec2 gpos(int g) const { return grasps_[size_t(g)].at; }
@@ -287,7 +285,7 @@ void Planner::compute_steps(int root) {
   }
 }
 
-bool Planner::neighbour(const PlanState& cur, PlanState& out, bool keep_root_point) {
+bool Planner::neighbour(const PlanState& cur, PlanState& out) {
   compute_steps(cur.root);
   const RootFrame rf = root_frame(m_, cur.pose, cur.root);
   for (int t = 0; t < P_.neighbour_retries; ++t) {
@@ -301,7 +299,7 @@ bool Planner::neighbour(const PlanState& cur, PlanState& out, bool keep_root_poi
     }
     RootFrame r2 = rf;
     r2.angle = wrap_angle(r2.angle + float(rng_.tri()) * step_[2]);
-    if (!keep_root_point || cur.root < 0) {
+    if (cur.root < 0) {  // no grasp: the pelvis translates too
       r2.point.x += float(rng_.tri()) * step_[0];
       r2.point.y += float(rng_.tri()) * step_[1];
     }
