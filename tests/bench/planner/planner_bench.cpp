@@ -1,6 +1,8 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
-// prints a Markdown table: success rate within the budget, median and interquartile range of
+// prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
+// CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
+// loaded machine run with a larger wall budget to measure it), median and interquartile range of
 // wall time and of this thread's CPU time, median backtracks and random walks, and the share of
 // time in posture correction. docs/planner.md quotes its output.
 #include <time.h>
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
   int seeds = 100;
   unsigned first = 1;
   double budget = 10.0;
+  double cpu_budget = -1.0;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -49,17 +52,19 @@ int main(int argc, char** argv) {
     if (a == "--seeds") seeds = std::atoi(next());
     else if (a == "--first-seed") first = unsigned(std::atol(next()));
     else if (a == "--budget") budget = std::atof(next());
+    else if (a == "--cpu-budget") cpu_budget = std::atof(next());
     else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "anima-planner-bench: unknown option %s\n", a.c_str());
       return 2;
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] SCENARIO.json...\n");
     return 2;
   }
-  std::printf("| scenario | success | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  if (cpu_budget <= 0) cpu_budget = budget;
+  std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction |\n", budget, cpu_budget);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& f : files) {
     auto file = anima::bake::load_planner_scenario(f);
     if (!file) {
@@ -68,7 +73,7 @@ int main(int argc, char** argv) {
     }
     std::vector<double> wall, cpu, back, walks;
     double corr = 0, total = 0;
-    int ok = 0, max_back = 0;
+    int ok = 0, ok_cpu = 0, max_back = 0;
     for (int s = 0; s < seeds; ++s) {
       anima::planner::Params p = file->params;
       p.seed = first + unsigned(s);
@@ -82,6 +87,7 @@ int main(int argc, char** argv) {
       }
       const auto& st = r->stats;
       ok += st.success;
+      ok_cpu += st.success && (c1 - c0) <= cpu_budget;
       wall.push_back(st.wall_seconds * 1e3);
       cpu.push_back((c1 - c0) * 1e3);
       back.push_back(st.backtracks);
@@ -90,8 +96,8 @@ int main(int argc, char** argv) {
       corr += st.correction_seconds;
       total += st.wall_seconds;
     }
-    std::printf("| %s | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% |\n",
-                file->scenario.name.c_str(), ok, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
+    std::printf("| %s | %d/%d | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% |\n",
+                file->scenario.name.c_str(), ok, seeds, ok_cpu, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
                 quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
                 quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0);
     std::fflush(stdout);
