@@ -7,6 +7,7 @@
 #   pipeline  the content manifest and `anima-bake build`                  -> pack
 #   cleanup   foot-skate cleanup of a pack's clips (`anima-bake cleanup`)  -> pack, runtime constraints
 #   segments  segment databases: cuts, beats, clustering, SEGD encoder     -> pack, runtime segments
+#   planner   planner scenario files (JSON) for `anima-bake plan` and the game -> runtime planner
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -19,9 +20,12 @@ add_subdirectory(preview)
 add_subdirectory(latent)
 add_subdirectory(pipeline)
 add_subdirectory(cleanup)
+add_subdirectory(planner)
 add_subdirectory(segments)
 anima_add_umbrella(anima_bake EXPORT_NAME bake
-  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_cleanup anima_bake_segments)
+anima_add_umbrella(anima_bake EXPORT_NAME bake
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline)
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_cleanup anima_bake_segments target_link_libraries(anima_bake INTERFACE anima_bake_planner)
 
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})

@@ -7,6 +7,7 @@
 #   constraints  IK, foot-skate cleanup, the constrained pose solve (§6.1)  -> character, latent
 #   segments   segment databases, interpretation DP, assembly (Hsu et al. 2004) -> core
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
+#   planner    grasp-based walk/climb/swing/crawl planner (Kalisiak 1999)       -> core
 add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
@@ -15,3 +16,7 @@ add_subdirectory(registry)
 add_subdirectory(constraints)
 anima_add_umbrella(anima_runtime EXPORT_NAME runtime
   MODULES anima_core anima_latent anima_character anima_registry anima_constraints anima_segments)
+add_subdirectory(planner)
+anima_add_umbrella(anima_runtime EXPORT_NAME runtime
+  MODULES anima_core anima_latent anima_character anima_registry)
+target_link_libraries(anima_runtime INTERFACE anima_planner)

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   anima::tools::register_cleanup(app);
   anima::tools::register_segments(app);
   anima::tools::register_interpret(app);
+  anima::tools::register_plan(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -2,6 +2,7 @@
 # are not tests: nothing here is registered with CTest.
 add_subdirectory(latent)
 add_subdirectory(segments)
+add_subdirectory(planner)
 
 # anima-bench: runtime per-frame costs, clip sampling + FK per character and per joint on the
 # default packs (docs/benchmarks.md, section "Runtime: clip sampling and FK"). Not a test. It links

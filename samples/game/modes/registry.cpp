@@ -12,6 +12,7 @@
   X(constraints)      \
   X(path_follow)      \
   X(dance)
+  X(climbing_gym)
 
 namespace game {
 
