@@ -4,10 +4,12 @@
 #   core       skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
 #   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
 #   character  frame stages, tasks, motion methods, characters, batch update -> core
+#   doodle     motion doodles: sketch recognition and keyframe synthesis (Thorne et al. 2004) -> character
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
 add_subdirectory(registry)
+add_subdirectory(doodle)
 anima_add_umbrella(anima_runtime EXPORT_NAME runtime
-  MODULES anima_core anima_latent anima_character anima_registry)
+  MODULES anima_core anima_latent anima_character anima_registry anima_doodle)

@@ -52,6 +52,7 @@ anima_add_module_tests(runtime core LIBS anima_core)
 anima_add_module_tests(runtime latent LIBS anima_latent)
 anima_add_module_tests(runtime character LIBS anima_character TOOLS anima-bake)
 anima_add_module_tests(runtime registry LIBS anima_registry)
+anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring TOOLS anima-bake)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)

@@ -1,0 +1,1 @@
+anima_add_module(anima_doodle EXPORT_NAME doodle PUBLIC_DEPS anima_character)
