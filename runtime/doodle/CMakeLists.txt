@@ -1,1 +1,1 @@
-anima_add_module(anima_doodle EXPORT_NAME doodle PUBLIC_DEPS anima_character)
+anima_add_module(anima_doodle EXPORT_NAME doodle PUBLIC_DEPS anima_character PRIVATE_DEPS anima_constraints)
