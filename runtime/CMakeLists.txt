@@ -4,11 +4,8 @@
 #   core       skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
 #   latent     the latent motion model (Levine et al. 2012 §4, §6.2-6.3)       -> core
 #   character  frame stages, tasks, motion methods, characters, batch update -> core
-<<<<<<< HEAD
-#   doodle     motion doodles: sketch recognition and keyframe synthesis (Thorne et al. 2004) -> character
-=======
 #   constraints  IK, foot-skate cleanup, the constrained pose solve (§6.1)  -> character, latent
->>>>>>> d708364
+#   doodle     motion doodles: sketch recognition and keyframe synthesis (Thorne et al. 2004) -> character, constraints
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 add_subdirectory(core)
 add_subdirectory(latent)
