@@ -53,7 +53,7 @@ anima_add_module_tests(runtime latent LIBS anima_latent)
 anima_add_module_tests(runtime character LIBS anima_character TOOLS anima-bake)
 anima_add_module_tests(runtime registry LIBS anima_registry)
 anima_add_module_tests(runtime constraints LIBS anima_constraints TOOLS anima-bake)
-anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring TOOLS anima-bake)
+anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring anima_bake_import TOOLS anima-bake)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
