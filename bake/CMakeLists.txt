@@ -22,5 +22,6 @@ anima_add_umbrella(anima_bake EXPORT_NAME bake
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})
 target_link_libraries(anima-bake PRIVATE anima_bake CLI11::CLI11)
+target_link_libraries(anima-bake PRIVATE anima_doodle)  # anima-bake doodle (cmd_doodle.cpp)
 anima_warnings(anima-bake)
 install(TARGETS anima-bake EXPORT animaTargets RUNTIME DESTINATION bin)

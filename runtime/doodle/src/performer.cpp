@@ -135,6 +135,7 @@ struct DoodlePerformer::Body {
   float pelvis_x = 0.0f, pelvis_y = 0.0f;
   float pitch = 0.0f, twist = 0.0f, spin = 0.0f;
   bool ik[2] = {true, true};
+  float ik_weight[2] = {1.0f, 1.0f};
   glm::vec2 ankle[2]{};  // targets: sketch x, height
   float foot_pitch[2] = {0.0f, 0.0f};
 };
@@ -410,7 +411,6 @@ void DoodlePerformer::evaluate(Body& b) {
         contact_[f] = true;
         b.ankle[f] = {foot_[f], toe_lift(std::max(0.0f, b.foot_pitch[f]))};
       }
-      if (m == Motion::kHop) b.ik[other] = false, contact_[other] = false;
       b.com_mode = true;
       // Into the ascent parabola's position and velocity at takeoff, through a crouch that
       // starts and ends with zero vertical speed (sin^2).
@@ -423,7 +423,6 @@ void DoodlePerformer::evaluate(Body& b) {
     }
     case Phase::kFlight: {
       contact_[0] = contact_[1] = false;
-      b.ik[0] = b.ik[1] = false;
       b.com_mode = true;
       if (u < t_apex_) {
         const float tau = (u - t_takeoff_) / std::max(1e-4f, t_apex_ - t_takeoff_);
@@ -433,8 +432,17 @@ void DoodlePerformer::evaluate(Body& b) {
         const float tau = (u - t_apex_) / std::max(1e-4f, t_touch_ - t_apex_);
         b.com = {glm::mix(apex_.x, touch_pos_.x, tau), apex_.y - (apex_.y - touch_pos_.y) * tau * tau};
       }
-      // The feet travel with the body; they land where the sketch ends.
-      for (int f = 0; f < 2; ++f) foot_[f] = b.com.x;
+      // The feet leave the ground gradually after takeoff and reach for the landing spots before
+      // touchdown (IK weight blends), so contact phases join the keyframed flight without a snap.
+      const float leave = 1.0f - smooth((u - t_takeoff_) / std::max(1e-4f, 0.3f * (t_apex_ - t_takeoff_)));
+      const float reach_w = smooth((u - t_touch_) / std::max(1e-4f, 0.35f * (t_touch_ - t_apex_)) + 1.0f);
+      for (int f = 0; f < 2; ++f) {
+        const bool late = u >= t_apex_;
+        b.ik_weight[f] = late ? reach_w : leave;
+        b.ik[f] = b.ik_weight[f] > 0.0f;
+        foot_[f] = late ? foot_end_[f] : foot_start_[f];
+        b.ankle[f] = {foot_[f], ankle_height_};
+      }
       break;
     }
     case Phase::kLanding: {
@@ -455,8 +463,10 @@ void DoodlePerformer::evaluate(Body& b) {
   }
   // Flips, twists, spins: the body turns about the COM over the flight (and the landing's start).
   if (g && phase == Phase::kFlight) {
-    // The turn completes just before touchdown, so the landing starts upright.
-    const float f = smooth((u - t_takeoff_) / std::max(1e-4f, 0.9f * (t_touch_ - t_takeoff_)));
+    // The turn starts once the feet are off the ground and completes just before touchdown, so
+    // the landing starts upright.
+    const float flight = std::max(1e-4f, t_touch_ - t_takeoff_);
+    const float f = smooth((u - t_takeoff_ - 0.12f * flight) / (0.78f * flight));
     b.pitch = 2.0f * kPi * flip_turns_ * f;
     if (m == Motion::kFlipTwist) b.twist = 2.0f * kPi * f;
     if (m == Motion::kButterfly) {
@@ -566,6 +576,7 @@ void DoodlePerformer::build_pose(const Body& b, std::span<Transform> local) {
     in.pole = forward_;
     in.mid_axis = glm::inverse(model_[size_t(leg.knee)].rotation) * lateral_;
     in.min_bend = 0.0f;
+    in.weight = b.ik_weight[s];
     const constraints::TwoBoneIKResult r = constraints::solve_two_bone_ik(in);
     if (!r.valid) continue;
     constraints::apply_two_bone_ik(r, leg.hip, leg.knee, local);

@@ -658,7 +658,7 @@ void Recognizer::emit(const Gesture& g) {
 std::string parse_sketch(std::string_view text, SketchFile& out) {
   out.points.clear();
   out.stroke_starts.clear();
-  bool new_stroke = true;
+  bool new_stroke = true, header = false;
   size_t line_no = 0, pos = 0;
   float last_t = -INFINITY;
   while (pos <= text.size()) {
@@ -692,7 +692,10 @@ std::string parse_sketch(std::string_view text, SketchFile& out) {
     }
     if (ok && *c != 0) ok = false;
     if (!ok) {
-      if (out.points.empty() && out.stroke_starts.empty() && line_no == 1) continue;  // header
+      if (out.points.empty() && !header) {  // one header line before the first point
+        header = true;
+        continue;
+      }
       return "line " + std::to_string(line_no) + ": expected 't,x,y' (three numbers)";
     }
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))

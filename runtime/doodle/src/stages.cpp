@@ -81,7 +81,7 @@ std::vector<std::vector<Stage>> build() {
                                        {kArmL, 2.6f}, {kArmR, 2.6f}, {kArmRaise, 0.5f}});
   const Pose legs_reach = with(kNeutral, {{kHipL, 0.5f}, {kKneeL, 0.5f}, {kHipR, 0.5f}, {kKneeR, 0.5f},
                                           {kArmL, 1.6f}, {kArmR, 1.6f}, {kArmRaise, 0.6f}});
-  t[size_t(Motion::kJump)] = airborne(legs_up, legs_reach, 0.3f, 0.6f, 2.4f);
+  t[size_t(Motion::kJump)] = airborne(legs_up, legs_reach, 0.22f, 0.6f, 2.4f);
   const Pose split = with(kNeutral, {{kLean, 0.2f}, {kHipL, 1.1f}, {kKneeL, 0.2f}, {kHipR, -0.5f},
                                      {kKneeR, 0.6f}, {kArmL, -0.8f}, {kArmR, 1.2f}, {kArmRaise, 0.5f}});
   const Pose split_land = with(split, {{kHipL, 0.6f}, {kKneeL, 0.3f}, {kHipR, -0.2f}});
@@ -91,14 +91,14 @@ std::vector<std::vector<Stage>> build() {
                                     {kArmR, 1.2f}, {kElbowR, 1.4f}});
   const Pose open = with(kNeutral, {{kHipL, 0.6f}, {kKneeL, 0.4f}, {kHipR, 0.6f}, {kKneeR, 0.4f},
                                     {kArmL, 1.8f}, {kArmR, 1.8f}, {kArmRaise, 0.7f}});
-  t[size_t(Motion::kFrontFlip)] = airborne(tuck, open, 0.35f, 0.8f, 2.8f);
-  t[size_t(Motion::kBackFlip)] = airborne(tuck, open, 0.35f, 0.8f, 2.8f);
+  t[size_t(Motion::kFrontFlip)] = airborne(tuck, open, 0.22f, 0.8f, 2.8f);
+  t[size_t(Motion::kBackFlip)] = airborne(tuck, open, 0.22f, 0.8f, 2.8f);
   const Pose layout = with(kNeutral, {{kLean, -0.2f}, {kHipL, -0.1f}, {kKneeL, 0.0f}, {kHipR, -0.1f},
                                       {kKneeR, 0.0f}, {kArmRaise, 1.5f}});
-  t[size_t(Motion::kFrontLayout)] = airborne(layout, open, 0.35f, 0.8f, 2.8f);
+  t[size_t(Motion::kFrontLayout)] = airborne(layout, open, 0.22f, 0.8f, 2.8f);
   const Pose pencil = with(kNeutral, {{kHipL, 0.0f}, {kKneeL, 0.0f}, {kHipR, 0.0f}, {kKneeR, 0.0f},
                                       {kArmL, 0.3f}, {kElbowL, 2.0f}, {kArmR, 0.3f}, {kElbowR, 2.0f}});
-  t[size_t(Motion::kFlipTwist)] = airborne(pencil, open, 0.35f, 0.8f, 2.8f);
+  t[size_t(Motion::kFlipTwist)] = airborne(pencil, open, 0.22f, 0.8f, 2.8f);
   const Pose wings = with(kNeutral, {{kLean, 0.3f}, {kHipL, 0.8f}, {kKneeL, 0.3f}, {kHipR, -0.6f},
                                      {kKneeR, 0.2f}, {kArmRaise, 1.4f}});
   t[size_t(Motion::kButterfly)] = airborne(wings, open, 0.3f, 0.5f, 1.5f);

@@ -212,7 +212,8 @@ TEST_CASE("doodle: every one of the 18 motions is performed, finite, ending on t
     for (int c : r.current)
       if (c >= 0 && perf->recognizer().gestures()[size_t(c)].motion == Motion(m)) performed = true;
     CHECK(performed);
-    CHECK(std::min(r.ankle[0].back().y, r.ankle[1].back().y) < 0.12f);
+    // On the ground: an ankle at most 20 cm up (a tip-toe walk ends on its toes, ankles raised).
+    CHECK(std::min(r.ankle[0].back().y, r.ankle[1].back().y) < 0.2f);
     CHECK(r.pelvis.back().y > 0.7f);
   }
 }

@@ -1,0 +1,328 @@
+// anima-bake doodle SKETCH.csv [-o OUT.glb] [--character humanoid|FILE.bvh|FILE.glb] [--scale S]
+//                   [--rate HZ] [--plot OUT.png]
+// anima-bake doodle --evaluate N [--seed S]      the labelled-corpus confusion matrix
+// anima-bake doodle --write-glyphs DIR           one synthesized sketch file per motion
+// anima-bake doodle --bench                      per-frame costs and live latency
+//
+// Recognizes a motion sketch (docs/doodles.md: "t,x,y" lines, metres, y up, ground at y = 0, a
+// blank line between strokes) and prints one JSON line per recognized motion. With -o it performs
+// the sketch on a character (the authored humanoid by default, or a BVH / glTF skeleton) in replay
+// timing and writes the animation as glTF. Errors: one line "anima-bake doodle: <message>",
+// exit 1, nothing written (outputs are written atomically).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstring>
+#include <optional>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "anima/bake/import.h"
+#include "anima/bake/pack_writer.h"
+#include "anima/bake/preview.h"
+#include "anima/bake/canvas.h"
+#include "anima/content/humanoid.h"
+#include "anima/core/pack.h"
+#include "anima/doodle/performer.h"
+#include "anima/doodle/sketch_synth.h"
+#include "commands.h"
+
+namespace anima::tools {
+namespace {
+using namespace anima::doodle;
+
+struct DoodleArgs {
+  std::string sketch;
+  std::string output;
+  std::string plot;
+  std::string character = "humanoid";
+  float scale = 1.0f;
+  float rate = 30.0f;
+  int evaluate = 0;
+  uint64_t seed = 2;
+  std::string glyphs;
+  bool bench = false;
+};
+
+std::string json_line(const Gesture& g) {
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "{\"motion\": \"%s\", \"backward\": %s, \"start\": [%.4f, %.4f], \"end\": [%.4f, %.4f], "
+                "\"apex\": [%.4f, %.4f], \"t0\": %.4f, \"t1\": %.4f, \"t_apex\": %.4f, \"ascent\": %.4f, "
+                "\"descent\": %.4f, \"height\": %.4f, \"apex_offset\": %.4f, \"apex_ratio\": %.3f, "
+                "\"rotations\": %d, \"tokens\": \"%s\"}",
+                motion_name(g.motion), g.backward ? "true" : "false", g.start.x, g.start.y, g.end.x,
+                g.end.y, g.apex.x, g.apex.y, g.t0, g.t1, g.t_apex, g.ascent(), g.descent(), g.height,
+                g.apex_offset, g.apex_ratio, g.rotations, g.tokens.data());
+  return buf;
+}
+
+// Performs a finished sketch in replay timing; frames at `rate` Hz with the root track.
+Result<Clip> perform(const Skeleton& skeleton, const std::vector<SketchPoint>& points, float rate,
+                     std::vector<Gesture>& gestures) {
+  DoodleParams params;
+  params.replay = true;
+  std::string err;
+  auto perf = make_doodle_performer(skeleton, params, err);
+  if (!perf) return Error{"the character: " + err};
+  const int joints = skeleton.joint_count();
+  std::vector<Transform> frames;
+  std::vector<Transform> pose(static_cast<size_t>(joints));
+  std::vector<RootSample> root;
+  RootSample at;
+  SketchTask task{points, true};
+  const Task t(task);
+  const float dt = 1.0f / rate;
+  const int count = int(std::ceil((points.back().t + 1.0f) * rate)) + 1;
+  if (count > Clip::kMaxFrames) return Error{"the sketch lasts too long for one clip"};
+  RootDelta d;
+  for (int f = 0; f < count; ++f) {
+    perf->advance(f == 0 ? 0.0f : dt, t, {at.position, at.yaw}, pose, d);
+    at.position += d.translation;  // yaw stays 0: world axes are the heading frame's
+    frames.insert(frames.end(), pose.begin(), pose.end());
+    root.push_back(at);
+  }
+  gestures.assign(perf->recognizer().gestures().begin(), perf->recognizer().gestures().end());
+  return Clip::create("doodle", rate, joints, std::move(frames), std::move(root));
+}
+
+Result<bake::Image> plot(const Recognizer& r, const RecognizerParams& p) {
+  const auto pts = r.points();
+  float x0 = pts[0].position.x, x1 = x0, y1 = p.h_walk;
+  for (const SketchPoint& q : pts) {
+    x0 = std::min(x0, q.position.x);
+    x1 = std::max(x1, q.position.x);
+    y1 = std::max(y1, q.position.y);
+  }
+  const float span = std::max(0.5f, std::max(x1 - x0, y1));
+  const float scale = std::min(900.0f / span, 260.0f);
+  const int w = int((x1 - x0) * scale) + 80, h = int((y1 + 0.15f) * scale) + 70;
+  using namespace bake::preview;
+  Canvas c(w, h, Rgb(0.98f, 0.98f, 0.96f));
+  const Rect all{0, 0, w, h};
+  auto px = [&](glm::vec2 q) { return glm::vec2(40.0f + (q.x - x0) * scale, float(h) - 40.0f - q.y * scale); };
+  c.line(px({x0 - 0.1f, 0.0f}), px({x1 + 0.1f, 0.0f}), Rgb(0.3f), 2.0f, all);
+  c.line(px({x0 - 0.1f, p.h_walk}), px({x1 + 0.1f, p.h_walk}), Rgb(0.75f, 0.75f, 0.9f), 1.0f, all);
+  c.text(4, int(px({x0, p.h_walk}).y) - 10, "JUMP LINE", Rgb(0.5f, 0.5f, 0.7f), 1, all);
+  const Rgb colours[] = {{0.85f, 0.3f, 0.2f}, {0.2f, 0.45f, 0.85f}, {0.2f, 0.65f, 0.3f},
+                         {0.75f, 0.45f, 0.1f}, {0.55f, 0.25f, 0.7f}};
+  for (size_t i = 1; i < pts.size(); ++i)
+    c.line(px(pts[i - 1].position), px(pts[i].position), Rgb(0.7f), 2.0f, all);
+  int k = 0;
+  for (const Gesture& g : r.gestures()) {
+    if (g.motion == Motion::kStand) {
+      c.dot(px(g.start), 5.0f, Rgb(0.1f), all);
+      continue;
+    }
+    const Rgb col = colours[k++ % 5];
+    for (int i = g.first_point + 1; i <= g.last_point; ++i)
+      c.line(px(pts[size_t(i - 1)].position), px(pts[size_t(i)].position), col, 3.0f, all);
+    std::string label = motion_name(g.motion);
+    if (g.backward) label += " <";
+    const glm::vec2 at = px(g.apex);
+    c.text(int(at.x) - Canvas::text_width(label, 1) / 2, std::max(2, int(at.y) - 14), label, col, 1, all);
+    c.text(int(at.x) - 6, std::min(h - 12, int(px(g.start).y) + 8), g.tokens.data(), Rgb(0.4f), 1, all);
+  }
+  bake::Image img;
+  img.width = c.width();
+  img.height = c.height();
+  img.rgb = c.rgb();
+  return img;
+}
+
+void run_evaluate(const DoodleArgs& a) {
+  const Evaluation ev = evaluate_corpus(a.seed, a.evaluate, 9);
+  std::printf("corpus: seed %llu, %d sketches x 9 motions, %d gestures, %d spurious\n\n",
+              static_cast<unsigned long long>(a.seed), a.evaluate, ev.total, ev.extra);
+  std::printf("| drawn \\ recognized | n | accuracy | confusions |\n|---|---|---|---|\n");
+  int right = 0;
+  for (int m = 0; m < kMotionCount; ++m) {
+    int n = 0;
+    for (int c : ev.counts[size_t(m)]) n += c;
+    right += ev.counts[size_t(m)][size_t(m)];
+    std::string conf;
+    for (int c = 0; c < kMotionCount + 2; ++c) {
+      if (c == m || !ev.counts[size_t(m)][size_t(c)]) continue;
+      conf += (conf.empty() ? "" : ", ") +
+              std::string(c < kMotionCount ? motion_name(Motion(c)) : c == kMotionCount ? "unknown" : "missed") +
+              " " + std::to_string(ev.counts[size_t(m)][size_t(c)]);
+    }
+    std::printf("| %s | %d | %.1f%% | %s |\n", motion_name(Motion(m)), n, 100.0 * ev.accuracy(m),
+                conf.empty() ? "-" : conf.c_str());
+  }
+  std::printf("\nall: %.2f%%, worst motion %.1f%%\n", 100.0 * right / std::max(1, ev.total),
+              100.0 * ev.min_accuracy());
+}
+
+void run_glyphs(const DoodleArgs& a) {
+  std::error_code ec;
+  std::filesystem::create_directories(a.glyphs, ec);
+  for (int m = 0; m < kMotionCount; ++m) {
+    SketchSynth s(uint64_t(1000 + m));
+    DrawStyle style;
+    style.tremor = 0.001f;
+    style.noise = 0.0f;
+    style.rate = 60.0f;
+    style.end_slowing = 0.85f;
+    s.set_style(style);
+    // Each file draws the motion in context: after a step for a leap, from standing otherwise.
+    s.add(Motion(m));
+    const std::vector<SketchPoint> pts = s.sample();
+    std::string text = "# " + std::string(motion_name(Motion(m))) +
+                       ": drawn by anima-bake doodle --write-glyphs (the sketch synthesizer)\nt,x,y\n";
+    char line[96];
+    for (const SketchPoint& p : pts) {
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f\n", p.t, p.position.x, p.position.y);
+      text += line;
+    }
+    const std::string path = a.glyphs + "/" + motion_name(Motion(m)) + ".csv";
+    std::vector<std::byte> bytes(text.size());
+    std::memcpy(bytes.data(), text.data(), text.size());
+    if (auto r = bake::write_file_atomic(path, bytes); !r) {
+      fail("doodle", r.error().message);
+      return;
+    }
+  }
+  std::printf("anima-bake doodle: wrote %d sketches to %s\n", kMotionCount, a.glyphs.c_str());
+}
+
+void run_bench() {
+  using clock = std::chrono::steady_clock;
+  // Recognition: the held-out corpus fed point by point.
+  Recognizer rec;
+  long points = 0;
+  double rec_s = 0.0, worst_point = 0.0;
+  for (int n = 0; n < 60; ++n) {
+    SketchSynth s(uint64_t(5000 + n));
+    s.set_style(s.random_style());
+    s.add_random(9);
+    const std::vector<SketchPoint> pts = s.sample();
+    rec.reset();
+    for (const SketchPoint& p : pts) {
+      const auto t0 = clock::now();
+      rec.add_point(p);
+      const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+      rec_s += dt;
+      worst_point = std::max(worst_point, dt);
+    }
+    rec.end_stroke();
+    points += long(pts.size());
+  }
+  // Synthesis: the humanoid performing live at 60 Hz (recognition included), and the latency from
+  // a gesture's landing sample to the frame its motion starts.
+  const Skeleton sk = content::humanoid_skeleton();
+  std::string err;
+  double frame_s = 0.0, worst_frame = 0.0;
+  long frames = 0;
+  double lat_sum = 0.0, lat_max = 0.0;
+  int lat_n = 0, queued = 0;
+  std::vector<Transform> pose(size_t(sk.joint_count()));
+  for (int n = 0; n < 20; ++n) {
+    auto perf = make_doodle_performer(sk, {}, err);
+    SketchSynth s(uint64_t(7000 + n));
+    s.set_style(s.random_style());
+    s.add_random(9);
+    const std::vector<SketchPoint> pts = s.sample();
+    size_t fed = 0;
+    RootDelta d;
+    const float dt = 1.0f / 60.0f;
+    float wall = 0.0f;
+    for (; wall < pts.back().t + 8.0f; wall += dt) {
+      while (fed < pts.size() && pts[fed].t <= wall + dt) ++fed;
+      SketchTask task{std::span<const SketchPoint>(pts.data(), fed), fed == pts.size()};
+      const auto t0 = clock::now();
+      perf->advance(dt, Task(task), {}, pose, d);
+      const double e = std::chrono::duration<double>(clock::now() - t0).count();
+      frame_s += e;
+      worst_frame = std::max(worst_frame, e);
+      ++frames;
+    }
+    const auto gs = perf->recognizer().gestures();
+    for (size_t i = 0; i < gs.size(); ++i) {
+      const float st = perf->started_at(int(i));
+      if (st < 0.0f || gs[i].motion == Motion::kStand) continue;
+      // The performer's clock runs with the drawing clock (both start at 0 here).
+      const double lat = st - gs[i].recognized_at;
+      if (lat > 1.5 / 60.0) {
+        ++queued;  // waited for the previous motion to finish: the sketch ran ahead
+        continue;
+      }
+      lat_sum += lat;
+      lat_max = std::max(lat_max, lat);
+      ++lat_n;
+    }
+  }
+  std::printf("recognition: %ld points, %.2f us per point (worst point %.1f us)\n", points,
+              1e6 * rec_s / double(points), 1e6 * worst_point);
+  std::printf("synthesis + recognition: %ld frames, %.2f us per frame (worst frame %.1f us)\n", frames,
+              1e6 * frame_s / double(frames), 1e6 * worst_frame);
+  std::printf("latency, landing sample -> motion start (queue empty): %d gestures, mean %.1f ms, max %.1f ms "
+              "(%d more waited in the queue behind a running motion)\n",
+              lat_n, 1e3 * lat_sum / std::max(1, lat_n), 1e3 * lat_max, queued);
+}
+
+void run_doodle(const DoodleArgs& a) {
+  if (a.evaluate > 0) return run_evaluate(a);
+  if (!a.glyphs.empty()) return run_glyphs(a);
+  if (a.bench) return run_bench();
+  if (a.sketch.empty()) return fail("doodle", "no sketch file (see anima-bake doodle --help)");
+  if (!(a.rate >= 1.0f && a.rate <= 240.0f)) return fail("doodle", "--rate must be in [1, 240] Hz");
+  auto bytes = read_file_bytes(a.sketch, size_t(64) << 20);
+  if (!bytes) return fail("doodle", bytes.error().message);
+  SketchFile sketch;
+  const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  if (std::string e = parse_sketch(text, sketch); !e.empty()) return fail("doodle", a.sketch + ": " + e);
+  RecognizerParams rp;
+  rp.max_points = int(kMaxSketchPoints);
+  Recognizer rec(rp);
+  recognize(sketch, rec);
+  std::vector<Gesture> gestures(rec.gestures().begin(), rec.gestures().end());
+  if (!a.output.empty()) {
+    Skeleton skeleton;
+    std::optional<SkinnedMesh> mesh;
+    if (a.character == "humanoid") {
+      auto c = content::author_character("humanoid");
+      if (!c) return fail("doodle", c.error().message);
+      skeleton = c->skeleton;
+      mesh = c->mesh;
+    } else {
+      auto asset = bake::import_file(a.character, a.scale);
+      if (!asset) return fail("doodle", asset.error().message);
+      skeleton = asset->skeleton;
+      mesh = asset->mesh;
+    }
+    auto clip = perform(skeleton, sketch.points, a.rate, gestures);
+    if (!clip) return fail("doodle", a.sketch + ": " + clip.error().message);
+    if (auto r = bake::export_gltf(a.output, skeleton, {*clip}, mesh ? &*mesh : nullptr); !r)
+      return fail("doodle", r.error().message);
+  }
+  if (!a.plot.empty()) {
+    auto img = plot(rec, rp);
+    if (!img) return fail("doodle", img.error().message);
+    if (auto r = bake::write_png(a.plot, *img); !r) return fail("doodle", r.error().message);
+  }
+  for (const Gesture& g : gestures) std::printf("%s\n", json_line(g).c_str());
+}
+
+}  // namespace
+
+void register_doodle(CLI::App& app) {
+  auto a = std::make_shared<DoodleArgs>();
+  auto* cmd = app.add_subcommand("doodle", "Recognize a motion sketch and perform it (docs/doodles.md)");
+  cmd->add_option("sketch", a->sketch, "sketch file: t,x,y per line (s, m), blank line between strokes");
+  cmd->add_option("-o,--output", a->output, "write the performed animation (.glb or .gltf)");
+  cmd->add_option("--character", a->character, "humanoid (default) or a .bvh/.gltf/.glb skeleton");
+  cmd->add_option("--scale", a->scale, "unit scale for --character files (CMU BVH: 0.056444)");
+  cmd->add_option("--rate", a->rate, "frames per second of the written animation (1-240)");
+  cmd->add_option("--plot", a->plot, "draw the sketch and the recognized gestures (PNG)");
+  cmd->add_option("--evaluate", a->evaluate, "print the confusion matrix over N synthesized sketches");
+  cmd->add_option("--seed", a->seed, "corpus seed for --evaluate (1 was used for tuning)");
+  cmd->add_option("--write-glyphs", a->glyphs, "write one synthesized sketch per motion into DIR");
+  cmd->add_flag("--bench", a->bench, "per-frame cost of recognition and synthesis, live latency");
+  cmd->callback([a] { run_doodle(*a); });
+}
+
+}  // namespace anima::tools
