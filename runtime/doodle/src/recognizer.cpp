@@ -360,7 +360,7 @@ void Recognizer::add_point(const SketchPoint& q) {
 
   // Ground band.
   if (in_air_ && y < p_.ground) {
-    cut_air(i);
+    cut_air(i, true);
     finish_run(i);
     in_air_ = false;
     piece_start_ = i;
@@ -398,7 +398,7 @@ void Recognizer::end_stroke() {
   if (!stroke_open_) return;
   const int last = int(point_count_) - 1;
   if (in_air_) {
-    cut_air(last);
+    cut_air(last, true);
     finish_run(last);
   } else {
     close_ground(last);
@@ -408,7 +408,7 @@ void Recognizer::end_stroke() {
 }
 
 // Closes the airborne piece [piece_start_, end]: corners, straight or curved, tokens.
-void Recognizer::cut_air(int end) {
+void Recognizer::cut_air(int end, bool final_piece) {
   const int s = piece_start_;
   piece_start_ = end;
   if (end - s < 1) return;
@@ -476,7 +476,8 @@ void Recognizer::cut_air(int end) {
       arc += glm::length(P(k) - P(k - 1));
       sag = std::max(sag, std::fabs(cross2(d, P(k) - A)));
     }
-    return arc / chord < p_.straight_ratio && sag < p_.straight_sagitta * chord;
+    return arc / chord < p_.straight_ratio &&
+           sag < std::max(p_.straight_sagitta * chord, p_.straight_jitter);
   };
   size_t w = 1;
   for (size_t k = 1; k + 1 < split_.size(); ++k) {
@@ -503,7 +504,11 @@ void Recognizer::cut_air(int end) {
     if (straight(a, b)) {
       const float ang = std::atan2(std::fabs(d.y), std::fabs(d.x));  // 0 horizontal
       if (ang < p_.axis_angle) {
-        t = Token::kH;
+        // A run's first and last pieces join the ground (horizontal lines on the ground are
+        // ground pieces), so a near-horizontal straight one there is the flat half of a low arc.
+        const bool joins_ground = (segment_count_ == run_first_segment_ && k == 0) ||
+                                  (final_piece && k + 2 == split_.size());
+        t = joins_ground ? Token::kC : Token::kH;
       } else if (ang > kPi * 0.5f - p_.axis_angle) {
         t = Token::kG;
       } else {

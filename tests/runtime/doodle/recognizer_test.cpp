@@ -167,21 +167,21 @@ TEST_CASE("doodle: hostile points are dropped: NaN, time going backwards, beyond
 }
 
 // The accuracy (docs/doodles.md): seed 1 was used while designing the glyphs and the
-// thresholds; seeds 2 and 3 were not looked at before the thresholds were fixed. The issue's
-// target is 98% for every motion; measured on these seeds the worst motion reaches 92-94%
-// (docs/doodles.md has the matrix), so this test holds the floor that is met: 90% per motion
-// and 97% over all gestures, at most one spurious gesture in 200.
+// thresholds; seeds 2 and up were not used for tuning. The issue's target is 98% for every
+// motion; on seeds 2-5 (300 sketches each) the worst motion measures 97.4-98.5% and all gestures
+// 99.5-99.8% (docs/doodles.md has the matrices), so this test holds the floor that is met: 97%
+// per motion and 99% over all gestures, at most one spurious gesture in 500.
 TEST_CASE("doodle: corpus accuracy on held-out seeds") {
   for (uint64_t seed : {2ull, 3ull}) {
-    const Evaluation ev = evaluate_corpus(seed, 100, 9);
+    const Evaluation ev = evaluate_corpus(seed, 300, 9);
     int right = 0;
     for (int m = 0; m < kMotionCount; ++m) {
       INFO("seed ", seed, " ", std::string(motion_name(Motion(m))));
-      CHECK(ev.accuracy(m) >= 0.90);
+      CHECK(ev.accuracy(m) >= 0.97);
       right += ev.counts[size_t(m)][size_t(m)];
     }
-    CHECK(double(right) / ev.total >= 0.97);
-    CHECK(ev.extra <= ev.total / 200);
+    CHECK(double(right) / ev.total >= 0.99);
+    CHECK(ev.extra <= ev.total / 500);
   }
 }
 

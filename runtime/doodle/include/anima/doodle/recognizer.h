@@ -15,10 +15,12 @@
 //                 Szabo (IPAN99: triangles of sides in [dmin, dmax] with opening angle <= alpha);
 //                 a corner where the pen moved faster than corner_speed * the sketch's maximum
 //                 speed so far is rejected, and so is one between two curved sub-pieces;
-//   tokens        straight when arc/chord < straight_ratio and the sagitta < straight_sagitta *
-//                 chord; straight within axis_angle of horizontal -> h, of vertical -> g, other
+//   tokens        straight when arc/chord < straight_ratio and the sagitta < max(straight_sagitta
+//                 * chord, straight_jitter); straight within axis_angle of horizontal -> h, of vertical -> g, other
 //                 straights rising -> e, falling -> f; curved monotone in x -> c, curved with an
 //                 x reversal (part of a loop) -> o. Colinear neighbouring straights are merged.
+//                 A near-horizontal straight piece that starts or ends a run (it joins the
+//                 ground) is the flat half of a low arc: c.
 //   grammar       one regular expression per gesture (gesture_table()), compiled to a DFA at
 //                 construction, advanced token by token while the run is drawn;
 //   rules         h_walk, d_maxstep, apex ratio, feet together, apex clearance (motion_for()).
@@ -133,6 +135,7 @@ struct RecognizerParams {
   float corner_speed = 0.35f;      // reject corners faster than this fraction of the max speed
   float straight_ratio = 1.2f;     // arc length / chord below this ...
   float straight_sagitta = 0.035f; // ... and max distance from the chord below this * chord
+  float straight_jitter = 0.006f;  // m: or below this (hand jitter on short lines)
   float axis_angle = 0.5236f;      // rad (30 deg) to the horizontal / vertical for h / g
   float colinear_angle = 0.26f;    // rad (15 deg): neighbouring straights merge below this
   float reversal = 0.02f;          // m of backtracking in x that makes a curved piece a loop piece
@@ -179,7 +182,7 @@ class Recognizer {
   const RecognizerParams& params() const { return p_; }
 
  private:
-  void cut_air(int end);
+  void cut_air(int end, bool final_piece = false);
   void close_ground(int end);
   void finish_run(int end);
   void emit_token(Token t, int first, int last);
