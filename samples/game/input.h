@@ -77,6 +77,10 @@ struct InputState {
   float scroll = 0.0f;   // zoom steps this frame
   bool quit = false;
   bool gamepad = false;  // a gamepad is connected
+  // The mouse cursor in window pixels (origin top left), the window size, and whether the left
+  // button is held outside the HUD (the doodle mode draws with it).
+  glm::vec2 cursor{0.0f}, screen{0.0f};
+  bool pen = false;
 
   bool down(Key k) const { return key[size_t(k)]; }
   bool pressed(Key k) const { return key_pressed[size_t(k)]; }

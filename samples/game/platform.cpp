@@ -153,6 +153,11 @@ void Window::poll(InputState& s, bool hud_mouse, bool hud_keyboard) {
   }
   last_x_ = x;
   last_y_ = y;
+  int ww = 0, wh = 0;
+  glfwGetWindowSize(window_, &ww, &wh);
+  s.cursor = {float(x), float(y)};
+  s.screen = {float(ww), float(wh)};
+  s.pen = !hud_mouse && glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
   if (!hud_mouse) s.scroll += g_scroll;
 
   s.gamepad = false;

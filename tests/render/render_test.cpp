@@ -578,3 +578,39 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK(on_punch.at("latent").rfind("'strike-model' for humanoid", 0) == 0);
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
+
+TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures coloured, character drawn") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_doodle");
+  const fs::path png = dir / "doodle.png", report = dir / "report.txt";
+  // 7 s of the demo sketch: walks, a leap and the start of a front flip have been drawn.
+  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 420 --width 640 " +
+                             "--height 360 --screenshot " + quote(png.string()) + " --report " +
+                             quote(report.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(read_report(report).at("mode") == "doodle");
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  // Gesture colours appear only once the recognizer has found gestures (unrecognized ink is
+  // near-black): red, blue and green strokes on the sketch plane.
+  int red = 0, blue = 0, green = 0, mesh = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      red += c.x > 0.85f && c.y < 0.5f && c.z < 0.45f;
+      blue += c.z > 0.85f && c.x < 0.4f && c.y > 0.4f && c.y < 0.7f;
+      green += c.y > 0.7f && c.x < 0.35f && c.z < 0.5f;
+      mesh += c.x > 0.6f && std::fabs(c.x - c.y) < 0.08f && std::fabs(c.y - c.z) < 0.12f && y > img.h / 4 &&
+              y < img.h * 3 / 4 && c.x < 0.95f;
+    }
+  }
+  CAPTURE(red);
+  CAPTURE(blue);
+  CAPTURE(green);
+  CHECK(red > 20);
+  CHECK(blue > 20);
+  CHECK(green > 20);
+  CHECK(mesh > 200);
+}

@@ -8,7 +8,8 @@
 
 #define GAME_MODES(X) \
   X(free_roam)        \
-  X(viewer)
+  X(viewer)           \
+  X(doodle)
 
 namespace game {
 

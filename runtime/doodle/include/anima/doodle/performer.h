@@ -103,6 +103,11 @@ class DoodlePerformer final : public MotionMethod {
                RootDelta& delta) override;
   MethodStatus status() const override;
 
+  // Switches between live and replay timing and starts over (reset()); allocates nothing.
+  void set_replay(bool replay) {
+    p_.replay = replay;
+    reset();
+  }
   const Recognizer& recognizer() const { return recognizer_; }
   const DoodleParams& params() const { return p_; }
   // The gesture being performed (index into recognizer().gestures()), -1 in a pause or standing.
