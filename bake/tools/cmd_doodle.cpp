@@ -11,6 +11,7 @@
 // exit 1, nothing written (outputs are written atomically).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <optional>
@@ -168,8 +169,9 @@ void run_glyphs(const DoodleArgs& a) {
     style.rate = 60.0f;
     style.end_slowing = 0.85f;
     s.set_style(style);
-    // Each file draws the motion in context: after a step for a leap, from standing otherwise.
-    s.add(Motion(m));
+    // Each file draws the motion in context: after a step for a leap, from standing otherwise;
+    // flips with one turn.
+    s.add(Motion(m), false, 1);
     const std::vector<SketchPoint> pts = s.sample();
     std::string text = "# " + std::string(motion_name(Motion(m))) +
                        ": drawn by anima-bake doodle --write-glyphs (the sketch synthesizer)\nt,x,y\n";
@@ -186,7 +188,24 @@ void run_glyphs(const DoodleArgs& a) {
       return;
     }
   }
-  std::printf("anima-bake doodle: wrote %d sketches to %s\n", kMotionCount, a.glyphs.c_str());
+  // And the paper's Fig. 1(b) line (step, leap, front flip, shuffle, hop) with more steps, for
+  // the measurements in docs/doodles.md.
+  SketchSynth s(77);
+  s.set_style({});
+  for (Motion m : {Motion::kWalk, Motion::kWalk, Motion::kLeap, Motion::kWalk, Motion::kFrontFlip,
+                   Motion::kShuffleTwoFeet, Motion::kWalk, Motion::kHop, Motion::kTipToe,
+                   Motion::kStompWalk, Motion::kStand, Motion::kJump, Motion::kBackFlip})
+    s.add(m, false, 1);
+  std::string text = "# step, leap, front flip, shuffle, hop and more: drawn by anima-bake doodle --write-glyphs\nt,x,y\n";
+  char line[96];
+  for (const SketchPoint& p : s.sample()) {
+    std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f\n", p.t, p.position.x, p.position.y);
+    text += line;
+  }
+  std::vector<std::byte> bytes(text.size());
+  std::memcpy(bytes.data(), text.data(), text.size());
+  if (auto r = bake::write_file_atomic(a.glyphs + "/sequence.csv", bytes); !r) return fail("doodle", r.error().message);
+  std::printf("anima-bake doodle: wrote %d sketches and sequence.csv to %s\n", kMotionCount, a.glyphs.c_str());
 }
 
 void run_bench() {
@@ -194,7 +213,8 @@ void run_bench() {
   // Recognition: the held-out corpus fed point by point.
   Recognizer rec;
   long points = 0;
-  double rec_s = 0.0, worst_point = 0.0;
+  double rec_s = 0.0;
+  std::vector<double> per_point, per_frame;
   for (int n = 0; n < 60; ++n) {
     SketchSynth s(uint64_t(5000 + n));
     s.set_style(s.random_style());
@@ -206,7 +226,7 @@ void run_bench() {
       rec.add_point(p);
       const double dt = std::chrono::duration<double>(clock::now() - t0).count();
       rec_s += dt;
-      worst_point = std::max(worst_point, dt);
+      per_point.push_back(dt);
     }
     rec.end_stroke();
     points += long(pts.size());
@@ -215,7 +235,7 @@ void run_bench() {
   // a gesture's landing sample to the frame its motion starts.
   const Skeleton sk = content::humanoid_skeleton();
   std::string err;
-  double frame_s = 0.0, worst_frame = 0.0;
+  double frame_s = 0.0;
   long frames = 0;
   double lat_sum = 0.0, lat_max = 0.0;
   int lat_n = 0, queued = 0;
@@ -237,7 +257,7 @@ void run_bench() {
       perf->advance(dt, Task(task), {}, pose, d);
       const double e = std::chrono::duration<double>(clock::now() - t0).count();
       frame_s += e;
-      worst_frame = std::max(worst_frame, e);
+      per_frame.push_back(e);
       ++frames;
     }
     const auto gs = perf->recognizer().gestures();
@@ -255,10 +275,14 @@ void run_bench() {
       ++lat_n;
     }
   }
-  std::printf("recognition: %ld points, %.2f us per point (worst point %.1f us)\n", points,
-              1e6 * rec_s / double(points), 1e6 * worst_point);
-  std::printf("synthesis + recognition: %ld frames, %.2f us per frame (worst frame %.1f us)\n", frames,
-              1e6 * frame_s / double(frames), 1e6 * worst_frame);
+  auto p99 = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[size_t(0.99 * double(v.size() - 1))];
+  };
+  std::printf("recognition: %ld points, %.2f us per point (99th percentile %.1f us)\n", points,
+              1e6 * rec_s / double(points), 1e6 * p99(per_point));
+  std::printf("synthesis + recognition: %ld frames, %.2f us per frame (99th percentile %.1f us)\n", frames,
+              1e6 * frame_s / double(frames), 1e6 * p99(per_frame));
   std::printf("latency, landing sample -> motion start (queue empty): %d gestures, mean %.1f ms, max %.1f ms "
               "(%d more waited in the queue behind a running motion)\n",
               lat_n, 1e3 * lat_sum / std::max(1, lat_n), 1e3 * lat_max, queued);
