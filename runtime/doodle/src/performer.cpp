@@ -192,7 +192,7 @@ void DoodlePerformer::reset() {
   recognizer_.reset();
   std::fill(start_times_.begin(), start_times_.end(), -1.0f);
   clock_ = paused_ = 0.0f;
-  queued_ = next_ = 0;
+  next_ = 0;
   current_ = -1;
   stage_count_ = 0;
   Pose neutral = stage_table(Motion::kStand)[0].key;
@@ -207,7 +207,7 @@ void DoodlePerformer::reset() {
   origin_x_ = 0.0f;
   have_origin_ = false;
   com_ = {0.0f, com_height_};
-  flip_turns_ = start_pitch_ = 0.0f;
+  flip_turns_ = 0.0f;
 }
 
 float DoodlePerformer::started_at(int gesture) const {
@@ -604,15 +604,17 @@ bool DoodlePerformer::advance(float dt, const Task& task, const RootState&,
   if (const SketchTask* sketch = task.get<SketchTask>()) recognizer_.update(*sketch);
   clock_ += dt;
   const std::span<const Gesture> gs = recognizer_.gestures();
-  // Queue: gestures the recognizer completed since the last frame (unknown ones are skipped).
-  queued_ = gs.size();
-  if (current_ >= 0 && clock_ - seg_start_ >= seg_len_) {
+  if (gs.size() < next_) {
+    // The task's sketch shrank (a new sketch): the recognizer started over, so does the queue.
     current_ = -1;
-    // Keep the last keys as the next segment's first keyframe.
+    next_ = 0;
   }
+  // The queue: gestures the recognizer has completed and not yet started (unknown ones skipped).
+  // A finished gesture hands its last keys on as the next one's first keyframe.
+  if (current_ >= 0 && clock_ - seg_start_ >= seg_len_) current_ = -1;
   if (current_ < 0) {
-    while (next_ < queued_ && gs[next_].motion == Motion::kUnknown) ++next_;
-    if (next_ < queued_ && (!p_.replay || clock_ >= gs[next_].t0)) {
+    while (next_ < gs.size() && gs[next_].motion == Motion::kUnknown) ++next_;
+    if (next_ < gs.size() && (!p_.replay || clock_ >= gs[next_].t0)) {
       begin(int(next_));
       ++next_;
     } else if (next_ > 0 && !p_.replay) {

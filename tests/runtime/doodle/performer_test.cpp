@@ -290,3 +290,23 @@ TEST_CASE("doodle: an imported CMU skeleton walks and jumps with its feet on the
   CHECK(std::fabs(std::max(r.ankle[0].back().z, r.ankle[1].back().z) - land) < 0.04f);
   CHECK(skate_cm(r) < 0.5);
 }
+
+TEST_CASE("doodle: a host that hands a new, shorter sketch starts the performance over") {
+  const CharacterModel model = model_for(content::humanoid_skeleton());
+  const std::vector<SketchPoint> a = glyphs({Motion::kWalk, Motion::kWalk, Motion::kJump});
+  const std::vector<SketchPoint> b = glyphs({Motion::kHop}, 9);
+  std::string err;
+  auto method = make_doodle_performer(model.skeleton(), {}, err);
+  DoodlePerformer* perf = method.get();
+  Character c(model, std::move(method));
+  for (int f = 0; f < 120; ++f) REQUIRE(c.update(1.0f / 60.0f, Task(SketchTask{a, true})).ok());
+  CHECK(perf->recognizer().gestures().size() == 4);  // walk, walk, stand (feet together), jump
+  bool hopped = false;
+  for (int f = 0; f < 240; ++f) {
+    REQUIRE(c.update(1.0f / 60.0f, Task(SketchTask{b, true})).ok());
+    if (perf->current() >= 0 && perf->recognizer().gestures()[size_t(perf->current())].motion == Motion::kHop)
+      hopped = true;
+  }
+  CHECK(perf->recognizer().gestures().size() == 1);
+  CHECK(hopped);
+}

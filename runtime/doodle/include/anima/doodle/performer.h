@@ -146,7 +146,6 @@ class DoodlePerformer final : public MotionMethod {
 
   // Performance state.
   float clock_ = 0.0f, paused_ = 0.0f;
-  size_t queued_ = 0;   // gestures taken from the recognizer
   size_t next_ = 0;     // next gesture to start
   int current_ = -1;
   float seg_start_ = 0.0f, seg_len_ = 0.0f;
@@ -167,7 +166,6 @@ class DoodlePerformer final : public MotionMethod {
   float t_takeoff_ = 0.0f, t_apex_ = 0.0f, t_touch_ = 0.0f;
   glm::vec2 apex_{0.0f};
   float flip_turns_ = 0.0f;
-  float start_pitch_ = 0.0f;
 };
 
 // The performer for a skeleton found by DoodleRig::find, or null with `error` set.
