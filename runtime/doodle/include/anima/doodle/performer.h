@@ -21,7 +21,8 @@
 // The character: any skeleton with two mapped leg chains (hip, knee, ankle, optional toe), found
 // by name (DoodleRig::find: "foot"/"ankle" joints per side, their parents; the pelvis is the
 // legs' common ancestor; spine, arms and head optional), facing +Z with its left along +X.
-// Per advance: one recognizer update, two to three FK passes, two IK solves; nothing allocates.
+// Per advance: one recognizer update, 3 FK passes and 2 IK solves (up to 10 and 6 while the COM
+// is placed over planted feet); about 17 us on the humanoid (docs/doodles.md). Nothing allocates.
 #pragma once
 
 #include <array>
