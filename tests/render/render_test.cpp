@@ -614,3 +614,33 @@ TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures col
   CHECK(green > 20);
   CHECK(mesh > 200);
 }
+
+TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground and vertical planes") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_doodle_3d");
+  const fs::path png = dir / "doodle3d.png", script = dir / "input.txt";
+  // Z: 3D; Space: the demo sketch, projected through the camera and processed like pen input.
+  anima::test::write_text(script, "0.1 key z tap\n0.4 key space tap\n");
+  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 700 --width 640 " +
+                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
+                             quote(png.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  // The sketch back-projected onto the vertical planes (orange) and the ground path of the
+  // gestures' start and end points (blue) are drawn.
+  int orange = 0, blue = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      orange += c.x > 0.85f && c.y > 0.3f && c.y < 0.6f && c.z < 0.35f;
+      blue += c.z > 0.85f && c.x < 0.35f && c.y > 0.25f && c.y < 0.55f;
+    }
+  }
+  CAPTURE(orange);
+  CAPTURE(blue);
+  CHECK(orange > 100);
+  CHECK(blue > 50);
+}
