@@ -6,6 +6,7 @@
 #   character  frame stages, tasks, motion methods, characters, batch update -> core
 #   constraints  IK, foot-skate cleanup, the constrained pose solve (§6.1)  -> character, latent
 #   segments   segment databases, interpretation DP, assembly (Hsu et al. 2004) -> core
+#   doodle     motion doodles: sketch recognition and keyframe synthesis (Thorne et al. 2004) -> character, constraints
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 #   planner    grasp-based walk/climb/swing/crawl planner (Kalisiak 1999)       -> core
 add_subdirectory(core)
@@ -14,9 +15,11 @@ add_subdirectory(character)
 add_subdirectory(segments)
 add_subdirectory(registry)
 add_subdirectory(constraints)
+add_subdirectory(doodle)
 anima_add_umbrella(anima_runtime EXPORT_NAME runtime
   MODULES anima_core anima_latent anima_character anima_registry anima_constraints anima_segments)
 add_subdirectory(planner)
 anima_add_umbrella(anima_runtime EXPORT_NAME runtime
   MODULES anima_core anima_latent anima_character anima_registry)
 target_link_libraries(anima_runtime INTERFACE anima_planner)
+  MODULES anima_core anima_latent anima_character anima_registry anima_constraints anima_doodle)

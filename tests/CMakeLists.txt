@@ -55,6 +55,8 @@ anima_add_module_tests(runtime registry LIBS anima_registry)
 anima_add_module_tests(runtime constraints LIBS anima_constraints anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(runtime segments LIBS anima_segments)
 anima_add_module_tests(runtime planner LIBS anima_planner)
+anima_add_module_tests(runtime constraints LIBS anima_constraints TOOLS anima-bake)
+anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring anima_bake_import TOOLS anima-bake)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)

@@ -25,6 +25,7 @@ void register_cleanup(CLI::App& app);  // foot-skate cleanup (cmd_cleanup.cpp)
 void register_segments(CLI::App& app);   // segment databases (cmd_segments.cpp)
 void register_interpret(CLI::App& app);  // example-based control (cmd_interpret.cpp)
 void register_plan(CLI::App& app);   // grasp-based motion planner (cmd_plan.cpp)
+void register_doodle(CLI::App& app);  // motion doodles (cmd_doodle.cpp)
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

@@ -13,6 +13,7 @@
   X(path_follow)      \
   X(dance)
   X(climbing_gym)
+  X(doodle)
 
 namespace game {
 
