@@ -5,6 +5,7 @@
 #   preview   software rasterizer and clip contact sheets (PNG)            -> pack
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
 #   pipeline  the content manifest and `anima-bake build`                  -> pack
+#   matching  motion-matching feature database (MTCH) build and encoder    -> pack, runtime matching
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -16,8 +17,9 @@ add_subdirectory(import)
 add_subdirectory(preview)
 add_subdirectory(latent)
 add_subdirectory(pipeline)
+add_subdirectory(matching)
 anima_add_umbrella(anima_bake EXPORT_NAME bake
-  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline)
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_matching)
 
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})

@@ -21,6 +21,7 @@ void register_preview(CLI::App& app);
 void register_embed(CLI::App& app);
 void register_plot(CLI::App& app);
 void register_clips(CLI::App& app);  // content pipeline: clip sets (cmd_clips.cpp)
+void register_match(CLI::App& app);  // motion matching: match-db, match-rollout (cmd_match.cpp)
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

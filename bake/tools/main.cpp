@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   anima::tools::register_embed(app);
   anima::tools::register_plot(app);
   anima::tools::register_clips(app);
+  anima::tools::register_match(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

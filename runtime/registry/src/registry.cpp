@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "anima/latent/model.h"
+#include "anima/matching/database.h"
 
 namespace anima {
 
@@ -14,6 +15,7 @@ const SectionRegistry& default_section_registry() {
     for (std::span<const SectionKind> kinds : {
              core_section_kinds(),     // SKEL, CLIP, MESH, ROLE
              latent::section_kinds(),  // LATM
+             matching::section_kinds(),  // MTCH
          }) {
       if (auto ok = r.add(kinds); !ok) {
         // Two modules claiming one (tag, version) is a programming error caught by every test run.

@@ -1,0 +1,1 @@
+anima_add_module(anima_bake_matching EXPORT_NAME bake_matching PUBLIC_DEPS anima_bake_pack anima_matching)

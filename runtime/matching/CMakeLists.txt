@@ -1,0 +1,1 @@
+anima_add_module(anima_matching EXPORT_NAME matching PUBLIC_DEPS anima_core anima_character)
