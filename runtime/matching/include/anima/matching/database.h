@@ -85,7 +85,7 @@ struct MatchDatabaseDesc {
   std::string left_foot, right_foot, hip;  // joint names
   float sample_rate = 30.0f;
   std::array<float, kTrajectorySamples> horizons{{1.0f / 3.0f, 2.0f / 3.0f, 1.0f}};  // s
-  std::array<float, kBlockCount> weights{{0.75f, 1.0f, 1.0f, 1.0f, 1.5f}};
+  std::array<float, kBlockCount> weights{{0.75f, 1.0f, 1.0f, 2.0f, 1.5f}};
   std::vector<MatchRange> ranges;  // entries in range order
   std::vector<float> mean, scale;  // kFeatureCount each
   std::vector<float> features;     // entry_count x kFeatureCount, normalised and weighted

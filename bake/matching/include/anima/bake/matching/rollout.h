@@ -19,6 +19,7 @@ namespace anima::bake::matching {
 struct HeadingChange {
   float t = 0.0f;        // s
   float heading = 0.0f;  // rad
+  bool operator==(const HeadingChange&) const = default;
 };
 
 // Parses a `t,heading` script: a header line, then one change per line, times increasing from
