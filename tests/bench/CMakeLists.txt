@@ -1,6 +1,7 @@
 # Benchmark executables (ANIMA_BUILD_BENCHMARKS). They print tables for docs/benchmarks.md and
 # are not tests: nothing here is registered with CTest.
 add_subdirectory(latent)
+add_subdirectory(matching)
 
 # anima-bench: runtime per-frame costs, clip sampling + FK per character and per joint on the
 # default packs (docs/benchmarks.md, section "Runtime: clip sampling and FK"). Not a test. It links
