@@ -152,7 +152,8 @@ void run_match_db(const MatchDbArgs& a) {
 }
 
 struct RolloutArgs {
-  std::string pack, tasks, export_path, database;
+  std::string pack, tasks, export_path, database, write_tasks;
+  double max_adjust = 1.5;
   uint32_t seed = 1;
   int steps = 1000;
   double speed = 1.3;
@@ -163,6 +164,7 @@ void run_match_rollout(const RolloutArgs& a) {
   const char* cmd = "match-rollout";
   if (a.steps < 2 || a.steps > 1000000) return fail(cmd, "--steps: expected 2 to 1000000 frames");
   if (!(a.speed >= 0.0 && a.speed <= 20.0)) return fail(cmd, "--speed: expected 0 to 20 m/s");
+  if (!(a.max_adjust >= 0.0 && a.max_adjust <= 100.0)) return fail(cmd, "--max-adjust: expected 0 to 100 rad/s");
   auto buffer = PackBuffer::read_file(a.pack);
   if (!buffer) return fail(cmd, buffer.error().message);
   auto pack = buffer->open(&default_section_registry());
@@ -181,6 +183,7 @@ void run_match_rollout(const RolloutArgs& a) {
   if (a.brute) p.search_mode = anima::matching::SearchMode::kBruteForce;
   p.inertialize = !a.cut;
   p.foot_locking = !a.no_lock;
+  p.max_adjust = static_cast<float>(a.max_adjust);
   auto method = (*asset)->make_method(p);
   bake::matching::RolloutOptions o;
   o.steps = a.steps;
@@ -193,6 +196,11 @@ void run_match_rollout(const RolloutArgs& a) {
     if (auto e = bake::export_gltf(a.export_path, (*asset)->model.skeleton(), {r->clip}, mesh); !e) {
       return fail(cmd, e.error().message);
     }
+  }
+  if (!a.write_tasks.empty()) {
+    const std::string csv = bake::matching::heading_script_csv(script);
+    const auto* b = reinterpret_cast<const std::byte*>(csv.data());
+    if (auto w = bake::write_file_atomic(a.write_tasks, {b, b + csv.size()}); !w) return fail(cmd, w.error().message);
   }
   std::vector<double> us = r->advance_us;
   std::sort(us.begin(), us.end());
@@ -242,6 +250,8 @@ void register_match(CLI::App& app) {
   r->add_option("--speed", ro->speed, "speed asked for, m/s (default 1.3)");
   r->add_option("--database", ro->database, "MTCH section name (default: the first)");
   r->add_option("--export", ro->export_path, "write the rollout as glTF (.glb)");
+  r->add_option("--write-tasks", ro->write_tasks, "write the script used (t,heading CSV)");
+  r->add_option("--max-adjust", ro->max_adjust, "rad/s of facing pulled towards the simulation (default 1.5; 0: the clips alone)");
   r->add_flag("--brute-force", ro->brute, "search without the acceleration structure");
   r->add_flag("--cut", ro->cut, "transitions without inertialization");
   r->add_flag("--no-foot-lock", ro->no_lock, "no foot locking");
