@@ -7,19 +7,21 @@
 #include "../core/pack_test_util.h"
 #include "anima/core/sections.h"
 #include "anima/latent/model.h"
+#include "anima/matching/database.h"
 
 namespace anima::test {
 
 TEST_CASE("default registry: lists every runtime section kind once") {
   const SectionRegistry& r = default_section_registry();
   CHECK(&r == &default_section_registry());
-  REQUIRE(r.kinds().size() == 5);
+  REQUIRE(r.kinds().size() == 6);
   const std::pair<uint32_t, uint16_t> expected[] = {
       {kSectionSkeleton, kSkeletonSectionVersion},
       {kSectionClipSet, kClipSetSectionVersion},
       {kSectionMesh, kMeshSectionVersion},
       {kSectionClipRoles, kClipRolesSectionVersion},
-      {latent::kSectionLatentModel, latent::kLatentModelSectionVersion}};
+      {latent::kSectionLatentModel, latent::kLatentModelSectionVersion},
+      {matching::kSectionMatchDatabase, matching::kMatchDatabaseSectionVersion}};
   for (const auto& [tag, version] : expected) {
     CAPTURE(fourcc_string(tag));
     const SectionKind* k = r.find(tag, version);
