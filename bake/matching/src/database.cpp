@@ -6,6 +6,7 @@
 
 #include "anima/bake/payload_writer.h"
 #include "anima/core/pose.h"
+#include "anima/matching/trajectory.h"
 
 namespace anima::bake::matching {
 
@@ -18,11 +19,6 @@ using anima::matching::MatchRange;
 
 namespace {
 
-glm::vec2 world_to_local(float yaw, glm::vec2 w) {
-  const float c = std::cos(yaw), s = std::sin(yaw);
-  return {c * w.x - s * w.y, s * w.x + c * w.y};
-}
-
 // Samples clips at times: world positions of the feet and hip, heading-local positions.
 struct Sampler {
   const Skeleton& skeleton;
@@ -34,11 +30,11 @@ struct Sampler {
     clip_sample(clip, t, local);
     fk_transforms(skeleton, local, model);
     const RootSample r = clip.has_root_motion() ? clip_sample_root(clip, t) : RootSample{};
-    const float c = std::cos(r.yaw), s = std::sin(r.yaw);
     for (int k = 0; k < 3; ++k) {
       const glm::vec3 p = model[static_cast<size_t>(joints[k])].translation;
       heading[k] = p;
-      world[k] = {r.position.x + c * p.x + s * p.z, p.y, r.position.y - s * p.x + c * p.z};
+      const glm::vec2 g = r.position + anima::matching::heading_to_world(r.yaw, {p.x, p.z});
+      world[k] = {g.x, p.y, g.y};
     }
   }
 };
@@ -108,7 +104,7 @@ Result<MatchDatabaseDesc> build_match_database(const Skeleton& skeleton,
       glm::vec3 vel[3];
       for (int k = 0; k < 3; ++k) {
         const glm::vec3 v = (world1[k] - world0[k]) * inv;
-        const glm::vec2 l = world_to_local(r.yaw, {v.x, v.z});
+        const glm::vec2 l = anima::matching::world_to_heading(r.yaw, {v.x, v.z});
         vel[k] = {l.x, v.y, l.y};
       }
       const size_t base = raw.size();
@@ -127,7 +123,7 @@ Result<MatchDatabaseDesc> build_match_database(const Skeleton& skeleton,
         const RootSample fr = clip.has_root_motion()
                                   ? clip_sample_root(clip, t + o.horizons[static_cast<size_t>(s)])
                                   : RootSample{};
-        const glm::vec2 p = world_to_local(r.yaw, fr.position - r.position);
+        const glm::vec2 p = anima::matching::world_to_heading(r.yaw, fr.position - r.position);
         e[15 + 2 * s] = p.x;
         e[16 + 2 * s] = p.y;
         e[21 + 2 * s] = std::sin(fr.yaw - r.yaw);

@@ -10,15 +10,6 @@
 namespace anima::matching {
 namespace {
 
-glm::vec2 world_to_local(float yaw, glm::vec2 w) {
-  const float c = std::cos(yaw), s = std::sin(yaw);
-  return {c * w.x - s * w.y, s * w.x + c * w.y};
-}
-glm::vec2 local_to_world(float yaw, glm::vec2 l) {
-  const float c = std::cos(yaw), s = std::sin(yaw);
-  return {c * l.x + s * l.y, -s * l.x + c * l.y};
-}
-
 glm::vec3 safe_normalize(const glm::vec3& v, bool& ok) {
   const float l = glm::length(v);
   ok = l > 1e-6f;
@@ -152,7 +143,7 @@ void MotionMatching::build_query(const RootState& root, const TrajectoryGoal& go
   const MatchDatabaseDesc& d = db_->desc();
   for (int h = 0; h < kTrajectorySamples; ++h) {
     const float t = d.horizons[static_cast<size_t>(h)];
-    const glm::vec2 p = world_to_local(root.yaw, predict_displacement(sim_, goal, params_.velocity_half_life, t));
+    const glm::vec2 p = world_to_heading(root.yaw, predict_displacement(sim_, goal, params_.velocity_half_life, t));
     const TrajectoryState s = predict_state(sim_, goal, params_.velocity_half_life, params_.rotation_half_life, t);
     const float rel = s.yaw - root.yaw;
     query_[static_cast<size_t>(15 + 2 * h)] = p.x;
@@ -253,7 +244,7 @@ bool MotionMatching::advance(float dt, const Task& task, const RootState& root,
 
   if (params_.foot_locking) {
     RootState after = root;
-    after.position += local_to_world(root.yaw, delta.translation);
+    after.position += heading_to_world(root.yaw, delta.translation);
     after.yaw = root.yaw + delta.yaw;
     apply_foot_locks(dt, after, local_pose);
   } else {
@@ -270,11 +261,11 @@ void MotionMatching::apply_foot_locks(float dt, const RootState& root, std::span
     const bool contact = (contacts & (s == 0 ? kContactLeft : kContactRight)) != 0;
     const glm::vec3 animated = model_space_[static_cast<size_t>(foot_[s])].translation;
     auto to_world = [&](const glm::vec3& p) {
-      const glm::vec2 w = root.position + local_to_world(root.yaw, {p.x, p.z});
+      const glm::vec2 w = root.position + heading_to_world(root.yaw, {p.x, p.z});
       return glm::vec3(w.x, p.y, w.y);
     };
     auto to_model = [&](const glm::vec3& p) {
-      const glm::vec2 l = world_to_local(root.yaw, glm::vec2(p.x, p.z) - root.position);
+      const glm::vec2 l = world_to_heading(root.yaw, glm::vec2(p.x, p.z) - root.position);
       return glm::vec3(l.x, p.y, l.y);
     };
     if (contact && !L.was_contact && !L.locked) {

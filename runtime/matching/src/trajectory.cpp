@@ -8,6 +8,16 @@
 
 namespace anima::matching {
 
+glm::vec2 world_to_heading(float yaw, glm::vec2 w) {
+  const float c = std::cos(yaw), s = std::sin(yaw);
+  return {c * w.x - s * w.y, s * w.x + c * w.y};
+}
+
+glm::vec2 heading_to_world(float yaw, glm::vec2 l) {
+  const float c = std::cos(yaw), s = std::sin(yaw);
+  return {c * l.x + s * l.y, -s * l.x + c * l.y};
+}
+
 glm::vec2 predict_displacement(const TrajectoryState& s, const TrajectoryGoal& goal,
                                float velocity_half_life, float t) {
   const float y = half_life_to_y(velocity_half_life);

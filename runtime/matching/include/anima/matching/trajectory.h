@@ -22,6 +22,11 @@ struct TrajectoryGoal {
   float yaw = 0.0f;          // rad
 };
 
+// Ground vectors between world axes and a heading frame of yaw `yaw` (docs/architecture.md:
+// local (x, z) lies at world (c x + s z, -s x + c z)).
+glm::vec2 world_to_heading(float yaw, glm::vec2 world);
+glm::vec2 heading_to_world(float yaw, glm::vec2 local);
+
 // Ground displacement after t seconds from `s` (world, relative to the current position) and the
 // state at that time. Pure and allocation-free.
 glm::vec2 predict_displacement(const TrajectoryState& s, const TrajectoryGoal& goal,
