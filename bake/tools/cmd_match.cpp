@@ -55,8 +55,9 @@ void run_match_db(const MatchDbArgs& a) {
   }
   if (a.drop_first < 0) return fail(cmd, "--drop-first: expected a frame count >= 0");
   if (!a.weights.empty() && a.weights.size() != anima::matching::kBlockCount) {
-    return fail(cmd, "--weights: expected 5 weights (foot positions, foot velocities, hip "
-                     "velocity, trajectory positions, trajectory directions)");
+    return fail(cmd,
+                "--weights: expected 5 weights (foot positions, foot velocities, hip "
+                "velocity, trajectory positions, trajectory directions)");
   }
   // The CLIP section CharacterModel::from_pack bound: the first one for this skeleton.
   const PackSection* clip_section = nullptr;
@@ -74,14 +75,18 @@ void run_match_db(const MatchDbArgs& a) {
     Clip clip = c;
     if (a.drop_first > 0) {
       if (clip.frame_count() <= a.drop_first + 1) {
-        return fail(cmd, a.pack + ": clip '" + c.name() + "' has " + std::to_string(c.frame_count()) +
-                             " frames, --drop-first " + std::to_string(a.drop_first) + " leaves too few");
+        return fail(cmd, a.pack + ": clip '" + c.name() + "' has " +
+                             std::to_string(c.frame_count()) + " frames, --drop-first " +
+                             std::to_string(a.drop_first) + " leaves too few");
       }
       const size_t j = static_cast<size_t>(c.joint_count());
-      std::vector<Transform> frames(c.frames().begin() + static_cast<long>(j * a.drop_first), c.frames().end());
+      std::vector<Transform> frames(c.frames().begin() + static_cast<long>(j * a.drop_first),
+                                    c.frames().end());
       std::vector<RootSample> root;
-      if (c.has_root_motion()) root.assign(c.root_track().begin() + a.drop_first, c.root_track().end());
-      auto r = Clip::create(c.name(), c.sample_rate(), c.joint_count(), std::move(frames), std::move(root), c.looping());
+      if (c.has_root_motion())
+        root.assign(c.root_track().begin() + a.drop_first, c.root_track().end());
+      auto r = Clip::create(c.name(), c.sample_rate(), c.joint_count(), std::move(frames),
+                            std::move(root), c.looping());
       if (!r) return fail(cmd, r.error().message);
       clip = std::move(*r);
       rewritten = true;
@@ -113,7 +118,8 @@ void run_match_db(const MatchDbArgs& a) {
       }
     }
     if (chosen.empty()) {
-      return fail(cmd, a.pack + ": no idle, walk or run roles in the pack; name the clips with --clips");
+      return fail(cmd,
+                  a.pack + ": no idle, walk or run roles in the pack; name the clips with --clips");
     }
   }
   bake::matching::MatchBuildOptions o;
@@ -122,7 +128,8 @@ void run_match_db(const MatchDbArgs& a) {
   o.hip = a.hip;
   if (!a.weights.empty()) std::copy(a.weights.begin(), a.weights.end(), o.weights.begin());
   const std::string set_name = clip_section ? clip_section->name : model->name();
-  auto desc = bake::matching::build_match_database(model->skeleton(), model->name(), set_name, chosen, o);
+  auto desc =
+      bake::matching::build_match_database(model->skeleton(), model->name(), set_name, chosen, o);
   if (!desc) return fail(cmd, a.pack + ": " + desc.error().message);
   bake::PackWriter w;
   for (const PackSection& s : pack->sections()) {
@@ -137,7 +144,8 @@ void run_match_db(const MatchDbArgs& a) {
     }
   }
   const std::string name = a.name.empty() ? model->name() : a.name;
-  if (auto r = bake::matching::add_match_database(w, name, *desc); !r) return fail(cmd, r.error().message);
+  if (auto r = bake::matching::add_match_database(w, name, *desc); !r)
+    return fail(cmd, r.error().message);
   // Check what the runtime will read before writing anything.
   const std::vector<std::byte> bytes = w.bytes();
   auto check = Pack::open(bytes, &default_section_registry());
@@ -147,8 +155,9 @@ void run_match_db(const MatchDbArgs& a) {
   }
   if (auto r = bake::write_file_atomic(a.output, bytes); !r) return fail(cmd, r.error().message);
   std::printf("anima-bake match-db: wrote %s: %d entries (%.2f s) from %zu clips%s\n",
-              a.output.c_str(), desc->entry_count(), desc->entry_count() / double(desc->sample_rate),
-              chosen.size(), rewritten ? ", clip set rewritten" : "");
+              a.output.c_str(), desc->entry_count(),
+              desc->entry_count() / double(desc->sample_rate), chosen.size(),
+              rewritten ? ", clip set rewritten" : "");
 }
 
 struct RolloutArgs {
@@ -164,7 +173,8 @@ void run_match_rollout(const RolloutArgs& a) {
   const char* cmd = "match-rollout";
   if (a.steps < 2 || a.steps > 1000000) return fail(cmd, "--steps: expected 2 to 1000000 frames");
   if (!(a.speed >= 0.0 && a.speed <= 20.0)) return fail(cmd, "--speed: expected 0 to 20 m/s");
-  if (!(a.max_adjust >= 0.0 && a.max_adjust <= 100.0)) return fail(cmd, "--max-adjust: expected 0 to 100 rad/s");
+  if (!(a.max_adjust >= 0.0 && a.max_adjust <= 100.0))
+    return fail(cmd, "--max-adjust: expected 0 to 100 rad/s");
   auto buffer = PackBuffer::read_file(a.pack);
   if (!buffer) return fail(cmd, buffer.error().message);
   auto pack = buffer->open(&default_section_registry());
@@ -193,21 +203,24 @@ void run_match_rollout(const RolloutArgs& a) {
   if (!a.export_path.empty()) {
     auto src = bake::unpack_asset(buffer->bytes(), a.pack);
     const SkinnedMesh* mesh = src && src->mesh ? &*src->mesh : nullptr;
-    if (auto e = bake::export_gltf(a.export_path, (*asset)->model.skeleton(), {r->clip}, mesh); !e) {
+    if (auto e = bake::export_gltf(a.export_path, (*asset)->model.skeleton(), {r->clip}, mesh);
+        !e) {
       return fail(cmd, e.error().message);
     }
   }
   if (!a.write_tasks.empty()) {
     const std::string csv = bake::matching::heading_script_csv(script);
     const auto* b = reinterpret_cast<const std::byte*>(csv.data());
-    if (auto w = bake::write_file_atomic(a.write_tasks, {b, b + csv.size()}); !w) return fail(cmd, w.error().message);
+    if (auto w = bake::write_file_atomic(a.write_tasks, {b, b + csv.size()}); !w)
+      return fail(cmd, w.error().message);
   }
   std::vector<double> us = r->advance_us;
   std::sort(us.begin(), us.end());
-  std::printf("anima-bake match-rollout: %d frames, %zu heading changes, %d searches, %d "
-              "transitions, advance median %.2f us, p99 %.2f us\n",
-              a.steps, script.size() - 1, method->searches(), method->transitions(),
-              us[us.size() / 2], us[us.size() * 99 / 100]);
+  std::printf(
+      "anima-bake match-rollout: %d frames, %zu heading changes, %d searches, %d "
+      "transitions, advance median %.2f us, p99 %.2f us\n",
+      a.steps, script.size() - 1, method->searches(), method->transitions(), us[us.size() / 2],
+      us[us.size() * 99 / 100]);
   double reach = 0.0;
   int reached = 0;
   std::string list;
@@ -217,10 +230,11 @@ void run_match_rollout(const RolloutArgs& a) {
     list += t < 0.0f ? (list.empty() ? "never" : " never") : buf;
     if (t >= 0.0f) reach += t, ++reached;
   }
-  std::printf("  facing error (>= 1.5 s after a change) %.2f deg; reached within 10 deg %d of %zu "
-              "changes, mean %.2f s: %s\n",
-              double(r->mean_error_deg), reached, r->time_to_10deg.size(),
-              reached ? reach / reached : 0.0, list.c_str());
+  std::printf(
+      "  facing error (>= 1.5 s after a change) %.2f deg; reached within 10 deg %d of %zu "
+      "changes, mean %.2f s: %s\n",
+      double(r->mean_error_deg), reached, r->time_to_10deg.size(), reached ? reach / reached : 0.0,
+      list.c_str());
   if (!a.export_path.empty()) std::printf("  wrote %s\n", a.export_path.c_str());
 }
 
@@ -228,10 +242,13 @@ void run_match_rollout(const RolloutArgs& a) {
 
 void register_match(CLI::App& app) {
   auto db = std::make_shared<MatchDbArgs>();
-  auto* c = app.add_subcommand("match-db", "Build the motion-matching feature database (MTCH) of a character pack");
+  auto* c = app.add_subcommand(
+      "match-db", "Build the motion-matching feature database (MTCH) of a character pack");
   c->add_option("pack", db->pack, "character pack (skeleton, clips, roles)")->required();
-  c->add_option("-o,--output", db->output, "pack to write (the input's sections + MTCH)")->required();
-  c->add_option("--clips", db->clips, "clips to index (default: the idle, walk* and run* roles)")->delimiter(',');
+  c->add_option("-o,--output", db->output, "pack to write (the input's sections + MTCH)")
+      ->required();
+  c->add_option("--clips", db->clips, "clips to index (default: the idle, walk* and run* roles)")
+      ->delimiter(',');
   c->add_option("--name", db->name, "MTCH section name (default: the character's)");
   c->add_option("--rate", db->rate, "resample every clip to this rate in Hz first");
   c->add_option("--drop-first", db->drop_first, "drop this many leading frames of every clip");
@@ -242,7 +259,8 @@ void register_match(CLI::App& app) {
   c->callback([db] { run_match_db(*db); });
 
   auto ro = std::make_shared<RolloutArgs>();
-  auto* r = app.add_subcommand("match-rollout", "Roll motion matching out against a heading script");
+  auto* r =
+      app.add_subcommand("match-rollout", "Roll motion matching out against a heading script");
   r->add_option("pack", ro->pack, "pack with an MTCH section (anima-bake match-db)")->required();
   r->add_option("--tasks", ro->tasks, "heading script CSV (t,heading; s, rad; a header line)");
   r->add_option("--seed", ro->seed, "seed of the random script (without --tasks)");
@@ -251,7 +269,8 @@ void register_match(CLI::App& app) {
   r->add_option("--database", ro->database, "MTCH section name (default: the first)");
   r->add_option("--export", ro->export_path, "write the rollout as glTF (.glb)");
   r->add_option("--write-tasks", ro->write_tasks, "write the script used (t,heading CSV)");
-  r->add_option("--max-adjust", ro->max_adjust, "rad/s of facing pulled towards the simulation (default 1.5; 0: the clips alone)");
+  r->add_option("--max-adjust", ro->max_adjust,
+                "rad/s of facing pulled towards the simulation (default 1.5; 0: the clips alone)");
   r->add_flag("--brute-force", ro->brute, "search without the acceleration structure");
   r->add_flag("--cut", ro->cut, "transitions without inertialization");
   r->add_flag("--no-foot-lock", ro->no_lock, "no foot locking");

@@ -48,7 +48,10 @@ Result<MatchDatabaseDesc> build_match_database(const Skeleton& skeleton,
                                                const MatchBuildOptions& o) {
   auto bad = [](const std::string& m) { return make_error("match database: " + m); };
   if (clips.empty()) return bad("no clips to index");
-  Sampler sampler{skeleton, {skeleton.find(o.left_foot), skeleton.find(o.right_foot), skeleton.find(o.hip)}, {}, {}};
+  Sampler sampler{skeleton,
+                  {skeleton.find(o.left_foot), skeleton.find(o.right_foot), skeleton.find(o.hip)},
+                  {},
+                  {}};
   const std::string* names[3] = {&o.left_foot, &o.right_foot, &o.hip};
   for (int k = 0; k < 3; ++k) {
     if (sampler.joints[k] < 0) {
@@ -140,18 +143,21 @@ Result<MatchDatabaseDesc> build_match_database(const Skeleton& skeleton,
   d.scale.assign(kFeatureCount, 1.0f);
   std::vector<double> mean(kFeatureCount, 0.0), var(kFeatureCount, 0.0);
   for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < kFeatureCount; ++k) mean[static_cast<size_t>(k)] += raw[i * kFeatureCount + static_cast<size_t>(k)];
+    for (int k = 0; k < kFeatureCount; ++k)
+      mean[static_cast<size_t>(k)] += raw[i * kFeatureCount + static_cast<size_t>(k)];
   }
   for (double& m : mean) m /= double(n);
   for (size_t i = 0; i < n; ++i) {
     for (int k = 0; k < kFeatureCount; ++k) {
-      const double x = raw[i * kFeatureCount + static_cast<size_t>(k)] - mean[static_cast<size_t>(k)];
+      const double x =
+          raw[i * kFeatureCount + static_cast<size_t>(k)] - mean[static_cast<size_t>(k)];
       var[static_cast<size_t>(k)] += x * x;
     }
   }
   for (const auto& block : kBlocks) {
     double s = 0.0;
-    for (int k = block.first; k < block.first + block.size; ++k) s += std::sqrt(var[static_cast<size_t>(k)] / double(n));
+    for (int k = block.first; k < block.first + block.size; ++k)
+      s += std::sqrt(var[static_cast<size_t>(k)] / double(n));
     s /= block.size;
     // A block that never varies (one clip, no turning) keeps scale 1: its distances stay in units.
     const float scale = s > 1e-6 ? static_cast<float>(s) : 1.0f;
@@ -216,12 +222,17 @@ std::vector<std::byte> encode_match_database(const MatchDatabaseDesc& d) {
 
 Result<void> add_match_database(PackWriter& writer, std::string name, const MatchDatabaseDesc& d) {
   for (const std::string* s : {&d.skeleton, &d.clip_set, &d.left_foot, &d.right_foot, &d.hip}) {
-    if (auto ok = check_payload_string(*s, "pack writer: match database '" + name + "'"); !ok) return ok;
+    if (auto ok = check_payload_string(*s, "pack writer: match database '" + name + "'"); !ok)
+      return ok;
   }
   for (const MatchRange& r : d.ranges) {
-    if (auto ok = check_payload_string(r.clip, "pack writer: match database '" + name + "': clip name"); !ok) return ok;
+    if (auto ok =
+            check_payload_string(r.clip, "pack writer: match database '" + name + "': clip name");
+        !ok)
+      return ok;
   }
-  if (auto db = MatchDatabase::create(d); !db) return make_error("pack writer: " + db.error().message);
+  if (auto db = MatchDatabase::create(d); !db)
+    return make_error("pack writer: " + db.error().message);
   return writer.add_section(anima::matching::kSectionMatchDatabase,
                             anima::matching::kMatchDatabaseSectionVersion, std::move(name),
                             encode_match_database(d));

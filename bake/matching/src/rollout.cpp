@@ -24,20 +24,25 @@ Result<std::vector<HeadingChange>> parse_heading_script(const std::string& text,
     const size_t comma = line.find(',');
     char* end = nullptr;
     HeadingChange c;
-    const std::string a = line.substr(0, comma), b = comma == std::string::npos ? "" : line.substr(comma + 1);
+    const std::string a = line.substr(0, comma),
+                      b = comma == std::string::npos ? "" : line.substr(comma + 1);
     c.t = std::strtof(a.c_str(), &end);
     const bool ta = end != a.c_str() && *end == '\0';
     c.heading = std::strtof(b.c_str(), &end);
     const bool hb = end != b.c_str() && (*end == '\0' || *end == ',');
-    if (comma == std::string::npos || !ta || !hb || !std::isfinite(c.t) || !std::isfinite(c.heading)) {
-      return make_error(source + ":" + std::to_string(number) + ": expected 't,heading' (seconds, radians)");
+    if (comma == std::string::npos || !ta || !hb || !std::isfinite(c.t) ||
+        !std::isfinite(c.heading)) {
+      return make_error(source + ":" + std::to_string(number) +
+                        ": expected 't,heading' (seconds, radians)");
     }
     if (c.t < 0.0f || (!out.empty() && c.t <= out.back().t)) {
-      return make_error(source + ":" + std::to_string(number) + ": times must start at >= 0 and increase");
+      return make_error(source + ":" + std::to_string(number) +
+                        ": times must start at >= 0 and increase");
     }
     out.push_back(c);
   }
-  if (out.empty()) return make_error(source + ": no heading changes (a header line, then t,heading lines)");
+  if (out.empty())
+    return make_error(source + ": no heading changes (a header line, then t,heading lines)");
   return out;
 }
 
@@ -69,8 +74,8 @@ std::string heading_script_csv(const std::vector<HeadingChange>& script) {
 }
 
 Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
-                              const std::vector<HeadingChange>& script,
-                              const RolloutOptions& o, const std::string& name) {
+                              const std::vector<HeadingChange>& script, const RolloutOptions& o,
+                              const std::string& name) {
   if (script.empty()) return make_error("rollout: empty heading script");
   if (o.steps < 2 || !(o.dt > 0.0f && o.dt <= kMaxFrameStep)) {
     return make_error("rollout: needs at least 2 steps and dt in (0, 0.25] s");
@@ -91,7 +96,8 @@ Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
     const float t = static_cast<float>(f) * o.dt;
     while (next < script.size() && script[next].t <= t) heading.heading = script[next++].heading;
     r.wanted.push_back(heading.heading);
-    std::span<Transform> pose(frames.data() + static_cast<size_t>(f) * joints, static_cast<size_t>(joints));
+    std::span<Transform> pose(frames.data() + static_cast<size_t>(f) * joints,
+                              static_cast<size_t>(joints));
     RootDelta delta;
     const RootState start = root;
     const auto t0 = std::chrono::steady_clock::now();
@@ -116,7 +122,8 @@ Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
     for (int f = 0; f < o.steps; ++f) {
       const float t = static_cast<float>(f) * o.dt;
       if (t < begin || t >= end) continue;
-      const float err = std::abs(wrap_angle(facing[static_cast<size_t>(f)] - script[c].heading)) * 57.2957795f;
+      const float err =
+          std::abs(wrap_angle(facing[static_cast<size_t>(f)] - script[c].heading)) * 57.2957795f;
       if (reach < 0.0f && err <= 10.0f) reach = t - begin;
       if (t - begin >= 1.5f) {
         sum += err;

@@ -6,9 +6,7 @@
 
 namespace anima {
 
-float half_life_to_y(float half_life) {
-  return 2.0f * 0.69314718056f / std::max(half_life, 1e-5f);
-}
+float half_life_to_y(float half_life) { return 2.0f * 0.69314718056f / std::max(half_life, 1e-5f); }
 
 void spring_decay(float& x, float& v, float half_life, float dt) {
   if (half_life <= 0.0f) {

@@ -49,10 +49,9 @@ inline float box_cost(const float* q, const float* lo, const float* hi, float be
 }  // namespace
 
 Result<MatchDatabase> MatchDatabase::create(MatchDatabaseDesc d) {
-  auto bad = [](const std::string& what) {
-    return make_error("match database: " + what);
-  };
-  if (!(d.sample_rate > 0.0f && d.sample_rate <= 1000.0f)) return bad("sample rate must be in (0, 1000]");
+  auto bad = [](const std::string& what) { return make_error("match database: " + what); };
+  if (!(d.sample_rate > 0.0f && d.sample_rate <= 1000.0f))
+    return bad("sample rate must be in (0, 1000]");
   for (float h : d.horizons) {
     if (!(h > 0.0f && h <= 10.0f)) return bad("trajectory horizons must be in (0, 10] s");
   }
@@ -62,12 +61,17 @@ Result<MatchDatabase> MatchDatabase::create(MatchDatabaseDesc d) {
   for (float w : d.weights) {
     if (!(w >= 0.0f && w <= 1e6f)) return bad("block weights must be finite and >= 0");
   }
-  if (d.left_foot.empty() || d.right_foot.empty() || d.hip.empty()) return bad("joint names must not be empty");
+  if (d.left_foot.empty() || d.right_foot.empty() || d.hip.empty())
+    return bad("joint names must not be empty");
   const int n = d.entry_count();
-  if (n < 1 || n > kMaxEntries) return bad("entry count " + std::to_string(n) + " outside [1, 4194304]");
-  if (d.features.size() != static_cast<size_t>(n) * kFeatureCount) return bad("feature array size does not match the entry count");
-  if (d.mean.size() != kFeatureCount || d.scale.size() != kFeatureCount) return bad("mean and scale must hold 27 values each");
-  if (!all_finite(d.features) || !all_finite(d.mean)) return bad("features and mean must be finite");
+  if (n < 1 || n > kMaxEntries)
+    return bad("entry count " + std::to_string(n) + " outside [1, 4194304]");
+  if (d.features.size() != static_cast<size_t>(n) * kFeatureCount)
+    return bad("feature array size does not match the entry count");
+  if (d.mean.size() != kFeatureCount || d.scale.size() != kFeatureCount)
+    return bad("mean and scale must hold 27 values each");
+  if (!all_finite(d.features) || !all_finite(d.mean))
+    return bad("features and mean must be finite");
   for (float s : d.scale) {
     if (!(s > 0.0f && std::isfinite(s))) return bad("feature scales must be finite and > 0");
   }
@@ -75,10 +79,13 @@ Result<MatchDatabase> MatchDatabase::create(MatchDatabaseDesc d) {
   int64_t total = 0;
   for (const MatchRange& r : d.ranges) {
     if (r.clip.empty()) return bad("a range has no clip name");
-    if (r.count < 1 || r.first_frame < 0) return bad("range of clip '" + r.clip + "' is empty or starts before frame 0");
+    if (r.count < 1 || r.first_frame < 0)
+      return bad("range of clip '" + r.clip + "' is empty or starts before frame 0");
     total += r.count;
   }
-  if (total != n) return bad("ranges cover " + std::to_string(total) + " entries, the database holds " + std::to_string(n));
+  if (total != n)
+    return bad("ranges cover " + std::to_string(total) + " entries, the database holds " +
+               std::to_string(n));
   for (uint8_t c : d.contacts) {
     if (c > 3) return bad("contact flags must be in [0, 3]");
   }
@@ -104,7 +111,8 @@ size_t MatchDatabase::memory_bytes() const {
   b += desc_.features.capacity() * sizeof(float) + desc_.contacts.capacity();
   b += (desc_.mean.capacity() + desc_.scale.capacity()) * sizeof(float);
   b += (small_min_.capacity() + small_max_.capacity() + large_min_.capacity() +
-        large_max_.capacity()) * sizeof(float);
+        large_max_.capacity()) *
+       sizeof(float);
   b += range_start_.capacity() * sizeof(int);
   for (const MatchRange& r : desc_.ranges) b += sizeof(MatchRange) + r.clip.capacity();
   return b;
@@ -242,7 +250,8 @@ Result<void> validate_match_database(const Pack& pack, const PackSection& s) {
   if (!db) return db.error();
   const PackSection* clips = pack.find(kSectionClipSet, db->desc().clip_set);
   if (!clips) {
-    return make_error(section_label(s) + "clip set '" + db->desc().clip_set + "' is not in the pack");
+    return make_error(section_label(s) + "clip set '" + db->desc().clip_set +
+                      "' is not in the pack");
   }
   auto names = read_clip_names(*clips);
   if (!names) return names.error();
@@ -263,7 +272,8 @@ void describe_match_database(const Pack&, const PackSection& s, const DescribeOp
     return;
   }
   const MatchDatabaseDesc& d = db->desc();
-  append_printf(out, "%s for skeleton '%s', clip set '%s': %d entries (%.2f s at %.3f Hz), %d "
+  append_printf(out,
+                "%s for skeleton '%s', clip set '%s': %d entries (%.2f s at %.3f Hz), %d "
                 "features, %zu ranges\n",
                 kTitle, d.skeleton.c_str(), d.clip_set.c_str(), db->entry_count(),
                 double(db->entry_count()) / double(d.sample_rate), double(d.sample_rate),

@@ -59,8 +59,8 @@ Result<std::vector<int>> bind_database(const CharacterModel& model, const MatchD
   for (const MatchRange& r : d.ranges) {
     const int c = model.find_clip(r.clip);
     if (c < 0) {
-      return make_error("motion matching: character '" + model.name() + "' has no clip '" +
-                        r.clip + "' (the database's range)");
+      return make_error("motion matching: character '" + model.name() + "' has no clip '" + r.clip +
+                        "' (the database's range)");
     }
     const Clip& clip = model.clips()[static_cast<size_t>(c)];
     if (r.first_frame + r.count > clip.frame_count()) {
@@ -81,14 +81,16 @@ Result<std::vector<int>> bind_database(const CharacterModel& model, const MatchD
   const Skeleton& sk = model.skeleton();
   for (const std::string* j : {&d.left_foot, &d.right_foot, &d.hip}) {
     if (sk.find(*j) < 0) {
-      return make_error("motion matching: skeleton of '" + model.name() + "' has no joint '" + *j + "'");
+      return make_error("motion matching: skeleton of '" + model.name() + "' has no joint '" + *j +
+                        "'");
     }
   }
   for (const std::string* j : {&d.left_foot, &d.right_foot}) {
     const int f = sk.find(*j);
     const int k = sk.parents()[static_cast<size_t>(f)];
     if (k <= 0 || sk.parents()[static_cast<size_t>(k)] < 0) {
-      return make_error("motion matching: foot joint '" + *j + "' needs a knee and a thigh above it");
+      return make_error("motion matching: foot joint '" + *j +
+                        "' needs a knee and a thigh above it");
     }
   }
   return clips;
@@ -143,8 +145,10 @@ void MotionMatching::build_query(const RootState& root, const TrajectoryGoal& go
   const MatchDatabaseDesc& d = db_->desc();
   for (int h = 0; h < kTrajectorySamples; ++h) {
     const float t = d.horizons[static_cast<size_t>(h)];
-    const glm::vec2 p = world_to_heading(root.yaw, predict_displacement(sim_, goal, params_.velocity_half_life, t));
-    const TrajectoryState s = predict_state(sim_, goal, params_.velocity_half_life, params_.rotation_half_life, t);
+    const glm::vec2 p =
+        world_to_heading(root.yaw, predict_displacement(sim_, goal, params_.velocity_half_life, t));
+    const TrajectoryState s =
+        predict_state(sim_, goal, params_.velocity_half_life, params_.rotation_half_life, t);
     const float rel = s.yaw - root.yaw;
     query_[static_cast<size_t>(15 + 2 * h)] = p.x;
     query_[static_cast<size_t>(16 + 2 * h)] = p.y;
@@ -191,7 +195,8 @@ bool MotionMatching::advance(float dt, const Task& task, const RootState& root,
     started_ = true;
     force = true;
   } else if (std::abs(wrap_angle(goal.yaw - last_goal_.yaw)) > params_.sharp_turn ||
-             std::abs(glm::length(goal.velocity) - glm::length(last_goal_.velocity)) > params_.sharp_speed) {
+             std::abs(glm::length(goal.velocity) - glm::length(last_goal_.velocity)) >
+                 params_.sharp_speed) {
     force = true;
   }
   last_goal_ = goal;
@@ -308,20 +313,21 @@ MethodStatus MotionMatching::status() const {
 size_t MotionMatching::memory_bytes() const {
   const size_t n = scratch_.size();
   return sizeof(*this) + clips_.capacity() * sizeof(int) +
-         (scratch_.capacity() + scratch_prev_.capacity() + model_space_.capacity()) * sizeof(Transform) +
+         (scratch_.capacity() + scratch_prev_.capacity() + model_space_.capacity()) *
+             sizeof(Transform) +
          n * (4 * sizeof(glm::vec3) + 2 * sizeof(Transform));
 }
 
 Result<std::unique_ptr<MotionMatching>> make_motion_matching(const CharacterModel& model,
-                                                            const MatchDatabase& db,
-                                                            const MatchingParams& params) {
+                                                             const MatchDatabase& db,
+                                                             const MatchingParams& params) {
   auto clips = bind_database(model, db);
   if (!clips) return clips.error();
   return std::make_unique<MotionMatching>(model, db, std::move(*clips), params);
 }
 
 Result<std::unique_ptr<MatchingAsset>> MatchingAsset::from_pack(const Pack& pack,
-                                                               std::string_view database_name) {
+                                                                std::string_view database_name) {
   auto db = read_match_database(pack, database_name);
   if (!db) return db.error();
   auto model = CharacterModel::from_pack(pack, db->desc().skeleton);

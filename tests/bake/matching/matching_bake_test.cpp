@@ -43,7 +43,8 @@ CharacterModel humanoid(const std::filesystem::path& dir) {
 }  // namespace
 
 TEST_CASE("match bake: the writer reproduces the golden MTCH v1 pack byte for byte") {
-  const auto path = std::filesystem::path(test::source_dir()) / "tests/golden/pack_v1_mtch_v1.anpk.hex";
+  const auto path =
+      std::filesystem::path(test::source_dir()) / "tests/golden/pack_v1_mtch_v1.anpk.hex";
   const auto bytes = golden_pack();
   if (std::getenv("ANIMA_UPDATE_GOLDEN")) {
     test::write_text(path, test::to_hex_lines(bytes));
@@ -79,8 +80,9 @@ TEST_CASE("match bake: the writer refuses what the runtime would refuse; validat
   const auto bytes = v.bytes();
   auto pack = Pack::open(bytes, &default_section_registry());
   REQUIRE_FALSE(pack.ok());
-  CHECK_MESSAGE(pack.error().message.find("clip 'swim' is not in clip set 'moves'") != std::string::npos,
-                pack.error().message);
+  CHECK_MESSAGE(
+      pack.error().message.find("clip 'swim' is not in clip set 'moves'") != std::string::npos,
+      pack.error().message);
 }
 
 TEST_CASE("match bake: features of the authored walk and turns") {
@@ -99,15 +101,16 @@ TEST_CASE("match bake: features of the authored walk and turns") {
   // Raw features back from the stored ones.
   auto raw = [&](int e, int k) {
     const size_t b = k < 6 ? 0 : k < 12 ? 1 : k < 15 ? 2 : k < 21 ? 3 : 4;
-    return db->features(e)[static_cast<size_t>(k)] / desc->weights[b] * desc->scale[static_cast<size_t>(k)] +
+    return db->features(e)[static_cast<size_t>(k)] / desc->weights[b] *
+               desc->scale[static_cast<size_t>(k)] +
            desc->mean[static_cast<size_t>(k)];
   };
   // Straight walk at 1.3 m/s: 1 s ahead lies 1.3 m forward, facing forward; the hip moves forward.
   for (int e : {0, 20, 50}) {
     CHECK(raw(e, 20) == doctest::Approx(2.86f / 2.2f).epsilon(0.03));  // z at 1 s
-    CHECK(std::abs(raw(e, 19)) < 0.02f);                                 // x at 1 s
-    CHECK(raw(e, 26) == doctest::Approx(1.0f).epsilon(0.01));            // cos of facing at 1 s
-    CHECK(raw(e, 14) > 0.8f);                                            // hip forward velocity
+    CHECK(std::abs(raw(e, 19)) < 0.02f);                               // x at 1 s
+    CHECK(raw(e, 26) == doctest::Approx(1.0f).epsilon(0.01));          // cos of facing at 1 s
+    CHECK(raw(e, 14) > 0.8f);                                          // hip forward velocity
   }
   // The gentle left turn (88 degrees in 2.2 s) faces left (+x) 1 s ahead: about 40 degrees.
   const int turn = db->range_start(1) + 10;
@@ -126,7 +129,8 @@ TEST_CASE("match bake: features of the authored walk and turns") {
   // Refusals.
   bake::matching::MatchBuildOptions o;
   o.left_foot = "Paw";
-  auto bad = bake::matching::build_match_database(model.skeleton(), "humanoid", "humanoid", clips, o);
+  auto bad =
+      bake::matching::build_match_database(model.skeleton(), "humanoid", "humanoid", clips, o);
   REQUIRE_FALSE(bad.ok());
   CHECK(bad.error().message.find("no joint 'Paw'") != std::string::npos);
   std::vector<Clip> mixed = {clips[0], clip_resample(clips[1], 60.0f)};
@@ -162,9 +166,12 @@ TEST_CASE("match bake: match-db and match-rollout end to end, errors leave nothi
   const auto dir = test::scratch_dir("matching_cli");
   const std::string in = (dir / "h.anpk").string(), out = (dir / "hm.anpk").string();
   REQUIRE(test::run_bake("author humanoid -o " + in +
-                             " --role idle=idle --role walk=walk --role walk_turn_left_gentle=walk_turn_left_gentle"
-                             " --role walk_turn_right_gentle=walk_turn_right_gentle --role run=run --role kick=kick",
-                         dir).status == 0);
+                             " --role idle=idle --role walk=walk --role "
+                             "walk_turn_left_gentle=walk_turn_left_gentle"
+                             " --role walk_turn_right_gentle=walk_turn_right_gentle --role run=run "
+                             "--role kick=kick",
+                         dir)
+              .status == 0);
   // Default clips: the idle, walk* and run* roles (not kick).
   auto r = test::run_bake("match-db " + in + " -o " + out, dir);
   REQUIRE_MESSAGE(r.status == 0, r.err);
@@ -176,7 +183,8 @@ TEST_CASE("match bake: match-db and match-rollout end to end, errors leave nothi
   // A rollout against a script, exported.
   test::write_text(dir / "t.csv", "t,heading\n0,0\n3,1.5708\n6,-1.5708\n");
   r = test::run_bake("match-rollout " + out + " --tasks " + (dir / "t.csv").string() +
-                         " --steps 270 --export " + (dir / "r.glb").string(), dir);
+                         " --steps 270 --export " + (dir / "r.glb").string(),
+                     dir);
   REQUIRE_MESSAGE(r.status == 0, r.err);
   CHECK(r.out.find("reached within 10 deg 2 of 2 changes") != std::string::npos);
   CHECK(std::filesystem::file_size(dir / "r.glb") > 1000);
@@ -198,7 +206,8 @@ TEST_CASE("match bake: match-db and match-rollout end to end, errors leave nothi
   CHECK(r.err.find("no MTCH section") != std::string::npos);
   test::write_text(dir / "bad.csv", "t,heading\n0,zero\n");
   r = test::run_bake("match-rollout " + out + " --tasks " + (dir / "bad.csv").string() +
-                         " --export " + (dir / "x.glb").string(), dir);
+                         " --export " + (dir / "x.glb").string(),
+                     dir);
   CHECK(r.status == 1);
   CHECK(r.err.find("bad.csv:2:") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "x.glb"));

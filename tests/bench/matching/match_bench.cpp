@@ -54,7 +54,9 @@ struct Dataset {
 
 Dataset default_set(const std::string& path) {
   auto buf = PackBuffer::read_file(path);
-  if (!buf) die(buf.error().message + " (bake it: anima-bake author humanoid -o " + path + " with roles, or anima-bake build)");
+  if (!buf)
+    die(buf.error().message + " (bake it: anima-bake author humanoid -o " + path +
+        " with roles, or anima-bake build)");
   auto pack = buf->open(&default_section_registry());
   if (!pack) die(pack.error().message);
   auto model = CharacterModel::from_pack(*pack);
@@ -72,10 +74,15 @@ Dataset default_set(const std::string& path) {
 }
 
 Dataset cmu_set(const std::string& dir, const std::string& name, double seconds) {
-  static const char* takes[] = {
-      "cmu_09_12_navigate_walk_fwd_back_sideways.bvh", "cmu_02_01_walk.bvh", "cmu_02_03_run_jog.bvh",
-      "cmu_07_01_walk.bvh", "cmu_07_04_slow_walk.bvh", "cmu_09_01_run.bvh", "cmu_09_05_run.bvh",
-      "cmu_06_10_dribble_90deg_left_turns.bvh", "cmu_01_01_forward_jumps_turn_around.bvh"};
+  static const char* takes[] = {"cmu_09_12_navigate_walk_fwd_back_sideways.bvh",
+                                "cmu_02_01_walk.bvh",
+                                "cmu_02_03_run_jog.bvh",
+                                "cmu_07_01_walk.bvh",
+                                "cmu_07_04_slow_walk.bvh",
+                                "cmu_09_01_run.bvh",
+                                "cmu_09_05_run.bvh",
+                                "cmu_06_10_dribble_90deg_left_turns.bvh",
+                                "cmu_01_01_forward_jumps_turn_around.bvh"};
   Skeleton skel;
   std::vector<Clip> clips;
   double total = 0.0;
@@ -93,15 +100,18 @@ Dataset cmu_set(const std::string& dir, const std::string& name, double seconds)
     // every take resamples to exactly 30 Hz.
     const int step = std::max(1, static_cast<int>(std::lround(c.sample_rate() / 30.0f)));
     const int keep = 1 + ((c.frame_count() - 2) / step) * step;
-    std::vector<Transform> frames(c.frames().begin() + static_cast<long>(j),
-                                  c.frames().begin() + static_cast<long>(j * static_cast<size_t>(1 + keep)));
-    auto dropped = Clip::create(std::string(t).substr(0, std::string(t).size() - 4), c.sample_rate(), c.joint_count(), std::move(frames));
+    std::vector<Transform> frames(
+        c.frames().begin() + static_cast<long>(j),
+        c.frames().begin() + static_cast<long>(j * static_cast<size_t>(1 + keep)));
+    auto dropped = Clip::create(std::string(t).substr(0, std::string(t).size() - 4),
+                                c.sample_rate(), c.joint_count(), std::move(frames));
     if (!dropped) die(dropped.error().message);
     Clip r = clip_extract_root_motion(clip_resample(*dropped, 30.0f));
     const double left = seconds - total;
     if (r.duration() > left) {
       const int keep = static_cast<int>(std::lround(left * 30.0)) + 1;
-      std::vector<Transform> f(r.frames().begin(), r.frames().begin() + static_cast<long>(keep * j));
+      std::vector<Transform> f(r.frames().begin(),
+                               r.frames().begin() + static_cast<long>(keep * j));
       std::vector<RootSample> root(r.root_track().begin(), r.root_track().begin() + keep);
       auto cut = Clip::create(r.name(), 30.0f, r.joint_count(), std::move(f), std::move(root));
       if (!cut) die(cut.error().message);
@@ -116,7 +126,8 @@ Dataset cmu_set(const std::string& dir, const std::string& name, double seconds)
 }
 
 void bench(const Dataset& d, int characters, int frames) {
-  auto desc = bake::matching::build_match_database(d.model.skeleton(), d.model.name(), d.model.name(), d.clips);
+  auto desc = bake::matching::build_match_database(d.model.skeleton(), d.model.name(),
+                                                   d.model.name(), d.clips);
   if (!desc) die(desc.error().message);
   auto db = MatchDatabase::create(std::move(*desc));
   if (!db) die(db.error().message);
@@ -126,10 +137,12 @@ void bench(const Dataset& d, int characters, int frames) {
   std::vector<RootState> roots(static_cast<size_t>(characters));
   std::vector<HeadingTask> tasks(static_cast<size_t>(characters), HeadingTask{0.0f, 1.3f});
   std::vector<float> next_change(static_cast<size_t>(characters), 0.0f);
-  for (int c = 0; c < characters; ++c) methods.push_back(std::make_unique<MotionMatching>(d.model, *db, *clips, MatchingParams{}));
+  for (int c = 0; c < characters; ++c)
+    methods.push_back(std::make_unique<MotionMatching>(d.model, *db, *clips, MatchingParams{}));
   std::vector<Transform> pose(static_cast<size_t>(d.model.skeleton().joint_count()));
   std::mt19937 rng(42);
-  std::uniform_real_distribution<float> heading(-3.14159f, 3.14159f), gap(1.0f, 3.0f), speed(0.0f, 4.0f);
+  std::uniform_real_distribution<float> heading(-3.14159f, 3.14159f), gap(1.0f, 3.0f),
+      speed(0.0f, 4.0f);
   std::vector<double> plain_us, search_frame_us;
   std::vector<Features> queries;
   const float dt = 1.0f / 30.0f;
@@ -189,15 +202,24 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) die("missing value for " + a);
       return argv[++i];
     };
-    if (a == "--pack") pack = value();
-    else if (a == "--motiondata") motion = value();
-    else if (a == "--characters") characters = std::max(1, std::atoi(value().c_str()));
-    else if (a == "--frames") frames = std::max(10, std::atoi(value().c_str()));
-    else if (a == "--sets") sets = value();
-    else die("unknown argument " + a + " (see the source header)");
+    if (a == "--pack")
+      pack = value();
+    else if (a == "--motiondata")
+      motion = value();
+    else if (a == "--characters")
+      characters = std::max(1, std::atoi(value().c_str()));
+    else if (a == "--frames")
+      frames = std::max(10, std::atoi(value().c_str()));
+    else if (a == "--sets")
+      sets = value();
+    else
+      die("unknown argument " + a + " (see the source header)");
   }
-  std::printf("motion matching, %d characters x %d frames at 30 Hz, one thread\n\n", characters, frames);
-  std::printf("| data    | entries | seconds  | search us (boxes) | search us (brute) | frame us (no search) | frame us (search) | char bytes | db bytes | same |\n");
+  std::printf("motion matching, %d characters x %d frames at 30 Hz, one thread\n\n", characters,
+              frames);
+  std::printf(
+      "| data    | entries | seconds  | search us (boxes) | search us (brute) | frame us (no "
+      "search) | frame us (search) | char bytes | db bytes | same |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   size_t from = 0;
   while (from <= sets.size()) {
@@ -205,11 +227,16 @@ int main(int argc, char** argv) {
     const std::string s = sets.substr(from, comma - from);
     from = comma + 1;
     if (s.empty()) continue;
-    if (s == "default") bench(default_set(pack), characters, frames);
-    else if (s == "10s") bench(cmu_set(motion, s, 10.0), characters, frames);
-    else if (s == "30s") bench(cmu_set(motion, s, 30.0), characters, frames);
-    else if (s == "60s") bench(cmu_set(motion, s, 60.0), characters, frames);
-    else die("unknown set " + s + " (default, 10s, 30s, 60s)");
+    if (s == "default")
+      bench(default_set(pack), characters, frames);
+    else if (s == "10s")
+      bench(cmu_set(motion, s, 10.0), characters, frames);
+    else if (s == "30s")
+      bench(cmu_set(motion, s, 30.0), characters, frames);
+    else if (s == "60s")
+      bench(cmu_set(motion, s, 60.0), characters, frames);
+    else
+      die("unknown set " + s + " (default, 10s, 30s, 60s)");
   }
   return 0;
 }

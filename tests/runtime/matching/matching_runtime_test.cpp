@@ -24,7 +24,8 @@ std::vector<Transform> pose_of(float x, float angle, int joints) {
   std::vector<Transform> p(static_cast<size_t>(joints));
   for (int j = 0; j < joints; ++j) {
     p[static_cast<size_t>(j)].translation = glm::vec3(x + 0.1f * j, 1.0f, -x);
-    p[static_cast<size_t>(j)].rotation = glm::angleAxis(angle + 0.05f * j, glm::normalize(glm::vec3(0.2f, 1.0f, 0.1f)));
+    p[static_cast<size_t>(j)].rotation =
+        glm::angleAxis(angle + 0.05f * j, glm::normalize(glm::vec3(0.2f, 1.0f, 0.1f)));
   }
   return p;
 }
@@ -127,7 +128,9 @@ TEST_CASE("springs: the trajectory reaches the goal velocity and facing, the sho
   // Displacement is the integral of the velocity: its finite difference matches.
   for (float t : {0.1f, 0.4f, 1.0f}) {
     const float h = 1e-3f;
-    const glm::vec2 d = (predict_displacement(s, g, 0.27f, t + h) - predict_displacement(s, g, 0.27f, t - h)) / (2 * h);
+    const glm::vec2 d =
+        (predict_displacement(s, g, 0.27f, t + h) - predict_displacement(s, g, 0.27f, t - h)) /
+        (2 * h);
     CHECK(glm::length(d - predict_state(s, g, 0.27f, 0.27f, t).velocity) < 2e-3f);
   }
   // From rest, after a long time the character has covered goal * t minus the spring's lag.
@@ -205,7 +208,8 @@ TEST_CASE("match database: create refuses inconsistent descriptions") {
 
 TEST_CASE("match database: the golden MTCH v1 pack opens through the registry and decodes") {
   std::vector<std::byte> bytes;
-  REQUIRE(test::read_hex_file(std::filesystem::path(test::source_dir()) / "tests/golden/pack_v1_mtch_v1.anpk.hex", bytes));
+  REQUIRE(test::read_hex_file(
+      std::filesystem::path(test::source_dir()) / "tests/golden/pack_v1_mtch_v1.anpk.hex", bytes));
   auto pack = Pack::open(bytes, &default_section_registry());
   REQUIRE_MESSAGE(pack.ok(), pack.error().message);
   auto db = read_match_database(*pack);
@@ -246,6 +250,7 @@ TEST_CASE("match database: the golden MTCH v1 pack opens through the registry an
   t.data = payload;
   auto r = read_match_database(t);
   REQUIRE_FALSE(r.ok());
-  CHECK_MESSAGE(r.error().message.find("section MTCH 'mannequin': entry count") != std::string::npos,
-                r.error().message);
+  CHECK_MESSAGE(
+      r.error().message.find("section MTCH 'mannequin': entry count") != std::string::npos,
+      r.error().message);
 }

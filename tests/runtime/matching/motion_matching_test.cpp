@@ -1,6 +1,8 @@
 // The motion-matching method on the authored humanoid (anima-bake author + match-db): heading
 // following, search modes, inertialized transitions, foot locking, determinism, no allocation.
 #define ANIMA_ALLOC_COUNTER_DEFINE
+#include "anima/matching/motion_matching.h"
+
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include "../../test_util.h"
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
-#include "anima/matching/motion_matching.h"
 #include "anima/registry/registry.h"
 
 using namespace anima;
@@ -34,7 +35,8 @@ std::unique_ptr<Baked> bake_humanoid() {
   const auto author = test::run_bake("author humanoid -o " + (dir / "h.anpk").string(), dir);
   REQUIRE_MESSAGE(author.status == 0, author.err);
   const auto db = test::run_bake("match-db " + (dir / "h.anpk").string() + " -o " +
-                                     (dir / "hm.anpk").string() + " --clips " + kClips, dir);
+                                     (dir / "hm.anpk").string() + " --clips " + kClips,
+                                 dir);
   REQUIRE_MESSAGE(db.status == 0, db.err);
   auto b = std::make_unique<Baked>();
   auto buf = PackBuffer::read_file((dir / "hm.anpk").string());
@@ -119,8 +121,9 @@ TEST_CASE("motion matching: standing still without a task, running at 3.5 m/s") 
   CHECK(b->asset->model.clips()[static_cast<size_t>(m->status().clip)].name().rfind("run", 0) == 0);
 }
 
-TEST_CASE("motion matching: brute force and the acceleration structure give the same rollout; "
-          "reruns are bit-identical") {
+TEST_CASE(
+    "motion matching: brute force and the acceleration structure give the same rollout; "
+    "reruns are bit-identical") {
   auto b = bake_humanoid();
   MatchingParams brute;
   brute.search_mode = SearchMode::kBruteForce;
@@ -157,7 +160,8 @@ TEST_CASE("motion matching: inertialized transitions are smoother than cuts") {
     for (size_t f = 1; f < fr.size(); ++f) {
       fk_transforms(sk, fr[f - 1].pose, p0);
       fk_transforms(sk, fr[f].pose, p1);
-      for (size_t j = 0; j < p0.size(); ++j) worst = std::max(worst, glm::length(p1[j].translation - p0[j].translation));
+      for (size_t j = 0; j < p0.size(); ++j)
+        worst = std::max(worst, glm::length(p1[j].translation - p0[j].translation));
     }
     return worst;
   };
@@ -201,7 +205,8 @@ TEST_CASE("motion matching: foot locking holds planted feet still") {
     for (int s = 0; s < 2; ++s) {
       if (!locked[f][static_cast<size_t>(s)] || !locked[f - 1][static_cast<size_t>(s)]) continue;
       auto slide = [&](const std::vector<Frame>& fr) {
-        const glm::vec3 a = world_joint(sk, fr[f - 1], feet[s]), c = world_joint(sk, fr[f], feet[s]);
+        const glm::vec3 a = world_joint(sk, fr[f - 1], feet[s]),
+                        c = world_joint(sk, fr[f], feet[s]);
         return std::hypot(c.x - a.x, c.z - a.z);
       };
       slide_locked += slide(fl);

@@ -12,8 +12,9 @@
 //
 // Usage per character (allocates only in the constructor / resize):
 //   Inertializer inert(joint_count);
-//   each frame: pose = the method's pose; inert.apply(dt, pose);   // adds offsets, remembers output
-//   at a switch (before apply): inert.transition(new_pose, new_pose_one_step_earlier, step_dt);
+//   each frame: pose = the method's pose; inert.apply(dt, pose);   // adds offsets, remembers
+//   output at a switch (before apply): inert.transition(new_pose, new_pose_one_step_earlier,
+//   step_dt);
 // apply() keeps the last two outputs, so transition() knows what the character showed and how it
 // was moving. Allocation-free and deterministic after construction; one object per character.
 #pragma once

@@ -52,8 +52,13 @@ inline constexpr int kMaxEntries = 1 << 22;
 inline constexpr int kSmallBox = 16;  // entries per small bounding box
 inline constexpr int kLargeBox = 64;  // entries per large bounding box
 
-enum class Block : int { kFootPositions, kFootVelocities, kHipVelocity, kTrajectoryPositions,
-                         kTrajectoryDirections };
+enum class Block : int {
+  kFootPositions,
+  kFootVelocities,
+  kHipVelocity,
+  kTrajectoryPositions,
+  kTrajectoryDirections
+};
 struct BlockLayout {
   const char* name;
   int first;
@@ -80,8 +85,8 @@ struct MatchRange {
 };
 
 struct MatchDatabaseDesc {
-  std::string skeleton;  // SKEL section the features were computed on
-  std::string clip_set;  // CLIP section the ranges refer to
+  std::string skeleton;                    // SKEL section the features were computed on
+  std::string clip_set;                    // CLIP section the ranges refer to
   std::string left_foot, right_foot, hip;  // joint names
   float sample_rate = 30.0f;
   std::array<float, kTrajectorySamples> horizons{{1.0f / 3.0f, 2.0f / 3.0f, 1.0f}};  // s
@@ -112,7 +117,7 @@ class MatchDatabase {
   int range_count() const { return static_cast<int>(desc_.ranges.size()); }
   const MatchRange& range(int r) const { return desc_.ranges[static_cast<size_t>(r)]; }
   int range_start(int r) const { return range_start_[static_cast<size_t>(r)]; }  // first entry
-  int range_of(int entry) const;  // O(log ranges)
+  int range_of(int entry) const;                                                 // O(log ranges)
   std::span<const float> features(int entry) const {
     return {desc_.features.data() + static_cast<size_t>(entry) * kFeatureCount, kFeatureCount};
   }

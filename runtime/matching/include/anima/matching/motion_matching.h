@@ -31,20 +31,20 @@
 namespace anima::matching {
 
 struct MatchingParams {
-  float search_interval = 0.1f;      // s between searches
-  float sharp_turn = 0.5f;           // rad of heading input change that searches at once
-  float sharp_speed = 0.75f;         // m/s of speed input change that searches at once
-  float velocity_half_life = 0.27f;  // s, trajectory velocity spring
-  float rotation_half_life = 0.27f;  // s, trajectory facing spring
-  float idle_speed = 0.2f;           // m/s, below this the goal velocity is zero
-  int keep_window = 3;               // frames: a best entry this close to the playing one is kept
-  bool inertialize = true;           // false: transitions cut (for comparison)
+  float search_interval = 0.1f;        // s between searches
+  float sharp_turn = 0.5f;             // rad of heading input change that searches at once
+  float sharp_speed = 0.75f;           // m/s of speed input change that searches at once
+  float velocity_half_life = 0.27f;    // s, trajectory velocity spring
+  float rotation_half_life = 0.27f;    // s, trajectory facing spring
+  float idle_speed = 0.2f;             // m/s, below this the goal velocity is zero
+  int keep_window = 3;                 // frames: a best entry this close to the playing one is kept
+  bool inertialize = true;             // false: transitions cut (for comparison)
   float inertialize_half_life = 0.1f;  // s
-  float adjust_half_life = 0.2f;     // s, facing pulled towards the simulated facing
-  float max_adjust = 1.5f;           // rad/s, at most this much extra turn
+  float adjust_half_life = 0.2f;       // s, facing pulled towards the simulated facing
+  float max_adjust = 1.5f;             // rad/s, at most this much extra turn
   bool foot_locking = true;
-  float unlock_radius = 0.2f;        // m, a locked foot further than this from its animation lets go
-  float unlock_half_life = 0.1f;     // s, the lock offset's decay after release
+  float unlock_radius = 0.2f;     // m, a locked foot further than this from its animation lets go
+  float unlock_half_life = 0.1f;  // s, the lock offset's decay after release
   SearchMode search_mode = SearchMode::kAccelerated;
 };
 
@@ -80,7 +80,7 @@ class MotionMatching final : public MotionMethod {
  private:
   struct FootLock {
     bool locked = false;
-    glm::vec3 position{0.0f};  // world, where the lock holds the foot
+    glm::vec3 position{0.0f};                       // world, where the lock holds the foot
     glm::vec3 offset{0.0f}, offset_velocity{0.0f};  // decaying after release (model space)
     bool was_contact = false;
   };
@@ -113,8 +113,8 @@ class MotionMatching final : public MotionMethod {
 };
 
 Result<std::unique_ptr<MotionMatching>> make_motion_matching(const CharacterModel& model,
-                                                            const MatchDatabase& db,
-                                                            const MatchingParams& params = {});
+                                                             const MatchDatabase& db,
+                                                             const MatchingParams& params = {});
 
 // What a host needs to run motion matching from one pack: the character model and its database
 // (the first SKEL/CLIP/ROLE and the first MTCH section, or the named ones). Keep it alive (and in
@@ -124,7 +124,7 @@ struct MatchingAsset {
   MatchDatabase database;
   std::vector<int> clips;  // range -> clip
   static Result<std::unique_ptr<MatchingAsset>> from_pack(const Pack& pack,
-                                                         std::string_view database_name = {});
+                                                          std::string_view database_name = {});
   std::unique_ptr<MotionMatching> make_method(const MatchingParams& params = {}) const;
 };
 

@@ -31,9 +31,9 @@ struct MatchBuildOptions {
   std::array<float, anima::matching::kTrajectorySamples> horizons{{1.0f / 3.0f, 2.0f / 3.0f, 1.0f}};
   // foot positions, foot velocities, hip velocity, trajectory positions, trajectory directions
   std::array<float, anima::matching::kBlockCount> weights{{0.75f, 1.0f, 1.0f, 2.0f, 1.5f}};
-  int end_margin = 10;          // frames dropped from the end of a non-looping clip
-  float contact_height = 0.05f; // m above the ground
-  float contact_speed = 0.4f;   // m/s
+  int end_margin = 10;           // frames dropped from the end of a non-looping clip
+  float contact_height = 0.05f;  // m above the ground
+  float contact_speed = 0.4f;    // m/s
 };
 
 // `clips` are the clips to index (all of one clip set `clip_set` animating `skeleton`, sampled at

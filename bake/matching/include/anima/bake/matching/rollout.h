@@ -33,18 +33,18 @@ std::vector<HeadingChange> random_heading_script(uint32_t seed, float duration,
 std::string heading_script_csv(const std::vector<HeadingChange>& script);
 
 struct RolloutOptions {
-  int steps = 1000;          // frames
-  float dt = 1.0f / 30.0f;   // s per frame
-  float speed = 1.3f;        // m/s asked for
+  int steps = 1000;         // frames
+  float dt = 1.0f / 30.0f;  // s per frame
+  float speed = 1.3f;       // m/s asked for
 };
 
 struct RolloutResult {
-  Clip clip;                        // the character: local poses and world root track
-  std::vector<float> wanted;        // heading asked for per frame
-  std::vector<double> advance_us;   // wall time of each advance, microseconds
-  float mean_error_deg = 0.0f;      // facing error, frames >= 1.5 s after a change
-  std::vector<float> time_to_10deg; // per change (after the first): s until the facing is within
-                                    // 10 degrees of the new heading, -1 if never before the next
+  Clip clip;                         // the character: local poses and world root track
+  std::vector<float> wanted;         // heading asked for per frame
+  std::vector<double> advance_us;    // wall time of each advance, microseconds
+  float mean_error_deg = 0.0f;       // facing error, frames >= 1.5 s after a change
+  std::vector<float> time_to_10deg;  // per change (after the first): s until the facing is within
+                                     // 10 degrees of the new heading, -1 if never before the next
 };
 
 // Runs `method` (reset first) for options.steps frames from the origin facing the script's first
