@@ -8,6 +8,7 @@
 #   cleanup   foot-skate cleanup of a pack's clips (`anima-bake cleanup`)  -> pack, runtime constraints
 #   segments  segment databases: cuts, beats, clustering, SEGD encoder     -> pack, runtime segments
 #   planner   planner scenario files (JSON) for `anima-bake plan` and the game -> runtime planner
+#   matching  motion-matching feature database (MTCH) build and encoder    -> pack, runtime matching
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -26,6 +27,9 @@ anima_add_umbrella(anima_bake EXPORT_NAME bake
 anima_add_umbrella(anima_bake EXPORT_NAME bake
   MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline)
   MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_cleanup anima_bake_segments target_link_libraries(anima_bake INTERFACE anima_bake_planner)
+add_subdirectory(matching)
+anima_add_umbrella(anima_bake EXPORT_NAME bake
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline anima_bake_matching)
 
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})

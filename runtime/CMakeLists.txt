@@ -13,6 +13,12 @@ add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
 add_subdirectory(segments)
+#   matching   motion matching: feature database (MTCH), search, the MotionMethod -> core, character
+#   registry   default_section_registry(): every section kind the runtime knows  -> core, latent, matching
+add_subdirectory(core)
+add_subdirectory(latent)
+add_subdirectory(character)
+add_subdirectory(matching)
 add_subdirectory(registry)
 add_subdirectory(constraints)
 add_subdirectory(doodle)
@@ -23,3 +29,4 @@ anima_add_umbrella(anima_runtime EXPORT_NAME runtime
   MODULES anima_core anima_latent anima_character anima_registry)
 target_link_libraries(anima_runtime INTERFACE anima_planner)
   MODULES anima_core anima_latent anima_character anima_registry anima_constraints anima_doodle)
+  MODULES anima_core anima_latent anima_character anima_matching anima_registry)

@@ -57,6 +57,7 @@ anima_add_module_tests(runtime segments LIBS anima_segments)
 anima_add_module_tests(runtime planner LIBS anima_planner)
 anima_add_module_tests(runtime constraints LIBS anima_constraints TOOLS anima-bake)
 anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring anima_bake_import TOOLS anima-bake)
+anima_add_module_tests(runtime matching LIBS anima_matching anima_registry TOOLS anima-bake)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
@@ -66,6 +67,7 @@ anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(bake cleanup LIBS anima_bake_cleanup TOOLS anima-bake)
 anima_add_module_tests(bake segments LIBS anima_bake_segments anima_bake_import anima_registry TOOLS anima-bake)
 anima_add_module_tests(bake planner LIBS anima_bake_planner anima_bake_import TOOLS anima-bake)
+anima_add_module_tests(bake matching LIBS anima_bake_matching TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
 # The realdata suite is always registered, whether or not ../shared/motiondata exists: without

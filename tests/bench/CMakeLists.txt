@@ -3,6 +3,7 @@
 add_subdirectory(latent)
 add_subdirectory(segments)
 add_subdirectory(planner)
+add_subdirectory(matching)
 
 # anima-bench: runtime per-frame costs, clip sampling + FK per character and per joint on the
 # default packs (docs/benchmarks.md, section "Runtime: clip sampling and FK"). Not a test. It links

@@ -6,6 +6,7 @@
 
 #include "anima/latent/model.h"
 #include "anima/segments/database.h"
+#include "anima/matching/database.h"
 
 namespace anima {
 
@@ -16,6 +17,7 @@ const SectionRegistry& default_section_registry() {
              core_section_kinds(),     // SKEL, CLIP, MESH, ROLE
              latent::section_kinds(),  // LATM
              segments::section_kinds(),  // SEGD
+             matching::section_kinds(),  // MTCH
          }) {
       if (auto ok = r.add(kinds); !ok) {
         // Two modules claiming one (tag, version) is a programming error caught by every test run.

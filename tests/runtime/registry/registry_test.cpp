@@ -8,6 +8,7 @@
 #include "anima/core/sections.h"
 #include "anima/latent/model.h"
 #include "anima/segments/database.h"
+#include "anima/matching/database.h"
 
 namespace anima::test {
 
@@ -22,6 +23,7 @@ TEST_CASE("default registry: lists every runtime section kind once") {
       {kSectionClipRoles, kClipRolesSectionVersion},
       {latent::kSectionLatentModel, latent::kLatentModelSectionVersion},
       {segments::kSectionSegments, segments::kSegmentsSectionVersion}};
+      {matching::kSectionMatchDatabase, matching::kMatchDatabaseSectionVersion}};
   for (const auto& [tag, version] : expected) {
     CAPTURE(fourcc_string(tag));
     const SectionKind* k = r.find(tag, version);
