@@ -102,4 +102,26 @@ T hermite(const T& p0, const T& m0, const T& p1, const T& m1, float s) {
          (s3 - s2) * m1;
 }
 
+// Quintic Hermite on s in [0, 1] through values p, tangents m and second derivatives a (all per
+// unit s) at both ends: continuous up to the acceleration where two pieces meet.
+template <class T>
+T quintic_hermite(const T& p0, const T& m0, const T& a0, const T& p1, const T& m1, const T& a1,
+                  float s) {
+  const float s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
+  const float h0 = 1.0f - 10.0f * s3 + 15.0f * s4 - 6.0f * s5;
+  return h0 * p0 + (s - 6.0f * s3 + 8.0f * s4 - 3.0f * s5) * m0 +
+         (0.5f * s2 - 1.5f * s3 + 1.5f * s4 - 0.5f * s5) * a0 + (0.5f * s3 - s4 + 0.5f * s5) * a1 +
+         (-4.0f * s3 + 7.0f * s4 - 3.0f * s5) * m1 + (1.0f - h0) * p1;
+}
+// d/ds of quintic_hermite.
+template <class T>
+T quintic_hermite_slope(const T& p0, const T& m0, const T& a0, const T& p1, const T& m1,
+                        const T& a1, float s) {
+  const float s2 = s * s, s3 = s2 * s, s4 = s3 * s;
+  return (-30.0f * s2 + 60.0f * s3 - 30.0f * s4) * (p0 - p1) +
+         (1.0f - 18.0f * s2 + 32.0f * s3 - 15.0f * s4) * m0 +
+         (s - 4.5f * s2 + 6.0f * s3 - 2.5f * s4) * a0 + (1.5f * s2 - 4.0f * s3 + 2.5f * s4) * a1 +
+         (-12.0f * s2 + 28.0f * s3 - 15.0f * s4) * m1;
+}
+
 }  // namespace anima::content

@@ -14,6 +14,14 @@ float auto_slope(float d0, float d1, float h0, float h1) {
   return 3.0f * (h0 + h1) / ((2.0f * h1 + h0) / d0 + (h1 + 2.0f * h0) / d1);
 }
 
+// Second derivative (per unit s squared) at s = 0 and s = 1 of the cubic Hermite p0, m0, p1, m1.
+float cubic_accel_start(float p0, float m0, float p1, float m1) {
+  return -6.0f * p0 - 4.0f * m0 + 6.0f * p1 - 2.0f * m1;
+}
+float cubic_accel_end(float p0, float m0, float p1, float m1) {
+  return 6.0f * p0 + 2.0f * m0 - 6.0f * p1 + 4.0f * m1;
+}
+
 }  // namespace
 
 Curve::Curve(std::vector<Key> keys, float period) : keys_(std::move(keys)), period_(period) {
@@ -49,6 +57,46 @@ Curve::Curve(std::vector<Key> keys, float period) : keys_(std::move(keys)), peri
     }
   }
   if (period_ > 0.0f) slopes_[m - 1] = slopes_[0];
+
+  // Accelerations: from the cubic Hermites of the segments on either side of each key.
+  accels_.assign(m, 0.0f);
+  auto flat = [&](size_t a) {  // segment a .. a+1 holds its value
+    return keys_[a].v == keys_[a + 1].v && slopes_[a] == 0.0f && slopes_[a + 1] == 0.0f;
+  };
+  auto accel_at_end = [&](size_t a) {  // of segment a .. a+1, at key a+1, per unit time squared
+    const float h = std::max(keys_[a + 1].t - keys_[a].t, 1e-9f);
+    return cubic_accel_end(keys_[a].v, slopes_[a] * h, keys_[a + 1].v, slopes_[a + 1] * h) / (h * h);
+  };
+  auto accel_at_start = [&](size_t a) {
+    const float h = std::max(keys_[a + 1].t - keys_[a].t, 1e-9f);
+    return cubic_accel_start(keys_[a].v, slopes_[a] * h, keys_[a + 1].v, slopes_[a + 1] * h) / (h * h);
+  };
+  for (size_t i = 0; i < m; ++i) {
+    if (keys_[i].accel != kAutoSlope) {
+      accels_[i] = keys_[i].accel;
+      continue;
+    }
+    if (m < 2) continue;
+    size_t left, right;
+    if (period_ > 0.0f) {
+      if (i == m - 1) continue;  // the wrapped copy takes key 0's value below
+      left = i == 0 ? m - 2 : i - 1;
+      right = i;
+    } else {
+      // Open ends ease to their hold (zero) unless given a slope; then the end segment's cubic
+      // acceleration, so the curve leaves or arrives the way its slope implies.
+      if (i == 0 || i + 1 == m) {
+        if (keys_[i].slope == kAutoSlope) continue;
+        accels_[i] = i == 0 ? accel_at_start(0) : accel_at_end(m - 2);
+        continue;
+      }
+      left = i - 1;
+      right = i;
+    }
+    if (flat(left) || flat(right)) continue;
+    accels_[i] = 0.5f * (accel_at_end(left) + accel_at_start(right));
+  }
+  if (period_ > 0.0f) accels_[m - 1] = accels_[0];
 }
 
 void Curve::locate(float t, int& i, float& s, float& h) const {
@@ -85,7 +133,8 @@ float Curve::operator()(float t) const {
   float s, h;
   locate(t, i, s, h);
   if (h <= 0.0f) return keys_[i].v;
-  return hermite(keys_[i].v, slopes_[i] * h, keys_[i + 1].v, slopes_[i + 1] * h, s);
+  return quintic_hermite(keys_[i].v, slopes_[i] * h, accels_[i] * h * h, keys_[i + 1].v,
+                         slopes_[i + 1] * h, accels_[i + 1] * h * h, s);
 }
 
 float Curve::slope(float t) const {
@@ -94,12 +143,9 @@ float Curve::slope(float t) const {
   float s, h;
   locate(t, i, s, h);
   if (h <= 0.0f) return 0.0f;
-  const float s2 = s * s;
-  const float p0 = keys_[i].v, p1 = keys_[i + 1].v;
-  const float m0 = slopes_[i] * h, m1 = slopes_[i + 1] * h;
-  const float d = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 +
-                  (3 * s2 - 2 * s) * m1;
-  return d / h;
+  return quintic_hermite_slope(keys_[i].v, slopes_[i] * h, accels_[i] * h * h, keys_[i + 1].v,
+                               slopes_[i + 1] * h, accels_[i + 1] * h * h, s) /
+         h;
 }
 
 Curve Curve::scaled(float factor) const {
@@ -107,8 +153,10 @@ Curve Curve::scaled(float factor) const {
   for (Key& k : c.keys_) {
     k.v *= factor;
     if (k.slope != kAutoSlope) k.slope *= factor;
+    if (k.accel != kAutoSlope) k.accel *= factor;
   }
   for (float& s : c.slopes_) s *= factor;
+  for (float& a : c.accels_) a *= factor;
   return c;
 }
 

@@ -52,45 +52,54 @@ FootPose foot_pose(const FootState& state) {
   return p;
 }
 
-FootState foot_swing(const FootState& from, const FootState& d_from, const FootState& to,
-                     const FootState& d_to, float duration, const SwingShape& shape, float u) {
+FootState foot_swing(const FootMotion& from, const FootMotion& to, float duration,
+                     const SwingShape& shape, float u) {
   FootState s;
-  // Horizontal: a quintic Hermite from the toe-off velocity to rest over the landing point at
-  // arrive_u, with zero acceleration at both ends, so the foot eases into its heel strike instead
-  // of stopping hard (the shank's swing reverses smoothly as the knee travels on over it).
+  // Horizontal: a quintic Hermite from the toe-off position, velocity and acceleration to rest
+  // over the landing point at arrive_u with the style's landing deceleration (0: the foot eases
+  // into its heel strike, the shank's swing reversing smoothly as the knee travels on).
   const float arrive = shape.arrive_u;
-  const float ha = u / arrive;
+  const float ha = (u - shape.late_travel * u * u * u * (1.0f - u) * (1.0f - u)) / arrive;
   if (ha >= 1.0f) {
-    s.heel.x = to.heel.x;
-    s.heel.z = to.heel.z;
+    s.heel.x = to.state.heel.x;
+    s.heel.z = to.state.heel.z;
   } else {
     const float span = duration * arrive;
-    const glm::vec2 p0(from.heel.x, from.heel.z), p1(to.heel.x, to.heel.z);
-    const glm::vec2 m0 = glm::vec2(d_from.heel.x, d_from.heel.z) * span;
-    const float x = ha, x3 = x * x * x, x4 = x3 * x, x5 = x4 * x;
-    const float h0 = 1.0f - 10.0f * x3 + 15.0f * x4 - 6.0f * x5;
-    const float h1 = x - 6.0f * x3 + 8.0f * x4 - 3.0f * x5;
-    const glm::vec2 p = h0 * p0 + h1 * m0 + (1.0f - h0) * p1;
+    auto horizontal = [](const glm::vec3& v) { return glm::vec2(v.x, v.z); };
+    const glm::vec2 travel = horizontal(to.state.heel) - horizontal(from.state.heel);
+    const float distance = glm::length(travel);
+    const glm::vec2 arrival_accel =
+        distance > 1e-6f ? travel * (-shape.landing_decel / distance) : glm::vec2(0.0f);
+    const glm::vec2 p = quintic_hermite(
+        horizontal(from.state.heel), horizontal(from.velocity.heel) * span,
+        horizontal(from.acceleration.heel) * (span * span), horizontal(to.state.heel),
+        glm::vec2(0.0f), arrival_accel * (span * span), ha);
     s.heel.x = p.x;
     s.heel.z = p.y;
   }
-  s.yaw = from.yaw + (to.yaw - from.yaw) * smoothstep(ha);
+  s.yaw = from.state.yaw + (to.state.yaw - from.state.yaw) * smootherstep(ha);
 
-  // Vertical, pitch and toes: keyed curves whose end keys carry the rolling foot's own slopes.
-  auto channel = [&](float a, float da, const std::vector<Key>& interior, float b, float db,
-                     float scale) {
+  // Vertical, pitch and toes: keyed curves whose end keys carry the rolling foot's own slopes and
+  // accelerations.
+  const float d2 = duration * duration;
+  auto channel = [&](float a, float da, float dda, const std::vector<Key>& interior, float b,
+                     float db, float ddb, float scale) {
     std::vector<Key> keys;
-    keys.push_back({0.0f, a, da * duration});
-    for (const Key& k : interior) keys.push_back({k.t, k.v * scale, k.slope});
-    keys.push_back({1.0f, b, db * duration});
+    keys.push_back({0.0f, a, da * duration, dda * d2});
+    for (const Key& k : interior) keys.push_back({k.t, k.v * scale, k.slope, k.accel});
+    keys.push_back({1.0f, b, db * duration, ddb * d2});
     return Curve(std::move(keys))(u);
   };
   std::vector<Key> height = shape.heel_height;
-  for (Key& k : height) k.v += to.heel.y;
-  s.heel.y = channel(from.heel.y, d_from.heel.y, height, to.heel.y, d_to.heel.y, 1.0f);
-  s.pitch = channel(from.pitch, d_from.pitch, shape.pitch_deg, to.pitch, d_to.pitch, deg(1.0f));
-  s.toe_bend = channel(from.toe_bend, d_from.toe_bend, {{shape.toe_relax_u, 0.0f}}, to.toe_bend,
-                       d_to.toe_bend, 1.0f);
+  for (Key& k : height) k.v += to.state.heel.y;
+  s.heel.y = channel(from.state.heel.y, from.velocity.heel.y, from.acceleration.heel.y, height,
+                     to.state.heel.y, to.velocity.heel.y, to.acceleration.heel.y, 1.0f);
+  s.pitch = channel(from.state.pitch, from.velocity.pitch, from.acceleration.pitch,
+                    shape.pitch_deg, to.state.pitch, to.velocity.pitch, to.acceleration.pitch,
+                    deg(1.0f));
+  s.toe_bend = channel(from.state.toe_bend, from.velocity.toe_bend, from.acceleration.toe_bend,
+                       {{shape.toe_relax_u, 0.0f}}, to.state.toe_bend, to.velocity.toe_bend,
+                       to.acceleration.toe_bend, 1.0f);
   return s;
 }
 

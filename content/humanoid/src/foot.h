@@ -5,7 +5,7 @@
 // (toes up) pivots about the heel contact, a positive pitch (heel up) about the ball (the Toe joint,
 // the toes' hinge) with the toes flat, and a positive toe pitch then tips the toes about their tip. The pivot point does
 // not move, which is what keeps a planted foot from sliding. In the air a foot is a FootState:
-// heel point, yaw, pitch and toe bend, swung between a toe-off and the next heel strike with C1
+// heel point, yaw, pitch and toe bend, swung between a toe-off and the next heel strike with C2
 // continuity at both ends (the swing starts and ends with the rolling foot's own velocities).
 #pragma once
 
@@ -45,11 +45,24 @@ struct SwingShape {
   std::vector<Key> pitch_deg;    // interior keys only
   float toe_relax_u = 0.35f;     // toes straight again by then
   float arrive_u = 0.88f;        // heel over its landing point; then it only descends
+  // Horizontal deceleration (m/s^2) the foot still has when it arrives: 0 eases it to rest; a
+  // runner's foot comes in fast and stops at contact (an impact: the stance starts at rest).
+  float landing_decel = 0.0f;
+  // Holds the horizontal travel back in mid-swing (progress u - c u^3 (1 - u)^2, monotone for
+  // c < 7), so that a fast gait's foot does not reach ahead early and wait there.
+  float late_travel = 0.0f;
 };
 
-// State at swing time u between `from` (toe-off, with time derivative d_from) and `to` (heel
-// strike, derivative d_to) for a swing lasting `duration` seconds.
-FootState foot_swing(const FootState& from, const FootState& d_from, const FootState& to,
-                     const FootState& d_to, float duration, const SwingShape& shape, float u);
+// A foot where a swing begins or ends: its state and first and second time derivatives.
+struct FootMotion {
+  FootState state;
+  FootState velocity;
+  FootState acceleration;
+};
+
+// State at swing time u between `from` (toe-off) and `to` (heel strike) for a swing lasting
+// `duration` seconds; value, velocity and acceleration continue the rolling foot's at both ends.
+FootState foot_swing(const FootMotion& from, const FootMotion& to, float duration,
+                     const SwingShape& shape, float u);
 
 }  // namespace anima::content

@@ -13,8 +13,10 @@ namespace {
 // Reach the pelvis keeps every leg within (fraction of the leg length, about 7 degrees of knee
 // flexion), just below the rig's soft zone.
 constexpr float kPelvisReach = 0.998f;
-// Step used for the rolling foot's time derivatives at toe-off and heel strike.
+// Step (stance fraction) for the rolling foot's first and second time derivatives at toe-off and
+// heel strike (one-sided differences; second differences need the larger step in floats).
 constexpr float kDerivativeStep = 1e-3f;
+constexpr float kSecondDerivativeStep = 2e-2f;
 // Height of the body's lean pivot above the ground, for moving the pelvis into a turn.
 constexpr float kLeanPivotHeight_m = 0.9f;
 
@@ -22,6 +24,7 @@ std::vector<Key> to_radians(std::vector<Key> keys) {
   for (Key& k : keys) {
     k.v = deg(k.v);
     if (k.slope != kAutoSlope) k.slope = deg(k.slope);
+    if (k.accel != kAutoSlope) k.accel = deg(k.accel);
   }
   return keys;
 }
@@ -93,12 +96,18 @@ class GaitAuthor {
     const float stance_s = style_.duty * style_.cycle_s;
     const float e = kDerivativeStep;
     const Plant from = plant(side, k), to = plant(side, k + 1);
+    const float e2 = kSecondDerivativeStep;
+    const float k2 = 1.0f / (e2 * e2 * stance_s * stance_s);
     const FootState a = stance(from, 1.0f);
     const FootState da = (1.0f / (e * stance_s)) * (a - stance(from, 1.0f - e));
+    const FootState dda =
+        k2 * (a - 2.0f * stance(from, 1.0f - e2) + stance(from, 1.0f - 2.0f * e2));
     const FootState b = stance(to, 0.0f);
     const FootState db = (1.0f / (e * stance_s)) * (stance(to, e) - b);
+    const FootState ddb = k2 * (b - 2.0f * stance(to, e2) + stance(to, 2.0f * e2));
     const float u = (f - style_.duty) / (1.0f - style_.duty);
-    return foot_swing(a, da, b, db, (1.0f - style_.duty) * style_.cycle_s, style_.swing, u);
+    return foot_swing({a, da, dda}, {b, db, ddb}, (1.0f - style_.duty) * style_.cycle_s,
+                      style_.swing, u);
   }
 
   BodyGoal goal_at(float t) const {

@@ -132,7 +132,7 @@ Clip author_jump(const Skeleton& skeleton) {
     const FootState da = (1.0f / e) * (a - ground_foot(side, kTakeOff_s - e));
     const FootState b = ground_foot(side, t_land);
     const FootState db = (1.0f / e) * (ground_foot(side, t_land + e) - b);
-    return foot_swing(a, da, b, db, flight, tuck, (t - kTakeOff_s) / flight);
+    return foot_swing({a, da, {}}, {b, db, {}}, flight, tuck, (t - kTakeOff_s) / flight);
   };
 
   return clip_from_goals(skeleton, "jump", kJumpDuration_s, false, [=](float t) {

@@ -177,6 +177,70 @@ TEST_CASE("walks roll heel to toe; runs have a flight phase, walks double suppor
   }
 }
 
+// Smoothness as a real capture shows it: the third difference of the knees' world positions at
+// 30 Hz (m/s^3). Measured with the same definition on CMU captures (docs/content.md): the walk
+// 02_01 peaks at 733 / 854 (left / right knee), walks with turns and stops (09_12, 07_04,
+// 06_10) at 1,100-3,700, runs at 3.5 m/s (09_01, 09_05) at 2,500-3,500. Before the C2 curves
+// and the reworked push-off the authored walk peaked at 2,200-2,700 and the run at 3,300-4,600.
+float knee_jerk_peak(const test::WorldClip& w, int knee) {
+  float peak = 0.0f;
+  const float rate = 30.0f;
+  for (int f = 0; f + 3 < w.frames; ++f) {
+    const glm::vec3 d = w.pos(f + 3, knee) - 3.0f * w.pos(f + 2, knee) + 3.0f * w.pos(f + 1, knee) -
+                        w.pos(f, knee);
+    peak = std::max(peak, glm::length(d) * rate * rate * rate);
+  }
+  return peak;
+}
+
+TEST_CASE("locomotion: knee jerk at real-capture levels") {
+  for (const std::string& name : locomotion_clips()) {
+    CAPTURE(name);
+    REQUIRE(test::humanoid_clip(name).sample_rate() == doctest::Approx(30.0f));
+    const test::WorldClip w = test::world_clip(test::humanoid_clip(name));
+    const float left = knee_jerk_peak(w, content::kLeftLowerLeg);
+    const float right = knee_jerk_peak(w, content::kRightLowerLeg);
+    MESSAGE(name << ": knee jerk peak " << left << " / " << right << " m/s^3");
+    const bool run = name.rfind("run", 0) == 0;
+    const bool turn = name.find("turn") != std::string::npos;
+    // Straight walk at the real walk's level, turning walks and runs within the real range.
+    const float limit = run ? 3200.0f : turn ? 1000.0f : 850.0f;
+    CHECK(left < limit);
+    CHECK(right < limit);
+  }
+}
+
+TEST_CASE("locomotion: ground contact fraction as motion_stats.py measures real captures") {
+  // motion_stats.py's contact: the toe joint (here the ball) within h_c = 0.02 x standing height
+  // (3.5 cm) of its standing height and moving under 0.25 m/s horizontally (central differences).
+  // Real captures: walk 02_01 0.44 / 0.57, runs at 3.5 m/s (09_01, 09_05) 0.14-0.19; the authored
+  // run was 0.28-0.30 before its stance was shortened.
+  for (const std::string& name : locomotion_clips()) {
+    CAPTURE(name);
+    const test::WorldClip w = test::world_clip(test::humanoid_clip(name));
+    const float h_c = 0.02f * 1.75f, v_c = 0.25f, rate = 30.0f;
+    for (int s = 0; s < 2; ++s) {
+      const std::vector<glm::vec3> ball = test::joint_path(w, kToe[s]);
+      int on = 0;
+      for (int f = 0; f < w.frames; ++f) {
+        const glm::vec3 a = ball[std::max(f - 1, 0)], b = ball[std::min(f + 1, w.frames - 1)];
+        const float dt = (std::min(f + 1, w.frames - 1) - std::max(f - 1, 0)) / rate;
+        const float speed = std::hypot(b.x - a.x, b.z - a.z) / dt;
+        on += ball[f].y - content::kBallHeight < h_c && speed < v_c;
+      }
+      const float fraction = static_cast<float>(on) / static_cast<float>(w.frames);
+      MESSAGE(name << (s == 0 ? std::string(": left") : std::string(": right")) << " contact fraction " << fraction);
+      if (name.rfind("run", 0) == 0) {
+        CHECK(fraction >= 0.13f);
+        CHECK(fraction <= 0.20f);
+      } else {
+        CHECK(fraction >= 0.45f);
+        CHECK(fraction <= 0.65f);
+      }
+    }
+  }
+}
+
 TEST_CASE("locomotion loops: last frame repeats the first pose, the root track continues") {
   for (const std::string& name : locomotion_clips()) {
     CAPTURE(name);
