@@ -1,10 +1,14 @@
 // anima-bake import FILE -o OUT.anpk [--scale S] [--name NAME] [--rate HZ] [--role ROLE=CLIP]...
+//     [--cut NAME=START:END]... [--keep-leading-frames]
 // Imports a BVH or glTF file and writes its skeleton, clips and (glTF) skinned mesh as one pack
 // (SKEL, CLIP and MESH sections named NAME, default the file stem). Each --role maps a role name
 // (idle, walk, ..., jump; anima/bake/clip_roles.h) to one of the imported clips; with any, the pack
 // also holds a ROLE section NAME for clip set NAME. --rate resamples every clip
 // (glTF animations are then sampled at HZ directly); without it BVH clips keep 1 / Frame Time and
 // glTF animations keep their own uniform key rate (30 Hz when keys are not uniform).
+// Junk leading frames (a pose discontinuity at the start, like the T-pose CMU conversions
+// prepend) are dropped with a warning unless --keep-leading-frames; each --cut makes one named
+// clip of a frame range of the file (anima/bake/take.h), and with any the pack holds only those.
 // Errors: one line "anima-bake import: <file>:<line>: <message>" on stderr, exit 1, nothing
 // written. Warnings (tolerated quirks) go to stderr as "anima-bake import: warning: ...".
 #include <CLI/CLI.hpp>
@@ -16,6 +20,7 @@
 #include "anima/bake/clip_roles.h"
 #include "anima/bake/import.h"
 #include "anima/bake/pack_writer.h"
+#include "anima/bake/take.h"
 #include "anima/core/pack.h"
 #include "commands.h"
 
@@ -28,6 +33,8 @@ struct ImportArgs {
   std::string name;
   float rate = 0.0f;
   std::vector<std::string> roles;  // ROLE=CLIP
+  std::vector<std::string> cuts;   // NAME=[CLIP@]START:END
+  bool keep_leading = false;
 };
 
 void run_import(const ImportArgs& a) {
@@ -45,6 +52,16 @@ void run_import(const ImportArgs& a) {
                        std::to_string(pack_format::kMaxSectionName) + " bytes");
     return;
   }
+  bake::TakeOptions take;
+  take.keep_leading_junk = a.keep_leading;
+  for (const std::string& text : a.cuts) {
+    auto cut = bake::parse_clip_cut(text);
+    if (!cut) {
+      fail("import", "--cut " + cut.error().message);
+      return;
+    }
+    take.cuts.push_back(std::move(cut).value());
+  }
   bake::ImportOptions options;
   options.unit_scale = a.scale;
   if (a.rate > 0.0f) {
@@ -54,6 +71,10 @@ void run_import(const ImportArgs& a) {
   auto asset = bake::import_file(a.input, options);
   if (!asset) {
     fail("import", asset.error().message);
+    return;
+  }
+  if (auto r = bake::apply_take_options(*asset, take, a.input); !r) {
+    fail("import", r.error().message);
     return;
   }
   for (const std::string& w : asset->warnings) {
@@ -107,6 +128,13 @@ void register_import(CLI::App& app) {
   cmd->add_option("--role", args->roles,
                   "ROLE=CLIP: what an imported clip is for (repeatable; writes a ROLE section)")
       ->allow_extra_args(false);
+  cmd->add_option("--cut", args->cuts,
+                  "NAME=START:END: a clip cut from the take, frames of the file, END exclusive "
+                  "(NAME=START: to the end, NAME=CLIP@START:END for a file with several clips; "
+                  "repeatable; with any the pack holds only the cuts)")
+      ->allow_extra_args(false);
+  cmd->add_flag("--keep-leading-frames", args->keep_leading,
+                "Keep leading frames that end in a pose discontinuity (a converter's T-pose)");
   cmd->callback([args] { run_import(*args); });
 }
 }  // namespace anima::tools

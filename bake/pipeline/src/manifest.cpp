@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "anima/bake/clip_roles.h"
+#include "anima/core/clip.h"
 
 namespace anima::bake {
 namespace {
@@ -389,6 +390,73 @@ void add_role_args(const Entry& e, Draft& d) {
   }
 }
 
+// characters[].cuts: [{"name": N, "start": F, "end": F, "clip": C}, ...] -> --cut N=[C@]F:F, in
+// the order listed (the pack's clip order). Frames are the file's own, end exclusive and optional
+// (to the last frame), clip optional (the file's only clip). Whether the frames exist is known
+// only once the file is read, so anima-bake import checks that and fails the step naming the cut.
+void add_cut_args(const Entry& e, Draft& d) {
+  if (!e.has("cuts")) return;
+  const Json& cuts = e.json("cuts");
+  if (!cuts.is_array() || cuts.empty()) {
+    e.error("cuts", std::string("expected a non-empty array of {\"name\", \"start\", \"end\"} "
+                                "objects, got ") +
+                        cuts.type_name());
+  }
+  std::vector<std::string> names;
+  for (size_t i = 0; i < cuts.size(); ++i) {
+    const std::string where = "cuts[" + std::to_string(i) + "]";
+    const Json& c = cuts[i];
+    if (!c.is_object()) e.error(where, std::string("expected an object, got ") + c.type_name());
+    for (const auto& [key, value] : c.items()) {
+      if (key != "name" && key != "start" && key != "end" && key != "clip") {
+        e.error(where + "." + key, "unknown field (expected name, start, end, clip)");
+      }
+    }
+    auto text = [&](const char* key, bool required) -> std::string {
+      if (!c.contains(key)) {
+        if (required) e.error(where + "." + key, "missing (expected a clip name)");
+        return {};
+      }
+      if (!c.at(key).is_string()) {
+        e.error(where + "." + key, std::string("expected a string, got ") + c.at(key).type_name());
+      }
+      std::string v = c.at(key).get<std::string>();
+      if (v.empty() || v.size() > 255 || std::any_of(v.begin(), v.end(), [](char ch) {
+            return static_cast<unsigned char>(ch) < 0x20 || ch == ';' || ch == '=' || ch == '@';
+          })) {
+        e.error(where + "." + key,
+                "expected a clip name of 1-255 bytes without control characters, ';', '=' or '@'");
+      }
+      return v;
+    };
+    auto frame = [&](const char* key, bool required) -> std::optional<long long> {
+      if (!c.contains(key)) {
+        if (required) e.error(where + "." + key, "missing (expected a frame number)");
+        return std::nullopt;
+      }
+      const Json& v = c.at(key);
+      if (!v.is_number_integer() || v.get<long long>() < 0 ||
+          v.get<long long>() > Clip::kMaxFrames) {
+        e.error(where + "." + key, "expected a whole frame number from 0 to " +
+                                       std::to_string(Clip::kMaxFrames));
+      }
+      return v.get<long long>();
+    };
+    const std::string name = text("name", true);
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      e.error(where + ".name", quote(name) + " is cut twice");
+    }
+    names.push_back(name);
+    const std::string clip = text("clip", false);
+    const long long start = *frame("start", true);
+    const auto end = frame("end", false);
+    if (end && *end <= start) e.error(where + ".end", "must be after start");
+    d.args.insert(d.args.end(),
+                  {"--cut", name + "=" + (clip.empty() ? "" : clip + "@") + std::to_string(start) +
+                                ":" + (end ? std::to_string(*end) : "")});
+  }
+}
+
 // characters[]: {"source": "author", "program": P, "roles": {...}}
 //   -> anima-bake author P -o OUT [--role ROLE=CLIP]...
 void expand_author(const Entry& e, Draft& d, const Context& ctx) {
@@ -399,8 +467,10 @@ void expand_author(const Entry& e, Draft& d, const Context& ctx) {
   add_role_args(e, d);
 }
 
-// characters[]: {"source": "file", "file": F, "scale": S, "rate": HZ, "roles": {...}}
-//   -> anima-bake import F -o OUT [--scale S] [--rate HZ] [--role ROLE=CLIP]...
+// characters[]: {"source": "file", "file": F, "scale": S, "rate": HZ, "cuts": [...],
+//                "keep_leading_frames": bool, "roles": {...}}
+//   -> anima-bake import F -o OUT [--scale S] [--rate HZ] [--cut N=F:F]... [--keep-leading-frames]
+//      [--role ROLE=CLIP]...
 void expand_import(const Entry& e, Draft& d, const Context& ctx) {
   d.kind_label = "import";
   const std::string file =
@@ -413,6 +483,8 @@ void expand_import(const Entry& e, Draft& d, const Context& ctx) {
   if (auto r = e.number("rate", 0.0, 1000.0, true)) {
     d.args.insert(d.args.end(), {"--rate", format_number(*r)});
   }
+  add_cut_args(e, d);
+  if (e.boolean("keep_leading_frames").value_or(false)) d.args.emplace_back("--keep-leading-frames");
   add_role_args(e, d);
 }
 
@@ -517,7 +589,10 @@ void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
 const std::vector<KindInfo>& kinds() {
   static const std::vector<KindInfo> k = {
       {"characters", "author", {"source", "program", "roles"}, expand_author},
-      {"characters", "file", {"source", "file", "scale", "rate", "roles"}, expand_import},
+      {"characters",
+       "file",
+       {"source", "file", "scale", "rate", "cuts", "keep_leading_frames", "roles"},
+       expand_import},
       {"clip_sets", "clips", {"kind", "character", "clips", "rate", "mirror"}, expand_clip_set},
       {"models",
        "embed",

@@ -315,6 +315,44 @@ TEST_CASE("manifest: characters expand to author and import steps") {
   for (const BakeStep& s : plan->steps) CHECK(fs::path(s.output).is_absolute());
 }
 
+TEST_CASE("manifest: an imported take's cuts and leading frames become import flags") {
+  Fixture f;
+  auto plan = f.plan(R"({
+    "anima_manifest": 1,
+    "characters": [
+      {"name": "take", "source": "file", "file": "walk.bvh", "scale": 0.5,
+       "cuts": [{"name": "walk", "start": 0, "end": 300}, {"name": "turn", "start": 300},
+                {"name": "other", "clip": "Take 2", "start": 5, "end": 9}],
+       "keep_leading_frames": true}
+    ]})");
+  REQUIRE_MESSAGE(plan.ok(), plan.error().message);
+  CHECK(plan->steps[0].args ==
+        std::vector<std::string>{"import", f.abs("walk.bvh"), "-o", f.pack("take"), "--scale", "0.5",
+                                 "--cut", "walk=0:300", "--cut", "turn=300:", "--cut",
+                                 "other=Take 2@5:9", "--keep-leading-frames"});
+  const std::string head = R"("name": "a", "source": "file", "file": "walk.bvh", )";
+  CHECK(f.error_for_character(head + R"("cuts": [])") ==
+        "m.json: characters[0].cuts: expected a non-empty array of {\"name\", \"start\", \"end\"} "
+        "objects, got array");
+  CHECK(f.error_for_character(head + R"("cuts": [{"start": 0}])") ==
+        "m.json: characters[0].cuts[0].name: missing (expected a clip name)");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w"}])") ==
+        "m.json: characters[0].cuts[0].start: missing (expected a frame number)");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w", "start": 1.5}])") ==
+        "m.json: characters[0].cuts[0].start: expected a whole frame number from 0 to 1048576");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w", "start": 5, "end": 5}])") ==
+        "m.json: characters[0].cuts[0].end: must be after start");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w=x", "start": 5}])") ==
+        "m.json: characters[0].cuts[0].name: expected a clip name of 1-255 bytes without control "
+        "characters, ';', '=' or '@'");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w", "start": 0}, {"name": "w", "start": 9}])") ==
+        "m.json: characters[0].cuts[1].name: 'w' is cut twice");
+  CHECK(f.error_for_character(head + R"("cuts": [{"name": "w", "start": 0, "frames": 9}])") ==
+        "m.json: characters[0].cuts[0].frames: unknown field (expected name, start, end, clip)");
+  CHECK(f.error_for_character(head + R"("keep_leading_frames": 1)") ==
+        "m.json: characters[0].keep_leading_frames: expected true or false, got number");
+}
+
 TEST_CASE("manifest: clip sets depend on their character's step") {
   Fixture f;
   auto plan = f.plan(R"({
