@@ -11,7 +11,7 @@ anima_packages=(
   libeigen3-dev libglm-dev libglfw3-dev libx11-dev libxext-dev libvulkan-dev mesa-vulkan-drivers
   vulkan-tools
   glslang-tools glslang-dev libtinygltf-dev nlohmann-json3-dev doctest-dev liblbfgspp-dev
-  libnanoflann-dev libcli11-dev libstb-dev libimgui-dev liblapack-dev vulkan-validationlayers
+  libnanoflann-dev libcli11-dev libstb-dev libimgui-dev liblapack-dev libopenblas-dev vulkan-validationlayers
   xvfb xauth
 )
 

@@ -17,7 +17,11 @@
 
 #include "terms.h"
 
-#if defined(ANIMA_HAVE_LAPACK)
+#if defined(ANIMA_HAVE_OPENBLAS)
+extern "C" void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
+                        double* w, double* work, const int* lwork, int* iwork, const int* liwork,
+                        int* info);
+#elif defined(ANIMA_HAVE_LAPACK)
 extern "C" void dstemr_(const char* jobz, const char* range, const int* n, double* d, double* e,
                         const double* vl, const double* vu, const int* il, const int* iu, int* m,
                         double* w, double* z, const int* ldz, const int* nzc, int* isuppz,
@@ -29,13 +33,32 @@ namespace anima::bake::latent::detail {
 
 namespace {
 
-// Eigenvalues (ascending) and eigenvectors of the symmetric H. With LAPACK (optional at build
-// time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between Eigen's Householder
+// Eigenvalues (ascending) and eigenvectors of the symmetric H. With OpenBLAS, LAPACK's dsyevd
+// (blocked tridiagonalisation, divide and conquer, blocked back-transformation). Otherwise, with
+// reference LAPACK (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between Eigen's Householder
 // tridiagonalisation and back-transformation: about 2.5x faster than Eigen's implicit QR at
 // N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or if dstemr
 // fails, Eigen's SelfAdjointEigenSolver.
 bool symmetric_eigen(const Mat& H, Vec& lam, Mat& U) {
-#if defined(ANIMA_HAVE_LAPACK)
+#if defined(ANIMA_HAVE_OPENBLAS)
+  {
+    const int n = static_cast<int>(H.rows());
+    U = H;
+    lam.resize(n);
+    int info = 0, lwork = -1, liwork = -1, iwq = 0;
+    double wq = 0.0;
+    dsyevd_("V", "L", &n, U.data(), &n, lam.data(), &wq, &lwork, &iwq, &liwork, &info);
+    if (info == 0) {
+      lwork = static_cast<int>(wq);
+      liwork = iwq;
+      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
+      dsyevd_("V", "L", &n, U.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
+              &info);
+    }
+    if (info == 0 && lam.allFinite() && U.allFinite()) return true;
+  }
+#elif defined(ANIMA_HAVE_LAPACK)
   {
     const int n = static_cast<int>(H.rows());
     const Eigen::Tridiagonalization<Mat> tri(H);

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <cmath>
+#include <mutex>
 
 #include "terms.h"
 
@@ -23,6 +24,54 @@ Structure make_structure(const std::vector<Segment>& segments, int frame_count) 
   }
   return s;
 }
+
+#if defined(ANIMA_HAVE_OPENBLAS)
+// With OpenBLAS (bake/latent/CMakeLists.txt): LAPACK's blocked Cholesky, solve and inverse, about
+// 10x Eigen's without -march at N = 900-1800 (docs/benchmarks.md).
+extern "C" {
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+void dpotrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             double* b, const int* ldb, int* info);
+void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+void openblas_set_num_threads(int threads);
+}
+
+void use_single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] { openblas_set_num_threads(1); });
+}
+
+bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out) {
+  const int n = static_cast<int>(K.rows());
+  Mat L = K;
+  int info = 0;
+  dpotrf_("L", &n, L.data(), &n, &info);
+  if (info != 0) return false;
+  double logdet = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double v = L(i, i);
+    if (!(v > 0.0) || !std::isfinite(v)) return false;
+    logdet += 2.0 * std::log(v);
+  }
+  out.alpha = Z;
+  const int nrhs = static_cast<int>(Z.cols());
+  dpotrs_("L", &n, &nrhs, L.data(), &n, out.alpha.data(), &n, &info);
+  if (info != 0) return false;
+  out.inner = Z.cwiseProduct(out.alpha).colwise().sum().transpose();
+  const double d = static_cast<double>(Z.cols());
+  out.value = -0.5 * out.inner.sum() - 0.5 * d * logdet;
+  if (!std::isfinite(out.value)) return false;
+  if (want_gradient) {
+    dpotri_("L", &n, L.data(), &n, &info);  // K⁻¹ in the lower triangle
+    if (info != 0) return false;
+    Mat kinv = -0.5 * d * L.triangularView<Eigen::Lower>().toDenseMatrix();
+    kinv.selfadjointView<Eigen::Lower>().rankUpdate(out.alpha, 0.5);  // dsyrk
+    out.dK = kinv.selfadjointView<Eigen::Lower>();
+  }
+  return true;
+}
+#else
+void use_single_threaded_blas() {}
 
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out) {
   const Eigen::LLT<Mat> llt(K);
@@ -51,6 +100,7 @@ bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out
   }
   return true;
 }
+#endif
 
 Mat squared_distances(const Mat& A) {
   const Vec sq = A.rowwise().squaredNorm();
