@@ -23,11 +23,11 @@ else()
   find_package(LAPACK QUIET)
   if(LAPACK_FOUND)
     message(STATUS "anima: latent training uses reference LAPACK's dstemr and Eigen (no OpenBLAS: "
-      "install libopenblas-dev for about 3-4x faster training of large sets)")
+      "install libopenblas-dev: about 2.6x faster training of large sets)")
     target_link_libraries(anima_bake_latent PRIVATE LAPACK::LAPACK)
     target_compile_definitions(anima_bake_latent PRIVATE ANIMA_HAVE_LAPACK)
   else()
-    message(STATUS "anima: latent training uses Eigen only (install libopenblas-dev for about "
-      "3-4x faster training of large sets)")
+    message(STATUS "anima: latent training uses Eigen only (install libopenblas-dev: about "
+      "2.6x faster training of large sets)")
   endif()
 endif()

@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <cmath>
-#include <mutex>
 
 #include "terms.h"
 
@@ -36,10 +35,14 @@ void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* inf
 void openblas_set_num_threads(int threads);
 }
 
-void use_single_threaded_blas() {
-  static std::once_flag once;
-  std::call_once(once, [] { openblas_set_num_threads(1); });
-}
+namespace {
+// OpenBLAS's kernels run on the calling thread only, from the moment this library is loaded.
+// The objective already overlaps the connectivity term with the GP terms on two threads;
+// OpenBLAS's own pool on top of that oversubscribes two cores (on a loaded machine it spun: 110 s
+// wall for 3 s of CPU), and its multi-threaded results depend on thread timing, which broke
+// training's determinism (tests/bake/latent/train_test.cpp).
+const bool kBlasSingleThreaded = (openblas_set_num_threads(1), true);
+}  // namespace
 
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out) {
   const int n = static_cast<int>(K.rows());
@@ -71,8 +74,6 @@ bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out
   return true;
 }
 #else
-void use_single_threaded_blas() {}
-
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out) {
   const Eigen::LLT<Mat> llt(K);
   if (llt.info() != Eigen::Success) return false;

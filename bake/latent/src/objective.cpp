@@ -145,7 +145,6 @@ double Objective::evaluate(std::span<const double> params, std::span<double> gra
     glwv = Vec::Zero(L.velocity_dim);
   }
   TermValues tv;
-  detail::use_single_threaded_blas();
   // The connectivity term (one O(N³) eigendecomposition) overlaps the three GP terms.
   const bool connectivity = (terms & kTermConnectivity) && o.connectivity_weight > 0.0;
   Mat gXc;

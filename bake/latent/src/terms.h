@@ -34,12 +34,6 @@ struct GpMarginal {
 };
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out);
 
-// With OpenBLAS: its kernels run on the calling thread only (once per process). The objective
-// already overlaps the connectivity term with the GP terms on two threads; OpenBLAS's own thread
-// pool on top of that oversubscribes two cores and, on a loaded machine, spins (measured: 110 s
-// wall for 3 s of CPU). Without OpenBLAS: nothing.
-void use_single_threaded_blas();
-
 // Squared Euclidean distances between the rows of A.
 Mat squared_distances(const Mat& A);
 
