@@ -94,14 +94,6 @@ inline float soft_positive(float x, float eps) {
 // C1 max(a, b).
 inline float soft_max(float a, float b, float eps) { return b + soft_positive(a - b, eps); }
 
-// Cubic Hermite on s in [0, 1] between values p0, p1 with tangents m0, m1 (per unit s).
-template <class T>
-T hermite(const T& p0, const T& m0, const T& p1, const T& m1, float s) {
-  const float s2 = s * s, s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 +
-         (s3 - s2) * m1;
-}
-
 // Quintic Hermite on s in [0, 1] through values p, tangents m and second derivatives a (all per
 // unit s) at both ends: continuous up to the acceleration where two pieces meet.
 template <class T>

@@ -34,6 +34,24 @@ TEST_CASE("Curve: passes through its keys, holds flat runs, never overshoots, C1
   CHECK(s.slope(0.0f) == doctest::Approx(2.0f));
 }
 
+TEST_CASE("Curve: C2, the acceleration does not jump at a key") {
+  // One-sided second differences just before and just after each interior key agree to their
+  // own truncation and rounding error (a C1 cubic Hermite's jumps by 6-11 here: the knee jerk
+  // spikes of docs/content.md).
+  const Curve c({{0.0f, 0.0f}, {1.0f, 1.0f}, {2.0f, 3.0f}, {3.0f, 2.5f}, {4.0f, 0.0f}});
+  const float h = 0.003f;
+  for (const float t : {1.0f, 2.0f, 3.0f}) {
+    CAPTURE(t);
+    const float before = (c(t) - 2.0f * c(t - h) + c(t - 2.0f * h)) / (h * h);
+    const float after = (c(t + 2.0f * h) - 2.0f * c(t + h) + c(t)) / (h * h);
+    CHECK(std::fabs(before - after) < 0.5f);
+  }
+  // An end key with a slope leaves with its segment's acceleration, not 0: no undershoot below
+  // the hold before it (the quintic with zero end acceleration dipped to -2.9 here).
+  const Curve toe({{0.0f, 0.0f}, {0.05f, 0.0f}, {1.0f, 30.0f, 120.0f}});
+  for (float t = 0.0f; t <= 1.0f; t += 0.01f) CHECK(toe(t) >= -0.1f);
+}
+
 TEST_CASE("Curve: periodic curves wrap with a continuous slope") {
   const Curve c({{0.0f, 0.0f}, {0.25f, 1.0f}, {0.5f, 0.0f}, {0.75f, -1.0f}}, 1.0f);
   CHECK(c(1.25f) == doctest::Approx(c(0.25f)));
