@@ -4,6 +4,7 @@
 #   import    BVH and glTF importers, glTF exporter                        -> pack
 #   preview   software rasterizer and clip contact sheets (PNG)            -> pack
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
+#   policy    value iteration for latent controllers (PLCY)         -> pack, runtime control
 #   pipeline  the content manifest and `anima-bake build`                  -> pack
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -15,9 +16,10 @@ add_subdirectory(pack)
 add_subdirectory(import)
 add_subdirectory(preview)
 add_subdirectory(latent)
+add_subdirectory(policy)
 add_subdirectory(pipeline)
 anima_add_umbrella(anima_bake EXPORT_NAME bake
-  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_pipeline)
+  MODULES anima_bake_pack anima_bake_import anima_bake_preview anima_bake_latent anima_bake_policy anima_bake_pipeline)
 
 file(GLOB ANIMA_BAKE_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(anima-bake ${ANIMA_BAKE_TOOL_SOURCES})

@@ -20,7 +20,9 @@ void register_author(CLI::App& app);
 void register_preview(CLI::App& app);
 void register_embed(CLI::App& app);
 void register_plot(CLI::App& app);
-void register_clips(CLI::App& app);  // content pipeline: clip sets (cmd_clips.cpp)
+void register_clips(CLI::App& app);
+void register_policy(CLI::App& app);    // latent controllers (cmd_policy.cpp)
+void register_evaluate(CLI::App& app);  // controller evaluation (cmd_evaluate.cpp)  // content pipeline: clip sets (cmd_clips.cpp)
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   anima::tools::register_embed(app);
   anima::tools::register_plot(app);
   anima::tools::register_clips(app);
+  anima::tools::register_policy(app);
+  anima::tools::register_evaluate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,1 +1,1 @@
-anima_add_module(anima_registry EXPORT_NAME registry PUBLIC_DEPS anima_core anima_latent)
+anima_add_module(anima_registry EXPORT_NAME registry PUBLIC_DEPS anima_core anima_latent anima_control)

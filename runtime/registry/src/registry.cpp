@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "anima/control/policy.h"
 #include "anima/latent/model.h"
 
 namespace anima {
@@ -14,6 +15,7 @@ const SectionRegistry& default_section_registry() {
     for (std::span<const SectionKind> kinds : {
              core_section_kinds(),     // SKEL, CLIP, MESH, ROLE
              latent::section_kinds(),  // LATM
+             control::section_kinds(), // PLCY
          }) {
       if (auto ok = r.add(kinds); !ok) {
         // Two modules claiming one (tag, version) is a programming error caught by every test run.

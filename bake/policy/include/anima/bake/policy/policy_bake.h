@@ -1,0 +1,93 @@
+// Policy bake (Levine et al. 2012 §5.4-§5.5): value iteration over samples of the latent state
+// (x, ẋ) crossed with a grid over the task parameters θ, then Bellman-error refinement, giving the
+// PLCY section a runtime LatentController (anima/control/controller.h) steers with.
+//
+// Transitions (the 17 actions of every sample, their rewards, successor neighbours and θ
+// interpolation weights) are computed once per refinement step with the exact predictor; each
+// sweep is then a gather-and-max over them, parallel over samples. Refinement runs the runtime
+// controller from random starts, weights each visited state by its Bellman error, clusters them by
+// EM with fixed widths and adds the cluster centres as samples (docs/controllers.md).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "anima/bake/pack_writer.h"
+#include "anima/control/control.h"
+#include "anima/core/result.h"
+
+namespace anima::bake::policy {
+
+struct PolicyProgress {
+  const char* phase = "";  // "transitions", "sweep", "rollouts", "clustering", "done"
+  int refine_step = 0;     // 0 = the initial value iteration, then 1 .. refine_steps
+  int refine_steps = 0;
+  int sweep = 0;
+  double residual = 0.0;   // max |V_{k+1} - V_k| over samples and cells
+  int samples = 0;
+  double elapsed_seconds = 0.0;
+};
+
+struct PolicyBakeOptions {
+  control::TaskKind task = control::TaskKind::kHeading;
+  control::PolicyParams params;  // params.c_y is the factor of 1/μσ here (0.04)
+  // μσ of c_y = c_y / μσ: "examples" (the paper: mean s² at the example points) or "midpoints"
+  // (mean s² halfway between consecutive example frames; docs/controllers.md explains why).
+  bool quality_midpoints = true;
+  double step_floor = 1.0;       // dynamics floor = (step_floor · mean example step)²; 0 = paper
+  int grid = 16;                 // θ grid points (heading: periodic over [-π, π))
+  float velocity_weight = 0.5f;  // ẋ scale = this · rms(x - x̄) / rms(ẋ) over the examples ...
+  float velocity_scale = 0.0f;   // ... unless > 0: the scale itself
+  int max_sweeps = 3000;
+  double tolerance = 1e-3;       // stop sweeping when the residual falls below
+  int refine_steps = 4;
+  int rollouts = 50;
+  int rollout_steps = 200;
+  int task_change_steps = 60;    // rollouts pick a new random heading this often
+  double new_samples = 0.5;      // per refinement step, this fraction of the example count
+  int em_iterations = 10;
+  double em_width = 1.0 / 16.0;  // cluster variance = this · mean |ẋ|² of its members
+  control::Predictor rollout_predictor = control::Predictor::kLocal;
+  int threads = 0;               // 0: hardware concurrency
+  uint64_t seed = 1;
+  std::function<void(const PolicyProgress&)> progress;
+};
+
+// key=value setter for the manifest and --set; the keys are policy_option_keys().
+Result<void> set_policy_option(PolicyBakeOptions& options, std::string_view key,
+                               std::string_view value);
+std::string policy_option_help();
+std::vector<std::string> policy_option_keys();
+
+struct RefineStat {
+  int samples = 0;
+  int sweeps = 0;
+  double residual = 0.0;
+  double mean_bellman_error = 0.0;  // over the rollout states that chose this step's new samples
+  int added = 0;
+  double seconds = 0.0;             // wall time of this step (transitions + sweeps + refinement)
+};
+
+struct PolicyBakeResult {
+  control::PolicyDesc desc;
+  double mu_sigma = 0.0;            // the μσ used (see quality_midpoints)
+  double mu_sigma_examples = 0.0;   // mean s² at the example points (the model's μσ)
+  std::vector<RefineStat> steps;  // the initial value iteration, then each refinement step
+  double seconds = 0.0;
+};
+
+// Bakes a policy for `model` (named `model_name`, the LATM section the policy binds to).
+Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::string model_name,
+                                     const PolicyBakeOptions& options);
+
+std::vector<std::byte> encode_policy(const control::PolicyDesc& desc);
+// Adds PLCY section `name`; refuses a description the runtime decoder would refuse.
+Result<void> add_policy(PackWriter& writer, std::string name, const control::PolicyDesc& desc);
+
+// A bake summary as JSON (options, per-step statistics, timings).
+std::string policy_report_json(const PolicyBakeResult& result, const PolicyBakeOptions& options);
+
+}  // namespace anima::bake::policy

@@ -1,0 +1,1 @@
+anima_add_module(anima_control EXPORT_NAME control PUBLIC_DEPS anima_core anima_latent anima_character)

@@ -1,0 +1,111 @@
+// The per-step machinery of a latent controller (Levine et al. 2012 §5.2-§5.4), shared by the
+// runtime controller (controller.h) and the bake's value iteration (bake/policy): the 17 actions
+// of a latent state, their root motion and quality term R_Q, the task reward, the value estimate
+// V̂(x, ẋ, θ) and the greedy choice argmax_a R + R_Q + γ V̂.
+//
+// Two predictors:
+//  - kExact evaluates the model's GPs over all their training rows (f_σx, g_σy and g_ẏ of every
+//    candidate O(N²) / O(M)) and the value estimator over every sample: the paper's evaluation,
+//    ~2 ms per step at N = 335. The bake uses it for the transitions.
+//  - kLocal (the runtime default) evaluates each GP's variance and the candidates' root motion
+//    with a local GP over the m training rows nearest the dynamics mean (one m x m Cholesky per
+//    GP per step, then O(m²) per candidate), and the value estimator's k nearest neighbours among
+//    the pool of samples nearest the dynamics mean (one brute-force query per step). The dynamics
+//    mean, the chosen action's root motion and its pose are always exact.
+// docs/controllers.md measures the reward of both side by side.
+//
+// Everything here is allocation-free once a ControlWorkspace exists (one per thread or
+// character), deterministic, and reads the immutable Policy and LatentModel only.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "anima/control/policy.h"
+#include "anima/latent/predict.h"
+
+namespace anima::control {
+
+enum class Predictor { kExact, kLocal };
+const char* predictor_name(Predictor p);
+
+struct Candidate {
+  float x[latent::kMaxLatentDim] = {};  // next latent point x'
+  float root[3] = {};          // g_ẏ(x', x' - x): local x, local z velocity (m/s), yaw rate (rad/s)
+  float pose_variance = 0.0f;  // s²(x') of the pose GP (noise-free)
+  float quality = 0.0f;        // R_Q(x, x') = -c_x |x' - f_x|² / f_σx - c_y s²(x')
+};
+
+struct ActionSet {
+  int count = 0;  // 1 + ring points (17 unless the state has fewer usable directions)
+  float mean[latent::kMaxLatentDim] = {};  // f_x(x_t, x_{t-1})
+  double dynamics_variance = 0.0;          // f_σx + γ3 + the policy's dynamics floor
+  float radius = 0.0f;                     // ring radius sqrt(f_σx ln(1/ρ))
+  Candidate actions[kMaxActions];
+};
+
+struct Choice {
+  int action = 0;
+  float score = 0.0f;   // R + R_Q + γ V̂ of the chosen action
+  float reward = 0.0f;  // its task reward R (without R_Q)
+  float value = 0.0f;   // its V̂ at the successor state
+};
+
+struct LocalOptions {
+  int gp_points = 24;       // m, training rows of each local GP
+  int sample_pool = 48;     // samples nearest the dynamics mean searched for the candidates' kNN
+};
+
+class ControlWorkspace {
+ public:
+  ControlWorkspace() = default;
+  explicit ControlWorkspace(const Policy& policy, const LocalOptions& local = {});
+  bool fits(const Policy& policy) const;
+  const LocalOptions& local() const { return local_; }
+  latent::LatentWorkspace& latent() { return latent_; }
+
+  // Scratch of the step in progress (control.cpp); callers leave it alone.
+  LocalOptions local_;
+  latent::LatentWorkspace latent_;
+  int n_ = 0, samples_ = 0;
+  std::vector<double> dist_, kmat_, kvec_, alpha_;
+  std::vector<int> index_, pool_;
+  std::vector<float> pool_dist_, fbuf_;
+  int pool_count_ = 0;
+  // Local GPs of the current state: pose variance, velocity root motion.
+  std::vector<double> pose_l_, vel_l_, vel_alpha_;
+  std::vector<int> pose_rows_, vel_rows_;
+  int pose_m_ = 0, vel_m_ = 0;
+};
+
+// The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples
+// nearest (f_x, f_x - x_t), each with root motion, pose variance and R_Q. Returns false on a size
+// mismatch (latent dims, workspace).
+bool build_actions(const Policy& policy, std::span<const float> x, std::span<const float> x_prev,
+                   Predictor predictor, ControlWorkspace& ws, ActionSet& out);
+
+// Task reward R of moving by `c` from task parameters theta (policy.desc().task_dims values).
+float task_reward(const Policy& policy, std::span<const float> theta, const Candidate& c);
+// θ after one step of `c` (re-expressed in the new root frame).
+void advance_task(const Policy& policy, std::span<const float> theta, const Candidate& c,
+                  std::span<float> theta_next);
+
+// V̂(x, ẋ, θ) = Σ_i w_i / Σ w · I(θ, θ_i) V_i over the k nearest samples in (x, s ẋ), w = 1/d².
+// kLocal searches the pool build_actions left in `ws`; kExact every sample.
+float estimate_value(const Policy& policy, std::span<const float> x, std::span<const float> xdot,
+                     std::span<const float> theta, Predictor predictor, ControlWorkspace& ws);
+
+// k nearest samples of a scaled query point q (2q floats) among `candidates` (all samples when
+// empty): indices and inverse-square weights normalised to sum 1; returns how many (<= k).
+int nearest_samples(const Policy& policy, std::span<const float> query,
+                    std::span<const int> candidates, int k, int* index, float* weight);
+// w_j = (1 / (d_j² + ε)) / Σ (the estimator's inverse-square weights) from squared distances.
+void inverse_square_weights(const float* d2, int k, float* weight);
+// Multilinear interpolation weights of θ over the policy's grid: up to 4 (cell, weight) pairs.
+int grid_weights(const PolicyDesc& desc, std::span<const float> theta, int* cell, float* weight);
+
+// argmax_a R + R_Q + γ V̂ over `actions` from state x (the actions' origin) and θ.
+Choice choose_action(const Policy& policy, std::span<const float> x, const ActionSet& actions,
+                     std::span<const float> theta, Predictor predictor, ControlWorkspace& ws);
+
+}  // namespace anima::control

@@ -1,0 +1,118 @@
+// Latent-space controller policies (Levine et al. 2012 §5): the value function the bake computes
+// over samples of the latent state (x, ẋ) crossed with a grid over the task parameters θ, bound
+// to the latent model it was computed for.
+//
+// PolicyDesc is what `anima-bake policy` writes (section PLCY, docs/controllers.md); Policy is the
+// immutable runtime object built from it and its LatentModel. Policy::create refuses a policy
+// computed for another model (the fingerprint of the model's numbers differs), so a policy can
+// never steer a model it was not baked for. Immutable and thread-safe once built; every character
+// using it keeps its own ControlWorkspace (control.h).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "anima/core/pack.h"
+#include "anima/core/result.h"
+#include "anima/core/section_registry.h"
+#include "anima/latent/model.h"
+
+namespace anima::control {
+
+inline constexpr uint32_t kSectionPolicy = fourcc("PLCY");
+// Section versions are never reused. 1: first release.
+inline constexpr uint16_t kPolicySectionVersion = 1;
+inline constexpr int kRingActions = 16;             // ring points per state (§5.3)
+inline constexpr int kMaxActions = 1 + kRingActions;  // + the dynamics mean
+inline constexpr int kMaxTaskDims = 2;
+inline constexpr int kMaxNeighbours = 32;
+inline constexpr int kMaxGridCells = 4096;
+inline constexpr int kMaxSamples = 200000;
+
+// The task a policy was computed for; decides what θ means and the reward (task.h).
+enum class TaskKind : uint32_t {
+  // θ[0]: desired movement direction in the root's heading frame (rad, periodic grid over
+  // [-π, π)). Reward exp(-κ |wrap(direction of root velocity - θ)|).
+  kHeading = 0,
+};
+const char* task_kind_name(TaskKind kind);
+
+// The parameters the bake chose; the runtime evaluates the same greedy policy with them.
+struct PolicyParams {
+  float discount = 0.98f;      // γ of Eq. 5 (per 1/30 s step)
+  float rho = 0.9f;            // ring radius: exp(-r²/f_σx) = ρ (§5.3)
+  float c_x = 0.04f;           // R_Q dynamics weight (§5.2)
+  float c_y = 0.04f;           // R_Q pose-variance weight = 0.04 / μσ (stored already divided)
+  float kappa = 2.0f;          // reward sharpness κ
+  float velocity_scale = 1.0f; // ẋ multiplied by this in the (x, ẋ) distance of the estimator
+  int32_t neighbours = 8;      // k of the k-nearest-neighbour value estimator
+  float step_rate = 30.0f;     // controller steps per second
+  // Added to f_σx (with γ3) in the ring radius and in R_Q: an exploration floor in latent units²
+  // (0 = the paper). The bake sets it from the example step length (docs/controllers.md).
+  float dynamics_floor = 0.0f;
+};
+
+struct PolicyDesc {
+  std::string model;            // name of the LATM section it was baked for
+  uint64_t model_fingerprint = 0;  // latent_model_fingerprint() of that model
+  TaskKind task = TaskKind::kHeading;
+  PolicyParams params;
+  int32_t latent_dim = 0;                      // q of the model
+  int32_t task_dims = 1;                       // 1 or 2
+  std::array<int32_t, kMaxTaskDims> grid{16, 1};  // grid points per θ dimension
+  std::array<float, kMaxTaskDims> grid_min{-3.14159265f, 0.0f};
+  std::array<float, kMaxTaskDims> grid_max{3.14159265f, 0.0f};  // periodic dims exclude max
+  std::array<uint8_t, kMaxTaskDims> periodic{1, 0};
+  std::vector<float> samples;  // sample_count x (2 q): x then ẋ
+  std::vector<float> values;   // sample_count x cells (cells = grid[0] * grid[1], dim 0 fastest)
+  int sample_count() const {
+    return latent_dim > 0 ? static_cast<int>(samples.size()) / (2 * latent_dim) : 0;
+  }
+  int cells() const { return grid[0] * (task_dims > 1 ? grid[1] : 1); }
+};
+
+// FNV-1a 64 over the model's numbers (latent points, hyperparameters, every GP's weights): the
+// identity a policy is bound to. O(N²) bytes once; not for per-frame use.
+uint64_t latent_model_fingerprint(const latent::LatentModel& model);
+
+class Policy {
+ public:
+  // Checks the description against `model` (fingerprint, sizes, finite values, ranges); the
+  // model must outlive the policy. Errors read "policy 'name': <what>".
+  static Result<Policy> create(const latent::LatentModel& model, PolicyDesc desc,
+                               std::string_view name = "policy");
+
+  const PolicyDesc& desc() const { return desc_; }
+  const latent::LatentModel& model() const { return *model_; }
+  const PolicyParams& params() const { return desc_.params; }
+  int latent_dim() const { return q_; }
+  int sample_count() const { return samples_; }
+  std::span<const float> sample(int i) const;
+  // Scaled estimator coordinates (x, velocity_scale · ẋ) of every sample, row-major, 2q each.
+  std::span<const float> scaled_samples() const { return scaled_; }
+  // Root-motion channels (local x, local z, yaw rate) of every velocity-GP training row,
+  // recovered from its weights at load (Ẏ = K W): the local velocity GP's targets.
+  std::span<const double> velocity_targets() const { return vel_targets_; }
+
+ private:
+  PolicyDesc desc_;
+  const latent::LatentModel* model_ = nullptr;
+  int q_ = 0, samples_ = 0;
+  std::vector<float> scaled_;
+  std::vector<double> vel_targets_;
+};
+
+// PLCY v1 payload decoder (layout in docs/controllers.md); the bake's encoder writes exactly this.
+// Decoding checks sizes and values; binding to a model is Policy::create.
+Result<PolicyDesc> decode_policy(const PackSection& section);
+// The PLCY section `name` of `pack` (empty name: the first).
+Result<PolicyDesc> read_policy(const Pack& pack, std::string_view name = {});
+
+// The control module's section kinds (PLCY v1) for a SectionRegistry.
+std::span<const SectionKind> section_kinds();
+
+}  // namespace anima::control

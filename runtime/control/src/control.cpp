@@ -1,0 +1,513 @@
+// Actions, rewards, value estimates and the greedy choice of a latent controller (control.h).
+#include "anima/control/control.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "anima/latent/pose_vector.h"
+
+namespace anima::control {
+
+const char* predictor_name(Predictor p) { return p == Predictor::kExact ? "exact" : "local"; }
+
+
+ControlWorkspace::ControlWorkspace(const Policy& policy, const LocalOptions& local)
+    : local_(local), latent_(policy.model()) {
+  const latent::LatentModel& m = policy.model();
+  local_.gp_points = std::clamp(local_.gp_points, 1, 256);
+  local_.sample_pool = std::clamp(local_.sample_pool, kRingActions, 4096);
+  n_ = std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
+  samples_ = policy.sample_count();
+  const size_t g = size_t(local_.gp_points);
+  dist_.assign(size_t(n_), 0.0);
+  index_.assign(size_t(std::max(n_, samples_)), 0);
+  fbuf_.assign(size_t(samples_), 0.0f);
+  pool_.assign(size_t(std::min(local_.sample_pool, samples_)), 0);
+  pool_dist_.assign(pool_.size(), 0.0f);
+  kmat_.assign(g * g, 0.0);
+  kvec_.assign(std::max<size_t>(g, size_t(n_)), 0.0);
+  alpha_.assign(g * 3, 0.0);
+  pose_l_.assign(g * g, 0.0);
+  vel_l_.assign(g * g, 0.0);
+  vel_alpha_.assign(g * 3, 0.0);
+  pose_rows_.assign(g, 0);
+  vel_rows_.assign(g, 0);
+}
+
+bool ControlWorkspace::fits(const Policy& policy) const {
+  const latent::LatentModel& m = policy.model();
+  return latent_.fits(m) && samples_ == policy.sample_count() &&
+         n_ >= std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
+}
+
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+
+float wrap_angle(float a) {
+  a = std::remainder(a, 2.0f * kPi);
+  return a;
+}
+
+// The m smallest of dist[0..n) into rows (ties by index: deterministic), m <= n.
+int smallest(const double* dist, int n, int m, int* scratch, int* rows) {
+  m = std::min(m, n);
+  for (int i = 0; i < n; ++i) scratch[i] = i;
+  std::partial_sort(scratch, scratch + m, scratch + n, [dist](int a, int b) {
+    return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
+  });
+  std::copy(scratch, scratch + m, rows);
+  return m;
+}
+
+// In-place lower Cholesky of the m x m matrix a (row-major). Adds a tiny jitter on failure.
+void cholesky(double* a, int m) {
+  for (int j = 0; j < m; ++j) {
+    double d = a[j * m + j];
+    for (int k = 0; k < j; ++k) d -= a[j * m + k] * a[j * m + k];
+    d = d > 1e-300 ? std::sqrt(d) : 1e-150;
+    a[j * m + j] = d;
+    for (int i = j + 1; i < m; ++i) {
+      double s = a[i * m + j];
+      for (int k = 0; k < j; ++k) s -= a[i * m + k] * a[j * m + k];
+      a[i * m + j] = s / d;
+    }
+    for (int k = j + 1; k < m; ++k) a[j * m + k] = 0.0;
+  }
+}
+
+// Solves L v = b in place (forward substitution).
+void forward(const double* l, int m, double* b) {
+  for (int i = 0; i < m; ++i) {
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= l[i * m + k] * b[k];
+    b[i] = s / l[i * m + i];
+  }
+}
+// Solves Lᵀ v = b in place (back substitution).
+void backward(const double* l, int m, double* b) {
+  for (int i = m - 1; i >= 0; --i) {
+    double s = b[i];
+    for (int k = i + 1; k < m; ++k) s -= l[k * m + i] * b[k];
+    b[i] = s / l[i * m + i];
+  }
+}
+
+double sq(double v) { return v * v; }
+
+// Velocity kernel between (x, ẋ) and velocity row r.
+double velocity_kernel(const latent::LatentModel& model, const float* x, const float* xd, int r) {
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim;
+  const double* p = model.velocity_positions().data() + size_t(r * q);
+  const double* s = model.velocity_steps().data() + size_t(r * q);
+  double a2 = 0, v2 = 0, lin = 0;
+  for (int c = 0; c < q; ++c) {
+    a2 += sq(double(x[c]) - p[c]);
+    v2 += sq(double(xd[c]) - s[c]);
+    lin += double(xd[c]) * s[c];
+  }
+  return d.beta[0] * lin * std::exp(-0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2);
+}
+
+double pose_kernel(const latent::LatentModel& model, const float* x, int i) {
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim;
+  const double* p = d.x.data() + size_t(i * q);
+  double a2 = 0;
+  for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
+  return d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
+}
+
+// Dynamics mean f_x and (noise-free) variance by a local GP over the m rows nearest u.
+double local_dynamics(const latent::LatentModel& model, const float* x, const float* xp,
+                      ControlWorkspace& ws, float* mean) {
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim, rows = model.dynamics_rows();
+  const bool vel = d.dynamics_input == latent::DynamicsInput::kPreviousVelocity;
+  const double* u = model.dynamics_inputs().data();
+  double* dist = ws.dist_.data();
+  double* k = ws.kvec_.data();
+  double acc[latent::kMaxLatentDim] = {};
+  double uq[2 * latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) {
+    uq[c] = x[c];
+    uq[q + c] = vel ? double(x[c]) - double(xp[c]) : double(xp[c]);
+  }
+  for (int r = 0; r < rows; ++r) {
+    const double* ur = u + size_t(r) * size_t(2 * q);
+    double d2 = 0;
+    for (int c = 0; c < 2 * q; ++c) d2 += sq(uq[c] - ur[c]);
+    dist[r] = d2;
+    const double kr = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
+    const double* w = d.dynamics_weights.data() + size_t(r * q);
+    for (int c = 0; c < q; ++c) acc[c] += kr * w[c];
+  }
+  for (int c = 0; c < q; ++c) mean[c] = float(acc[c]);
+  int* sel = ws.pose_rows_.data();  // borrowed; the pose GP is set up after this
+  const int m = smallest(dist, rows, ws.local().gp_points, ws.index_.data(), sel);
+  double* a = ws.kmat_.data();
+  for (int i = 0; i < m; ++i) {
+    const double* ui = u + size_t(sel[i]) * size_t(2 * q);
+    for (int j = 0; j <= i; ++j) {
+      const double* uj = u + size_t(sel[j]) * size_t(2 * q);
+      double d2 = 0;
+      for (int c = 0; c < 2 * q; ++c) d2 += sq(ui[c] - uj[c]);
+      const double kij = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
+      a[i * m + j] = kij;
+      a[j * m + i] = kij;
+    }
+    a[i * m + i] += d.gamma[2];
+    k[i] = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * dist[sel[i]]);
+  }
+  cholesky(a, m);
+  forward(a, m, k);
+  double s = 0;
+  for (int i = 0; i < m; ++i) s += k[i] * k[i];
+  return std::max(0.0, d.gamma[0] - s);
+}
+
+void setup_local_pose(const latent::LatentModel& model, const float* center, ControlWorkspace& ws) {
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim, n = model.frame_count();
+  double* dist = ws.dist_.data();
+  for (int i = 0; i < n; ++i) {
+    const double* p = d.x.data() + size_t(i * q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(center[c]) - p[c]);
+    dist[i] = a2;
+  }
+  int* rows = ws.pose_rows_.data();
+  const int m = smallest(dist, n, ws.local().gp_points, ws.index_.data(), rows);
+  double* l = ws.pose_l_.data();
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double a2 = 0;
+      for (int c = 0; c < q; ++c) a2 += sq(d.x[size_t(rows[i] * q + c)] - d.x[size_t(rows[j] * q + c)]);
+      const double kij = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
+      l[i * m + j] = kij;
+      l[j * m + i] = kij;
+    }
+    l[i * m + i] += 1.0 / d.alpha[2];
+  }
+  cholesky(l, m);
+  ws.pose_m_ = m;
+}
+
+double local_pose_variance(const latent::LatentModel& model, const float* x, ControlWorkspace& ws) {
+  const int m = ws.pose_m_;
+  double* k = ws.kvec_.data();
+  for (int i = 0; i < m; ++i) k[i] = pose_kernel(model, x, ws.pose_rows_[size_t(i)]);
+  forward(ws.pose_l_.data(), m, k);
+  double s = 0;
+  for (int i = 0; i < m; ++i) s += k[i] * k[i];
+  return std::max(0.0, model.desc().alpha[0] - s);
+}
+
+void setup_local_velocity(const Policy& policy, const float* x, const float* xd,
+                          ControlWorkspace& ws) {
+  const latent::LatentModel& model = policy.model();
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim, rows = model.velocity_rows();
+  const double* pos = model.velocity_positions().data();
+  const double* stp = model.velocity_steps().data();
+  double* dist = ws.dist_.data();
+  for (int r = 0; r < rows; ++r) {
+    double a2 = 0, v2 = 0;
+    for (int c = 0; c < q; ++c) {
+      a2 += sq(double(x[c]) - pos[r * q + c]);
+      v2 += sq(double(xd[c]) - stp[r * q + c]);
+    }
+    dist[r] = d.beta[1] * a2 + d.beta[2] * v2;
+  }
+  int* sel = ws.vel_rows_.data();
+  const int m = smallest(dist, rows, ws.local().gp_points, ws.index_.data(), sel);
+  double* l = ws.vel_l_.data();
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const int a = sel[i], b = sel[j];
+      double a2 = 0, v2 = 0, lin = 0;
+      for (int c = 0; c < q; ++c) {
+        a2 += sq(pos[a * q + c] - pos[b * q + c]);
+        v2 += sq(stp[a * q + c] - stp[b * q + c]);
+        lin += stp[a * q + c] * stp[b * q + c];
+      }
+      const double kij = d.beta[0] * lin * std::exp(-0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2);
+      l[i * m + j] = kij;
+      l[j * m + i] = kij;
+    }
+    l[i * m + i] += 1.0 / d.beta[3];
+  }
+  cholesky(l, m);
+  const auto targets = policy.velocity_targets();
+  double* col = ws.kvec_.data();
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 0; i < m; ++i) col[i] = targets[size_t(sel[i]) * 3 + size_t(c)];
+    forward(l, m, col);
+    backward(l, m, col);
+    for (int i = 0; i < m; ++i) ws.vel_alpha_[size_t(i * 3 + c)] = col[i];
+  }
+  ws.vel_m_ = m;
+}
+
+void local_root_velocity(const Policy& policy, const float* x, const float* xd,
+                         ControlWorkspace& ws, float* root) {
+  double acc[3] = {};
+  for (int i = 0; i < ws.vel_m_; ++i) {
+    const double k = velocity_kernel(policy.model(), x, xd, ws.vel_rows_[size_t(i)]);
+    for (int c = 0; c < 3; ++c) acc[c] += k * ws.vel_alpha_[size_t(i * 3 + c)];
+  }
+  for (int c = 0; c < 3; ++c) root[c] = float(acc[c]);
+}
+
+// The sample pool nearest the scaled point (x, s ẋ) (also the ring directions' source).
+void find_pool(const Policy& policy, const float* x, const float* xd, ControlWorkspace& ws) {
+  const int q = policy.latent_dim(), s = policy.sample_count();
+  const float vs = policy.params().velocity_scale;
+  const float* pts = policy.scaled_samples().data();
+  float qv[2 * latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) {
+    qv[c] = x[c];
+    qv[q + c] = vs * xd[c];
+  }
+  float* dist = ws.fbuf_.data();
+  for (int i = 0; i < s; ++i) {
+    const float* p = pts + size_t(i) * size_t(2 * q);
+    float d2 = 0;
+    for (int c = 0; c < 2 * q; ++c) d2 += (qv[c] - p[c]) * (qv[c] - p[c]);
+    dist[i] = d2;
+  }
+  const int m = int(ws.pool_.size());
+  int* idx = ws.index_.data();
+  for (int i = 0; i < s; ++i) idx[i] = i;
+  std::partial_sort(idx, idx + m, idx + s, [dist](int a, int b) {
+    return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
+  });
+  std::copy(idx, idx + m, ws.pool_.begin());
+  ws.pool_count_ = m;
+}
+
+}  // namespace
+
+bool build_actions(const Policy& policy, std::span<const float> x, std::span<const float> x_prev,
+                   Predictor predictor, ControlWorkspace& ws, ActionSet& out) {
+  const latent::LatentModel& model = policy.model();
+  const int q = model.latent_dim();
+  if (int(x.size()) != q || int(x_prev.size()) != q || !ws.fits(policy)) return false;
+  const latent::LatentModelDesc& d = model.desc();
+  const PolicyParams& p = policy.params();
+  // 1. Dynamics mean and variance.
+  double var = 0;
+  if (predictor == Predictor::kExact) {
+    var = latent::latent_dynamics(model, x, x_prev, ws.latent(), std::span<float>(out.mean, size_t(q)));
+    if (var < 0) return false;
+  } else {
+    var = local_dynamics(model, x.data(), x_prev.data(), ws, out.mean);
+  }
+  out.dynamics_variance = var + d.gamma[2] + double(p.dynamics_floor);
+  out.radius = float(std::sqrt(out.dynamics_variance * std::log(1.0 / double(p.rho))));
+  float step[latent::kMaxLatentDim];
+  double step2 = 0;
+  for (int c = 0; c < q; ++c) {
+    step[c] = out.mean[c] - x[size_t(c)];
+    step2 += double(step[c]) * step[c];
+  }
+  // 2. Ring directions toward the samples nearest (f_x, f_x - x).
+  find_pool(policy, out.mean, step, ws);
+  int count = 0;
+  Candidate& mean = out.actions[count++];
+  std::copy(out.mean, out.mean + q, mean.x);
+  const double inv_step = step2 > 1e-24 ? 1.0 / std::sqrt(step2) : 0.0;
+  for (int j = 0; j < ws.pool_count_ && count < kMaxActions; ++j) {
+    const float* sj = policy.sample(ws.pool_[size_t(j)]).data();
+    double v[latent::kMaxLatentDim], dot = 0, n2 = 0;
+    for (int c = 0; c < q; ++c) {
+      v[c] = double(sj[c]) - out.mean[c];
+      dot += v[c] * step[c] * inv_step;
+    }
+    for (int c = 0; c < q; ++c) {
+      v[c] -= dot * step[c] * inv_step;
+      n2 += v[c] * v[c];
+    }
+    if (n2 < 1e-20) continue;
+    const double scale = out.radius / std::sqrt(n2);
+    Candidate& a = out.actions[count++];
+    for (int c = 0; c < q; ++c) a.x[c] = float(out.mean[c] + scale * v[c]);
+  }
+  out.count = count;
+  // 3. Root motion, pose variance and R_Q of every action.
+  if (predictor == Predictor::kLocal) {
+    setup_local_pose(model, out.mean, ws);
+    setup_local_velocity(policy, out.mean, step, ws);
+  }
+  for (int a = 0; a < count; ++a) {
+    Candidate& c = out.actions[a];
+    float xd[latent::kMaxLatentDim];
+    double dev = 0;
+    for (int i = 0; i < q; ++i) {
+      xd[i] = c.x[i] - x[size_t(i)];
+      dev += sq(double(c.x[i]) - out.mean[i]);
+    }
+    double pv = 0;
+    if (predictor == Predictor::kExact) {
+      const std::span<const float> cx(c.x, size_t(q));
+      latent::latent_velocity(model, cx, std::span<const float>(xd, size_t(q)), ws.latent(),
+                              std::span<float>(c.root, 3), latent::kRootVelocityChannels);
+      pv = latent::latent_pose_variance(model, cx, ws.latent());
+    } else {
+      local_root_velocity(policy, c.x, xd, ws, c.root);
+      pv = local_pose_variance(model, c.x, ws);
+    }
+    c.pose_variance = float(pv);
+    c.quality = float(-double(p.c_x) * dev / out.dynamics_variance - double(p.c_y) * pv);
+  }
+  return true;
+}
+
+float task_reward(const Policy& policy, std::span<const float> theta, const Candidate& c) {
+  const PolicyParams& p = policy.params();
+  const float speed2 = c.root[0] * c.root[0] + c.root[1] * c.root[1];
+  const float error = speed2 > 1e-8f ? std::fabs(wrap_angle(std::atan2(c.root[0], c.root[1]) - theta[0]))
+                                     : kPi;
+  return std::exp(-p.kappa * error);
+}
+
+void advance_task(const Policy& policy, std::span<const float> theta, const Candidate& c,
+                  std::span<float> theta_next) {
+  theta_next[0] = wrap_angle(theta[0] - c.root[2] / policy.params().step_rate);
+}
+
+int grid_weights(const PolicyDesc& d, std::span<const float> theta, int* cell, float* weight) {
+  int i0[kMaxTaskDims] = {0, 0}, i1[kMaxTaskDims] = {0, 0};
+  float f[kMaxTaskDims] = {0, 0};
+  for (int k = 0; k < d.task_dims; ++k) {
+    const int g = d.grid[size_t(k)];
+    const float lo = d.grid_min[size_t(k)], hi = d.grid_max[size_t(k)];
+    float t = std::isfinite(theta[size_t(k)]) ? theta[size_t(k)] : lo;
+    if (d.periodic[size_t(k)]) {
+      const float u = (t - lo) / (hi - lo) * float(g);
+      const float fl = std::floor(u);
+      f[k] = u - fl;
+      int i = int(std::fmod(double(fl), double(g)));
+      if (i < 0) i += g;
+      i0[k] = i;
+      i1[k] = (i + 1) % g;
+    } else {
+      const float u = std::clamp((t - lo) / (hi - lo) * float(g - 1), 0.0f, float(g - 1));
+      const int i = std::min(int(u), g - 2);
+      i0[k] = i;
+      i1[k] = i + 1;
+      f[k] = u - float(i);
+    }
+  }
+  if (d.task_dims == 1) {
+    cell[0] = i0[0];
+    weight[0] = 1.0f - f[0];
+    cell[1] = i1[0];
+    weight[1] = f[0];
+    return 2;
+  }
+  const int g0 = d.grid[0];
+  cell[0] = i0[0] + g0 * i0[1];
+  weight[0] = (1 - f[0]) * (1 - f[1]);
+  cell[1] = i1[0] + g0 * i0[1];
+  weight[1] = f[0] * (1 - f[1]);
+  cell[2] = i0[0] + g0 * i1[1];
+  weight[2] = (1 - f[0]) * f[1];
+  cell[3] = i1[0] + g0 * i1[1];
+  weight[3] = f[0] * f[1];
+  return 4;
+}
+
+int nearest_samples(const Policy& policy, std::span<const float> query,
+                    std::span<const int> candidates, int k, int* index, float* weight) {
+  const int q2 = 2 * policy.latent_dim();
+  const float* pts = policy.scaled_samples().data();
+  const int total = candidates.empty() ? policy.sample_count() : int(candidates.size());
+  k = std::min({k, total, kMaxNeighbours});
+  float best[kMaxNeighbours];
+  int count = 0;
+  for (int t = 0; t < total; ++t) {
+    const int i = candidates.empty() ? t : candidates[size_t(t)];
+    const float* p = pts + size_t(i) * size_t(q2);
+    float d2 = 0;
+    for (int c = 0; c < q2; ++c) d2 += (query[size_t(c)] - p[c]) * (query[size_t(c)] - p[c]);
+    if (count == k && d2 >= best[k - 1]) continue;
+    int at = count < k ? count++ : k - 1;
+    while (at > 0 && (best[at - 1] > d2 || (best[at - 1] == d2 && index[at - 1] > i))) {
+      best[at] = best[at - 1];
+      index[at] = index[at - 1];
+      --at;
+    }
+    best[at] = d2;
+    index[at] = i;
+  }
+  inverse_square_weights(best, count, weight);
+  return count;
+}
+
+void inverse_square_weights(const float* d2, int k, float* weight) {
+  float sum = 0;
+  for (int j = 0; j < k; ++j) {
+    weight[j] = 1.0f / (d2[j] + 1e-12f);
+    sum += weight[j];
+  }
+  for (int j = 0; j < k; ++j) weight[j] /= sum;
+}
+
+float estimate_value(const Policy& policy, std::span<const float> x, std::span<const float> xdot,
+                     std::span<const float> theta, Predictor predictor, ControlWorkspace& ws) {
+  const int q = policy.latent_dim();
+  const float vs = policy.params().velocity_scale;
+  float qv[2 * latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) {
+    qv[c] = x[size_t(c)];
+    qv[q + c] = vs * xdot[size_t(c)];
+  }
+  int index[kMaxNeighbours];
+  float weight[kMaxNeighbours];
+  const std::span<const int> pool =
+      predictor == Predictor::kLocal ? std::span<const int>(ws.pool_.data(), size_t(ws.pool_count_))
+                                     : std::span<const int>();
+  const int k = nearest_samples(policy, std::span<const float>(qv, size_t(2 * q)), pool,
+                                policy.params().neighbours, index, weight);
+  int cell[4];
+  float cw[4];
+  const int cells = grid_weights(policy.desc(), theta, cell, cw);
+  const size_t stride = size_t(policy.desc().cells());
+  const float* values = policy.desc().values.data();
+  float v = 0;
+  for (int j = 0; j < k; ++j) {
+    const float* row = values + size_t(index[j]) * stride;
+    float s = 0;
+    for (int g = 0; g < cells; ++g) s += cw[g] * row[cell[g]];
+    v += weight[j] * s;
+  }
+  return v;
+}
+
+Choice choose_action(const Policy& policy, std::span<const float> x, const ActionSet& actions,
+                     std::span<const float> theta, Predictor predictor, ControlWorkspace& ws) {
+  const int q = policy.latent_dim();
+  const float gamma = policy.params().discount;
+  Choice best;
+  best.score = -INFINITY;
+  float next[kMaxTaskDims];
+  for (int a = 0; a < actions.count; ++a) {
+    const Candidate& c = actions.actions[a];
+    float xd[latent::kMaxLatentDim];
+    for (int i = 0; i < q; ++i) xd[i] = c.x[i] - x[size_t(i)];
+    const float r = task_reward(policy, theta, c);
+    advance_task(policy, theta, c, std::span<float>(next, size_t(policy.desc().task_dims)));
+    const float v = estimate_value(policy, std::span<const float>(c.x, size_t(q)),
+                                   std::span<const float>(xd, size_t(q)),
+                                   std::span<const float>(next, size_t(policy.desc().task_dims)),
+                                   predictor, ws);
+    const float score = r + c.quality + gamma * v;
+    if (score > best.score) best = {a, score, r, v};
+  }
+  return best;
+}
+
+}  // namespace anima::control

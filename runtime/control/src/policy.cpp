@@ -1,0 +1,283 @@
+// Policy: the PLCY section decoder, its checks, and the binding to a latent model.
+#include "anima/control/policy.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "anima/core/payload.h"
+#include "anima/latent/pose_vector.h"
+
+namespace anima::control {
+
+const char* task_kind_name(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kHeading: return "heading";
+  }
+  return "unknown";
+}
+
+namespace {
+
+struct Fnv {
+  uint64_t h = 0xcbf29ce484222325ull;
+  void bytes(const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 0x100000001b3ull;
+    }
+  }
+  template <class T>
+  void span(std::span<const T> v) {
+    bytes(v.data(), v.size_bytes());
+  }
+};
+
+Error policy_error(std::string_view name, const std::string& what) {
+  return make_error("policy '" + std::string(name) + "': " + what);
+}
+
+bool finite(std::span<const float> v) {
+  for (float f : v) {
+    if (!std::isfinite(f)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+uint64_t latent_model_fingerprint(const latent::LatentModel& model) {
+  const latent::LatentModelDesc& d = model.desc();
+  Fnv f;
+  const int32_t sizes[4] = {d.joint_count, d.latent_dim, model.frame_count(),
+                            static_cast<int32_t>(d.dynamics_input)};
+  f.bytes(sizes, sizeof sizes);
+  f.span<double>(d.x);
+  f.bytes(d.alpha, sizeof d.alpha);
+  f.bytes(d.beta, sizeof d.beta);
+  f.bytes(d.gamma, sizeof d.gamma);
+  f.span<double>(d.pose_mean);
+  f.span<int32_t>(d.pose_channels);
+  f.span<double>(d.pose_weights);
+  f.span<int32_t>(d.velocity_frames);
+  f.span<double>(d.velocity_weights);
+  f.span<int32_t>(d.dynamics_frames);
+  f.span<double>(d.dynamics_weights);
+  return f.h;
+}
+
+Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
+                              std::string_view name) {
+  const int q = model.latent_dim();
+  if (q <= 0) return policy_error(name, "the latent model is empty");
+  const uint64_t fp = latent_model_fingerprint(model);
+  if (d.model_fingerprint != fp) {
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "was baked for latent model '%s' (fingerprint %016llx), not for this one "
+                  "(fingerprint %016llx); re-run anima-bake policy on this model",
+                  d.model.c_str(), static_cast<unsigned long long>(d.model_fingerprint),
+                  static_cast<unsigned long long>(fp));
+    return policy_error(name, b);
+  }
+  if (d.latent_dim != q) {
+    return policy_error(name, "latent dim " + std::to_string(d.latent_dim) + " differs from the model's " + std::to_string(q));
+  }
+  if (d.task != TaskKind::kHeading) return policy_error(name, "unknown task kind");
+  if (d.task_dims < 1 || d.task_dims > kMaxTaskDims) return policy_error(name, "task dims not 1 or 2");
+  for (int i = 0; i < d.task_dims; ++i) {
+    if (d.grid[size_t(i)] < 2 || !(d.grid_max[size_t(i)] > d.grid_min[size_t(i)]) ||
+        !std::isfinite(d.grid_min[size_t(i)]) || !std::isfinite(d.grid_max[size_t(i)])) {
+      return policy_error(name, "task grid dimension " + std::to_string(i) +
+                                    " needs >= 2 points and max > min");
+    }
+  }
+  if (d.task_dims == 1) d.grid[1] = 1;
+  if (d.cells() > kMaxGridCells) return policy_error(name, "task grid has too many cells");
+  if (d.samples.empty() || d.samples.size() % size_t(2 * q) != 0) {
+    return policy_error(name, "samples are not a multiple of 2 x latent dim " + std::to_string(q));
+  }
+  const int s = d.sample_count();
+  if (s > kMaxSamples) return policy_error(name, "too many samples");
+  if (d.values.size() != size_t(s) * size_t(d.cells())) {
+    return policy_error(name, "values are not samples x grid cells");
+  }
+  if (!finite(d.samples) || !finite(d.values)) return policy_error(name, "non-finite samples or values");
+  const PolicyParams& p = d.params;
+  if (!(p.discount >= 0.0f && p.discount < 1.0f) || !(p.rho > 0.0f && p.rho < 1.0f) ||
+      !(p.c_x >= 0.0f) || !(p.c_y >= 0.0f) || !(p.kappa >= 0.0f) ||
+      !(p.velocity_scale > 0.0f) || !std::isfinite(p.velocity_scale) ||
+      !(p.step_rate > 0.0f && p.step_rate <= 1000.0f) ||
+      !(p.dynamics_floor >= 0.0f) || !std::isfinite(p.dynamics_floor) || p.neighbours < 1 ||
+      p.neighbours > kMaxNeighbours || !std::isfinite(p.c_x) || !std::isfinite(p.c_y) ||
+      !std::isfinite(p.kappa)) {
+    return policy_error(name, "parameters out of range (discount in [0, 1), rho in (0, 1), "
+                              "weights >= 0, neighbours in [1, 32])");
+  }
+  if (model.dynamics_rows() == 0 || model.velocity_rows() == 0) {
+    return policy_error(name, "the latent model has no dynamics or velocity rows");
+  }
+  Policy out;
+  out.model_ = &model;
+  out.q_ = q;
+  out.samples_ = s;
+  out.scaled_ = d.samples;
+  for (int i = 0; i < s; ++i) {
+    for (int c = 0; c < q; ++c) out.scaled_[size_t(i * 2 * q + q + c)] *= p.velocity_scale;
+  }
+  // Ẏ root channels of every velocity row: (K + I/β4) K⁻¹ Ẏ, O(M² q) once.
+  const latent::LatentModelDesc& md = model.desc();
+  const int m = model.velocity_rows();
+  const size_t vc = md.velocity_channels.size();
+  out.vel_targets_.assign(size_t(m) * 3, 0.0);
+  const auto pos = model.velocity_positions();
+  const auto step = model.velocity_steps();
+  for (int r = 0; r < m; ++r) {
+    for (int t = 0; t < m; ++t) {
+      double a2 = 0, v2 = 0, lin = 0;
+      for (int c = 0; c < q; ++c) {
+        const double dx = pos[size_t(r * q + c)] - pos[size_t(t * q + c)];
+        const double dv = step[size_t(r * q + c)] - step[size_t(t * q + c)];
+        a2 += dx * dx;
+        v2 += dv * dv;
+        lin += step[size_t(r * q + c)] * step[size_t(t * q + c)];
+      }
+      double k = md.beta[0] * lin * std::exp(-0.5 * md.beta[1] * a2 - 0.5 * md.beta[2] * v2);
+      if (r == t) k += 1.0 / md.beta[3];
+      for (size_t c = 0; c < vc && md.velocity_channels[c] < 3; ++c) {
+        out.vel_targets_[size_t(r) * 3 + size_t(md.velocity_channels[c])] +=
+            k * md.velocity_weights[size_t(t) * vc + c];
+      }
+    }
+  }
+  out.desc_ = std::move(d);
+  return out;
+}
+
+std::span<const float> Policy::sample(int i) const {
+  return std::span<const float>(desc_.samples).subspan(size_t(i) * size_t(2 * q_), size_t(2 * q_));
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLCY v1: u32 task, task dims, latent dim, sample count, grid[2], periodic[2]; u64 model
+// fingerprint; f32 discount, rho, c_x, c_y, kappa, velocity scale, step rate, dynamics floor;
+// i32 neighbours;
+// f32 grid min[2], grid max[2]; model name (string); align; f32 samples[S·2q]; align;
+// f32 values[S·cells]; align.
+
+Result<PolicyDesc> decode_policy(const PackSection& section) {
+  if (auto ok = check_section_kind(section, kSectionPolicy, kPolicySectionVersion); !ok) {
+    return ok.error();
+  }
+  PayloadReader r(section);
+  uint32_t task = 0, dims = 0, q = 0, samples = 0, grid[2] = {}, periodic[2] = {};
+  if (!r.u32_in(task, 0, 0, "task kind") || !r.u32_in(dims, 1, kMaxTaskDims, "task dims") ||
+      !r.u32_in(q, 1, latent::kMaxLatentDim, "latent dim") ||
+      !r.u32_in(samples, 1, kMaxSamples, "sample count") ||
+      !r.u32_in(grid[0], 2, kMaxGridCells, "grid points") ||
+      !r.u32_in(grid[1], 1, kMaxGridCells, "grid points") ||
+      !r.u32_in(periodic[0], 0, 1, "periodic flag") ||
+      !r.u32_in(periodic[1], 0, 1, "periodic flag")) {
+    return r.error();
+  }
+  PolicyDesc d;
+  d.task = static_cast<TaskKind>(task);
+  d.latent_dim = int32_t(q);
+  d.task_dims = int32_t(dims);
+  d.grid = {int32_t(grid[0]), int32_t(grid[1])};
+  d.periodic = {uint8_t(periodic[0]), uint8_t(periodic[1])};
+  PolicyParams& p = d.params;
+  if (!r.u64(d.model_fingerprint, "model fingerprint") || !r.f32(p.discount, "discount") ||
+      !r.f32(p.rho, "rho") || !r.f32(p.c_x, "c_x") || !r.f32(p.c_y, "c_y") ||
+      !r.f32(p.kappa, "kappa") || !r.f32(p.velocity_scale, "velocity scale") ||
+      !r.f32(p.step_rate, "step rate") || !r.f32(p.dynamics_floor, "dynamics floor") || !r.i32(p.neighbours, "neighbours") ||
+      !r.f32(d.grid_min[0], "grid min") || !r.f32(d.grid_min[1], "grid min") ||
+      !r.f32(d.grid_max[0], "grid max") || !r.f32(d.grid_max[1], "grid max") ||
+      !r.string(d.model, "model name") || !r.align()) {
+    return r.error();
+  }
+  const uint64_t cells = uint64_t(grid[0]) * (dims > 1 ? grid[1] : 1);
+  if (cells > kMaxGridCells) return r.fail("grid has " + std::to_string(cells) + " cells");
+  if (!r.f32s(d.samples, uint64_t(samples) * 2 * q, "samples") || !r.align() ||
+      !r.f32s(d.values, uint64_t(samples) * cells, "values") || !r.align() || !r.end()) {
+    return r.error();
+  }
+  if (!finite(d.samples) || !finite(d.values)) return r.fail("non-finite samples or values");
+  return d;
+}
+
+Result<PolicyDesc> read_policy(const Pack& pack, std::string_view name) {
+  const PackSection* s = pack.find(kSectionPolicy, name);
+  if (!s) {
+    return make_error("pack: no PLCY section" +
+                      (name.empty() ? std::string() : " named '" + std::string(name) + "'"));
+  }
+  return decode_policy(*s);
+}
+
+namespace {
+
+constexpr const char* kTitle = "latent controller policy";
+
+Result<void> validate_policy(const Pack& pack, const PackSection& s) {
+  auto d = decode_policy(s);
+  if (!d) return d.error();
+  // Bound to a model in the same pack when one of that name is there.
+  if (const PackSection* m = pack.find(latent::kSectionLatentModel, d->model)) {
+    auto model = latent::decode_latent_model(*m);
+    if (!model) return model.error();
+    if (auto p = Policy::create(*model, std::move(*d), s.name); !p) return p.error();
+  }
+  return {};
+}
+
+void describe_policy(const Pack&, const PackSection& s, const DescribeOptions& o,
+                     std::string& out) {
+  auto d = decode_policy(s);
+  if (!d) {
+    append_printf(out, "%s\n  error: %s\n", kTitle, d.error().message.c_str());
+    return;
+  }
+  const int q = d->latent_dim;
+  const int n = d->sample_count();
+  append_printf(out, "%s, task %s, for latent model '%s' (fingerprint %016llx)\n", kTitle,
+                task_kind_name(d->task), d->model.c_str(),
+                static_cast<unsigned long long>(d->model_fingerprint));
+  append_printf(out, "  %d samples in (x, xdot) of latent dim %d, grid", n, q);
+  for (int i = 0; i < d->task_dims; ++i) {
+    append_printf(out, " %s%d over [%.4g, %.4g%s", i ? "x " : "", d->grid[size_t(i)],
+                  double(d->grid_min[size_t(i)]), double(d->grid_max[size_t(i)]),
+                  d->periodic[size_t(i)] ? ") periodic" : "]");
+  }
+  const PolicyParams& p = d->params;
+  append_printf(out, "\n  discount %.4g, rho %.3g, c_x %.3g, c_y %.4g, kappa %.3g, k %d, "
+                "xdot scale %.4g, %.3g steps/s, dynamics floor %.4g\n",
+                double(p.discount), double(p.rho), double(p.c_x), double(p.c_y),
+                double(p.kappa), p.neighbours, double(p.velocity_scale), double(p.step_rate),
+                double(p.dynamics_floor));
+  float lo = d->values[0], hi = d->values[0];
+  for (float v : d->values) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  append_printf(out, "  values in [%.4g, %.4g]\n", double(lo), double(hi));
+  if (!o.full) return;
+  const size_t cells = size_t(d->cells());
+  for (int i = 0; i < n; ++i) {
+    append_printf(out, "  sample %d:", i);
+    for (int c = 0; c < 2 * q; ++c) append_printf(out, " %.6g", double(d->samples[size_t(i * 2 * q + c)]));
+    out += "  values:";
+    for (size_t c = 0; c < cells; ++c) append_printf(out, " %.5g", double(d->values[size_t(i) * cells + c]));
+    out += '\n';
+  }
+}
+
+constexpr SectionKind kKinds[] = {
+    {kSectionPolicy, kPolicySectionVersion, kTitle, validate_policy, describe_policy},
+};
+
+}  // namespace
+
+std::span<const SectionKind> section_kinds() { return kKinds; }
+
+}  // namespace anima::control
