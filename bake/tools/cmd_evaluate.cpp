@@ -22,7 +22,6 @@ namespace {
 struct EvaluateArgs {
   std::string input, policy, predictor = "local", tasks, curve;
   int steps = 1000, seeds = 20;
-  int gp_points = -1, pool = -1;
 };
 
 void run_evaluate(const EvaluateArgs& a) {
@@ -40,8 +39,6 @@ void run_evaluate(const EvaluateArgs& a) {
     return;
   }
   bp::EvalOptions o;
-  if (a.gp_points > 0) o.controller.local.gp_points = a.gp_points;
-  if (a.pool > 0) o.controller.local.sample_pool = a.pool;
   o.steps = a.steps;
   o.seeds = a.seeds;
   if (o.steps < 1 || o.seeds < 1 || o.steps > 10000000 || o.seeds > 100000) {
@@ -143,8 +140,6 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--steps", a->steps, "steps per rollout (30 Hz)");
   cmd->add_option("--seeds", a->seeds, "rollouts (seeds)");
   cmd->add_option("--predictor", a->predictor, "local, exact or both (side by side)");
-  cmd->add_option("--gp-points", a->gp_points, "local predictor: training rows per local GP (default 24)");
-  cmd->add_option("--pool", a->pool, "local predictor: value samples searched per step (default 48)");
   cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows");
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
   cmd->callback([a] { run_evaluate(*a); });

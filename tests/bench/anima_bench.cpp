@@ -3,7 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
-//               [--suite sample_fk|character_update|batch_update]...
+//               [--suite sample_fk|character_update|batch_update|latent_control]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
 // character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
@@ -25,6 +25,11 @@
 // Group "batch_update": update_batch of 1, 100, 1000 and 10000 clip-selection humanoids on 1 and 2
 // threads of a host worker pool (samples/embed/worker_pool.h), per character and per frame, with
 // the speed-up of 2 threads over 1 measured in the same run.
+//
+// Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
+// thread, for the local and the exact predictor, of <packs>/walk_policy.anpk (anima-bake policy),
+// wall time and thread CPU time (the CPU time is what other processes on a loaded machine do not
+// inflate), over characters with headings changing every 60 steps.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -51,6 +56,7 @@
 #include "anima/core/sections.h"
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
+#include "anima/control/controller.h"
 #include "anima/registry/registry.h"
 #include "worker_pool.h"
 
@@ -539,6 +545,63 @@ void suite_character_update(const Options& o, std::vector<Row>& rows) {
   }
 }
 
+void suite_latent_control(const Options& o, std::vector<Row>& rows) {
+  const std::string path = o.packs_dir + "/walk_policy.anpk";
+  auto buffer = PackBuffer::read_file(path);
+  Result<Pack> pack = buffer ? buffer->open() : Result<Pack>(buffer.error());
+  Result<control::PolicyDesc> desc = pack ? control::read_policy(*pack) : Result<control::PolicyDesc>(pack.error());
+  Result<latent::LatentModel> model =
+      desc ? latent::read_latent_model(*pack, desc->model) : Result<latent::LatentModel>(desc.error());
+  Result<Skeleton> skeleton = model ? read_skeleton(*pack, model->desc().skeleton) : Result<Skeleton>(model.error());
+  Result<control::Policy> policy =
+      skeleton ? control::Policy::create(*model, *desc) : Result<control::Policy>(skeleton.error());
+  for (const control::Predictor p : {control::Predictor::kLocal, control::Predictor::kExact}) {
+    const std::string name = std::string("walk, ") + control::predictor_name(p);
+    if (!policy) {
+      rows.push_back(absent_row("latent_control", name, policy.error().message + " (anima-bake policy build/packs/walk.anpk -o " + path + ")"));
+      continue;
+    }
+    const int n = p == control::Predictor::kLocal ? std::max(1, std::min(o.characters, 200)) : 4;
+    const int steps = std::max(60, o.frames);
+    control::ControllerParams cp;
+    cp.predictor = p;
+    std::vector<std::unique_ptr<control::LatentController>> crowd;
+    for (int i = 0; i < n; ++i) {
+      cp.start_sample = (i * 37) % policy->sample_count();
+      crowd.push_back(std::make_unique<control::LatentController>(*skeleton, *policy, cp));
+    }
+    std::vector<double> wall, cpu;
+    for (int r = 0; r < o.repeats; ++r) {
+      timespec c0{}, c1{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int s = 0; s < steps; ++s) {
+        for (int i = 0; i < n; ++i) {
+          const float theta = std::sin(0.7f * float(i) + float(s / 60)) * 3.0f;
+          crowd[size_t(i)]->step(std::span<const float>(&theta, 1));
+        }
+      }
+      const auto t1 = std::chrono::steady_clock::now();
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      const double per = double(n) * double(steps);
+      wall.push_back(std::chrono::duration<double>(t1 - t0).count() / per);
+      cpu.push_back((double(c1.tv_sec - c0.tv_sec) + 1e-9 * double(c1.tv_nsec - c0.tv_nsec)) / per);
+    }
+    std::sort(wall.begin(), wall.end());
+    std::sort(cpu.begin(), cpu.end());
+    Row row;
+    row.group = "latent_control";
+    row.name = name;
+    row.text.emplace_back("pack", path);
+    row.metrics = {{"frames N", "frames", double(model->frame_count()), 0},
+                   {"samples", "samples", double(policy->sample_count()), 0},
+                   {"characters", "characters", double(n), 0},
+                   {"step us (wall)", "step_us_wall", 1e6 * wall[wall.size() / 2], 2},
+                   {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2}};
+    rows.push_back(row);
+  }
+}
+
 void suite_batch_update(const Options& o, std::vector<Row>& rows) {
   auto model = humanoid_model(o);
   for (const int n : {1, 100, 1000, 10000}) {
@@ -666,15 +729,16 @@ int main(int argc, char** argv) {
       }
     } else if (arg == "--suite") {
       if (!value(v)) return fail("missing value after " + arg);
-      if (v != "sample_fk" && v != "character_update" && v != "batch_update") {
-        return fail("bad value '" + v + "' for --suite (sample_fk, character_update or batch_update)");
+      if (v != "sample_fk" && v != "character_update" && v != "batch_update" &&
+          v != "latent_control") {
+        return fail("bad value '" + v + "' for --suite (sample_fk, character_update, batch_update or latent_control)");
       }
       o.suites.push_back(v);
     } else if (arg == "-h" || arg == "--help") {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
-          "                   [--suite sample_fk|character_update|batch_update]...\n");
+          "                   [--suite sample_fk|character_update|batch_update|latent_control]...\n");
       return 0;
     } else {
       return fail("unknown option '" + arg + "'");
@@ -689,6 +753,7 @@ int main(int argc, char** argv) {
   if (wanted("sample_fk")) suite_sample_fk(o, rows);
   if (wanted("character_update")) suite_character_update(o, rows);
   if (wanted("batch_update")) suite_batch_update(o, rows);
+  if (wanted("latent_control")) suite_latent_control(o, rows);
 
   char date[64];
   const std::time_t now = std::time(nullptr);

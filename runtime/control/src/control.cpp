@@ -12,89 +12,42 @@ namespace anima::control {
 const char* predictor_name(Predictor p) { return p == Predictor::kExact ? "exact" : "local"; }
 
 
-ControlWorkspace::ControlWorkspace(const Policy& policy, const LocalOptions& local)
-    : local_(local), latent_(policy.model()) {
+ControlWorkspace::ControlWorkspace(const Policy& policy) : latent_(policy.model()) {
   const latent::LatentModel& m = policy.model();
-  local_.gp_points = std::clamp(local_.gp_points, 1, 256);
-  local_.sample_pool = std::clamp(local_.sample_pool, kRingActions, 4096);
-  n_ = std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
   samples_ = policy.sample_count();
-  const size_t g = size_t(local_.gp_points);
-  dist_.assign(size_t(n_), 0.0);
-  index_.assign(size_t(std::max(n_, samples_)), 0);
+  const int rows = std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
+  kvec_.assign(size_t(rows), 0.0);
+  index_.assign(size_t(samples_), 0);
   fbuf_.assign(size_t(samples_), 0.0f);
-  pool_.assign(size_t(std::min(local_.sample_pool, samples_)), 0);
-  pool_dist_.assign(pool_.size(), 0.0f);
-  kmat_.assign(g * g, 0.0);
-  kvec_.assign(std::max<size_t>(g, size_t(n_)), 0.0);
-  alpha_.assign(g * 3, 0.0);
-  pose_l_.assign(g * g, 0.0);
-  vel_l_.assign(g * g, 0.0);
-  vel_alpha_.assign(g * 3, 0.0);
-  pose_rows_.assign(g, 0);
-  vel_rows_.assign(g, 0);
+  pool_.assign(size_t(std::min(policy.local().sample_pool, samples_)), 0);
 }
 
 bool ControlWorkspace::fits(const Policy& policy) const {
   const latent::LatentModel& m = policy.model();
   return latent_.fits(m) && samples_ == policy.sample_count() &&
-         n_ >= std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
+         kvec_.size() >= size_t(std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()}));
 }
 
 namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
+constexpr int kMaxLocal = 512;
 
-float wrap_angle(float a) {
-  a = std::remainder(a, 2.0f * kPi);
-  return a;
-}
-
-// The m smallest of dist[0..n) into rows (ties by index: deterministic), m <= n.
-int smallest(const double* dist, int n, int m, int* scratch, int* rows) {
-  m = std::min(m, n);
-  for (int i = 0; i < n; ++i) scratch[i] = i;
-  std::partial_sort(scratch, scratch + m, scratch + n, [dist](int a, int b) {
-    return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
-  });
-  std::copy(scratch, scratch + m, rows);
-  return m;
-}
-
-// In-place lower Cholesky of the m x m matrix a (row-major). Adds a tiny jitter on failure.
-void cholesky(double* a, int m) {
-  for (int j = 0; j < m; ++j) {
-    double d = a[j * m + j];
-    for (int k = 0; k < j; ++k) d -= a[j * m + k] * a[j * m + k];
-    d = d > 1e-300 ? std::sqrt(d) : 1e-150;
-    a[j * m + j] = d;
-    for (int i = j + 1; i < m; ++i) {
-      double s = a[i * m + j];
-      for (int k = 0; k < j; ++k) s -= a[i * m + k] * a[j * m + k];
-      a[i * m + j] = s / d;
-    }
-    for (int k = j + 1; k < m; ++k) a[j * m + k] = 0.0;
-  }
-}
-
-// Solves L v = b in place (forward substitution).
-void forward(const double* l, int m, double* b) {
-  for (int i = 0; i < m; ++i) {
-    double s = b[i];
-    for (int k = 0; k < i; ++k) s -= l[i * m + k] * b[k];
-    b[i] = s / l[i * m + i];
-  }
-}
-// Solves Lᵀ v = b in place (back substitution).
-void backward(const double* l, int m, double* b) {
-  for (int i = m - 1; i >= 0; --i) {
-    double s = b[i];
-    for (int k = i + 1; k < m; ++k) s -= l[k * m + i] * b[k];
-    b[i] = s / l[i * m + i];
-  }
-}
+float wrap_angle(float a) { return std::remainder(a, 2.0f * kPi); }
 
 double sq(double v) { return v * v; }
+
+// kᵀ A k for the symmetric m x m matrix A (row-major).
+double quadratic(const double* a, int m, const double* k) {
+  double s = 0;
+  for (int i = 0; i < m; ++i) {
+    const double* row = a + size_t(i) * size_t(m);
+    double acc = 0;
+    for (int j = 0; j < m; ++j) acc += row[j] * k[j];
+    s += k[i] * acc;
+  }
+  return s;
+}
 
 // Velocity kernel between (x, ẋ) and velocity row r.
 double velocity_kernel(const latent::LatentModel& model, const float* x, const float* xd, int r) {
@@ -111,23 +64,14 @@ double velocity_kernel(const latent::LatentModel& model, const float* x, const f
   return d.beta[0] * lin * std::exp(-0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2);
 }
 
-double pose_kernel(const latent::LatentModel& model, const float* x, int i) {
-  const latent::LatentModelDesc& d = model.desc();
-  const int q = d.latent_dim;
-  const double* p = d.x.data() + size_t(i * q);
-  double a2 = 0;
-  for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
-  return d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
-}
-
-// Dynamics mean f_x and (noise-free) variance by a local GP over the m rows nearest u.
-double local_dynamics(const latent::LatentModel& model, const float* x, const float* xp,
-                      ControlWorkspace& ws, float* mean) {
+// Exact dynamics mean f_x; variance by the local GP of the dynamics row nearest u.
+double local_dynamics(const Policy& policy, const float* x, const float* xp, ControlWorkspace& ws,
+                      float* mean) {
+  const latent::LatentModel& model = policy.model();
   const latent::LatentModelDesc& d = model.desc();
   const int q = d.latent_dim, rows = model.dynamics_rows();
   const bool vel = d.dynamics_input == latent::DynamicsInput::kPreviousVelocity;
   const double* u = model.dynamics_inputs().data();
-  double* dist = ws.dist_.data();
   double* k = ws.kvec_.data();
   double acc[latent::kMaxLatentDim] = {};
   double uq[2 * latent::kMaxLatentDim];
@@ -135,128 +79,89 @@ double local_dynamics(const latent::LatentModel& model, const float* x, const fl
     uq[c] = x[c];
     uq[q + c] = vel ? double(x[c]) - double(xp[c]) : double(xp[c]);
   }
+  int nearest = 0;
+  double best = INFINITY;
   for (int r = 0; r < rows; ++r) {
     const double* ur = u + size_t(r) * size_t(2 * q);
     double d2 = 0;
     for (int c = 0; c < 2 * q; ++c) d2 += sq(uq[c] - ur[c]);
-    dist[r] = d2;
-    const double kr = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
+    if (d2 < best) {
+      best = d2;
+      nearest = r;
+    }
+    k[r] = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
     const double* w = d.dynamics_weights.data() + size_t(r * q);
-    for (int c = 0; c < q; ++c) acc[c] += kr * w[c];
+    for (int c = 0; c < q; ++c) acc[c] += k[r] * w[c];
   }
   for (int c = 0; c < q; ++c) mean[c] = float(acc[c]);
-  int* sel = ws.pose_rows_.data();  // borrowed; the pose GP is set up after this
-  const int m = smallest(dist, rows, ws.local().gp_points, ws.index_.data(), sel);
-  double* a = ws.kmat_.data();
-  for (int i = 0; i < m; ++i) {
-    const double* ui = u + size_t(sel[i]) * size_t(2 * q);
-    for (int j = 0; j <= i; ++j) {
-      const double* uj = u + size_t(sel[j]) * size_t(2 * q);
-      double d2 = 0;
-      for (int c = 0; c < 2 * q; ++c) d2 += sq(ui[c] - uj[c]);
-      const double kij = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
-      a[i * m + j] = kij;
-      a[j * m + i] = kij;
-    }
-    a[i * m + i] += d.gamma[2];
-    k[i] = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * dist[sel[i]]);
-  }
-  cholesky(a, m);
-  forward(a, m, k);
-  double s = 0;
-  for (int i = 0; i < m; ++i) s += k[i] * k[i];
+  const Policy::Anchors& an = policy.dynamics_anchors();
+  const int m = an.m;
+  const int32_t* sel = an.rows.data() + size_t(nearest) * size_t(m);
+  double kl[kMaxLocal];
+  for (int i = 0; i < m; ++i) kl[i] = k[sel[i]];
+  const double s = quadratic(an.data.data() + size_t(nearest) * size_t(m) * size_t(m), m, kl);
   return std::max(0.0, d.gamma[0] - s);
 }
 
-void setup_local_pose(const latent::LatentModel& model, const float* center, ControlWorkspace& ws) {
-  const latent::LatentModelDesc& d = model.desc();
-  const int q = d.latent_dim, n = model.frame_count();
-  double* dist = ws.dist_.data();
-  for (int i = 0; i < n; ++i) {
-    const double* p = d.x.data() + size_t(i * q);
-    double a2 = 0;
-    for (int c = 0; c < q; ++c) a2 += sq(double(center[c]) - p[c]);
-    dist[i] = a2;
-  }
-  int* rows = ws.pose_rows_.data();
-  const int m = smallest(dist, n, ws.local().gp_points, ws.index_.data(), rows);
-  double* l = ws.pose_l_.data();
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double a2 = 0;
-      for (int c = 0; c < q; ++c) a2 += sq(d.x[size_t(rows[i] * q + c)] - d.x[size_t(rows[j] * q + c)]);
-      const double kij = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
-      l[i * m + j] = kij;
-      l[j * m + i] = kij;
-    }
-    l[i * m + i] += 1.0 / d.alpha[2];
-  }
-  cholesky(l, m);
-  ws.pose_m_ = m;
-}
-
-double local_pose_variance(const latent::LatentModel& model, const float* x, ControlWorkspace& ws) {
-  const int m = ws.pose_m_;
-  double* k = ws.kvec_.data();
-  for (int i = 0; i < m; ++i) k[i] = pose_kernel(model, x, ws.pose_rows_[size_t(i)]);
-  forward(ws.pose_l_.data(), m, k);
-  double s = 0;
-  for (int i = 0; i < m; ++i) s += k[i] * k[i];
-  return std::max(0.0, model.desc().alpha[0] - s);
-}
-
-void setup_local_velocity(const Policy& policy, const float* x, const float* xd,
-                          ControlWorkspace& ws) {
+// The pose and velocity anchors of the step: the training frame nearest f_x and the velocity row
+// nearest (f_x, f_x - x) in the velocity kernel's metric.
+void find_anchors(const Policy& policy, const float* fx, const float* step, ControlWorkspace& ws) {
   const latent::LatentModel& model = policy.model();
   const latent::LatentModelDesc& d = model.desc();
-  const int q = d.latent_dim, rows = model.velocity_rows();
+  const int q = d.latent_dim;
+  double best = INFINITY;
+  for (int i = 0; i < model.frame_count(); ++i) {
+    const double* p = d.x.data() + size_t(i * q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(fx[c]) - p[c]);
+    if (a2 < best) {
+      best = a2;
+      ws.pose_anchor_ = i;
+    }
+  }
   const double* pos = model.velocity_positions().data();
   const double* stp = model.velocity_steps().data();
-  double* dist = ws.dist_.data();
-  for (int r = 0; r < rows; ++r) {
+  best = INFINITY;
+  for (int r = 0; r < model.velocity_rows(); ++r) {
     double a2 = 0, v2 = 0;
     for (int c = 0; c < q; ++c) {
-      a2 += sq(double(x[c]) - pos[r * q + c]);
-      v2 += sq(double(xd[c]) - stp[r * q + c]);
+      a2 += sq(double(fx[c]) - pos[r * q + c]);
+      v2 += sq(double(step[c]) - stp[r * q + c]);
     }
-    dist[r] = d.beta[1] * a2 + d.beta[2] * v2;
+    const double dist = d.beta[1] * a2 + d.beta[2] * v2;
+    if (dist < best) {
+      best = dist;
+      ws.velocity_anchor_ = r;
+    }
   }
-  int* sel = ws.vel_rows_.data();
-  const int m = smallest(dist, rows, ws.local().gp_points, ws.index_.data(), sel);
-  double* l = ws.vel_l_.data();
+}
+
+double local_pose_variance(const Policy& policy, const float* x, const ControlWorkspace& ws) {
+  const latent::LatentModelDesc& d = policy.model().desc();
+  const Policy::Anchors& an = policy.pose_anchors();
+  const int m = an.m, q = d.latent_dim;
+  const int32_t* sel = an.rows.data() + size_t(ws.pose_anchor_) * size_t(m);
+  double k[kMaxLocal];
   for (int i = 0; i < m; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      const int a = sel[i], b = sel[j];
-      double a2 = 0, v2 = 0, lin = 0;
-      for (int c = 0; c < q; ++c) {
-        a2 += sq(pos[a * q + c] - pos[b * q + c]);
-        v2 += sq(stp[a * q + c] - stp[b * q + c]);
-        lin += stp[a * q + c] * stp[b * q + c];
-      }
-      const double kij = d.beta[0] * lin * std::exp(-0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2);
-      l[i * m + j] = kij;
-      l[j * m + i] = kij;
-    }
-    l[i * m + i] += 1.0 / d.beta[3];
+    const double* p = d.x.data() + size_t(sel[i] * q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
+    k[i] = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
   }
-  cholesky(l, m);
-  const auto targets = policy.velocity_targets();
-  double* col = ws.kvec_.data();
-  for (int c = 0; c < 3; ++c) {
-    for (int i = 0; i < m; ++i) col[i] = targets[size_t(sel[i]) * 3 + size_t(c)];
-    forward(l, m, col);
-    backward(l, m, col);
-    for (int i = 0; i < m; ++i) ws.vel_alpha_[size_t(i * 3 + c)] = col[i];
-  }
-  ws.vel_m_ = m;
+  const double s = quadratic(an.data.data() + size_t(ws.pose_anchor_) * size_t(m) * size_t(m), m, k);
+  return std::max(0.0, d.alpha[0] - s);
 }
 
 void local_root_velocity(const Policy& policy, const float* x, const float* xd,
-                         ControlWorkspace& ws, float* root) {
+                         const ControlWorkspace& ws, float* root) {
+  const Policy::Anchors& an = policy.velocity_anchors();
+  const int m = an.m;
+  const int32_t* sel = an.rows.data() + size_t(ws.velocity_anchor_) * size_t(m);
+  const double* w = an.data.data() + size_t(ws.velocity_anchor_) * size_t(m) * 3;
   double acc[3] = {};
-  for (int i = 0; i < ws.vel_m_; ++i) {
-    const double k = velocity_kernel(policy.model(), x, xd, ws.vel_rows_[size_t(i)]);
-    for (int c = 0; c < 3; ++c) acc[c] += k * ws.vel_alpha_[size_t(i * 3 + c)];
+  for (int i = 0; i < m; ++i) {
+    const double k = velocity_kernel(policy.model(), x, xd, sel[i]);
+    for (int c = 0; c < 3; ++c) acc[c] += k * w[i * 3 + c];
   }
   for (int c = 0; c < 3; ++c) root[c] = float(acc[c]);
 }
@@ -271,20 +176,25 @@ void find_pool(const Policy& policy, const float* x, const float* xd, ControlWor
     qv[c] = x[c];
     qv[q + c] = vs * xd[c];
   }
-  float* dist = ws.fbuf_.data();
+  // Bounded insertion: after the first m points most are rejected by one comparison.
+  const int m = int(ws.pool_.size());
+  float* best = ws.fbuf_.data();
+  int* idx = ws.pool_.data();
+  int count = 0;
   for (int i = 0; i < s; ++i) {
     const float* p = pts + size_t(i) * size_t(2 * q);
     float d2 = 0;
     for (int c = 0; c < 2 * q; ++c) d2 += (qv[c] - p[c]) * (qv[c] - p[c]);
-    dist[i] = d2;
+    if (count == m && d2 >= best[m - 1]) continue;
+    int at = count < m ? count++ : m - 1;
+    while (at > 0 && best[at - 1] > d2) {
+      best[at] = best[at - 1];
+      idx[at] = idx[at - 1];
+      --at;
+    }
+    best[at] = d2;
+    idx[at] = i;
   }
-  const int m = int(ws.pool_.size());
-  int* idx = ws.index_.data();
-  for (int i = 0; i < s; ++i) idx[i] = i;
-  std::partial_sort(idx, idx + m, idx + s, [dist](int a, int b) {
-    return dist[a] < dist[b] || (dist[a] == dist[b] && a < b);
-  });
-  std::copy(idx, idx + m, ws.pool_.begin());
   ws.pool_count_ = m;
 }
 
@@ -303,7 +213,7 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
     var = latent::latent_dynamics(model, x, x_prev, ws.latent(), std::span<float>(out.mean, size_t(q)));
     if (var < 0) return false;
   } else {
-    var = local_dynamics(model, x.data(), x_prev.data(), ws, out.mean);
+    var = local_dynamics(policy, x.data(), x_prev.data(), ws, out.mean);
   }
   out.dynamics_variance = var + d.gamma[2] + double(p.dynamics_floor);
   out.radius = float(std::sqrt(out.dynamics_variance * std::log(1.0 / double(p.rho))));
@@ -337,10 +247,7 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
   }
   out.count = count;
   // 3. Root motion, pose variance and R_Q of every action.
-  if (predictor == Predictor::kLocal) {
-    setup_local_pose(model, out.mean, ws);
-    setup_local_velocity(policy, out.mean, step, ws);
-  }
+  if (predictor == Predictor::kLocal) find_anchors(policy, out.mean, step, ws);
   for (int a = 0; a < count; ++a) {
     Candidate& c = out.actions[a];
     float xd[latent::kMaxLatentDim];
@@ -357,7 +264,7 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
       pv = latent::latent_pose_variance(model, cx, ws.latent());
     } else {
       local_root_velocity(policy, c.x, xd, ws, c.root);
-      pv = local_pose_variance(model, c.x, ws);
+      pv = local_pose_variance(policy, c.x, ws);
     }
     c.pose_variance = float(pv);
     c.quality = float(-double(p.c_x) * dev / out.dynamics_variance - double(p.c_y) * pv);

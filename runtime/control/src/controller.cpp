@@ -11,7 +11,7 @@ namespace anima::control {
 
 LatentController::LatentController(const Skeleton& skeleton, const Policy& policy,
                                    const ControllerParams& params)
-    : skeleton_(&skeleton), policy_(&policy), params_(params), ws_(policy, params.local) {
+    : skeleton_(&skeleton), policy_(&policy), params_(params), ws_(policy) {
   const int dim = policy.model().pose_dim();
   y_prev_.assign(size_t(dim), 0.0f);
   y_cur_.assign(size_t(dim), 0.0f);

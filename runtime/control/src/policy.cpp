@@ -2,6 +2,7 @@
 #include "anima/control/policy.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 
 #include "anima/core/payload.h"
@@ -44,6 +45,85 @@ bool finite(std::span<const float> v) {
   return true;
 }
 
+// In-place lower Cholesky of the m x m matrix a (row-major); false when not positive definite.
+bool cholesky(std::vector<double>& a, int m) {
+  for (int j = 0; j < m; ++j) {
+    double d = a[size_t(j * m + j)];
+    for (int k = 0; k < j; ++k) d -= a[size_t(j * m + k)] * a[size_t(j * m + k)];
+    if (!(d > 0)) return false;
+    d = std::sqrt(d);
+    a[size_t(j * m + j)] = d;
+    for (int i = j + 1; i < m; ++i) {
+      double s = a[size_t(i * m + j)];
+      for (int k = 0; k < j; ++k) s -= a[size_t(i * m + k)] * a[size_t(j * m + k)];
+      a[size_t(i * m + j)] = s / d;
+    }
+  }
+  return true;
+}
+
+// Solves (L Lᵀ) v = b in place.
+void cholesky_solve(const std::vector<double>& l, int m, double* b) {
+  for (int i = 0; i < m; ++i) {
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= l[size_t(i * m + k)] * b[k];
+    b[i] = s / l[size_t(i * m + i)];
+  }
+  for (int i = m - 1; i >= 0; --i) {
+    double s = b[i];
+    for (int k = i + 1; k < m; ++k) s -= l[size_t(k * m + i)] * b[k];
+    b[i] = s / l[size_t(i * m + i)];
+  }
+}
+
+// For every row a of a GP with `rows` training rows: its m nearest rows (by `dist`) and either the
+// inverse of their kernel matrix (targets == nullptr) or K⁻¹ T for `targets` (rows x 3).
+template <class Dist, class Kernel>
+bool build_anchors(int rows, int m, double noise, const Dist& dist, const Kernel& kernel,
+                   const double* targets, Policy::Anchors& out) {
+  m = std::min(m, rows);
+  out.m = m;
+  const size_t per = targets ? size_t(m) * 3 : size_t(m) * size_t(m);
+  out.rows.assign(size_t(rows) * size_t(m), 0);
+  out.data.assign(size_t(rows) * per, 0.0);
+  std::vector<double> d(static_cast<size_t>(rows)), k(static_cast<size_t>(m * m)), col(static_cast<size_t>(m));
+  std::vector<int32_t> order(static_cast<size_t>(rows));
+  for (int a = 0; a < rows; ++a) {
+    for (int r = 0; r < rows; ++r) {
+      d[size_t(r)] = dist(a, r);
+      order[size_t(r)] = r;
+    }
+    std::partial_sort(order.begin(), order.begin() + m, order.end(), [&d](int32_t x, int32_t y) {
+      return d[size_t(x)] < d[size_t(y)] || (d[size_t(x)] == d[size_t(y)] && x < y);
+    });
+    int32_t* sel = &out.rows[size_t(a) * size_t(m)];
+    std::copy(order.begin(), order.begin() + m, sel);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j <= i; ++j) k[size_t(i * m + j)] = k[size_t(j * m + i)] = kernel(sel[i], sel[j]);
+      k[size_t(i * m + i)] += noise;
+    }
+    if (!cholesky(k, m)) return false;
+    double* o = &out.data[size_t(a) * per];
+    if (targets) {
+      for (int c = 0; c < 3; ++c) {
+        for (int i = 0; i < m; ++i) col[size_t(i)] = targets[size_t(sel[i]) * 3 + size_t(c)];
+        cholesky_solve(k, m, col.data());
+        for (int i = 0; i < m; ++i) o[i * 3 + c] = col[size_t(i)];
+      }
+    } else {
+      for (int c = 0; c < m; ++c) {
+        std::fill(col.begin(), col.end(), 0.0);
+        col[size_t(c)] = 1.0;
+        cholesky_solve(k, m, col.data());
+        for (int i = 0; i < m; ++i) o[i * m + c] = col[size_t(i)];
+      }
+    }
+  }
+  return true;
+}
+
+double sq(double v) { return v * v; }
+
 }  // namespace
 
 uint64_t latent_model_fingerprint(const latent::LatentModel& model) {
@@ -67,7 +147,7 @@ uint64_t latent_model_fingerprint(const latent::LatentModel& model) {
 }
 
 Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
-                              std::string_view name) {
+                              std::string_view name, const LocalOptions& local) {
   const int q = model.latent_dim();
   if (q <= 0) return policy_error(name, "the latent model is empty");
   const uint64_t fp = latent_model_fingerprint(model);
@@ -149,6 +229,65 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
             k * md.velocity_weights[size_t(t) * vc + c];
       }
     }
+  }
+  // Local predictor anchors (control.h).
+  if (local.pose_points < 1 || local.velocity_points < 1 || local.dynamics_points < 1 ||
+      local.sample_pool < kRingActions || local.pose_points > 512 || local.velocity_points > 512 ||
+      local.dynamics_points > 512) {
+    return policy_error(name, "local predictor sizes out of range");
+  }
+  out.local_ = local;
+  const double* X = md.x.data();
+  const int n = model.frame_count();
+  const bool ok_pose = build_anchors(
+      n, local.pose_points, 1.0 / md.alpha[2],
+      [&](int a, int b) {
+        double s = 0;
+        for (int c = 0; c < q; ++c) s += sq(X[a * q + c] - X[b * q + c]);
+        return s;
+      },
+      [&](int a, int b) {
+        double s = 0;
+        for (int c = 0; c < q; ++c) s += sq(X[a * q + c] - X[b * q + c]);
+        return md.alpha[0] * std::exp(-0.5 * md.alpha[1] * s);
+      },
+      nullptr, out.pose_);
+  const bool ok_vel = build_anchors(
+      m, local.velocity_points, 1.0 / md.beta[3],
+      [&](int a, int b) {
+        double a2 = 0, v2 = 0;
+        for (int c = 0; c < q; ++c) {
+          a2 += sq(pos[size_t(a * q + c)] - pos[size_t(b * q + c)]);
+          v2 += sq(step[size_t(a * q + c)] - step[size_t(b * q + c)]);
+        }
+        return md.beta[1] * a2 + md.beta[2] * v2;
+      },
+      [&](int a, int b) {
+        double a2 = 0, v2 = 0, lin = 0;
+        for (int c = 0; c < q; ++c) {
+          a2 += sq(pos[size_t(a * q + c)] - pos[size_t(b * q + c)]);
+          v2 += sq(step[size_t(a * q + c)] - step[size_t(b * q + c)]);
+          lin += step[size_t(a * q + c)] * step[size_t(b * q + c)];
+        }
+        return md.beta[0] * lin * std::exp(-0.5 * md.beta[1] * a2 - 0.5 * md.beta[2] * v2);
+      },
+      out.vel_targets_.data(), out.vel_);
+  const auto u = model.dynamics_inputs();
+  const bool ok_dyn = build_anchors(
+      model.dynamics_rows(), local.dynamics_points, md.gamma[2],
+      [&](int a, int b) {
+        double s = 0;
+        for (int c = 0; c < 2 * q; ++c) s += sq(u[size_t(a * 2 * q + c)] - u[size_t(b * 2 * q + c)]);
+        return s;
+      },
+      [&](int a, int b) {
+        double s = 0;
+        for (int c = 0; c < 2 * q; ++c) s += sq(u[size_t(a * 2 * q + c)] - u[size_t(b * 2 * q + c)]);
+        return md.gamma[0] * std::exp(-0.5 * md.gamma[1] * s);
+      },
+      nullptr, out.dyn_);
+  if (!ok_pose || !ok_vel || !ok_dyn) {
+    return policy_error(name, "a local kernel matrix of the latent model is not positive definite");
   }
   out.desc_ = std::move(d);
   return out;

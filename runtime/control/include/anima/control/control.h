@@ -8,10 +8,11 @@
 //    candidate O(N²) / O(M)) and the value estimator over every sample: the paper's evaluation,
 //    ~2 ms per step at N = 335. The bake uses it for the transitions.
 //  - kLocal (the runtime default) evaluates each GP's variance and the candidates' root motion
-//    with a local GP over the m training rows nearest the dynamics mean (one m x m Cholesky per
-//    GP per step, then O(m²) per candidate), and the value estimator's k nearest neighbours among
-//    the pool of samples nearest the dynamics mean (one brute-force query per step). The dynamics
-//    mean, the chosen action's root motion and its pose are always exact.
+//    with a local GP over the m training rows around the training row nearest the dynamics mean
+//    (precomputed per row at load: Policy::LocalOptions; O(m²) per candidate for a variance, O(m)
+//    for root motion), and the value estimator's k nearest neighbours among the pool of samples
+//    nearest the dynamics mean (one brute-force query per step). The dynamics mean, the chosen
+//    action's root motion and its pose are always exact.
 // docs/controllers.md measures the reward of both side by side.
 //
 // Everything here is allocation-free once a ControlWorkspace exists (one per thread or
@@ -51,31 +52,21 @@ struct Choice {
   float value = 0.0f;   // its V̂ at the successor state
 };
 
-struct LocalOptions {
-  int gp_points = 24;       // m, training rows of each local GP
-  int sample_pool = 48;     // samples nearest the dynamics mean searched for the candidates' kNN
-};
-
 class ControlWorkspace {
  public:
   ControlWorkspace() = default;
-  explicit ControlWorkspace(const Policy& policy, const LocalOptions& local = {});
+  explicit ControlWorkspace(const Policy& policy);
   bool fits(const Policy& policy) const;
-  const LocalOptions& local() const { return local_; }
   latent::LatentWorkspace& latent() { return latent_; }
 
   // Scratch of the step in progress (control.cpp); callers leave it alone.
-  LocalOptions local_;
   latent::LatentWorkspace latent_;
-  int n_ = 0, samples_ = 0;
-  std::vector<double> dist_, kmat_, kvec_, alpha_;
+  int samples_ = 0;
+  std::vector<double> kvec_;
   std::vector<int> index_, pool_;
-  std::vector<float> pool_dist_, fbuf_;
+  std::vector<float> fbuf_;
   int pool_count_ = 0;
-  // Local GPs of the current state: pose variance, velocity root motion.
-  std::vector<double> pose_l_, vel_l_, vel_alpha_;
-  std::vector<int> pose_rows_, vel_rows_;
-  int pose_m_ = 0, vel_m_ = 0;
+  int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
 };
 
 // The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples

@@ -17,7 +17,6 @@ namespace anima::control {
 
 struct ControllerParams {
   Predictor predictor = Predictor::kLocal;
-  LocalOptions local;
   int start_sample = 0;  // latent state after reset(): this policy sample's (x, ẋ)
 };
 

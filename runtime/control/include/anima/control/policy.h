@@ -79,12 +79,23 @@ struct PolicyDesc {
 // identity a policy is bound to. O(N²) bytes once; not for per-frame use.
 uint64_t latent_model_fingerprint(const latent::LatentModel& model);
 
+// Sizes of the local predictor (control.h, Predictor::kLocal). Each training row of a GP is an
+// anchor: at load the policy precomputes, for every anchor, its m nearest rows and the inverse
+// kernel (pose, dynamics variance) or the weights K⁻¹ Ẏ (velocity) of that local GP; a step then
+// finds the anchor nearest the dynamics mean and evaluates every candidate in O(m²) or O(m).
+struct LocalOptions {
+  int pose_points = 48;      // pose-variance GP
+  int velocity_points = 32;  // root-motion GP
+  int dynamics_points = 24;  // dynamics-variance GP
+  int sample_pool = 48;      // value samples nearest the dynamics mean searched for kNN
+};
+
 class Policy {
  public:
   // Checks the description against `model` (fingerprint, sizes, finite values, ranges); the
   // model must outlive the policy. Errors read "policy 'name': <what>".
   static Result<Policy> create(const latent::LatentModel& model, PolicyDesc desc,
-                               std::string_view name = "policy");
+                               std::string_view name = "policy", const LocalOptions& local = {});
 
   const PolicyDesc& desc() const { return desc_; }
   const latent::LatentModel& model() const { return *model_; }
@@ -97,6 +108,17 @@ class Policy {
   // Root-motion channels (local x, local z, yaw rate) of every velocity-GP training row,
   // recovered from its weights at load (Ẏ = K W): the local velocity GP's targets.
   std::span<const double> velocity_targets() const { return vel_targets_; }
+  const LocalOptions& local() const { return local_; }
+
+  // One anchor's local GP: `m` row indices, then m x m inverse kernel or m x 3 weights.
+  struct Anchors {
+    int m = 0;
+    std::vector<int32_t> rows;  // anchors x m
+    std::vector<double> data;   // anchors x (m x m) or anchors x (m x 3)
+  };
+  const Anchors& pose_anchors() const { return pose_; }
+  const Anchors& velocity_anchors() const { return vel_; }
+  const Anchors& dynamics_anchors() const { return dyn_; }
 
  private:
   PolicyDesc desc_;
@@ -104,6 +126,8 @@ class Policy {
   int q_ = 0, samples_ = 0;
   std::vector<float> scaled_;
   std::vector<double> vel_targets_;
+  LocalOptions local_;
+  Anchors pose_, vel_, dyn_;
 };
 
 // PLCY v1 payload decoder (layout in docs/controllers.md); the bake's encoder writes exactly this.

@@ -1,0 +1,147 @@
+// Policy bake: options, value iteration (a fixed point of the runtime's own Bellman backup),
+// refinement, the value function's shape, the PLCY encoder and anima-bake policy / evaluate errors.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "../../test_util.h"
+#include "anima/bake/policy/evaluate.h"
+#include "anima/bake/policy/policy_bake.h"
+#include "anima/core/sections.h"
+
+namespace fs = std::filesystem;
+using namespace anima;
+namespace bp = anima::bake::policy;
+
+namespace {
+
+latent::LatentModel small_model(const fs::path& dir) {
+  const std::string h = (dir / "h.anpk").string(), m = (dir / "m.anpk").string();
+  REQUIRE(test::run_bake("author humanoid -o " + h, dir).status == 0);
+  REQUIRE(test::run_bake("embed " + h + " --clips walk,walk_turn_left_sharp,walk_turn_right_sharp "
+                         "--no-mirror --iterations 60 --quiet -o " + m, dir).status == 0);
+  auto bytes = read_file_bytes(m).value();
+  auto pack = Pack::open(bytes).value();
+  return std::move(latent::read_latent_model(pack).value());
+}
+
+}  // namespace
+
+TEST_CASE("policy options: every key parses its default, bad keys and values are refused") {
+  bp::PolicyBakeOptions o;
+  CHECK(bp::set_policy_option(o, "discount", "0.95").ok());
+  CHECK(o.params.discount == doctest::Approx(0.95f));
+  CHECK(bp::set_policy_option(o, "neighbours", "12").ok());
+  CHECK(o.params.neighbours == 12);
+  CHECK_FALSE(bp::set_policy_option(o, "discount", "1.5").ok());
+  CHECK_FALSE(bp::set_policy_option(o, "neighbours", "0").ok());
+  CHECK_FALSE(bp::set_policy_option(o, "grid", "nan").ok());
+  auto unknown = bp::set_policy_option(o, "gamma", "0.9");
+  REQUIRE_FALSE(unknown.ok());
+  CHECK(unknown.error().message.find("unknown key 'gamma'") != std::string::npos);
+  const std::string help = bp::policy_option_help();
+  for (const std::string& k : bp::policy_option_keys()) {
+    CHECK(help.find(k + " (") != std::string::npos);
+  }
+}
+
+TEST_CASE("value iteration: the values are a fixed point of the runtime's backup; refinement adds samples") {
+  const fs::path dir = test::scratch_dir("policy_bake");
+  const latent::LatentModel model = small_model(dir);
+  bp::PolicyBakeOptions o;
+  o.refine_steps = 1;
+  o.rollouts = 10;
+  o.threads = 2;
+  std::vector<bp::PolicyProgress> progress;
+  o.progress = [&](const bp::PolicyProgress& p) { progress.push_back(p); };
+  auto r = bp::bake_policy(model, "m", o);
+  REQUIRE(r.ok());
+  const control::PolicyDesc& d = r->desc;
+  int examples = 0;
+  for (const auto& c : model.desc().clips) examples += c.count - 1;
+  REQUIRE(r->steps.size() == 2);
+  CHECK(r->steps[0].samples == examples);
+  CHECK(r->steps[0].added > 0);
+  CHECK(r->steps[0].added <= (examples + 1) / 2);
+  CHECK(d.sample_count() == examples + r->steps[0].added);
+  CHECK(r->steps[1].residual < o.tolerance);
+  CHECK(progress.back().phase == std::string("done"));
+  CHECK(r->mu_sigma > r->mu_sigma_examples);  // midpoints lie between the examples
+
+  // Bellman error at the samples: V_i ≈ max_a R + R_Q + γ V̂(a) evaluated by the runtime functions
+  // (exact predictor, brute-force kNN) — the bake's nanoflann transitions agree with them.
+  auto policy = control::Policy::create(model, d);
+  REQUIRE(policy.ok());
+  const int q = model.latent_dim();
+  control::ControlWorkspace ws(*policy);
+  const double bound = 3 * o.tolerance;  // sweeps stop below the tolerance
+  double worst = 0;
+  for (int i = 0; i < policy->sample_count(); i += 11) {
+    const float* s = policy->sample(i).data();
+    std::vector<float> xp(static_cast<size_t>(q));
+    for (int c = 0; c < q; ++c) xp[size_t(c)] = s[c] - s[q + c];
+    control::ActionSet acts;
+    REQUIRE(control::build_actions(*policy, std::span<const float>(s, size_t(q)), xp,
+                                   control::Predictor::kExact, ws, acts));
+    for (int g = 0; g < d.cells(); g += 5) {
+      const float theta = d.grid_min[0] + (d.grid_max[0] - d.grid_min[0]) * float(g) / float(d.grid[0]);
+      const control::Choice ch = control::choose_action(*policy, std::span<const float>(s, size_t(q)), acts,
+                                                        std::span<const float>(&theta, 1),
+                                                        control::Predictor::kExact, ws);
+      worst = std::max(worst, std::fabs(double(ch.score) - d.values[size_t(i * d.cells() + g)]));
+    }
+  }
+  MESSAGE("worst Bellman residual at the samples " << worst << " (bound " << bound << ")");
+  CHECK(worst < bound);
+
+  // Walking straight ahead is worth most when the desired heading is ahead: at the first example
+  // (the straight walk) V peaks at θ = 0 and is lowest behind.
+  const float* v = &d.values[0];
+  const int ahead = d.grid[0] / 2, behind = 0;
+  CHECK(v[ahead] > v[behind]);
+}
+
+TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, nothing partial") {
+  const fs::path dir = test::scratch_dir("policy_cli");
+  small_model(dir);
+  const std::string m = (dir / "m.anpk").string(), p = (dir / "p.anpk").string();
+  auto ok = test::run_bake("policy " + m + " -o " + p + " --set refine_steps=0 --report " +
+                               (dir / "r.json").string(), dir);
+  INFO(ok.err);
+  REQUIRE(ok.status == 0);
+  CHECK(ok.out.find("policy 'p' for model 'm'") != std::string::npos);
+  CHECK(ok.err.find("Bellman residual") != std::string::npos);
+  CHECK(test::read_text(dir / "r.json").find("\"mu_sigma\"") != std::string::npos);
+  auto dump = test::run_bake("dump " + p, dir);
+  CHECK(dump.out.find("latent controller policy, task heading, for latent model 'm'") != std::string::npos);
+
+  auto ev = test::run_bake("evaluate " + p + " --seeds 2 --steps 100 --predictor both --curve " +
+                               (dir / "c.csv").string(), dir);
+  INFO(ev.err);
+  REQUIRE(ev.status == 0);
+  CHECK(ev.out.find("local") != std::string::npos);
+  CHECK(ev.out.find("exact") != std::string::npos);
+  CHECK(test::read_text(dir / "c.csv").rfind("step,seconds,heading_error_local,heading_error_exact\n", 0) == 0);
+  test::write_text(dir / "tasks.csv", "t,heading\n0,0.5\n2,-1\n");
+  CHECK(test::run_bake("evaluate " + p + " --seeds 1 --steps 90 --tasks " + (dir / "tasks.csv").string(), dir).status == 0);
+
+  // Errors: one line, exit 1, no output.
+  const std::string h = (dir / "h.anpk").string(), out = (dir / "none.anpk").string();
+  auto no_model = test::run_bake("policy " + h + " -o " + out, dir);
+  CHECK(no_model.status == 1);
+  CHECK(no_model.err.rfind("anima-bake policy: ", 0) == 0);
+  CHECK(no_model.err.find("no LATM section") != std::string::npos);
+  CHECK(std::count(no_model.err.begin(), no_model.err.end(), '\n') == 1);
+  auto bad_key = test::run_bake("policy " + m + " -o " + out + " --set gamma=1", dir);
+  CHECK(bad_key.status == 1);
+  CHECK(bad_key.err.find("unknown key 'gamma'") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  test::write_text(dir / "bad.csv", "t,heading\n0,zero\n");
+  auto bad_tasks = test::run_bake("evaluate " + p + " --tasks " + (dir / "bad.csv").string(), dir);
+  CHECK(bad_tasks.status == 1);
+  CHECK(bad_tasks.err.find("bad.csv:2: expected 't,heading'") != std::string::npos);
+  auto no_policy = test::run_bake("evaluate " + m, dir);
+  CHECK(no_policy.status == 1);
+  CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
+}

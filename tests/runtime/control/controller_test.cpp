@@ -1,0 +1,201 @@
+// Runtime latent controllers: the PLCY section and its binding, the action set, the local
+// predictor against the exact one, and the controller as a motion method (deterministic,
+// allocation-free, frame-rate independent). The policy is baked by anima-bake from the authored
+// walk and sharp turns (a small model, 60 iterations: seconds, not a quality controller).
+#define ANIMA_ALLOC_COUNTER_DEFINE
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "../../alloc_counter.h"
+#include "../../test_util.h"
+#include "anima/character/frame.h"
+#include "anima/control/controller.h"
+#include "anima/core/sections.h"
+
+namespace fs = std::filesystem;
+using namespace anima;
+
+namespace {
+
+struct Baked {
+  std::vector<std::byte> bytes;
+  Pack pack;
+  latent::LatentModel model;
+  Skeleton skeleton;
+  control::PolicyDesc desc;
+};
+
+// Bakes humanoid -> small walk model -> policy into `dir` and loads it.
+Baked bake_small(const fs::path& dir) {
+  const std::string h = (dir / "h.anpk").string(), m = (dir / "m.anpk").string(),
+                    p = (dir / "p.anpk").string();
+  REQUIRE(test::run_bake("author humanoid -o " + h, dir).status == 0);
+  REQUIRE(test::run_bake("embed " + h + " --clips walk,walk_turn_left_sharp,walk_turn_right_sharp "
+                         "--no-mirror --iterations 60 --quiet -o " + m, dir).status == 0);
+  const auto run = test::run_bake("policy " + m + " -o " + p +
+                                  " --set refine_steps=1 --set rollouts=10 --set threads=2 --quiet", dir);
+  INFO(run.err);
+  REQUIRE(run.status == 0);
+  Baked b;
+  b.bytes = read_file_bytes(p).value();
+  auto pack = Pack::open(b.bytes);
+  REQUIRE(pack.ok());
+  b.pack = std::move(*pack);
+  auto desc = control::read_policy(b.pack);
+  REQUIRE(desc.ok());
+  b.desc = std::move(*desc);
+  b.model = std::move(latent::read_latent_model(b.pack, b.desc.model).value());
+  b.skeleton = std::move(read_skeleton(b.pack).value());
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("policy section: binds to its model, refuses another model and bad payloads") {
+  const fs::path dir = test::scratch_dir("control_policy");
+  Baked b = bake_small(dir);
+  CHECK(b.desc.model == "m");
+  CHECK(b.desc.task == control::TaskKind::kHeading);
+  CHECK(b.desc.sample_count() > b.model.frame_count() - 3 * 2);  // examples + refinement
+  auto policy = control::Policy::create(b.model, b.desc);
+  REQUIRE(policy.ok());
+  CHECK(policy->sample_count() == b.desc.sample_count());
+
+  // A model with one latent coordinate changed is another model.
+  latent::LatentModelDesc other = b.model.desc();
+  other.x[0] += 1e-3;
+  auto changed = latent::LatentModel::create(other);
+  REQUIRE(changed.ok());
+  auto refused = control::Policy::create(*changed, b.desc, "walk_policy");
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("policy 'walk_policy': was baked for latent model 'm'") == 0);
+
+  // Truncations and a bumped version are refused with a message, never a crash.
+  const PackSection* s = b.pack.find(control::kSectionPolicy);
+  REQUIRE(s);
+  for (size_t cut : {size_t(0), size_t(7), size_t(40), s->data.size() / 2, s->data.size() - 1}) {
+    PackSection t = *s;
+    t.data = s->data.first(cut);
+    auto r = control::decode_policy(t);
+    CHECK_FALSE(r.ok());
+    if (!r.ok()) CHECK(r.error().message.find("PLCY") != std::string::npos);
+  }
+  PackSection v2 = *s;
+  v2.version = 2;
+  CHECK_FALSE(control::decode_policy(v2).ok());
+  // A NaN value is refused.
+  std::vector<std::byte> bad(s->data.begin(), s->data.end());
+  const float nan = std::nanf("");
+  std::memcpy(bad.data() + bad.size() - 16, &nan, 4);
+  PackSection t = *s;
+  t.data = bad;
+  auto r = control::decode_policy(t);
+  if (r.ok()) CHECK_FALSE(control::Policy::create(b.model, *r).ok());
+}
+
+TEST_CASE("action set: 17 actions around the dynamics mean; local predictor follows the exact one") {
+  const fs::path dir = test::scratch_dir("control_actions");
+  Baked b = bake_small(dir);
+  auto policy = control::Policy::create(b.model, b.desc);
+  REQUIRE(policy.ok());
+  const int q = b.model.latent_dim();
+  control::ControlWorkspace ws(*policy);
+  double worst_root = 0, worst_var = 0, scale_root = 0;
+  for (int i = 0; i < policy->sample_count() && i < b.model.frame_count() - 3; i += 7) {
+    const float* s = policy->sample(i).data();
+    std::vector<float> xp(static_cast<size_t>(q));
+    for (int c = 0; c < q; ++c) xp[size_t(c)] = s[c] - s[q + c];
+    control::ActionSet exact, local;
+    REQUIRE(control::build_actions(*policy, std::span<const float>(s, size_t(q)), xp,
+                                   control::Predictor::kExact, ws, exact));
+    REQUIRE(control::build_actions(*policy, std::span<const float>(s, size_t(q)), xp,
+                                   control::Predictor::kLocal, ws, local));
+    CHECK(exact.count == control::kMaxActions);
+    REQUIRE(local.count == exact.count);
+    // Ring points lie at the radius, orthogonal to the mean step.
+    for (int a = 1; a < exact.count; ++a) {
+      double r2 = 0, dot = 0, step2 = 0;
+      for (int c = 0; c < q; ++c) {
+        const double d = exact.actions[a].x[c] - exact.mean[c], st = exact.mean[c] - s[c];
+        r2 += d * d;
+        dot += d * st;
+        step2 += st * st;
+      }
+      CHECK(std::sqrt(r2) == doctest::Approx(exact.radius).epsilon(1e-3));
+      CHECK(std::fabs(dot) <= 1e-3 * std::sqrt(r2 * step2) + 1e-9);
+      CHECK(exact.actions[a].quality < 0.0f);
+    }
+    for (int a = 0; a < exact.count; ++a) {
+      for (int c = 0; c < 3; ++c) {
+        worst_root = std::max(worst_root, double(std::fabs(exact.actions[a].root[c] - local.actions[a].root[c])));
+        scale_root = std::max(scale_root, double(std::fabs(exact.actions[a].root[c])));
+      }
+      const double ve = exact.actions[a].pose_variance, vl = local.actions[a].pose_variance;
+      // A local GP conditions on fewer points: its variance is never below the exact one.
+      CHECK(vl >= ve * (1 - 1e-6) - 1e-12);
+      worst_var = std::max(worst_var, (vl - ve) / (b.model.desc().alpha[0]));
+    }
+  }
+  MESSAGE("local vs exact: root motion off by at most " << worst_root << " (of " << scale_root
+          << "), pose variance by " << worst_var << " of alpha1");
+  CHECK(worst_root < 0.1 * scale_root);
+  CHECK(worst_var < 0.05);
+}
+
+TEST_CASE("latent controller: deterministic, allocation-free, frame-rate independent") {
+  const fs::path dir = test::scratch_dir("control_controller");
+  Baked b = bake_small(dir);
+  auto policy = control::Policy::create(b.model, b.desc);
+  REQUIRE(policy.ok());
+  auto one = control::make_latent_controller(b.skeleton, *policy);
+  auto two = control::make_latent_controller(b.skeleton, *policy);
+  auto fast = control::make_latent_controller(b.skeleton, *policy);
+  REQUIRE(one.ok());
+  REQUIRE(two.ok());
+  REQUIRE(fast.ok());
+  const size_t j = size_t(b.skeleton.joint_count());
+  std::vector<Transform> p1(j), p2(j), p3(j);  // j is a variable: no vexing parse
+  RootState r1, r2, r3;
+  REQUIRE(test::allocation_counter_works());
+  long allocations = 0;
+  for (int f = 0; f < 120; ++f) {
+    const HeadingTask heading{f < 60 ? 1.5f : -1.5f, 1.3f};
+    const Task task(heading);
+    RootDelta d1, d2;
+    const long before = test::allocation_count();
+    REQUIRE((*one)->advance(1.0f / 30.0f, task, r1, p1, d1));
+    allocations += test::allocation_count() - before;
+    REQUIRE((*two)->advance(1.0f / 30.0f, task, r2, p2, d2));
+    // The same controller at 60 Hz: two half steps per 30 Hz step.
+    for (int k = 0; k < 2; ++k) {
+      RootDelta d3;
+      REQUIRE((*fast)->advance(1.0f / 60.0f, task, r3, p3, d3));
+      float speed = 0;
+      REQUIRE(stage_integrate_root(d3, 1.0f / 60.0f, r3, speed).ok());
+    }
+    float speed = 0;
+    REQUIRE(stage_integrate_root(d1, 1.0f / 30.0f, r1, speed).ok());
+    REQUIRE(stage_integrate_root(d2, 1.0f / 30.0f, r2, speed).ok());
+    for (size_t k = 0; k < j; ++k) {
+      REQUIRE(std::memcmp(&p1[k], &p2[k], sizeof(Transform)) == 0);
+      REQUIRE(std::isfinite(p1[k].rotation.w));
+    }
+  }
+  CHECK(allocations == 0);
+  CHECK(std::memcmp(&r1, &r2, sizeof r1) == 0);
+  // Same latent steps at either rate: the 60 Hz root ends where the 30 Hz root does.
+  CHECK(glm::length(r1.position - r3.position) < 1e-3f * std::max(1.0f, glm::length(r1.position)));
+  CHECK(r1.yaw == doctest::Approx(r3.yaw).epsilon(1e-4));
+  CHECK(glm::length(r1.position) > 2.0f);  // it walked (4 s at ~1.3 m/s)
+  const auto& st = (*one)->controller_status();
+  CHECK(st.steps == 120);
+  CHECK(st.action_count == control::kMaxActions);
+  CHECK(st.choice.reward > 0.0f);
+  // The wrong skeleton is refused.
+  Skeleton small = std::move(Skeleton::create({"a", "b"}, {-1, 0}, std::vector<Transform>(2)).value());
+  auto refused = control::make_latent_controller(small, *policy);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("joints") != std::string::npos);
+}
