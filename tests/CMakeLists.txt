@@ -59,7 +59,7 @@ anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(bake preview LIBS anima_bake_preview)
 anima_add_module_tests(bake latent LIBS anima_bake_latent anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(bake pipeline LIBS anima_bake_pipeline TOOLS anima-bake)
-anima_add_module_tests(bake policy LIBS anima_bake_policy TOOLS anima-bake)
+anima_add_module_tests(bake policy LIBS anima_bake_policy anima_bake_pipeline TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
 # The realdata suite is always registered, whether or not ../shared/motiondata exists: without

@@ -8,6 +8,7 @@
 #include "anima/bake/manifest.h"
 
 #include <algorithm>
+#include <span>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -435,6 +436,54 @@ void expand_clip_set(const Entry& e, Draft& d, const Context& ctx) {
   if (e.boolean("mirror").value_or(false)) d.args.emplace_back("--mirror");
 }
 
+// An "options" object as --set key=value arguments of `command`, checking key names against
+// `known` and value types (each value's range is checked by the command before it reads anything).
+void add_option_args(const Entry& e, Draft& d, std::span<const std::string_view> known_keys,
+                     const std::string& command) {
+  if (!e.has("options")) return;
+  const Json& options = e.json("options");
+  if (!options.is_object()) {
+    e.error("options", std::string("expected an object, got ") + options.type_name());
+  }
+  const std::vector<std::string_view> known(known_keys.begin(), known_keys.end());
+  for (const auto& [key, value] : options.items()) {
+    const std::string where = "options." + key;
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      e.error(where, "unknown " + command + " option (expected " + join(known) +
+                         "; anima-bake " + command + " --options explains each)");
+    }
+    std::string text;
+    if (value.is_boolean()) {
+      text = value.get<bool>() ? "true" : "false";
+    } else if (value.is_number()) {
+      const double v = value.get<double>();
+      if (!std::isfinite(v)) e.error(where, "expected a finite number");
+      text = format_number(v);
+    } else if (value.is_string()) {
+      text = value.get<std::string>();
+      if (text.empty() || std::any_of(text.begin(), text.end(), [](char c) {
+            return static_cast<unsigned char>(c) < 0x20 || c == ';';
+          })) {
+        e.error(where, "expected a non-empty string without control characters or ';'");
+      }
+    } else if (value.is_array()) {  // dynamics_gamma: [variance, inverse width, noise]
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
+          e.error(where + "[" + std::to_string(i) + "]",
+                  std::string("expected a number, got ") + value[i].type_name());
+        }
+        text += (i ? "," : "") + format_number(value[i].get<double>());
+      }
+      if (text.empty()) e.error(where, "expected a non-empty array of numbers");
+    } else {
+      e.error(where, std::string("expected a number, true/false, a string or an array of "
+                                 "numbers, got ") +
+                         value.type_name());
+    }
+    d.args.insert(d.args.end(), {"--set", key + "=" + text});
+  }
+}
+
 // models[]: {"kind": "embed", "character": C | "clip_set": S, "clips": [...], "preset": P,
 //            "options": {"latent_dim": 4, "mirror": false, "iterations": 300, ...}}
 //   -> anima-bake embed C.anpk -o OUT --name NAME --quiet [--clips a,b,...] [--preset P]
@@ -469,49 +518,25 @@ void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
     }
     d.args.insert(d.args.end(), {"--preset", *preset});
   }
-  if (!e.has("options")) return;
-  const Json& options = e.json("options");
-  if (!options.is_object()) {
-    e.error("options", std::string("expected an object, got ") + options.type_name());
+  add_option_args(e, d, kEmbedOptionKeys, "embed");
+}
+
+// models[]: {"kind": "policy", "model": M, "task": "heading", "options": {"discount": 0.98, ...}}
+//   -> anima-bake policy M.anpk -o OUT --name NAME --model M --quiet [--task T] [--set key=value]...
+// M is a models[] "embed" entry; the output holds M's skeleton and model and the PLCY section.
+void expand_policy(const Entry& e, Draft& d, const Context& ctx) {
+  d.kind_label = "policy";
+  const std::string model = e.name("model", true);
+  const std::string pack = ctx.output_for(model);
+  d.inputs.push_back(pack);
+  d.refs.emplace_back(e.field("model"), model);
+  d.ref_sections.emplace_back("models");
+  d.args = {"policy", pack, "-o", ctx.output_for(d.name), "--name", d.name, "--model", model, "--quiet"};
+  if (auto task = e.string("task")) {
+    if (*task != "heading") e.error("task", "expected 'heading', got " + quote(*task));
+    d.args.insert(d.args.end(), {"--task", *task});
   }
-  const std::vector<std::string_view> known(std::begin(kEmbedOptionKeys),
-                                            std::end(kEmbedOptionKeys));
-  for (const auto& [key, value] : options.items()) {
-    const std::string where = "options." + key;
-    if (std::find(known.begin(), known.end(), key) == known.end()) {
-      e.error(where, "unknown embed option (expected " + join(known) +
-                         "; anima-bake embed --options explains each)");
-    }
-    std::string text;
-    if (value.is_boolean()) {
-      text = value.get<bool>() ? "true" : "false";
-    } else if (value.is_number()) {
-      const double v = value.get<double>();
-      if (!std::isfinite(v)) e.error(where, "expected a finite number");
-      text = format_number(v);
-    } else if (value.is_string()) {
-      text = value.get<std::string>();
-      if (text.empty() || std::any_of(text.begin(), text.end(), [](char c) {
-            return static_cast<unsigned char>(c) < 0x20 || c == ';';
-          })) {
-        e.error(where, "expected a non-empty string without control characters or ';'");
-      }
-    } else if (value.is_array()) {  // dynamics_gamma: [variance, inverse width, noise]
-      for (size_t i = 0; i < value.size(); ++i) {
-        if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
-          e.error(where + "[" + std::to_string(i) + "]",
-                  std::string("expected a number, got ") + value[i].type_name());
-        }
-        text += (i ? "," : "") + format_number(value[i].get<double>());
-      }
-      if (text.empty()) e.error(where, "expected a non-empty array of numbers");
-    } else {
-      e.error(where, std::string("expected a number, true/false, a string or an array of "
-                                 "numbers, got ") +
-                         value.type_name());
-    }
-    d.args.insert(d.args.end(), {"--set", key + "=" + text});
-  }
+  add_option_args(e, d, kPolicyOptionKeys, "policy");
 }
 
 const std::vector<KindInfo>& kinds() {
@@ -523,6 +548,7 @@ const std::vector<KindInfo>& kinds() {
        "embed",
        {"kind", "character", "clip_set", "clips", "preset", "options"},
        expand_embed},
+      {"models", "policy", {"kind", "model", "task", "options"}, expand_policy},
   };
   return k;
 }

@@ -170,9 +170,9 @@ TEST_CASE("manifest: each bad clip set and model field gives its own message") {
   CHECK(f.error(head + R"("clip_sets": [{"name": "hero", "character": "hero"}]})") ==
         "m.json: clip_sets[0].name: 'hero' is already the name of characters[0]");
   CHECK(f.error(head + R"("models": [{"name": "m", "kind": "gplvm"}]})") ==
-        "m.json: models[0].kind: expected 'embed', got 'gplvm'");
+        "m.json: models[0].kind: expected 'embed' or 'policy', got 'gplvm'");
   CHECK(f.error(head + R"("models": [{"name": "m"}]})") ==
-        "m.json: models[0].kind: missing (expected 'embed')");
+        "m.json: models[0].kind: missing (expected 'embed' or 'policy')");
   CHECK(f.error(head + R"("models": {}})") == "m.json: models: expected an array, got object");
 }
 

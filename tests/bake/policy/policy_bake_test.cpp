@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include "../../test_util.h"
 #include "anima/bake/policy/evaluate.h"
+#include "anima/bake/manifest.h"
 #include "anima/bake/policy/policy_bake.h"
 #include "anima/core/sections.h"
 
@@ -144,4 +146,11 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   auto no_policy = test::run_bake("evaluate " + m, dir);
   CHECK(no_policy.status == 1);
   CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
+}
+
+TEST_CASE("policy step: the manifest accepts exactly the keys of anima-bake policy --set") {
+  std::set<std::string> manifest(std::begin(anima::bake::kPolicyOptionKeys),
+                                 std::end(anima::bake::kPolicyOptionKeys));
+  const std::vector<std::string> keys = bp::policy_option_keys();
+  CHECK(manifest == std::set<std::string>(keys.begin(), keys.end()));
 }

@@ -34,6 +34,15 @@ inline constexpr size_t kMaxManifestEntries = 10000;
 // The manifest read when plan_content() is given a folder.
 inline constexpr const char* kDefaultManifestName = "anima.json";
 
+// The keys a models[] "policy" entry accepts in its "options" object: exactly the keys of
+// `anima-bake policy --options` / --set (bake/policy/src/options.cpp; a test keeps them equal).
+inline constexpr std::string_view kPolicyOptionKeys[] = {
+    "discount", "rho", "c_x", "c_y", "kappa", "neighbours", "step_floor", "grid",
+    "velocity_weight", "velocity_scale", "max_sweeps", "tolerance", "refine_steps", "rollouts",
+    "rollout_steps", "task_change_steps", "new_samples", "em_iterations", "em_width", "threads",
+    "seed", "quality_reference", "rollout_predictor",
+};
+
 // The keys a models[] "embed" entry accepts in its "options" object: exactly the keys of
 // `anima-bake embed --options` / --set (bake/latent/src/embed.cpp; a test keeps them equal). The
 // planner is built without the latent code, so it checks key names and value types only.
