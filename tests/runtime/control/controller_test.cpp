@@ -199,3 +199,31 @@ TEST_CASE("latent controller: deterministic, allocation-free, frame-rate indepen
   REQUIRE_FALSE(refused.ok());
   CHECK(refused.error().message.find("joints") != std::string::npos);
 }
+
+TEST_CASE("golden PLCY v1 opens, decodes every value and binds to its model") {
+  std::vector<std::byte> bytes;
+  REQUIRE(test::read_hex_file(fs::path(test::source_dir()) / "tests/golden/pack_v1_plcy_v1.anpk.hex", bytes));
+  auto pack = Pack::open(bytes);
+  REQUIRE(pack.ok());
+  auto d = control::read_policy(*pack, "tiny_policy");
+  REQUIRE(d.ok());
+  CHECK(d->model == "tiny");
+  CHECK(d->task == control::TaskKind::kHeading);
+  CHECK(d->task_dims == 1);
+  CHECK(d->grid[0] == 4);
+  CHECK(d->periodic[0] == 1);
+  CHECK(d->params.discount == 0.98f);
+  CHECK(d->params.c_y == 0.5f);
+  CHECK(d->params.velocity_scale == 2.0f);
+  CHECK(d->params.dynamics_floor == 0.25f);
+  CHECK(d->params.neighbours == 8);
+  const int q = d->latent_dim;
+  REQUIRE(d->sample_count() == 3);
+  for (int s = 0; s < 3; ++s) {
+    for (int c = 0; c < 2 * q; ++c) CHECK(d->samples[size_t(s * 2 * q + c)] == 0.25f * float(s + 1) - 0.125f * float(c));
+    for (int g = 0; g < 4; ++g) CHECK(d->values[size_t(s * 4 + g)] == float(s) - 0.5f * float(g));
+  }
+  auto model = latent::read_latent_model(*pack, d->model);
+  REQUIRE(model.ok());
+  CHECK(control::Policy::create(*model, *d).ok());
+}
