@@ -90,7 +90,8 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
   CHECK(first.out.find("author humanoid -> ") != std::string::npos);
   CHECK(first.out.find("embed walk -> ") != std::string::npos);
   CHECK(first.out.find("embed strikes -> ") != std::string::npos);
-  CHECK(first.out.find("anima-bake build: 0 up to date, 3 baked") != std::string::npos);
+  CHECK(first.out.find("policy walk_policy -> ") != std::string::npos);
+  CHECK(first.out.find("anima-bake build: 0 up to date, 4 baked") != std::string::npos);
   check_humanoid_pack(packs / "humanoid.anpk");
   CHECK(fs::is_regular_file(packs / "humanoid.anpk.stamp"));
   // The latent models (docs/latent-model.md) trained from the humanoid's clips.
@@ -102,13 +103,22 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
     CHECK(pack->find(anima::kSectionSkeleton) != nullptr);
     CHECK(pack->find(anima::fourcc("LATM")) != nullptr);
   }
+  // The walk controller (docs/controllers.md), bound to the walk model it carries.
+  {
+    auto bytes = anima::read_file_bytes((packs / "walk_policy.anpk").string());
+    REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
+    auto pack = anima::Pack::open(*bytes);
+    REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+    CHECK(pack->find(anima::fourcc("PLCY"), "walk_policy") != nullptr);
+    CHECK(pack->find(anima::fourcc("LATM"), "walk") != nullptr);
+  }
   // Hermetic default: the motion-data entry is skipped, so nothing else was written.
   CHECK_FALSE(fs::exists(packs / "cmu_walk.anpk"));
 
   Run second = anima_bake(dir, "build " + args);
   REQUIRE(second.rc == 0);
-  CHECK(second.out.find("[1/3] author humanoid: up to date") != std::string::npos);
-  CHECK(second.out.find("3 up to date, 0 baked") != std::string::npos);
+  CHECK(second.out.find("[1/4] author humanoid: up to date") != std::string::npos);
+  CHECK(second.out.find("4 up to date, 0 baked") != std::string::npos);
 
   Run quiet = anima_bake(dir, "build " + args + " --quiet");
   CHECK(quiet.rc == 0);
@@ -130,7 +140,7 @@ TEST_CASE("integration: the anima_content target baked the same pack as anima-ba
       anima_bake(dir, "build " + quote(content_dir()) + " -o " + quote((dir / "packs").string()));
   REQUIRE(r.rc == 0);
   // Bakes are deterministic and do not depend on where they write (training included).
-  for (const char* pack : {"humanoid.anpk", "walk.anpk", "strikes.anpk"}) {
+  for (const char* pack : {"humanoid.anpk", "walk.anpk", "strikes.anpk", "walk_policy.anpk"}) {
     CHECK_MESSAGE(read_text(built.parent_path() / pack) == read_text(dir / "packs" / pack), pack);
   }
 }

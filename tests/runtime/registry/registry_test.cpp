@@ -1,5 +1,6 @@
 // The default section registry: every kind the runtime knows, Pack::open validating through it,
 // and the golden LATM pack decoding to the values it was written with.
+#include "anima/control/policy.h"
 #include "anima/registry/registry.h"
 
 #include <doctest/doctest.h>
@@ -13,13 +14,14 @@ namespace anima::test {
 TEST_CASE("default registry: lists every runtime section kind once") {
   const SectionRegistry& r = default_section_registry();
   CHECK(&r == &default_section_registry());
-  REQUIRE(r.kinds().size() == 5);
+  REQUIRE(r.kinds().size() == 6);
   const std::pair<uint32_t, uint16_t> expected[] = {
       {kSectionSkeleton, kSkeletonSectionVersion},
       {kSectionClipSet, kClipSetSectionVersion},
       {kSectionMesh, kMeshSectionVersion},
       {kSectionClipRoles, kClipRolesSectionVersion},
-      {latent::kSectionLatentModel, latent::kLatentModelSectionVersion}};
+      {latent::kSectionLatentModel, latent::kLatentModelSectionVersion},
+      {control::kSectionPolicy, control::kPolicySectionVersion}};
   for (const auto& [tag, version] : expected) {
     CAPTURE(fourcc_string(tag));
     const SectionKind* k = r.find(tag, version);
