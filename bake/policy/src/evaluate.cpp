@@ -63,7 +63,7 @@ Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const
 }
 
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
-                                   const EvalOptions& o, bool keep_poses) {
+                                   const EvalOptions& o) {
   if (auto made = control::make_latent_controller(skeleton, policy, o.controller); !made) {
     return made.error();
   }
@@ -151,11 +151,6 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
         toe_down[k] = down;
         toe_prev[k] = w;
       }
-      r.root_x.push_back(px);
-      r.root_z.push_back(pz);
-      r.yaw.push_back(yaw);
-      r.target.push_back(target);
-      if (keep_poses && seed == 0) r.poses.push_back(y);
     }
     r.mean_variance = var_sum / std::max(1, o.steps);
     r.skate = skate_n ? skate_sum / double(skate_n) : 0.0;

@@ -17,7 +17,6 @@ ControlWorkspace::ControlWorkspace(const Policy& policy) : latent_(policy.model(
   samples_ = policy.sample_count();
   const int rows = std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()});
   kvec_.assign(size_t(rows), 0.0);
-  index_.assign(size_t(samples_), 0);
   fbuf_.assign(size_t(samples_), 0.0f);
   pool_.assign(size_t(std::min(policy.local().sample_pool, samples_)), 0);
 }

@@ -63,7 +63,7 @@ class ControlWorkspace {
   latent::LatentWorkspace latent_;
   int samples_ = 0;
   std::vector<double> kvec_;
-  std::vector<int> index_, pool_;
+  std::vector<int> pool_;
   std::vector<float> fbuf_;
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs

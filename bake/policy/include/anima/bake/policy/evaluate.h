@@ -34,8 +34,6 @@ struct EvalRollout {
   double reward = 0.0;          // Σ R over the steps (task reward only, no R_Q)
   double mean_variance = 0.0;   // mean exact s²(x_t) / μσ along the rollout
   double skate = 0.0;           // mean horizontal speed of planted toes (m/s)
-  std::vector<float> root_x, root_z, yaw, target;  // per step (world), for export and plots
-  std::vector<std::vector<float>> poses;           // per step pose vector (only when kept)
 };
 
 struct EvalResult {
@@ -45,9 +43,9 @@ struct EvalResult {
   double seconds_per_step = 0;  // controller step cost measured during the run
 };
 
-// Runs `policy` on `skeleton` (the policy's model's joint count). keep_poses keeps seed 0's poses.
+// Runs `policy` on `skeleton` (the policy's model's joint count).
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
-                                   const EvalOptions& options, bool keep_poses = false);
+                                   const EvalOptions& options);
 
 // Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing).
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where);
