@@ -7,6 +7,7 @@
 #   constraints  IK, foot-skate cleanup, the constrained pose solve (§6.1)  -> character, latent
 #   segments   segment databases, interpretation DP, assembly (Hsu et al. 2004) -> core
 #   doodle     motion doodles: sketch recognition and keyframe synthesis (Thorne et al. 2004) -> character, constraints
+#   control    latent controllers: policies (PLCY) and the per-frame controller -> latent, character
 #   registry   default_section_registry(): every section kind the runtime knows  -> core, latent
 #   planner    grasp-based walk/climb/swing/crawl planner (Kalisiak 1999)       -> core
 add_subdirectory(core)
@@ -19,6 +20,7 @@ add_subdirectory(core)
 add_subdirectory(latent)
 add_subdirectory(character)
 add_subdirectory(matching)
+add_subdirectory(control)
 add_subdirectory(registry)
 add_subdirectory(constraints)
 add_subdirectory(doodle)
@@ -30,3 +32,4 @@ anima_add_umbrella(anima_runtime EXPORT_NAME runtime
 target_link_libraries(anima_runtime INTERFACE anima_planner)
   MODULES anima_core anima_latent anima_character anima_registry anima_constraints anima_doodle)
   MODULES anima_core anima_latent anima_character anima_matching anima_registry)
+  MODULES anima_core anima_latent anima_character anima_control anima_registry)

@@ -27,6 +27,9 @@ void register_interpret(CLI::App& app);  // example-based control (cmd_interpret
 void register_plan(CLI::App& app);   // grasp-based motion planner (cmd_plan.cpp)
 void register_doodle(CLI::App& app);  // motion doodles (cmd_doodle.cpp)
 void register_match(CLI::App& app);  // motion matching: match-db, match-rollout (cmd_match.cpp)
+void register_clips(CLI::App& app);
+void register_policy(CLI::App& app);    // latent controllers (cmd_policy.cpp)
+void register_evaluate(CLI::App& app);  // controller evaluation (cmd_evaluate.cpp)  // content pipeline: clip sets (cmd_clips.cpp)
 
 // Prints "anima-bake <command>: <message>" to stderr and sets exit_code to 1.
 void fail(const char* command, const std::string& message);

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   anima::tools::register_plan(app);
   anima::tools::register_doodle(app);
   anima::tools::register_match(app);
+  anima::tools::register_policy(app);
+  anima::tools::register_evaluate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "anima/control/policy.h"
 #include "anima/latent/model.h"
 #include "anima/segments/database.h"
 #include "anima/matching/database.h"
@@ -18,6 +19,7 @@ const SectionRegistry& default_section_registry() {
              latent::section_kinds(),  // LATM
              segments::section_kinds(),  // SEGD
              matching::section_kinds(),  // MTCH
+             control::section_kinds(), // PLCY
          }) {
       if (auto ok = r.add(kinds); !ok) {
         // Two modules claiming one (tag, version) is a programming error caught by every test run.

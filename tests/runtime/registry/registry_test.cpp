@@ -1,5 +1,6 @@
 // The default section registry: every kind the runtime knows, Pack::open validating through it,
 // and the golden LATM pack decoding to the values it was written with.
+#include "anima/control/policy.h"
 #include "anima/registry/registry.h"
 
 #include <doctest/doctest.h>
@@ -24,6 +25,7 @@ TEST_CASE("default registry: lists every runtime section kind once") {
       {latent::kSectionLatentModel, latent::kLatentModelSectionVersion},
       {segments::kSectionSegments, segments::kSegmentsSectionVersion}};
       {matching::kSectionMatchDatabase, matching::kMatchDatabaseSectionVersion}};
+      {control::kSectionPolicy, control::kPolicySectionVersion}};
   for (const auto& [tag, version] : expected) {
     CAPTURE(fourcc_string(tag));
     const SectionKind* k = r.find(tag, version);
