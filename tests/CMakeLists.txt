@@ -33,7 +33,10 @@ function(anima_add_test_suite name)
   # Skips: a test case that cannot run calls ANIMA_SKIP (test_util.h). Outside CI it prints
   # "ANIMA-SKIP: <reason>" and exits 0, which this regular expression makes a visible ctest skip;
   # with CI=true it fails instead and prints no "ANIMA-SKIP", so ctest counts a failure.
-  doctest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
+  # The labels list travels through doctest's generated script: its ';' must be escaped or ctest
+  # keeps only the first label.
+  string(REPLACE ";" "\\;" labels "${ARG_LABELS}")
+  doctest_discover_tests(${name} PROPERTIES LABELS "${labels}"
     SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endfunction()
 
@@ -55,7 +58,6 @@ anima_add_module_tests(runtime registry LIBS anima_registry)
 anima_add_module_tests(runtime constraints LIBS anima_constraints anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(runtime segments LIBS anima_segments)
 anima_add_module_tests(runtime planner LIBS anima_planner)
-anima_add_module_tests(runtime constraints LIBS anima_constraints TOOLS anima-bake)
 anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(runtime matching LIBS anima_matching anima_registry TOOLS anima-bake)
 anima_add_module_tests(runtime control LIBS anima_control TOOLS anima-bake)

@@ -1,3 +1,2 @@
-anima_add_module(anima_registry EXPORT_NAME registry PUBLIC_DEPS anima_core anima_latent anima_segments)
-anima_add_module(anima_registry EXPORT_NAME registry PUBLIC_DEPS anima_core anima_latent anima_matching)
-anima_add_module(anima_registry EXPORT_NAME registry PUBLIC_DEPS anima_core anima_latent anima_control)
+anima_add_module(anima_registry EXPORT_NAME registry
+  PUBLIC_DEPS anima_core anima_latent anima_control anima_matching anima_segments)

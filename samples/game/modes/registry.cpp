@@ -10,10 +10,10 @@
   X(free_roam)        \
   X(viewer)           \
   X(constraints)      \
+  X(doodle)           \
   X(path_follow)      \
-  X(dance)
+  X(dance)            \
   X(climbing_gym)
-  X(doodle)
 
 namespace game {
 

@@ -16,15 +16,15 @@ namespace anima::test {
 TEST_CASE("default registry: lists every runtime section kind once") {
   const SectionRegistry& r = default_section_registry();
   CHECK(&r == &default_section_registry());
-  REQUIRE(r.kinds().size() == 6);
+  REQUIRE(r.kinds().size() == 8);
   const std::pair<uint32_t, uint16_t> expected[] = {
       {kSectionSkeleton, kSkeletonSectionVersion},
       {kSectionClipSet, kClipSetSectionVersion},
       {kSectionMesh, kMeshSectionVersion},
       {kSectionClipRoles, kClipRolesSectionVersion},
       {latent::kSectionLatentModel, latent::kLatentModelSectionVersion},
-      {segments::kSectionSegments, segments::kSegmentsSectionVersion}};
-      {matching::kSectionMatchDatabase, matching::kMatchDatabaseSectionVersion}};
+      {segments::kSectionSegments, segments::kSegmentsSectionVersion},
+      {matching::kSectionMatchDatabase, matching::kMatchDatabaseSectionVersion},
       {control::kSectionPolicy, control::kPolicySectionVersion}};
   for (const auto& [tag, version] : expected) {
     CAPTURE(fourcc_string(tag));
