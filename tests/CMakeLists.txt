@@ -33,10 +33,7 @@ function(anima_add_test_suite name)
   # Skips: a test case that cannot run calls ANIMA_SKIP (test_util.h). Outside CI it prints
   # "ANIMA-SKIP: <reason>" and exits 0, which this regular expression makes a visible ctest skip;
   # with CI=true it fails instead and prints no "ANIMA-SKIP", so ctest counts a failure.
-  # The labels list travels through doctest's generated script: its ';' must be escaped or ctest
-  # keeps only the first label.
-  string(REPLACE ";" "\\;" labels "${ARG_LABELS}")
-  doctest_discover_tests(${name} PROPERTIES LABELS "${labels}"
+  doctest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
     SKIP_REGULAR_EXPRESSION "ANIMA-SKIP")
 endfunction()
 
@@ -47,7 +44,10 @@ function(anima_add_module_tests side module)
   if(NOT sources)
     return()
   endif()
-  anima_add_test_suite(anima_${side}_${module}_tests LABELS "${side};${module}"
+  # One label "<side>-<module>": doctest_discover_tests passes only the first of several labels
+  # on, and ctest -L is a regular expression, so `-L runtime`, `-L constraints` and
+  # `-L runtime-core` all select by it.
+  anima_add_test_suite(anima_${side}_${module}_tests LABELS "${side}-${module}"
     SOURCES ${sources} LIBS ${ARG_LIBS} TOOLS ${ARG_TOOLS})
 endfunction()
 

@@ -3,8 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
-//               [--suite sample_fk|character_update|batch_update|constraints]...
-//               [--suite sample_fk|character_update|batch_update|latent_control]...
+//               [--suite sample_fk|character_update|batch_update|constraints|latent_control]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
 // character and per joint, clip_sample + fk_matrices of N characters stepped F frames at HZ, each
@@ -883,19 +882,18 @@ int main(int argc, char** argv) {
       }
     } else if (arg == "--suite") {
       if (!value(v)) return fail("missing value after " + arg);
-      if (v != "sample_fk" && v != "character_update" && v != "batch_update" && v != "constraints") {
-        return fail("bad value '" + v + "' for --suite (sample_fk, character_update, batch_update or constraints)");
       if (v != "sample_fk" && v != "character_update" && v != "batch_update" &&
-          v != "latent_control") {
-        return fail("bad value '" + v + "' for --suite (sample_fk, character_update, batch_update or latent_control)");
+          v != "constraints" && v != "latent_control") {
+        return fail("bad value '" + v + "' for --suite (sample_fk, character_update, batch_update, "
+                    "constraints or latent_control)");
       }
       o.suites.push_back(v);
     } else if (arg == "-h" || arg == "--help") {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
-          "                   [--suite sample_fk|character_update|batch_update|constraints]...\n");
-          "                   [--suite sample_fk|character_update|batch_update|latent_control]...\n");
+          "                   [--suite sample_fk|character_update|batch_update|constraints|\n"
+          "                            latent_control]...\n");
       return 0;
     } else {
       return fail("unknown option '" + arg + "'");

@@ -616,15 +616,6 @@ TEST_CASE("the constraints mode shows its scenes: the cylinder punch and the pla
   CHECK(green_off < green);
 }
 
-TEST_CASE("path following: the character walks the drawn path, interpreted live by segments") {
-  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
-  const fs::path dir = anima::test::scratch_dir("render_path_follow");
-  const fs::path png = dir / "path_follow.png", report = dir / "report.txt";
-  // 10 s: the auto pen has drawn 12 m of S curve; the character trails it by about 3 s.
-  const Run r = run_game(content_args() + " --headless --mode path_follow --no-hud --frames 600 --width 480 " +
-                             "--height 270 --screenshot " + quote(png.string()) + " --report " +
-}
-
 TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures coloured, character drawn") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_doodle");
@@ -632,6 +623,72 @@ TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures col
   // 7 s of the demo sketch: walks, a leap and the start of a front flip have been drawn.
   const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 420 --width 640 " +
                              "--height 360 --screenshot " + quote(png.string()) + " --report " +
+                             quote(report.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(read_report(report).at("mode") == "doodle");
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  // Gesture colours appear only once the recognizer has found gestures (unrecognized ink is
+  // near-black): red, blue and green strokes on the sketch plane.
+  int red = 0, blue = 0, green = 0, mesh = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      red += c.x > 0.85f && c.y < 0.5f && c.z < 0.45f;
+      blue += c.z > 0.85f && c.x < 0.4f && c.y > 0.4f && c.y < 0.7f;
+      green += c.y > 0.7f && c.x < 0.35f && c.z < 0.5f;
+      mesh += c.x > 0.6f && std::fabs(c.x - c.y) < 0.08f && std::fabs(c.y - c.z) < 0.12f && y > img.h / 4 &&
+              y < img.h * 3 / 4 && c.x < 0.95f;
+    }
+  }
+  CAPTURE(red);
+  CAPTURE(blue);
+  CAPTURE(green);
+  CHECK(red > 20);
+  CHECK(blue > 20);
+  CHECK(green > 20);
+  CHECK(mesh > 200);
+}
+
+TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground and vertical planes") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_doodle_3d");
+  const fs::path png = dir / "doodle3d.png", script = dir / "input.txt";
+  // Z: 3D; Space: the demo sketch, projected through the camera and processed like pen input.
+  anima::test::write_text(script, "0.1 key z tap\n0.4 key space tap\n");
+  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 700 --width 640 " +
+                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
+                             quote(png.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  // The sketch back-projected onto the vertical planes (orange) and the ground path of the
+  // gestures' start and end points (blue) are drawn.
+  int orange = 0, blue = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      orange += c.x > 0.85f && c.y > 0.3f && c.y < 0.6f && c.z < 0.35f;
+      blue += c.z > 0.85f && c.x < 0.35f && c.y > 0.25f && c.y < 0.55f;
+    }
+  }
+  CAPTURE(orange);
+  CAPTURE(blue);
+  CHECK(orange > 100);
+  CHECK(blue > 50);
+}
+
+TEST_CASE("path following: the character walks the drawn path, interpreted live by segments") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_path_follow");
+  const fs::path png = dir / "path_follow.png", report = dir / "report.txt";
+  // 10 s: the auto pen has drawn 12 m of S curve; the character trails it by about 3 s.
+  const Run r = run_game(content_args() + " --headless --mode path_follow --no-hud --frames 600 --width 480 " +
+                             "--height 270 --screenshot " + quote(png.string()) + " --report " +
                              quote(report.string()),
                          dir);
   INFO(r.err);
@@ -722,59 +779,4 @@ TEST_CASE("the climbing gym shows its course, holds and the planned figure") {
   CHECK(load > 20);
   CHECK(hybrid > 10);
   CHECK(figure > 20);
-}
-
-  CHECK(read_report(report).at("mode") == "doodle");
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
-  // Gesture colours appear only once the recognizer has found gestures (unrecognized ink is
-  // near-black): red, blue and green strokes on the sketch plane.
-  int red = 0, blue = 0, green = 0, mesh = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      red += c.x > 0.85f && c.y < 0.5f && c.z < 0.45f;
-      blue += c.z > 0.85f && c.x < 0.4f && c.y > 0.4f && c.y < 0.7f;
-      green += c.y > 0.7f && c.x < 0.35f && c.z < 0.5f;
-      mesh += c.x > 0.6f && std::fabs(c.x - c.y) < 0.08f && std::fabs(c.y - c.z) < 0.12f && y > img.h / 4 &&
-              y < img.h * 3 / 4 && c.x < 0.95f;
-    }
-  }
-  CAPTURE(red);
-  CAPTURE(blue);
-  CAPTURE(green);
-  CHECK(red > 20);
-  CHECK(blue > 20);
-  CHECK(green > 20);
-  CHECK(mesh > 200);
-}
-
-TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground and vertical planes") {
-  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
-  const fs::path dir = anima::test::scratch_dir("render_doodle_3d");
-  const fs::path png = dir / "doodle3d.png", script = dir / "input.txt";
-  // Z: 3D; Space: the demo sketch, projected through the camera and processed like pen input.
-  anima::test::write_text(script, "0.1 key z tap\n0.4 key space tap\n");
-  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 700 --width 640 " +
-                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
-                             quote(png.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
-  // The sketch back-projected onto the vertical planes (orange) and the ground path of the
-  // gestures' start and end points (blue) are drawn.
-  int orange = 0, blue = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      orange += c.x > 0.85f && c.y > 0.3f && c.y < 0.6f && c.z < 0.35f;
-      blue += c.z > 0.85f && c.x < 0.35f && c.y > 0.25f && c.y < 0.55f;
-    }
-  }
-  CAPTURE(orange);
-  CAPTURE(blue);
-  CHECK(orange > 100);
-  CHECK(blue > 50);
 }
