@@ -1,1 +1,2 @@
-anima_add_module(anima_matching EXPORT_NAME matching PUBLIC_DEPS anima_core anima_character)
+anima_add_module(anima_matching EXPORT_NAME matching PUBLIC_DEPS anima_core anima_character
+  PRIVATE_DEPS anima_constraints)

@@ -5,53 +5,10 @@
 #include <cmath>
 
 #include "anima/character/frame.h"
+#include "anima/constraints/two_bone_ik.h"
 #include "anima/core/pose.h"
 
 namespace anima::matching {
-namespace {
-
-glm::vec3 safe_normalize(const glm::vec3& v, bool& ok) {
-  const float l = glm::length(v);
-  ok = l > 1e-6f;
-  return ok ? v / l : glm::vec3(0.0f);
-}
-
-float acos_clamped(float x) { return std::acos(std::clamp(x, -1.0f, 1.0f)); }
-
-// Two-bone IK (a = thigh, b = knee, c = foot; model space): rotates the thigh and knee local
-// rotations so that the foot reaches t, keeping the leg's bending plane.
-void two_bone_ik(glm::quat& a_local, glm::quat& b_local, const glm::vec3& a, const glm::vec3& b,
-                 const glm::vec3& c, const glm::vec3& t, const glm::quat& a_model,
-                 const glm::quat& b_model) {
-  const float lab = glm::length(b - a), lcb = glm::length(b - c);
-  if (lab < 1e-5f || lcb < 1e-5f) return;
-  const float lat = std::clamp(glm::length(t - a), 1e-4f, lab + lcb - 1e-4f);
-  bool ok_ca = false, ok_ba = false, ok_ta = false, ok_ab = false, ok_cb = false;
-  const glm::vec3 n_ca = safe_normalize(c - a, ok_ca), n_ba = safe_normalize(b - a, ok_ba);
-  const glm::vec3 n_ta = safe_normalize(t - a, ok_ta), n_ab = safe_normalize(a - b, ok_ab);
-  const glm::vec3 n_cb = safe_normalize(c - b, ok_cb);
-  if (!ok_ca || !ok_ba || !ok_ta || !ok_ab || !ok_cb) return;
-  const float ac_ab_0 = acos_clamped(glm::dot(n_ca, n_ba));
-  const float ba_bc_0 = acos_clamped(glm::dot(n_ab, n_cb));
-  const float ac_at_0 = acos_clamped(glm::dot(n_ca, n_ta));
-  const float ac_ab_1 = acos_clamped((lcb * lcb - lab * lab - lat * lat) / (-2.0f * lab * lat));
-  const float ba_bc_1 = acos_clamped((lat * lat - lab * lab - lcb * lcb) / (-2.0f * lab * lcb));
-  bool ok0 = false, ok1 = false;
-  const glm::vec3 axis0 = safe_normalize(glm::cross(c - a, b - a), ok0);
-  const glm::vec3 axis1 = safe_normalize(glm::cross(c - a, t - a), ok1);
-  const glm::quat a_inv = glm::conjugate(a_model), b_inv = glm::conjugate(b_model);
-  glm::quat ra(1.0f, 0.0f, 0.0f, 0.0f);
-  if (ok0) {
-    const glm::quat r0 = glm::angleAxis(ac_ab_1 - ac_ab_0, a_inv * axis0);
-    const glm::quat r1 = glm::angleAxis(ba_bc_1 - ba_bc_0, b_inv * axis0);
-    ra = r0;
-    b_local = glm::normalize(b_local * r1);
-  }
-  if (ok1) ra = ra * glm::angleAxis(ac_at_0, a_inv * axis1);
-  a_local = glm::normalize(a_local * ra);
-}
-
-}  // namespace
 
 Result<std::vector<int>> bind_database(const CharacterModel& model, const MatchDatabase& db) {
   const MatchDatabaseDesc& d = db.desc();
@@ -294,9 +251,20 @@ void MotionMatching::apply_foot_locks(float dt, const RootState& root, std::span
     if (glm::length(target - animated) < 1e-5f) continue;
     const size_t a = static_cast<size_t>(thigh_[s]), b = static_cast<size_t>(knee_[s]),
                  c = static_cast<size_t>(foot_[s]);
-    two_bone_ik(pose[a].rotation, pose[b].rotation, model_space_[a].translation,
-                model_space_[b].translation, model_space_[c].translation, target,
-                model_space_[a].rotation, model_space_[b].rotation);
+    // The leg reaches the target in its own bend plane (a straight leg only swings).
+    constraints::TwoBoneIKInput in;
+    in.start = model_space_[a];
+    in.mid = model_space_[b];
+    in.end = model_space_[c];
+    in.target = target;
+    const glm::vec3 bend = glm::cross(in.mid.translation - in.start.translation,
+                                      in.end.translation - in.mid.translation);
+    if (glm::dot(bend, bend) > 1e-10f) {
+      in.mid_axis = glm::conjugate(in.mid.rotation) * glm::normalize(bend);
+    } else {
+      in.max_bend = 0.0f;
+    }
+    constraints::apply_two_bone_ik(constraints::solve_two_bone_ik(in), int(a), int(b), pose);
   }
 }
 
