@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "anima/bake/policy/policy_bake.h"
+#include "anima/core/random.h"
 
 namespace anima::bake::policy {
 namespace {
@@ -39,17 +40,7 @@ void parallel_for(int n, int threads, const Body& body) {
   for (std::thread& th : pool) th.join();
 }
 
-// splitmix64: a portable deterministic generator.
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
-};
+using Rng = SplitMix64;
 
 // nanoflann adaptor over the policy's scaled samples.
 struct Cloud {

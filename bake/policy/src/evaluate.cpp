@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "anima/core/pose.h"
+#include "anima/core/random.h"
 #include "anima/latent/pose_vector.h"
 #include "anima/latent/predict.h"
 
@@ -16,15 +17,9 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  float uniform() { return float(double(next() >> 11) * (1.0 / 9007199254740992.0)); }
+// SplitMix64 with float draws.
+struct Rng : SplitMix64 {
+  float uniform() { return float(SplitMix64::uniform()); }
 };
 
 }  // namespace

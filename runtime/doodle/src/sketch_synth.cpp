@@ -14,16 +14,12 @@ SketchSynth::SketchSynth(uint64_t seed) {
   uint64_t z = seed + 0x632BE59BD9B4E019ull;  // hash the seed so neighbouring seeds differ
   z = (z ^ (z >> 33)) * 0xFF51AFD7ED558CCDull;
   z = (z ^ (z >> 33)) * 0xC4CEB9FE1A85EC53ull;
-  state_ = z ^ (z >> 33);
+  rng_.state = z ^ (z >> 33);
   knots_.push_back({0.0f, pen_});
 }
 
 float SketchSynth::uniform(float a, float b) {
-  // splitmix64
-  uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
+  const uint64_t z = rng_.next();
   const float u = float(z >> 40) / float(1ull << 24);
   return a + (b - a) * u;
 }

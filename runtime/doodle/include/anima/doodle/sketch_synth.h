@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "anima/character/task.h"
+#include "anima/core/random.h"
 #include "anima/doodle/recognizer.h"
 
 namespace anima::doodle {
@@ -65,7 +66,7 @@ class SketchSynth {
   void dwell(float seconds);
   void arc(float len, float height, float apex_ratio, int loops, bool clockwise);
 
-  uint64_t state_;
+  SplitMix64 rng_;
   DrawStyle style_;
   std::vector<Knot> knots_;
   std::vector<Label> labels_;
