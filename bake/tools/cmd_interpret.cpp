@@ -1,10 +1,12 @@
 // anima-bake interpret (--path PATH.csv | --leader LEADER.bvh) -o OUT.glb [--db DB.anpk]
-//   [--rate HZ] [--stretch S] [-k K] [--beam W] [--scale S] [--trim N] [--quiet]
+//   [--rate HZ] [--stretch S] [-k K] [--beam W] [--scale S] [--trim N] [--no-foot-cleanup] [--quiet]
 // Example-based control (docs/segments.md): interprets a control motion with a segment database
 // (the dynamic program at --rate, refined at the database rate), prints the chosen segments and
 // writes the assembled motion as glTF. --path reads a CSV "t,x,z" (header line, seconds and
 // metres) performed on the ground and uses the walk database (default: built from the default
 // humanoid's walks); --leader reads a recorded leader and needs a dance database (--db).
+// The assembled motion's planted feet are pinned by the constraints module's foot-skate cleanup
+// (foot_cleanup_clip: automatic contacts, fitted floor) unless --no-foot-cleanup.
 // Errors: one line "anima-bake interpret: <message>", exit 1, nothing written.
 #include <CLI/CLI.hpp>
 
@@ -17,6 +19,7 @@
 
 #include "anima/bake/import.h"
 #include "anima/bake/segments/build.h"
+#include "anima/constraints/foot_cleanup.h"
 #include "anima/content/humanoid.h"
 #include "anima/core/pack.h"
 #include "anima/core/sections.h"
@@ -33,7 +36,7 @@ struct InterpretArgs {
   std::string path, leader, output, db;
   float rate = 0.0f, stretch = -1.0f, k = 4.0f, beam = 0.0f, scale = 1.0f;
   int trim = 0;
-  bool quiet = false;
+  bool quiet = false, no_cleanup = false;
 };
 
 bool parse_float(const std::string& s, float& out) {
@@ -170,6 +173,14 @@ void run_interpret(const InterpretArgs& a) {
   if (!result) return fail(cmd, result.error().message);
   auto out = sg::assemble(db, clips, *result, "interpreted");
   if (!out) return fail(cmd, out.error().message);
+  constraints::ClipCleanupStats cleanup;
+  if (!a.no_cleanup) {
+    auto legs = constraints::FootCleanup::find_legs(skeleton);
+    if (!legs) return fail(cmd, "foot cleanup: " + legs.error().message + " (--no-foot-cleanup skips it)");
+    auto cleaned = constraints::foot_cleanup_clip(skeleton, out->clip, *legs, {}, true, &cleanup);
+    if (!cleaned) return fail(cmd, "foot cleanup: " + cleaned.error().message);
+    out->clip = std::move(*cleaned);
+  }
   if (auto ok = bake::export_gltf(a.output, skeleton, {out->clip}, mesh ? &*mesh : nullptr); !ok) {
     return fail(cmd, ok.error().message);
   }
@@ -189,6 +200,10 @@ void run_interpret(const InterpretArgs& a) {
               "solved in %.3f s (%d pairs at %.3g Hz)\n",
               a.output.c_str(), (frames - 1) / db.sample_rate, result->segments.size(),
               db.segments.size(), result->score, solve, coarse->pair_count(), double(rate));
+  if (!a.no_cleanup && !a.quiet) {
+    std::printf("  foot cleanup: floor %.3f m, %d of %d frames with a planted point, %d unreached\n",
+                double(cleanup.ground_height), cleanup.contact_frames, frames, cleanup.unreached_frames);
+  }
 }
 
 }  // namespace
@@ -206,6 +221,7 @@ void register_interpret(CLI::App& app) {
   c->add_option("--beam", args->beam, "Beam width w (0: exact)");
   c->add_option("--scale", args->scale, "--leader: metres per file unit (CMU salsa pairs: 1.4)");
   c->add_option("--trim", args->trim, "--leader: source frames to drop at the start");
+  c->add_flag("--no-foot-cleanup", args->no_cleanup, "Keep the assembled motion's foot skate (no constraints-module cleanup)");
   c->add_flag("--quiet", args->quiet, "Only the summary line");
   c->callback([args] { run_interpret(*args); });
 }

@@ -1,11 +1,13 @@
 // Path following ("path_follow", docs/segments.md): the player draws a path on the ground with a
-// pen (WASD or the left stick moves it at walking pace; where it moves fast, the path asks for a
-// fast walk: spacing encodes speed) and the character walks it live, interpreted by the
+// pen (the mouse: with the left button held the pen follows the cursor's point on the ground, at
+// most kMousePace; or WASD / the left stick move it at walking pace; where it moves fast, the path
+// asks for a fast walk: spacing encodes speed) and the character walks it live, interpreted by the
 // streaming fixed-lag variant of example-based control (anima/segments/stream.h) over a walk
 // database built at start-up from the character's own walk clips (anima-bake's default walk
 // database). Untouched, the pen draws a slow S curve by itself. The character trails the pen by
 // the stream's lag plus one segment; committed segments are played with a short blend at each
-// boundary (a causal version of the offline boundary smoothing).
+// boundary (a causal version of the offline boundary smoothing), then the constraints module's
+// foot-skate cleanup (FootCleanup, automatic contacts) pins its planted feet; Z toggles it.
 #include <imgui.h>
 
 #include <algorithm>
@@ -15,6 +17,8 @@
 #include <vector>
 
 #include "anima/bake/segments/build.h"
+#include "anima/character/frame.h"
+#include "anima/constraints/foot_cleanup.h"
 #include "anima/core/pose.h"
 #include "anima/segments/stream.h"
 #include "input.h"
@@ -31,11 +35,12 @@ constexpr float kSolveRate = 10.0f;       // Hz, as the paper's walk
 constexpr float kBlend = 0.25f;           // s of boundary blend
 constexpr int kTrail = 600;               // pen samples kept for drawing (60 s)
 constexpr int kPlacements = 64;
+constexpr float kMousePace = 2.0f;        // m/s: the mouse pen's speed limit (a fast walk)
 
 class PathFollowMode final : public GameMode {
  public:
   const char* name() const override { return "path_follow"; }
-  const char* keys() const override { return "WASD/stick draw the path  E restart"; }
+  const char* keys() const override { return "mouse (left button) / WASD / stick draw the path  Z foot cleanup  E restart"; }
 
   void init(World& w) override {
     // The first character with walk clips and the joints a walk database needs.
@@ -66,17 +71,26 @@ class PathFollowMode final : public GameMode {
       return;
     }
     stream_ = std::move(*s);
+    const anima::Skeleton& sk = content.characters[size_t(asset_)].model->skeleton();
+    if (auto legs = anima::constraints::FootCleanup::find_legs(sk)) {
+      if (auto c = anima::constraints::FootCleanup::create(sk, *legs)) cleanup_ = std::move(*c);
+    }
     const size_t J = size_t(content.characters[size_t(asset_)].model->skeleton().joint_count());
-    pose_.resize(J), from_.resize(J), to_.resize(J), model_.resize(J);
+    pose_.resize(J), input_.resize(J), from_.resize(J), to_.resize(J), model_.resize(J);
     trail_.resize(kTrail);
     placements_.resize(kPlacements);
   }
 
   void enter(World&, const GameMode*) override { restart(); }
 
-  void update(World&, const InputState& in, float dt) override {
+  void update(World& w, const InputState& in, float dt) override {
     if (asset_ < 0) return;
     if (in.pressed(Key::kE)) restart();
+    if (in.pressed(Key::kZ)) {
+      cleanup_on_ = !cleanup_on_;
+      if (cleanup_) cleanup_->reset();
+    }
+    dt_ = dt;
     // The pen: keys or stick, world axes (+z forward, +x left); untouched, an S curve at 1.2 m/s.
     glm::vec2 dir{0.0f};
     if (in.down(Key::kW)) dir.y += 1.0f;
@@ -84,12 +98,25 @@ class PathFollowMode final : public GameMode {
     if (in.down(Key::kA)) dir.x += 1.0f;
     if (in.down(Key::kD)) dir.x -= 1.0f;
     dir += glm::vec2(-in.left_stick.x, in.left_stick.y);
-    if (glm::length(dir) > 1e-3f) manual_ = true;
-    if (!manual_) {
-      dir = {std::sin(0.5f * clock_) * 0.8f, 1.0f};
+    glm::vec2 hit;
+    if (in.pen && ground_point(w, in, hit)) {
+      // The mouse: toward the cursor's ground point, at most kMousePace. The left drag would
+      // orbit the camera too (World::update_camera, next): undo that while drawing.
+      manual_ = true;
+      OrbitCamera& cam = w.camera();
+      cam.yaw = anima::wrap_angle(cam.yaw + in.drag.x * 0.006f);
+      cam.pitch -= in.drag.y * 0.004f;
+      const glm::vec2 to = hit - pen_;
+      const float d = glm::length(to), step = kMousePace * dt;
+      pen_ = d > step ? pen_ + to * (step / d) : hit;
+    } else {
+      if (glm::length(dir) > 1e-3f) manual_ = true;
+      if (!manual_) {
+        dir = {std::sin(0.5f * clock_) * 0.8f, 1.0f};
+      }
+      const float len = glm::length(dir);
+      if (len > 1e-3f) pen_ += dir / std::max(len, 1.0f) * (manual_ ? 1.4f : 1.2f) * dt;
     }
-    const float len = glm::length(dir);
-    if (len > 1e-3f) pen_ += dir / std::max(len, 1.0f) * (manual_ ? 1.4f : 1.2f) * dt;
     clock_ += dt;
     // Sample the pen at the solve rate and stream each sample's hip-like control frame.
     while (clock_ >= float(samples_) / kSolveRate) {
@@ -160,6 +187,14 @@ class PathFollowMode final : public GameMode {
         pose_[j].rotation = glm::normalize(anima::quat_slerp(glm::quat(1, 0, 0, 0), off, fade) * pose_[j].rotation);
       }
     }
+    // Planted feet stay planted: the pose is in world space, so the cleanup's root is the origin.
+    if (cleanup_ && cleanup_on_) {
+      std::copy(pose_.begin(), pose_.end(), input_.begin());
+      if (!anima::stage_constraints(&*cleanup_, dt_, anima::Task{}, anima::RootState{}, pose_)) {
+        std::copy(input_.begin(), input_.end(), pose_.begin());  // keep the uncleaned pose
+        cleanup_->reset();
+      }
+    }
     // The pose is in world space; hand the renderer a world transform at the character (it picks
     // the level of detail from it) and the joints relative to it.
     const glm::vec3 root = pose_[0].translation;
@@ -180,6 +215,11 @@ class PathFollowMode final : public GameMode {
                 (float(samples_) - play_) / kSolveRate, waiting_ ? " (waiting)" : "");
     ImGui::Text("character at (%.1f, %.1f), pen at (%.1f, %.1f)", double(focus_.x), double(focus_.z), double(pen_.x),
                 double(pen_.y));
+    int planted = 0;
+    if (cleanup_) {
+      for (int l = 0; l < cleanup_->leg_count(); ++l) planted += cleanup_->contact(l, 0).locked || cleanup_->contact(l, 1).locked;
+    }
+    ImGui::Text("foot cleanup %s (Z): %d feet planted", !cleanup_ ? "unavailable" : cleanup_on_ ? "on" : "off", planted);
     ImGui::Text("database: %zu segments, %d pairs at %.0f Hz", db_.segments.size(),
                 interpreter_ ? interpreter_->pair_count() : 0, double(kSolveRate));
   }
@@ -187,12 +227,30 @@ class PathFollowMode final : public GameMode {
  private:
   void restart() {
     if (stream_) stream_->reset();
+    if (cleanup_) cleanup_->reset();
     pen_ = {0.0f, 0.0f};
     clock_ = play_ = 0.0f;
     samples_ = committed_ = 0;
     current_ = -1;
     manual_ = waiting_ = has_blend_ = false;
     framed_ = false;
+  }
+
+  // The cursor's ray (through the last frame's view) onto the ground plane y = 0.
+  static bool ground_point(World& w, const InputState& in, glm::vec2& out) {
+    if (!(in.screen.x > 0.0f && in.screen.y > 0.0f)) return false;
+    const SceneView& v = w.last_view();
+    const glm::mat4 inv = glm::inverse(v.proj * v.view);
+    const glm::vec2 ndc(2.0f * in.cursor.x / in.screen.x - 1.0f, 2.0f * in.cursor.y / in.screen.y - 1.0f);
+    const glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
+    if (std::fabs(a.w) < 1e-9f || std::fabs(b.w) < 1e-9f) return false;
+    const glm::vec3 p = glm::vec3(a) / a.w, q = glm::vec3(b) / b.w;
+    if (!(p.y > 0.0f && q.y < p.y)) return false;  // looking up or level: the ray misses the ground
+    const float s = p.y / (p.y - q.y);
+    const glm::vec3 hit = p + s * (q - p);
+    if (!std::isfinite(hit.x) || !std::isfinite(hit.z)) return false;
+    out = {hit.x, hit.z};
+    return true;
   }
 
   // The placement's source pose at u in [0, 1], root placed in the world.
@@ -210,7 +268,10 @@ class PathFollowMode final : public GameMode {
   std::vector<anima::Clip> clips_;
   std::optional<sg::Interpreter> interpreter_;
   std::optional<sg::StreamingInterpreter> stream_;
-  std::vector<anima::Transform> pose_, from_, to_;
+  std::optional<anima::constraints::FootCleanup> cleanup_;
+  bool cleanup_on_ = true;
+  float dt_ = 0.0f;
+  std::vector<anima::Transform> pose_, input_, from_, to_;
   std::vector<glm::mat4> model_;
   std::vector<glm::vec2> trail_;
   std::vector<sg::Placement> placements_;

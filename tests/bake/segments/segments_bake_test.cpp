@@ -11,6 +11,7 @@
 #include "anima/bake/pack_writer.h"
 #include "anima/bake/segments/build.h"
 #include "anima/core/pack.h"
+#include "anima/core/pose.h"
 #include "anima/registry/registry.h"
 #include "anima/segments/interpret.h"
 #include "../../test_util.h"
@@ -224,4 +225,71 @@ TEST_CASE("anima-bake segments and interpret: default content end to end, and on
   r = run_bake("segments --dance a.bvh -o " + (dir / "db.anpk").string(), dir);
   CHECK(r.status == 1);
   CHECK(r.err.find("in pairs") != std::string::npos);
+}
+
+TEST_CASE("anima-bake interpret: the constraints module's foot cleanup keeps planted feet planted") {
+  const auto dir = scratch_dir("segments_cleanup");
+  // 4 s straight, then a 3 m-radius left curve, 1.2 m/s (the path of docs/segments.md).
+  std::string csv = "t,x,z\n";
+  for (int i = 0; i <= 300; ++i) {
+    const double t = i / 30.0, s = 1.2 * t;
+    const double x = s < 4.8 ? 0.0 : 3.0 - 3.0 * std::cos((s - 4.8) / 3.0);
+    const double z = s < 4.8 ? s : 4.8 + 3.0 * std::sin((s - 4.8) / 3.0);
+    csv += std::to_string(t) + "," + std::to_string(x) + "," + std::to_string(z) + "\n";
+  }
+  write_text(dir / "path.csv", csv);
+  const std::string path = (dir / "path.csv").string();
+  BakeRun r = run_bake("interpret --path " + path + " --quiet --no-foot-cleanup -o " + (dir / "raw.glb").string(), dir);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  r = run_bake("interpret --path " + path + " -o " + (dir / "clean.glb").string(), dir);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  CHECK(r.out.find("foot cleanup: floor") != std::string::npos);
+  auto raw = bake::import_file((dir / "raw.glb").string());
+  auto clean = bake::import_file((dir / "clean.glb").string());
+  REQUIRE(raw.ok());
+  REQUIRE(clean.ok());
+  const Skeleton& s = raw->skeleton;
+  const Clip& a = raw->clips.at(0);
+  const Clip& b = clean->clips.at(0);
+  REQUIRE(a.frame_count() == b.frame_count());
+  // Toes: joints named like toe whose parent is not.
+  std::vector<int> toes;
+  const auto is_toe = [&](int j) {
+    std::string n = s.names()[size_t(j)];
+    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return n.find("toe") != std::string::npos;
+  };
+  for (int j = 0; j < s.joint_count(); ++j) {
+    if (is_toe(j) && !(s.parents()[size_t(j)] >= 0 && is_toe(s.parents()[size_t(j)]))) toes.push_back(j);
+  }
+  REQUIRE(toes.size() == 2);
+  // Contact frames as motion_stats.py finds them, in the uncleaned motion: the toe within 3.4 cm
+  // of its lowest height and slower than 0.25 m/s. Slide = horizontal toe travel per such frame.
+  std::vector<Transform> m0(size_t(s.joint_count())), m1(size_t(s.joint_count()));
+  std::vector<glm::vec3> ra, rb;
+  float lowest = 1e9f;
+  for (int f = 0; f < a.frame_count(); ++f) {
+    fk_transforms(s, a.frame(f), m0);
+    fk_transforms(s, b.frame(f), m1);
+    for (int t : toes) {
+      ra.push_back(m0[size_t(t)].translation), rb.push_back(m1[size_t(t)].translation);
+      lowest = std::min(lowest, ra.back().y);
+    }
+  }
+  double before = 0, after = 0;
+  int n = 0;
+  for (size_t i = toes.size(); i < ra.size(); ++i) {
+    const glm::vec3 p = ra[i - toes.size()], q = ra[i];
+    const float slide0 = glm::length(glm::vec2(q.x - p.x, q.z - p.z));
+    if (q.y - lowest < 0.034f && slide0 * a.sample_rate() < 0.25f) {
+      before += slide0;
+      after += glm::length(glm::vec2(rb[i].x - rb[i - toes.size()].x, rb[i].z - rb[i - toes.size()].z));
+      ++n;
+    }
+  }
+  REQUIRE(n > 100);
+  MESSAGE("toe slide " << 100.0 * before / n << " -> " << 100.0 * after / n << " cm per contact frame over " << n);
+  CHECK(100.0 * before / n > 0.1);   // the assembly skates (stretched, blended segments): 0.21
+  CHECK(100.0 * after / n < 0.1);    // 0.047 cm with the cleanup
+  CHECK(after < 0.4 * before);
 }

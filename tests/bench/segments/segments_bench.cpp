@@ -6,7 +6,8 @@
 //   3. salsa: database from takes 01-03 (+ mirrors), synthetic followers for takes 04 and 12
 //      (per-segment error, step kinds right); throughput at the paper's dance size (168
 //      segments, 7.5 Hz, +-0.15 s, 150 s input)
-// --out DIR writes the assembled held-out motions as .glb for motion_stats.py (foot skate).
+// --out DIR writes the assembled held-out motions as .glb for motion_stats.py (foot skate), each
+// also after the foot cleanup (NAME_cleaned.glb).
 #include <algorithm>
 #include <ctime>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "anima/bake/import.h"
 #include "anima/bake/segments/build.h"
 #include "anima/bake/segments/evaluate.h"
+#include "anima/constraints/foot_cleanup.h"
 #include "anima/segments/interpret.h"
 #include "anima/segments/stream.h"
 
@@ -213,10 +215,23 @@ void throughput(const char* label, const sg::SegmentDatabase& db, const std::vec
   }
 }
 
+// NAME.glb as assembled and NAME_cleaned.glb after the constraints module's foot cleanup (what
+// anima-bake interpret writes by default).
 void write_glb(const std::string& name, const Skeleton& s, const Clip& c) {
   if (g_out.empty()) return;
   std::filesystem::create_directories(g_out);
   if (auto ok = bake::export_gltf(g_out + "/" + name + ".glb", s, {c}); !ok) {
+    std::fprintf(stderr, "anima-segments-bench: %s\n", ok.error().message.c_str());
+  }
+  auto legs = constraints::FootCleanup::find_legs(s);
+  if (!legs) {
+    std::fprintf(stderr, "anima-segments-bench: foot cleanup: %s\n", legs.error().message.c_str());
+    return;
+  }
+  auto cleaned = constraints::foot_cleanup_clip(s, c, *legs, {});
+  if (!cleaned) {
+    std::fprintf(stderr, "anima-segments-bench: foot cleanup: %s\n", cleaned.error().message.c_str());
+  } else if (auto ok = bake::export_gltf(g_out + "/" + name + "_cleaned.glb", s, {*cleaned}); !ok) {
     std::fprintf(stderr, "anima-segments-bench: %s\n", ok.error().message.c_str());
   }
 }
