@@ -6,8 +6,9 @@
 // database built at start-up from the character's own walk clips (anima-bake's default walk
 // database). Untouched, the pen draws a slow S curve by itself. The character trails the pen by
 // the stream's lag plus one segment; committed segments are played with a short blend at each
-// boundary (a causal version of the offline boundary smoothing), then the constraints module's
-// foot-skate cleanup (FootCleanup, automatic contacts) pins its planted feet; Z toggles it.
+// boundary (a causal version of the offline boundary smoothing); that pose drives a Character
+// whose constraints stage is the constraints module's foot-skate cleanup (FootCleanup, automatic
+// contacts), so planted feet stay planted; Z toggles it.
 #include <imgui.h>
 
 #include <algorithm>
@@ -17,9 +18,8 @@
 #include <vector>
 
 #include "anima/bake/segments/build.h"
-#include "anima/character/frame.h"
+#include "anima/character/character.h"
 #include "anima/constraints/foot_cleanup.h"
-#include "anima/core/pose.h"
 #include "anima/segments/stream.h"
 #include "input.h"
 #include "mode.h"
@@ -36,6 +36,34 @@ constexpr float kBlend = 0.25f;           // s of boundary blend
 constexpr int kTrail = 600;               // pen samples kept for drawing (60 s)
 constexpr int kPlacements = 64;
 constexpr float kMousePace = 2.0f;        // m/s: the mouse pen's speed limit (a fast walk)
+
+// The played pose (world space, written by the mode each frame) as the character's method: the
+// character keeps yaw 0, its root follows the pose's root on the ground, so that
+// Character::update runs the constraints stage (the foot cleanup) on it.
+class PlacedPose final : public anima::MotionMethod {
+ public:
+  explicit PlacedPose(const std::vector<anima::Transform>& pose) : pose_(&pose) {}
+  const char* name() const override { return "segment playback"; }
+  void reset() override {}
+  bool advance(float, const anima::Task&, const anima::RootState& root, std::span<anima::Transform> local,
+               anima::RootDelta& delta) override {
+    if (local.size() != pose_->size() || pose_->empty()) return false;
+    std::copy(pose_->begin(), pose_->end(), local.begin());
+    const glm::vec2 at((*pose_)[0].translation.x, (*pose_)[0].translation.z);
+    local[0].translation -= glm::vec3(at.x, 0.0f, at.y);
+    delta.translation = at - root.position;  // yaw 0: heading frame = world axes
+    delta.yaw = -root.yaw;
+    return true;
+  }
+  anima::MethodStatus status() const override {
+    anima::MethodStatus st;
+    st.state = "play";
+    return st;
+  }
+
+ private:
+  const std::vector<anima::Transform>* pose_;
+};
 
 class PathFollowMode final : public GameMode {
  public:
@@ -71,12 +99,14 @@ class PathFollowMode final : public GameMode {
       return;
     }
     stream_ = std::move(*s);
-    const anima::Skeleton& sk = content.characters[size_t(asset_)].model->skeleton();
+    const anima::CharacterModel& model = *content.characters[size_t(asset_)].model;
+    const anima::Skeleton& sk = model.skeleton();
     if (auto legs = anima::constraints::FootCleanup::find_legs(sk)) {
       if (auto c = anima::constraints::FootCleanup::create(sk, *legs)) cleanup_ = std::move(*c);
     }
+    character_.emplace(model, std::make_unique<PlacedPose>(pose_));
     const size_t J = size_t(content.characters[size_t(asset_)].model->skeleton().joint_count());
-    pose_.resize(J), input_.resize(J), from_.resize(J), to_.resize(J), model_.resize(J);
+    pose_.resize(J), from_.resize(J), to_.resize(J);
     trail_.resize(kTrail);
     placements_.resize(kPlacements);
   }
@@ -90,7 +120,6 @@ class PathFollowMode final : public GameMode {
       cleanup_on_ = !cleanup_on_;
       if (cleanup_) cleanup_->reset();
     }
-    dt_ = dt;
     // The pen: keys or stick, world axes (+z forward, +x left); untouched, an S curve at 1.2 m/s.
     glm::vec2 dir{0.0f};
     if (in.down(Key::kW)) dir.y += 1.0f;
@@ -138,6 +167,10 @@ class PathFollowMode final : public GameMode {
       const float end = float(placements_[size_t((committed_ - 1) % kPlacements)].end);
       play_ = std::min(play_ + dt * kSolveRate, end);
       waiting_ = play_ >= end;
+      play_pose();
+      // The character: the played pose, then its constraints stage (planted feet stay planted).
+      character_->set_constraint(cleanup_ && cleanup_on_ ? &*cleanup_ : nullptr);
+      if (!character_->update(dt, anima::Task{}) && cleanup_) cleanup_->reset();
     }
   }
 
@@ -160,7 +193,49 @@ class PathFollowMode final : public GameMode {
     fb.line({pen_.x, 0.0f, pen_.y}, {pen_.x, 0.5f, pen_.y}, {1.0f, 0.3f, 0.2f, 1.0f});
     if (asset_ < 0 || committed_ == 0) return;
     const CharacterAsset& a = w.content().characters[size_t(asset_)];
-    const anima::Skeleton& sk = a.model->skeleton();
+    // The renderer takes a world transform at the character (it picks the level of detail from
+    // it) and the joints relative to it: the character's heading frame and model matrices.
+    const glm::vec2 root = character_->position();
+    glm::mat4 place(1.0f);
+    place[3] = glm::vec4(root.x, 0.0f, root.y, 1.0f);
+    fb.character(a, character_->model_matrices(), place, glm::vec3(0.75f, 0.85f, 1.0f));
+    focus_ = glm::vec3(root.x, 0.55f * a.height, root.y);
+  }
+
+  void hud_status(World&) override {
+    if (asset_ < 0) {
+      ImGui::TextWrapped("no walk database: %s", error_.c_str());
+      return;
+    }
+    ImGui::Text("%s pen, %d segments committed, lag %.1f s%s", manual_ ? "your" : "auto", committed_,
+                (float(samples_) - play_) / kSolveRate, waiting_ ? " (waiting)" : "");
+    ImGui::Text("character at (%.1f, %.1f), pen at (%.1f, %.1f)", double(focus_.x), double(focus_.z), double(pen_.x),
+                double(pen_.y));
+    int planted = 0;
+    if (cleanup_) {
+      for (int l = 0; l < cleanup_->leg_count(); ++l) planted += cleanup_->contact(l, 0).locked || cleanup_->contact(l, 1).locked;
+    }
+    ImGui::Text("foot cleanup %s (Z): %d feet planted", !cleanup_ ? "unavailable" : cleanup_on_ ? "on" : "off", planted);
+    ImGui::Text("database: %zu segments, %d pairs at %.0f Hz", db_.segments.size(),
+                interpreter_ ? interpreter_->pair_count() : 0, double(kSolveRate));
+  }
+
+ private:
+  void restart() {
+    if (stream_) stream_->reset();
+    if (cleanup_) cleanup_->reset();
+    if (character_) character_->set_root({0.0f, 0.0f}, 0.0f);
+    pen_ = {0.0f, 0.0f};
+    clock_ = play_ = 0.0f;
+    samples_ = committed_ = 0;
+    current_ = -1;
+    manual_ = waiting_ = has_blend_ = false;
+    framed_ = false;
+  }
+
+  // The played pose (world space) at play_: the committed placement covering it, blended out of
+  // the previous one over kBlend.
+  void play_pose() {
     // The placement covering play_ (the oldest kept first).
     int k = std::max(0, committed_ - kPlacements);
     while (k + 1 < committed_ && float(placements_[size_t(k % kPlacements)].end) < play_) ++k;
@@ -187,53 +262,6 @@ class PathFollowMode final : public GameMode {
         pose_[j].rotation = glm::normalize(anima::quat_slerp(glm::quat(1, 0, 0, 0), off, fade) * pose_[j].rotation);
       }
     }
-    // Planted feet stay planted: the pose is in world space, so the cleanup's root is the origin.
-    if (cleanup_ && cleanup_on_) {
-      std::copy(pose_.begin(), pose_.end(), input_.begin());
-      if (!anima::stage_constraints(&*cleanup_, dt_, anima::Task{}, anima::RootState{}, pose_)) {
-        std::copy(input_.begin(), input_.end(), pose_.begin());  // keep the uncleaned pose
-        cleanup_->reset();
-      }
-    }
-    // The pose is in world space; hand the renderer a world transform at the character (it picks
-    // the level of detail from it) and the joints relative to it.
-    const glm::vec3 root = pose_[0].translation;
-    pose_[0].translation -= glm::vec3(root.x, 0.0f, root.z);
-    anima::fk_matrices(sk, pose_, model_);
-    glm::mat4 place(1.0f);
-    place[3] = glm::vec4(root.x, 0.0f, root.z, 1.0f);
-    fb.character(a, model_, place, glm::vec3(0.75f, 0.85f, 1.0f));
-    focus_ = glm::vec3(root.x, 0.55f * a.height, root.z);
-  }
-
-  void hud_status(World&) override {
-    if (asset_ < 0) {
-      ImGui::TextWrapped("no walk database: %s", error_.c_str());
-      return;
-    }
-    ImGui::Text("%s pen, %d segments committed, lag %.1f s%s", manual_ ? "your" : "auto", committed_,
-                (float(samples_) - play_) / kSolveRate, waiting_ ? " (waiting)" : "");
-    ImGui::Text("character at (%.1f, %.1f), pen at (%.1f, %.1f)", double(focus_.x), double(focus_.z), double(pen_.x),
-                double(pen_.y));
-    int planted = 0;
-    if (cleanup_) {
-      for (int l = 0; l < cleanup_->leg_count(); ++l) planted += cleanup_->contact(l, 0).locked || cleanup_->contact(l, 1).locked;
-    }
-    ImGui::Text("foot cleanup %s (Z): %d feet planted", !cleanup_ ? "unavailable" : cleanup_on_ ? "on" : "off", planted);
-    ImGui::Text("database: %zu segments, %d pairs at %.0f Hz", db_.segments.size(),
-                interpreter_ ? interpreter_->pair_count() : 0, double(kSolveRate));
-  }
-
- private:
-  void restart() {
-    if (stream_) stream_->reset();
-    if (cleanup_) cleanup_->reset();
-    pen_ = {0.0f, 0.0f};
-    clock_ = play_ = 0.0f;
-    samples_ = committed_ = 0;
-    current_ = -1;
-    manual_ = waiting_ = has_blend_ = false;
-    framed_ = false;
   }
 
   // The cursor's ray (through the last frame's view) onto the ground plane y = 0.
@@ -270,9 +298,8 @@ class PathFollowMode final : public GameMode {
   std::optional<sg::StreamingInterpreter> stream_;
   std::optional<anima::constraints::FootCleanup> cleanup_;
   bool cleanup_on_ = true;
-  float dt_ = 0.0f;
-  std::vector<anima::Transform> pose_, input_, from_, to_;
-  std::vector<glm::mat4> model_;
+  std::vector<anima::Transform> pose_, from_, to_;  // pose_: what the character's method plays
+  std::optional<anima::Character> character_;
   std::vector<glm::vec2> trail_;
   std::vector<sg::Placement> placements_;
   glm::vec2 pen_{0.0f};
