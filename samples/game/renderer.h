@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <memory>
@@ -81,6 +82,23 @@ struct SceneView {
   glm::vec3 focus{0.0f};  // the shadow map is centred here
   float time = 0.0f;
 };
+
+// The ray through pixel `px` of a `screen`-sized view (pixels, y down): its origin on the near
+// plane and its unit direction, in the world. False for a degenerate view or an empty screen.
+inline bool view_ray(const SceneView& v, glm::vec2 px, glm::vec2 screen, glm::vec3& origin,
+                     glm::vec3& dir) {
+  if (!(screen.x > 0.0f && screen.y > 0.0f)) return false;
+  const glm::mat4 inv = glm::inverse(v.proj * v.view);
+  const glm::vec2 ndc(2.0f * px.x / screen.x - 1.0f, 2.0f * px.y / screen.y - 1.0f);
+  const glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
+  if (!(std::abs(a.w) >= 1e-9f && std::abs(b.w) >= 1e-9f)) return false;
+  origin = glm::vec3(a) / a.w;
+  const glm::vec3 d = glm::vec3(b) / b.w - origin;
+  const float len = glm::length(d);
+  if (!(len > 1e-9f)) return false;
+  dir = d / len;
+  return true;
+}
 
 struct FrameData {
   SceneView view;

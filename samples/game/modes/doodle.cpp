@@ -225,16 +225,6 @@ class DoodleMode final : public GameMode {
 
   bool stroke_break(size_t i) const { return i < rays_.size() && rays_[i].first; }
 
-  static bool ray_at(const SceneView& v, glm::vec2 px, glm::vec2 screen, glm::vec3& o, glm::vec3& d) {
-    const glm::mat4 inv = glm::inverse(v.proj * v.view);
-    const glm::vec2 ndc(2.0f * px.x / screen.x - 1.0f, 2.0f * px.y / screen.y - 1.0f);
-    const glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
-    if (std::fabs(a.w) < 1e-9f || std::fabs(b.w) < 1e-9f) return false;
-    o = glm::vec3(a) / a.w;
-    d = glm::normalize(glm::vec3(b) / b.w - o);
-    return true;
-  }
-
   void update_3d(World& w, const InputState& in) {
     const glm::vec2 virtual_screen(1600.0f, 1600.0f);
     if (demo_on_) {
@@ -247,7 +237,7 @@ class DoodleMode final : public GameMode {
     } else if (!replaying_) {
       if (in.pen && in.screen.x > 0.0f && rays_.size() < kMaxPoints) {
         Ray r{clock_, in.cursor, {}, {}, !pen_was_down_};
-        if (ray_at(w.last_view(), in.cursor, in.screen, r.o, r.d)) add_ray(r);
+        if (view_ray(w.last_view(), in.cursor, in.screen, r.o, r.d)) add_ray(r);
         pen_was_down_ = true;
       } else if (pen_was_down_) {
         pen_was_down_ = false;
@@ -382,7 +372,7 @@ class DoodleMode final : public GameMode {
         const glm::vec4 c = v.proj * v.view * glm::vec4(X, 1.0f);
         const glm::vec2 px((c.x / c.w * 0.5f + 0.5f) * screen.x, (c.y / c.w * 0.5f + 0.5f) * screen.y);
         Ray r{pts[k].t, px, {}, {}, first};
-        if (ray_at(v, px, screen, r.o, r.d)) demo3d_.push_back(r);
+        if (view_ray(v, px, screen, r.o, r.d)) demo3d_.push_back(r);
         first = false;
         x_end = pts[k].position.x;
       }
@@ -394,17 +384,12 @@ class DoodleMode final : public GameMode {
   }
 
   bool unproject(World& w, const InputState& in, glm::vec2& out) const {
-    const SceneView& v = w.last_view();
-    const glm::mat4 inv = glm::inverse(v.proj * v.view);
-    const glm::vec2 ndc(2.0f * in.cursor.x / in.screen.x - 1.0f, 2.0f * in.cursor.y / in.screen.y - 1.0f);
-    glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
-    if (std::fabs(a.w) < 1e-9f || std::fabs(b.w) < 1e-9f) return false;
-    const glm::vec3 p = glm::vec3(a) / a.w, q = glm::vec3(b) / b.w;
-    const float dz = q.z - p.z;
-    if (std::fabs(dz) < 1e-6f) return false;
-    const float s = (kPlaneZ - p.z) / dz;
+    glm::vec3 o, d;
+    if (!view_ray(w.last_view(), in.cursor, in.screen, o, d)) return false;
+    if (std::fabs(d.z) < 1e-6f) return false;
+    const float s = (kPlaneZ - o.z) / d.z;
     if (s < 0.0f) return false;
-    const glm::vec3 hit = p + s * (q - p);
+    const glm::vec3 hit = o + s * d;
     out = {hit.x, std::max(0.0f, hit.y)};
     return true;
   }

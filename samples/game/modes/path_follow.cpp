@@ -266,16 +266,10 @@ class PathFollowMode final : public GameMode {
 
   // The cursor's ray (through the last frame's view) onto the ground plane y = 0.
   static bool ground_point(World& w, const InputState& in, glm::vec2& out) {
-    if (!(in.screen.x > 0.0f && in.screen.y > 0.0f)) return false;
-    const SceneView& v = w.last_view();
-    const glm::mat4 inv = glm::inverse(v.proj * v.view);
-    const glm::vec2 ndc(2.0f * in.cursor.x / in.screen.x - 1.0f, 2.0f * in.cursor.y / in.screen.y - 1.0f);
-    const glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
-    if (std::fabs(a.w) < 1e-9f || std::fabs(b.w) < 1e-9f) return false;
-    const glm::vec3 p = glm::vec3(a) / a.w, q = glm::vec3(b) / b.w;
-    if (!(p.y > 0.0f && q.y < p.y)) return false;  // looking up or level: the ray misses the ground
-    const float s = p.y / (p.y - q.y);
-    const glm::vec3 hit = p + s * (q - p);
+    glm::vec3 o, d;
+    if (!view_ray(w.last_view(), in.cursor, in.screen, o, d)) return false;
+    if (!(o.y > 0.0f && d.y < 0.0f)) return false;  // looking up or level: the ray misses the ground
+    const glm::vec3 hit = o - (o.y / d.y) * d;
     if (!std::isfinite(hit.x) || !std::isfinite(hit.z)) return false;
     out = {hit.x, hit.z};
     return true;
