@@ -1,15 +1,20 @@
 // anima-bake evaluate POLICY.anpk [--policy NAME] [--steps 1000] [--seeds 20]
-//   [--predictor local|exact|both] [--tasks FILE.csv] [--curve CURVE.csv]
+//   [--predictor local|exact|both] [--tasks FILE.csv] [--curve CURVE.csv] [--cleanup]
+//   [--export ROLLOUT.glb]
 // Runs a latent controller (docs/controllers.md) for --steps steps at 30 Hz per seed with the
 // desired heading changed at random every 2-5 s (or as FILE.csv scripts it: a header line, then
 // "t,heading" rows in seconds and world radians) and prints accumulated task reward without R_Q
 // (mean ± std over seeds), mean pose-GP variance (in units of μσ), foot skate and the step cost;
-// --curve writes the mean heading error after a change per step as CSV.
+// --curve writes the mean heading error after a change per step as CSV. --cleanup also runs every
+// shown pose through the constraints module's FootCleanup and prints the toe slide per contact
+// frame with and without it (same rollouts); --export writes the first seed's rollout of the first
+// predictor as glTF (cleaned with --cleanup), e.g. for ../shared/tools/motion_stats.py.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <memory>
 
+#include "anima/bake/import.h"
 #include "anima/bake/pack_writer.h"
 #include "anima/bake/policy/evaluate.h"
 #include "anima/core/pack.h"
@@ -20,8 +25,9 @@ namespace anima::tools {
 namespace {
 
 struct EvaluateArgs {
-  std::string input, policy, predictor = "local", tasks, curve;
+  std::string input, policy, predictor = "local", tasks, curve, export_path;
   int steps = 1000, seeds = 20;
+  bool cleanup = false;
 };
 
 void run_evaluate(const EvaluateArgs& a) {
@@ -41,6 +47,7 @@ void run_evaluate(const EvaluateArgs& a) {
   bp::EvalOptions o;
   o.steps = a.steps;
   o.seeds = a.seeds;
+  o.cleanup = a.cleanup;
   if (o.steps < 1 || o.seeds < 1 || o.steps > 10000000 || o.seeds > 100000) {
     fail(kCmd, "--steps and --seeds must be positive");
     return;
@@ -92,20 +99,30 @@ void run_evaluate(const EvaluateArgs& a) {
   std::printf("policy '%s' on model '%s': %d seeds x %d steps, %s\n", name.c_str(),
               policy->desc().model.c_str(), o.seeds, o.steps,
               o.script.empty() ? "random heading every 2-5 s" : a.tasks.c_str());
-  std::printf("%-10s %22s %16s %14s %12s\n", "predictor", "task reward (mean±std)",
-              "pose var / μσ", "skate (m/s)", "step (µs)");
+  std::printf("%-10s %22s %16s %14s %12s %18s", "predictor", "task reward (mean±std)",
+              "pose var / μσ", "skate (m/s)", "step (µs)", "slide (cm/frame)");
+  std::printf(a.cleanup ? " %18s\n" : "\n", "cleaned (cm/frame)");
   std::string csv = "step,seconds";
   std::vector<std::vector<double>> curves;
   for (control::Predictor p : predictors) {
     o.controller.predictor = p;
+    o.record = !a.export_path.empty() && p == predictors[0];
     auto r = bp::evaluate_policy(*policy, *skeleton, o);
     if (!r) {
       fail(kCmd, r.error().message);
       return;
     }
-    std::printf("%-10s %12.1f ± %-7.1f %16.3g %14.3f %12.1f\n", control::predictor_name(p),
+    std::printf("%-10s %12.1f ± %-7.1f %16.3g %14.3f %12.1f %18.3f", control::predictor_name(p),
                 r->reward_mean, r->reward_std, r->variance_mean, r->skate_mean,
-                r->seconds_per_step * 1e6);
+                r->seconds_per_step * 1e6, r->skate_cm_mean);
+    if (a.cleanup) std::printf(" %18.3f", r->skate_cm_cleaned_mean);
+    std::printf("\n");
+    if (o.record) {
+      if (auto e = bake::export_gltf(a.export_path, *skeleton, {r->rollout}, nullptr); !e) {
+        fail(kCmd, e.error().message);
+        return;
+      }
+    }
     csv += std::string(",heading_error_") + control::predictor_name(p);
     curves.push_back(r->curve);
   }
@@ -142,6 +159,8 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--predictor", a->predictor, "local, exact or both (side by side)");
   cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows");
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
+  cmd->add_flag("--cleanup", a->cleanup, "also run the poses through FootCleanup; skate side by side");
+  cmd->add_option("--export", a->export_path, "write the first seed's rollout as glTF (.glb)");
   cmd->callback([a] { run_evaluate(*a); });
 }
 

@@ -611,6 +611,48 @@ void expand_policy(const Entry& e, Draft& d, const Context& ctx) {
   add_option_args(e, d, kPolicyOptionKeys, "policy");
 }
 
+// clip_sets[]: {"kind": "cleanup", "character": C | "clip_set": S, "clips": [...],
+//              "options": {"contact_height": 0.03, "release_cone": 69, "ground": 0, ...}}
+//   -> anima-bake cleanup C.anpk -o OUT --quiet [--clip X]... [--contact-height V]...
+// Foot-skate cleanup (docs/constraints.md): the source's pack with the named clips (all when
+// omitted) cleaned and every other section copied. Options are anima-bake cleanup's thresholds
+// (underscores for dashes); their ranges are checked by the command before it reads anything.
+void expand_cleanup(const Entry& e, Draft& d, const Context& ctx) {
+  d.kind_label = "cleanup";
+  const bool from_character = e.has("character");
+  if (from_character == e.has("clip_set")) {
+    e.error(from_character ? "clip_set" : "character",
+            from_character ? "give either character or clip_set, not both"
+                           : "missing (expected the name of a character or a clip set)");
+  }
+  const std::string field = from_character ? "character" : "clip_set";
+  const std::string source = e.name(field, true);
+  const std::string pack = ctx.output_for(source);
+  d.inputs.push_back(pack);
+  d.refs.emplace_back(e.field(field), source);
+  d.ref_sections.emplace_back(from_character ? "characters" : "clip_sets");
+  d.args = {"cleanup", pack, "-o", ctx.output_for(d.name), "--quiet"};
+  for (const std::string& clip : e.strings("clips", true)) d.args.insert(d.args.end(), {"--clip", clip});
+  if (!e.has("options")) return;
+  const Json& options = e.json("options");
+  if (!options.is_object()) e.error("options", std::string("expected an object, got ") + options.type_name());
+  for (const auto& [key, value] : options.items()) {
+    if (std::find(std::begin(kCleanupOptionKeys), std::end(kCleanupOptionKeys), key) ==
+        std::end(kCleanupOptionKeys)) {
+      e.error("options." + key, "unknown cleanup option (expected " +
+                                    join(std::vector<std::string_view>(std::begin(kCleanupOptionKeys),
+                                                                       std::end(kCleanupOptionKeys))) +
+                                    ")");
+    }
+    if (!value.is_number() || !std::isfinite(value.get<double>())) {
+      e.error("options." + key, std::string("expected a finite number, got ") + value.type_name());
+    }
+    std::string flag = "--" + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    d.args.insert(d.args.end(), {flag, format_number(value.get<double>())});
+  }
+}
+
 const std::vector<KindInfo>& kinds() {
   static const std::vector<KindInfo> k = {
       {"characters", "author", {"source", "program", "roles"}, expand_author},
@@ -619,6 +661,7 @@ const std::vector<KindInfo>& kinds() {
        {"source", "file", "scale", "rate", "cuts", "keep_leading_frames", "roles"},
        expand_import},
       {"clip_sets", "clips", {"kind", "character", "clips", "rate", "mirror"}, expand_clip_set},
+      {"clip_sets", "cleanup", {"kind", "character", "clip_set", "clips", "options"}, expand_cleanup},
       {"models",
        "embed",
        {"kind", "character", "clip_set", "clips", "preset", "options"},

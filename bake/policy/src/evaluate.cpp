@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "anima/core/pose.h"
@@ -77,6 +78,40 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
   std::vector<float> y(size_t(model.pose_dim()));
   std::vector<Transform> local(static_cast<size_t>(joints));
   std::vector<glm::mat4> world(static_cast<size_t>(joints));
+  std::optional<constraints::FootCleanup> cleanup;
+  if (o.cleanup) {
+    auto legs = constraints::FootCleanup::find_legs(skeleton);
+    if (!legs) return make_error("evaluate: cleanup: " + legs.error().message);
+    auto made = constraints::FootCleanup::create(skeleton, *legs, o.cleanup_params);
+    if (!made) return make_error("evaluate: cleanup: " + made.error().message);
+    cleanup.emplace(std::move(*made));
+  }
+  std::vector<Transform> cleaned(static_cast<size_t>(joints));
+  std::vector<Transform> record_frames;
+  std::vector<RootSample> record_track;
+  // Toe slide per contact frame (m) of one pose stream at the shown root.
+  struct Slide {
+    std::vector<glm::vec2> prev;
+    std::vector<char> down;
+    double sum = 0;
+    long long n = 0;
+  };
+  auto slide = [&](Slide& sl, std::span<const Transform> pose, const RootState& root) {
+    fk_matrices(skeleton, pose, world);
+    const float c = std::cos(root.yaw), s = std::sin(root.yaw);
+    for (size_t k = 0; k < toes.size(); ++k) {
+      const glm::vec4 p = world[size_t(toes[k])][3];
+      const glm::vec2 w(root.position.x + c * p.x + s * p.z, root.position.y - s * p.x + c * p.z);
+      const bool down = p.y < o.contact_height;
+      if (down && sl.down[k]) {
+        sl.sum += double(glm::length(w - sl.prev[k]));
+        ++sl.n;
+      }
+      sl.down[k] = down;
+      sl.prev[k] = w;
+    }
+  };
+  Slide all_raw, all_cleaned;
   const int curve_len = std::max(1, int(o.curve_seconds * rate));
   std::vector<double> curve(size_t(curve_len), 0.0);
   std::vector<int> curve_n(size_t(curve_len), 0);
@@ -98,6 +133,10 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     double skate_sum = 0;
     long long skate_n = 0;
     double var_sum = 0;
+    Slide raw{std::vector<glm::vec2>(toes.size()), std::vector<char>(toes.size(), 0)};
+    Slide fixed = raw;
+    if (cleanup) cleanup->reset();
+    float yaw_unwrapped = 0;
     for (int step = 0; step < o.steps; ++step) {
       const float t = float(step) / rate;
       if (!o.script.empty()) {
@@ -130,6 +169,7 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
       px += (c * vx + s * vz) / rate;
       pz += (-s * vx + c * vz) / rate;
       yaw = std::remainder(yaw + st.root[2] / rate, 2.0f * kPi);
+      yaw_unwrapped += st.root[2] / rate;
       const std::span<const float> xs(st.x, size_t(q));
       var_sum += latent::latent_pose_variance(model, xs, lws) / model.desc().mu_sigma;
       latent::latent_pose_mean(model, xs, lws, y);
@@ -146,7 +186,30 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
         toe_down[k] = down;
         toe_prev[k] = w;
       }
+      const RootState shown{{px, pz}, yaw};
+      slide(raw, local, shown);
+      std::span<const Transform> out = local;
+      if (cleanup) {
+        cleaned = local;
+        if (cleanup->apply(1.0f / rate, Task{}, shown, cleaned).error != FrameError::kNone) {
+          return make_error("evaluate: cleanup failed at step " + std::to_string(step));
+        }
+        slide(fixed, cleaned, shown);
+        out = cleaned;
+      }
+      if (o.record && seed == 0) {
+        record_frames.insert(record_frames.end(), out.begin(), out.end());
+        record_track.push_back(RootSample{{px, pz}, yaw_unwrapped});
+      }
     }
+    r.skate_cm = raw.n ? 100.0 * raw.sum / double(raw.n) : 0.0;
+    r.contact_frames = raw.n;
+    r.skate_cm_cleaned = fixed.n ? 100.0 * fixed.sum / double(fixed.n) : 0.0;
+    r.contact_frames_cleaned = fixed.n;
+    all_raw.sum += raw.sum;
+    all_raw.n += raw.n;
+    all_cleaned.sum += fixed.sum;
+    all_cleaned.n += fixed.n;
     r.mean_variance = var_sum / std::max(1, o.steps);
     r.skate = skate_n ? skate_sum / double(skate_n) : 0.0;
     res.rollouts.push_back(std::move(r));
@@ -160,6 +223,13 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
   for (const EvalRollout& r : res.rollouts) res.reward_std += (r.reward - res.reward_mean) * (r.reward - res.reward_mean) / n;
   res.reward_std = std::sqrt(res.reward_std);
   for (int k = 0; k < curve_len; ++k) res.curve.push_back(curve_n[size_t(k)] ? curve[size_t(k)] / curve_n[size_t(k)] : 0.0);
+  res.skate_cm_mean = all_raw.n ? 100.0 * all_raw.sum / double(all_raw.n) : 0.0;
+  res.skate_cm_cleaned_mean = all_cleaned.n ? 100.0 * all_cleaned.sum / double(all_cleaned.n) : 0.0;
+  if (o.record) {
+    auto clip = Clip::create("rollout", rate, joints, std::move(record_frames), std::move(record_track));
+    if (!clip) return make_error("evaluate: rollout clip: " + clip.error().message);
+    res.rollout = std::move(*clip);
+  }
   res.seconds_per_step = step_count ? step_seconds / double(step_count) : 0.0;
   return res;
 }

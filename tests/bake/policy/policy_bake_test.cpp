@@ -148,6 +148,46 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
 }
 
+TEST_CASE("evaluate with cleanup: the controller's planted toes slide less in the same rollouts") {
+  const fs::path dir = test::scratch_dir("policy_eval_cleanup");
+  const latent::LatentModel model = small_model(dir);
+  bp::PolicyBakeOptions po;
+  po.refine_steps = 0;
+  po.threads = 2;
+  auto baked = bp::bake_policy(model, "m", po);
+  REQUIRE(baked.ok());
+  auto policy = control::Policy::create(model, baked->desc, "p");
+  REQUIRE(policy.ok());
+  auto bytes = read_file_bytes((dir / "m.anpk").string()).value();
+  auto pack = Pack::open(bytes).value();
+  auto skeleton = read_skeleton(pack, model.desc().skeleton);
+  REQUIRE(skeleton.ok());
+  bp::EvalOptions o;
+  o.steps = 240;
+  o.seeds = 2;
+  auto plain = bp::evaluate_policy(*policy, *skeleton, o);
+  REQUIRE(plain.ok());
+  o.cleanup = true;
+  o.record = true;
+  auto cleaned = bp::evaluate_policy(*policy, *skeleton, o);
+  REQUIRE(cleaned.ok());
+  // The cleanup is applied after the controller: the rollouts themselves are the same.
+  CHECK(cleaned->reward_mean == plain->reward_mean);
+  CHECK(cleaned->skate_cm_mean == plain->skate_cm_mean);
+  CHECK(plain->skate_cm_cleaned_mean == 0.0);
+  long long contacts = 0;
+  for (const auto& r : cleaned->rollouts) contacts += r.contact_frames_cleaned;
+  CHECK(contacts > 100);
+  MESSAGE("toe slide per contact frame: ", cleaned->skate_cm_mean, " cm raw, ",
+          cleaned->skate_cm_cleaned_mean, " cm cleaned");
+  CHECK(cleaned->skate_cm_mean > 0.15);  // the raw rollout does slide (0.34 cm when written)
+  CHECK(cleaned->skate_cm_cleaned_mean < 0.3 * cleaned->skate_cm_mean);
+  // The first seed's shown (cleaned) poses as a clip with its root track.
+  CHECK(cleaned->rollout.frame_count() == o.steps);
+  CHECK(cleaned->rollout.has_root_motion());
+  CHECK(plain->rollout.frame_count() == 0);
+}
+
 TEST_CASE("policy step: the manifest accepts exactly the keys of anima-bake policy --set") {
   std::set<std::string> manifest(std::begin(anima::bake::kPolicyOptionKeys),
                                  std::end(anima::bake::kPolicyOptionKeys));

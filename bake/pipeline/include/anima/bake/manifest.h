@@ -2,7 +2,7 @@
 //
 // A manifest (schema in docs/content-pipeline.md) lists characters (authored by a program built
 // into anima-bake, or imported from a BVH/glTF file), clip sets (clips selected from a character,
-// optionally resampled and mirrored) and models (kind "embed": a latent motion model trained by
+// optionally resampled and mirrored, or foot-skate cleaned: kind "cleanup") and models (kind "embed": a latent motion model trained by
 // `anima-bake embed` on a character's or clip set's clips; every kind not registered in
 // bake/pipeline/src/manifest.cpp is an error). plan_content() validates the
 // manifest and expands each entry into one BakeStep: exactly one output file, the input files it
@@ -41,6 +41,12 @@ inline constexpr std::string_view kPolicyOptionKeys[] = {
     "velocity_weight", "velocity_scale", "max_sweeps", "tolerance", "refine_steps", "rollouts",
     "rollout_steps", "task_change_steps", "new_samples", "em_iterations", "em_width", "threads",
     "seed", "quality_reference", "rollout_predictor",
+};
+
+// The keys a clip_sets[] "cleanup" entry accepts in its "options" object, each the
+// `anima-bake cleanup` flag of that name with dashes for underscores (a test keeps them in step).
+inline constexpr std::string_view kCleanupOptionKeys[] = {
+    "ground", "contact_height", "contact_speed", "release_speed", "release_cone", "blend_out",
 };
 
 // The keys a models[] "embed" entry accepts in its "options" object: exactly the keys of
