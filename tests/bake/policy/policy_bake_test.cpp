@@ -127,6 +127,12 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   CHECK(test::read_text(dir / "c.csv").rfind("step,seconds,heading_error_local,heading_error_exact\n", 0) == 0);
   test::write_text(dir / "tasks.csv", "t,heading\n0,0.5\n2,-1\n");
   CHECK(test::run_bake("evaluate " + p + " --seeds 1 --steps 90 --tasks " + (dir / "tasks.csv").string(), dir).status == 0);
+  auto cleaned = test::run_bake("evaluate " + p + " --seeds 1 --steps 60 --cleanup --export " +
+                                    (dir / "rollout.glb").string(), dir);
+  INFO(cleaned.err);
+  REQUIRE(cleaned.status == 0);
+  CHECK(cleaned.out.find("cleaned (cm/frame)") != std::string::npos);
+  CHECK(test::read_text(dir / "rollout.glb").rfind("glTF", 0) == 0);
 
   // Errors: one line, exit 1, no output.
   const std::string h = (dir / "h.anpk").string(), out = (dir / "none.anpk").string();
@@ -143,6 +149,13 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   auto bad_tasks = test::run_bake("evaluate " + p + " --tasks " + (dir / "bad.csv").string(), dir);
   CHECK(bad_tasks.status == 1);
   CHECK(bad_tasks.err.find("bad.csv:2: expected 't,heading'") != std::string::npos);
+  fs::create_directories(dir / "a_folder.glb");  // an --export path that cannot be written
+  auto bad_export = test::run_bake("evaluate " + p + " --seeds 1 --steps 30 --export " +
+                                       (dir / "a_folder.glb").string(), dir);
+  CHECK(bad_export.status == 1);
+  CHECK(bad_export.err.rfind("anima-bake evaluate: ", 0) == 0);
+  CHECK(std::count(bad_export.err.begin(), bad_export.err.end(), '\n') == 1);
+  CHECK(fs::is_directory(dir / "a_folder.glb"));
   auto no_policy = test::run_bake("evaluate " + m, dir);
   CHECK(no_policy.status == 1);
   CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
