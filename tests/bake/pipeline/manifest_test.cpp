@@ -150,7 +150,7 @@ TEST_CASE("manifest: each bad clip set and model field gives its own message") {
   CHECK(clip_set(R"("character": "ghost")") ==
         "m.json: clip_sets[0].character: no character named 'ghost'");
   CHECK(clip_set(R"("character": "hero", "kind": "clip")") ==
-        "m.json: clip_sets[0].kind: expected 'clips', got 'clip'");
+        "m.json: clip_sets[0].kind: expected 'clips' or 'cleanup', got 'clip'");
   CHECK(clip_set(R"("character": "hero", "clips": "walk")") ==
         "m.json: clip_sets[0].clips: expected an array of strings, got string");
   CHECK(clip_set(R"("character": "hero", "clips": ["walk", 3])") ==
