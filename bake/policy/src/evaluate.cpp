@@ -89,7 +89,7 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
   std::vector<Transform> cleaned(static_cast<size_t>(joints));
   std::vector<Transform> record_frames;
   std::vector<RootSample> record_track;
-  // Toe slide per contact frame (m) of one pose stream at the shown root.
+  // Toe slide (m, summed over contact frames) of one pose stream placed at `root`.
   struct Slide {
     std::vector<glm::vec2> prev;
     std::vector<char> down;
@@ -128,13 +128,9 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     float next_change = 0;
     size_t script_at = 0;
     int since = 0;
-    std::vector<glm::vec2> toe_prev(toes.size());
-    std::vector<bool> toe_down(toes.size(), false);
-    double skate_sum = 0;
-    long long skate_n = 0;
     double var_sum = 0;
     Slide raw{std::vector<glm::vec2>(toes.size()), std::vector<char>(toes.size(), 0)};
-    Slide fixed = raw;
+    Slide fixed = raw, speed = raw;
     if (cleanup) cleanup->reset();
     float yaw_unwrapped = 0;
     for (int step = 0; step < o.steps; ++step) {
@@ -174,18 +170,10 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
       var_sum += latent::latent_pose_variance(model, xs, lws) / model.desc().mu_sigma;
       latent::latent_pose_mean(model, xs, lws, y);
       latent::vector_to_pose(y, skeleton.rest_pose(), local);
-      fk_matrices(skeleton, local, world);
-      for (size_t k = 0; k < toes.size(); ++k) {
-        const glm::vec4 p = world[size_t(toes[k])][3];
-        const glm::vec2 w(px + c * p.x + s * p.z, pz - s * p.x + c * p.z);
-        const bool down = p.y < o.contact_height;
-        if (down && toe_down[k]) {
-          skate_sum += double(glm::length(w - toe_prev[k])) * rate;
-          ++skate_n;
-        }
-        toe_down[k] = down;
-        toe_prev[k] = w;
-      }
+      // `skate` (m/s) places the pose at the new position but the step's starting yaw, as it was
+      // first measured (docs/controllers.md quotes it); the cm-per-frame measures use the root
+      // the pose is shown at.
+      slide(speed, local, RootState{{px, pz}, std::atan2(s, c)});
       const RootState shown{{px, pz}, yaw};
       slide(raw, local, shown);
       std::span<const Transform> out = local;
@@ -211,7 +199,7 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     all_cleaned.sum += fixed.sum;
     all_cleaned.n += fixed.n;
     r.mean_variance = var_sum / std::max(1, o.steps);
-    r.skate = skate_n ? skate_sum / double(skate_n) : 0.0;
+    r.skate = speed.n ? speed.sum * rate / double(speed.n) : 0.0;
     res.rollouts.push_back(std::move(r));
   }
   const double n = double(res.rollouts.size());
