@@ -71,8 +71,8 @@ void register_cleanup(CLI::App& app) {
   cmd->add_option("--clip", args->clips, "clip to clean (repeat; default: all)");
   cmd->add_option("--ground", args->ground, "floor height in metres (default: estimated per clip)");
   cmd->add_option("--contact-height", args->contact_height, "contact starts below this height, m (0.03)");
-  cmd->add_option("--contact-speed", args->contact_speed, "contact starts below this speed, m/s (0.30)");
-  cmd->add_option("--release-speed", args->release_speed, "release needs an input speed above this, m/s (0.25)");
+  cmd->add_option("--contact-speed", args->contact_speed, "contact starts below this speed, m/s (0.45)");
+  cmd->add_option("--release-speed", args->release_speed, "release needs an input speed above this, m/s (0.50)");
   cmd->add_option("--release-cone", args->release_cone_deg, "release cone half-angle from vertical, deg (69)");
   cmd->add_option("--blend-out", args->blend_out, "release blend time, s (0.2)");
   cmd->add_flag("-q,--quiet", args->quiet, "print nothing on success");

@@ -127,6 +127,12 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   CHECK(test::read_text(dir / "c.csv").rfind("step,seconds,heading_error_local,heading_error_exact\n", 0) == 0);
   test::write_text(dir / "tasks.csv", "t,heading\n0,0.5\n2,-1\n");
   CHECK(test::run_bake("evaluate " + p + " --seeds 1 --steps 90 --tasks " + (dir / "tasks.csv").string(), dir).status == 0);
+  auto cleaned = test::run_bake("evaluate " + p + " --seeds 1 --steps 60 --cleanup --export " +
+                                    (dir / "rollout.glb").string(), dir);
+  INFO(cleaned.err);
+  REQUIRE(cleaned.status == 0);
+  CHECK(cleaned.out.find("cleaned (cm/frame)") != std::string::npos);
+  CHECK(test::read_text(dir / "rollout.glb").rfind("glTF", 0) == 0);
 
   // Errors: one line, exit 1, no output.
   const std::string h = (dir / "h.anpk").string(), out = (dir / "none.anpk").string();
@@ -143,9 +149,56 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   auto bad_tasks = test::run_bake("evaluate " + p + " --tasks " + (dir / "bad.csv").string(), dir);
   CHECK(bad_tasks.status == 1);
   CHECK(bad_tasks.err.find("bad.csv:2: expected 't,heading'") != std::string::npos);
+  fs::create_directories(dir / "a_folder.glb");  // an --export path that cannot be written
+  auto bad_export = test::run_bake("evaluate " + p + " --seeds 1 --steps 30 --export " +
+                                       (dir / "a_folder.glb").string(), dir);
+  CHECK(bad_export.status == 1);
+  CHECK(bad_export.err.rfind("anima-bake evaluate: ", 0) == 0);
+  CHECK(std::count(bad_export.err.begin(), bad_export.err.end(), '\n') == 1);
+  CHECK(fs::is_directory(dir / "a_folder.glb"));
   auto no_policy = test::run_bake("evaluate " + m, dir);
   CHECK(no_policy.status == 1);
   CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
+}
+
+TEST_CASE("evaluate with cleanup: the controller's planted toes slide less in the same rollouts") {
+  const fs::path dir = test::scratch_dir("policy_eval_cleanup");
+  const latent::LatentModel model = small_model(dir);
+  bp::PolicyBakeOptions po;
+  po.refine_steps = 0;
+  po.threads = 2;
+  auto baked = bp::bake_policy(model, "m", po);
+  REQUIRE(baked.ok());
+  auto policy = control::Policy::create(model, baked->desc, "p");
+  REQUIRE(policy.ok());
+  auto bytes = read_file_bytes((dir / "m.anpk").string()).value();
+  auto pack = Pack::open(bytes).value();
+  auto skeleton = read_skeleton(pack, model.desc().skeleton);
+  REQUIRE(skeleton.ok());
+  bp::EvalOptions o;
+  o.steps = 240;
+  o.seeds = 2;
+  auto plain = bp::evaluate_policy(*policy, *skeleton, o);
+  REQUIRE(plain.ok());
+  o.cleanup = true;
+  o.record = true;
+  auto cleaned = bp::evaluate_policy(*policy, *skeleton, o);
+  REQUIRE(cleaned.ok());
+  // The cleanup is applied after the controller: the rollouts themselves are the same.
+  CHECK(cleaned->reward_mean == plain->reward_mean);
+  CHECK(cleaned->skate_cm_mean == plain->skate_cm_mean);
+  CHECK(plain->skate_cm_cleaned_mean == 0.0);
+  long long contacts = 0;
+  for (const auto& r : cleaned->rollouts) contacts += r.contact_frames_cleaned;
+  CHECK(contacts > 100);
+  MESSAGE("toe slide per contact frame: ", cleaned->skate_cm_mean, " cm raw, ",
+          cleaned->skate_cm_cleaned_mean, " cm cleaned");
+  CHECK(cleaned->skate_cm_mean > 0.15);  // the raw rollout does slide (0.34 cm when written)
+  CHECK(cleaned->skate_cm_cleaned_mean < 0.3 * cleaned->skate_cm_mean);
+  // The first seed's shown (cleaned) poses as a clip with its root track.
+  CHECK(cleaned->rollout.frame_count() == o.steps);
+  CHECK(cleaned->rollout.has_root_motion());
+  CHECK(plain->rollout.frame_count() == 0);
 }
 
 TEST_CASE("policy step: the manifest accepts exactly the keys of anima-bake policy --set") {
