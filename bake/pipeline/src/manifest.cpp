@@ -556,15 +556,8 @@ void add_option_args(const Entry& e, Draft& d, std::span<const std::string_view>
   }
 }
 
-// models[]: {"kind": "embed", "character": C | "clip_set": S, "clips": [...], "preset": P,
-//            "options": {"latent_dim": 4, "mirror": false, "iterations": 300, ...}}
-//   -> anima-bake embed C.anpk -o OUT --name NAME --quiet [--clips a,b,...] [--preset P]
-//      [--set key=value]...
-// The option keys are those of `anima-bake embed --options` (kEmbedOptionKeys; a test keeps the
-// two lists equal). Keys and value types are checked here; each value's range is checked by
-// anima-bake embed before it reads anything (a bad one fails the step with a one-line message).
-void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
-  d.kind_label = "embed";
+// An entry's source: exactly one of "character" or "clip_set", whose pack becomes the step's input.
+std::string source_pack(const Entry& e, Draft& d, const Context& ctx) {
   const bool from_character = e.has("character");
   if (from_character == e.has("clip_set")) {
     e.error(from_character ? "clip_set" : "character",
@@ -577,6 +570,19 @@ void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
   d.inputs.push_back(pack);
   d.refs.emplace_back(e.field(field), source);
   d.ref_sections.emplace_back(from_character ? "characters" : "clip_sets");
+  return pack;
+}
+
+// models[]: {"kind": "embed", "character": C | "clip_set": S, "clips": [...], "preset": P,
+//            "options": {"latent_dim": 4, "mirror": false, "iterations": 300, ...}}
+//   -> anima-bake embed C.anpk -o OUT --name NAME --quiet [--clips a,b,...] [--preset P]
+//      [--set key=value]...
+// The option keys are those of `anima-bake embed --options` (kEmbedOptionKeys; a test keeps the
+// two lists equal). Keys and value types are checked here; each value's range is checked by
+// anima-bake embed before it reads anything (a bad one fails the step with a one-line message).
+void expand_embed(const Entry& e, Draft& d, const Context& ctx) {
+  d.kind_label = "embed";
+  const std::string pack = source_pack(e, d, ctx);
   d.args = {"embed", pack, "-o", ctx.output_for(d.name), "--name", d.name, "--quiet"};
   const std::vector<std::string> clips = e.strings("clips", true);
   if (!clips.empty()) {
@@ -619,18 +625,7 @@ void expand_policy(const Entry& e, Draft& d, const Context& ctx) {
 // (underscores for dashes); their ranges are checked by the command before it reads anything.
 void expand_cleanup(const Entry& e, Draft& d, const Context& ctx) {
   d.kind_label = "cleanup";
-  const bool from_character = e.has("character");
-  if (from_character == e.has("clip_set")) {
-    e.error(from_character ? "clip_set" : "character",
-            from_character ? "give either character or clip_set, not both"
-                           : "missing (expected the name of a character or a clip set)");
-  }
-  const std::string field = from_character ? "character" : "clip_set";
-  const std::string source = e.name(field, true);
-  const std::string pack = ctx.output_for(source);
-  d.inputs.push_back(pack);
-  d.refs.emplace_back(e.field(field), source);
-  d.ref_sections.emplace_back(from_character ? "characters" : "clip_sets");
+  const std::string pack = source_pack(e, d, ctx);
   d.args = {"cleanup", pack, "-o", ctx.output_for(d.name), "--quiet"};
   for (const std::string& clip : e.strings("clips", true)) d.args.insert(d.args.end(), {"--clip", clip});
   if (!e.has("options")) return;
