@@ -90,6 +90,10 @@ class Planner {
   template <class Filter>
   std::vector<Cand> candidates(const PlanState& st, int limb, uint8_t types, Filter f) const;
   void attach(std::vector<PlanState>& seg, PlanState& st, int limb, const Cand& c);
+  // The stall transitions between walking and swinging: the first of limbs a, b with a candidate
+  // of `types` grasps it and becomes the root, limbs ra, rb let go, the figure enters `mode`.
+  bool stall_switch(std::vector<PlanState>& seg, const PlanState& st, int a, int b, uint8_t types,
+                    int ra, int rb, Mode mode);
   void detach(PlanState& st, int limb, Mode m) const;
   void get_comfy(std::vector<PlanState>& seg, PlanState& st, uint8_t set);
   void discomf_descent(std::vector<PlanState>& seg, PlanState& st, uint8_t set, float& d);
@@ -452,6 +456,22 @@ void Planner::attach(std::vector<PlanState>& seg, PlanState& st, int limb, const
   seg.push_back(st);
 }
 
+bool Planner::stall_switch(std::vector<PlanState>& seg, const PlanState& st, int a, int b,
+                           uint8_t types, int ra, int rb, Mode mode) {
+  for (int limb : {a, b}) {
+    auto cands = candidates(st, limb, types, [&](int) { return true; });
+    if (cands.empty()) continue;
+    PlanState t = st;
+    attach(seg, t, limb, cands.front());
+    t.grasp[size_t(ra)] = t.grasp[size_t(rb)] = -1;
+    t.root = int8_t(limb);
+    t.mode = mode;
+    seg.push_back(t);
+    return true;
+  }
+  return false;
+}
+
 void Planner::detach(PlanState& st, int limb, Mode m) const {
   st.grasp[size_t(limb)] = -1;
   st.mode = m;
@@ -599,20 +619,7 @@ bool Planner::walking_edges(std::vector<PlanState>& seg, PlanState st) {
     return false;
   }
   // walking -> swinging: no progress for a long while and a pendent point within a hand's reach.
-  if (stalled()) {
-    for (int h : {kHandA, kHandB}) {
-      auto cands = candidates(st, h, kPend, [&](int) { return true; });
-      if (cands.empty()) continue;
-      PlanState t = st;
-      attach(seg, t, h, cands.front());
-      t.grasp[kFootA] = t.grasp[kFootB] = -1;
-      t.root = int8_t(h);
-      t.mode = Mode::kSwinging;
-      seg.push_back(t);
-      return true;
-    }
-  }
-  return false;
+  return stalled() && stall_switch(seg, st, kHandA, kHandB, kPend, kFootA, kFootB, Mode::kSwinging);
 }
 
 // Climbing: climbing -> walking, self-loop, climbing -> swinging. One hand and one foot grasp.
@@ -741,25 +748,12 @@ bool Planner::swinging_edges(std::vector<PlanState>& seg, PlanState st) {
         get_comfy(seg, t, mode_heuristics(Mode::kClimbing));
         detach(t, gh, Mode::kClimbing);
         seg.push_back(t);
-          return true;
+        return true;
       }
     }
   }
   // swinging -> walking: no progress for a long while, a load point under a free foot.
-  if (stalled()) {
-    for (int f : {kFootA, kFootB}) {
-      auto fc = candidates(st, f, kLoadM, [&](int) { return true; });
-      if (fc.empty()) continue;
-      PlanState t = st;
-      attach(seg, t, f, fc.front());
-      t.grasp[kHandA] = t.grasp[kHandB] = -1;
-      t.root = int8_t(f);
-      t.mode = Mode::kWalking;
-      seg.push_back(t);
-      return true;
-    }
-  }
-  return false;
+  return stalled() && stall_switch(seg, st, kFootA, kFootB, kLoadM, kHandA, kHandB, Mode::kWalking);
 }
 
 // Crawling: crawling -> walking, self-loop. Three limbs grasp at all times.
