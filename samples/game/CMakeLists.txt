@@ -69,5 +69,6 @@ target_link_libraries(anima-game PRIVATE anima_runtime anima_imgui_backends PkgC
                                          Vulkan::Vulkan glfw X11::X11 X11::Xext)
 # The climbing-gym mode reads planner scenarios (bake/planner) from the source tree's content.
 target_link_libraries(anima-game PRIVATE anima_bake_planner)
+target_link_libraries(anima-game PRIVATE anima_bake_matching)  # free roam: MTCH built at load
 target_compile_definitions(anima-game PRIVATE ANIMA_PLANNER_CONTENT="${CMAKE_SOURCE_DIR}/content/planner")
 anima_warnings(anima-game)

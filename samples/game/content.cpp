@@ -7,6 +7,8 @@
 #include "anima/core/pack.h"
 #include "anima/core/pose.h"
 #include "anima/core/sections.h"
+#include "anima/bake/matching/database.h"
+#include "anima/matching/motion_matching.h"
 #include "anima/registry/registry.h"
 #include "builtin_rig.h"
 #include "geometry.h"
@@ -61,6 +63,11 @@ anima::Result<void> load_pack(const std::string& path, Content& content) {
   // Every section kind the runtime knows is validated once, here.
   auto pack = anima::Pack::open(*bytes, &anima::default_section_registry());
   if (!pack) return anima::make_error(path + ": " + pack.error().message);
+  for (const anima::PackSection* m : pack->find_all(anima::matching::kSectionMatchDatabase)) {
+    auto db = anima::matching::read_match_database(*m);
+    if (!db) return anima::make_error(path + ": " + db.error().message);
+    content.match_databases.emplace_back(path + ": MTCH '" + m->name + "'", std::move(db).value());
+  }
   const auto skeletons = pack->find_all(anima::kSectionSkeleton);
   if (skeletons.empty())
     return anima::make_error(path + ": no SKEL section (not a character pack)");
@@ -110,7 +117,90 @@ anima::Result<void> load_pack(const std::string& path, Content& content) {
   return {};
 }
 
-anima::Result<void> finish_content(Content& content) {
+namespace {
+
+// The heading policies of a model pack that fit `a`'s character, bound to their models.
+anima::Result<void> add_controllers(const std::string& path, const anima::Pack& pack,
+                                    CharacterAsset& a, bool& used) {
+  for (const anima::PackSection* s : pack.find_all(anima::control::kSectionPolicy)) {
+    auto desc = anima::control::decode_policy(*s);
+    if (!desc) return anima::make_error(path + ": " + desc.error().message);
+    if (desc->task != anima::control::TaskKind::kHeading) continue;
+    auto model = anima::latent::read_latent_model(pack, desc->model);
+    if (!model) return anima::make_error(path + ": " + model.error().message);
+    if (model->desc().skeleton != a.model->name() ||
+        model->joint_count() != a.model->skeleton().joint_count()) {
+      continue;
+    }
+    CharacterAsset::Controller c;
+    c.name = s->name;
+    c.source = path;
+    c.model = std::make_unique<anima::latent::LatentModel>(std::move(model).value());
+    const uint64_t fingerprint = desc->model_fingerprint;
+    auto policy = anima::control::Policy::create(*c.model, std::move(desc).value(), s->name);
+    if (!policy) return anima::make_error(path + ": " + policy.error().message);
+    c.policy = std::make_unique<anima::control::Policy>(std::move(policy).value());
+    for (size_t i = 0; i < a.latents.size(); ++i) {
+      if (a.latents[i]->fingerprint() == fingerprint) c.view = int(i);
+    }
+    a.controllers.push_back(std::move(c));
+    used = true;
+  }
+  return {};
+}
+
+// The clips `anima-bake match-db` indexes by default: those bound to idle, walk* and run*.
+std::vector<anima::Clip> matching_clips(const anima::CharacterModel& m) {
+  std::vector<anima::Clip> out;
+  for (int r = 0; r < int(anima::ClipRole::kCount); ++r) {
+    const std::string_view role = anima::role_name(anima::ClipRole(r));
+    const int c = m.clip_for(anima::ClipRole(r));
+    if (c >= 0 && (role == "idle" || role.starts_with("walk") || role.starts_with("run"))) {
+      out.push_back(m.clips()[size_t(c)]);
+    }
+  }
+  return out;
+}
+
+void attach_matching(Content& content, CharacterAsset& a, std::vector<std::string>* notes) {
+  const std::string who = a.model->name() + " (" + a.source + ")";
+  for (auto& [source, db] : content.match_databases) {
+    if (db.desc().skeleton != a.model->name() || !anima::matching::bind_database(*a.model, db)) {
+      continue;
+    }
+    a.matching = std::make_unique<anima::matching::MatchDatabase>(db);
+    a.matching_source = source;
+    return;
+  }
+  const std::vector<anima::Clip> clips = matching_clips(*a.model);
+  std::string why;
+  if (clips.empty()) {
+    why = "no idle, walk or run roles";
+  } else if (std::any_of(clips.begin(), clips.end(),
+                         [](const anima::Clip& c) { return !c.has_root_motion(); })) {
+    why = "a locomotion clip has no root motion (run anima-bake match-db, which extracts it)";
+  } else {
+    auto desc = anima::bake::matching::build_match_database(a.model->skeleton(), a.model->name(),
+                                                            a.model->name(), clips);
+    if (!desc) {
+      why = desc.error().message;
+    } else if (auto db = anima::matching::MatchDatabase::create(std::move(desc).value()); !db) {
+      why = db.error().message;
+    } else if (auto bound = anima::matching::bind_database(*a.model, *db); !bound) {
+      why = bound.error().message;
+    } else {
+      a.matching_source = "built at load from " + std::to_string(clips.size()) + " clips (" +
+                          std::to_string(db->entry_count()) + " entries)";
+      a.matching = std::make_unique<anima::matching::MatchDatabase>(std::move(db).value());
+      return;
+    }
+  }
+  if (notes) notes->push_back(who + ": no motion-matching database: " + why);
+}
+
+}  // namespace
+
+anima::Result<void> finish_content(Content& content, std::vector<std::string>* notes) {
   for (auto& [path, bytes] : content.latent_packs) {
     auto pack = anima::Pack::open(bytes);
     if (!pack) return anima::make_error(path + ": " + pack.error().message);
@@ -120,7 +210,14 @@ anima::Result<void> finish_content(Content& content) {
       auto views = LatentView::open_all(*pack, *a.model, error);
       if (!error.empty()) return anima::make_error(path + ": " + error);
       used = used || !views.empty();
-      for (auto& v : views) a.latents.push_back(std::move(v));
+      // A policy pack repeats its model's LATM section: one view per model.
+      for (auto& v : views) {
+        const bool known = std::any_of(a.latents.begin(), a.latents.end(), [&](const auto& o) {
+          return o->fingerprint() == v->fingerprint();
+        });
+        if (!known) a.latents.push_back(std::move(v));
+      }
+      if (auto r = add_controllers(path, *pack, a, used); !r) return r;
     }
     if (!used) {
       return anima::make_error(path +
@@ -129,7 +226,34 @@ anima::Result<void> finish_content(Content& content) {
     }
   }
   content.latent_packs.clear();
+  for (CharacterAsset& a : content.characters) {
+    if (a.source == "builtin") continue;
+    attach_matching(content, a, notes);
+    if (notes && a.model->clip_for(anima::ClipRole::kWalk) >= 0 && !a.locomotion().walk) {
+      notes->push_back(a.model->name() + " (" + a.source +
+                       "): no walk policy in the packs (anima-bake policy, or the default "
+                       "content's walk_policy.anpk): the latent controller is unavailable");
+    }
+  }
+  content.match_databases.clear();
   return {};
+}
+
+LocomotionAssets CharacterAsset::locomotion() const {
+  LocomotionAssets l;
+  const anima::control::Policy* first = nullptr;
+  for (const Controller& c : controllers) {
+    const std::string_view n = c.name;
+    if (n.starts_with("run")) {
+      if (!l.run) l.run = c.policy.get();
+    } else {
+      if (!first) first = c.policy.get();
+      if (!l.walk && n.starts_with("walk")) l.walk = c.policy.get();
+    }
+  }
+  if (!l.walk) l.walk = first;
+  l.matching = matching.get();
+  return l;
 }
 
 anima::Result<void> add_builtin(Content& content) {

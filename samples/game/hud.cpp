@@ -158,10 +158,13 @@ void Hud::latent_panel(World& world) {
   // The clip on show (the hero's current clip and time, or the viewer's).
   const std::string_view clip = subject.clip;  // the model's clip name: no copy per frame
   const float time = subject.time;
-  // The model trained on it, else the one shown last.
+  // A latent controller's model, else the model trained on the clip, else the one shown last.
   glm::vec2 cur;
   bool found = false;
-  for (size_t i = 0; i < a.latents.size() && !clip.empty(); ++i) {
+  const bool controller =
+      subject.latent_model >= 0 && subject.latent_model < int(a.latents.size());
+  if (controller) a.latent_shown = subject.latent_model;
+  for (size_t i = 0; i < a.latents.size() && !clip.empty() && !controller; ++i) {
     if (a.latents[i]->locate(clip, time, cur)) {
       a.latent_shown = int(i);
       found = true;
@@ -175,7 +178,8 @@ void Hud::latent_panel(World& world) {
   if (subject.place == LatentSubject::kBelowStatus) {
     ImGui::SetNextWindowPos(ImVec2(10, hud_bottom_ + 10), ImGuiCond_Always);
   } else {
-    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 10), ImGuiCond_Always,
+    // Above the key line, which may be wider than the space left of the panel.
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 10, io.DisplaySize.y - 46), ImGuiCond_Always,
                             ImVec2(1, 1));
   }
   ImGui::SetNextWindowBgAlpha(0.0f);
@@ -187,8 +191,9 @@ void Hud::latent_panel(World& world) {
   panel_background(true);
   ImGui::TextDisabled("%s", lv.description().c_str());
   if (a.latents.size() > 1) {
-    ImGui::TextDisabled("model %d of %zu (the one trained on the clip on show)", a.latent_shown + 1,
-                        a.latents.size());
+    ImGui::TextDisabled(controller ? "model %d of %zu (the running controller's)"
+                                   : "model %d of %zu (the one trained on the clip on show)",
+                        a.latent_shown + 1, a.latents.size());
   }
   const glm::vec2 lo = lv.lo(), hi = lv.hi();
   const float size = 220.0f;
@@ -215,6 +220,28 @@ void Hud::latent_panel(World& world) {
   }
   // The marker: the training frame of the clip on show.
   if (found) dl->AddCircle(to_screen(cur), 6.0f, IM_COL32(255, 255, 255, 255), 12, 2.0f);
+  // A controller's state: its trail, the candidates of its last step (the chosen one ringed),
+  // and the state as a yellow disc.
+  latent_info_.state = controller;
+  latent_info_.candidates = 0;
+  if (controller) {
+    dl->PushClipRect(o, ImVec2(o.x + size, o.y + size), true);
+    for (size_t i = 1; i < subject.trail.size(); ++i) {
+      dl->AddLine(to_screen(subject.trail[i - 1]), to_screen(subject.trail[i]),
+                  IM_COL32(255, 140, 0, 255), 1.5f);
+    }
+    for (size_t i = 0; i < subject.candidates.size(); ++i) {
+      const ImVec2 p = to_screen(subject.candidates[i]);
+      dl->AddRectFilled(ImVec2(p.x - 2.0f, p.y - 2.0f), ImVec2(p.x + 2.0f, p.y + 2.0f),
+                        IM_COL32(0, 255, 255, 255));
+      if (int(i) == subject.chosen) dl->AddCircle(p, 4.5f, IM_COL32(0, 255, 255, 255), 10, 1.5f);
+    }
+    latent_info_.candidates = int(subject.candidates.size());
+    const ImVec2 p = to_screen(subject.state);
+    dl->AddCircleFilled(p, 5.0f, IM_COL32(255, 255, 0, 255), 12);
+    latent_info_.state_x = p.x, latent_info_.state_y = p.y;
+    dl->PopClipRect();
+  }
   latent_info_.drawn = true;
   latent_info_.description = lv.description();
   latent_info_.models = int(a.latents.size());
@@ -225,7 +252,10 @@ void Hud::latent_panel(World& world) {
   latent_info_.cells_done = lv.cells_done();
   latent_info_.cells_total = LatentView::kGrid * LatentView::kGrid;
   ImGui::Dummy(ImVec2(size, size));
-  if (!found) {
+  if (controller) {
+    ImGui::TextDisabled("yellow: controller state, orange: its trail, cyan: %zu candidates",
+                        subject.candidates.size());
+  } else if (!found) {
     ImGui::TextDisabled("'%.*s' is in no latent model's training set", int(clip.size()),
                         clip.data());
   }

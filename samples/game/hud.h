@@ -40,6 +40,9 @@ struct LatentPanelInfo {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the embedding plot
   bool marker = false;                   // the ring on the frame on show
   float marker_x = 0, marker_y = 0;
+  bool state = false;                    // a latent controller's state marker
+  float state_x = 0, state_y = 0;
+  int candidates = 0;                    // its last step's candidates drawn
   int cells_done = 0, cells_total = 0;  // variance image cells computed so far
 };
 

@@ -10,7 +10,8 @@ namespace {
 
 constexpr const char* kKeyNames[] = {"w",      "a",     "s", "d", "up",    "down",   "left",
                                      "right",  "shift", "j", "k", "space", "tab",    "f1",
-                                     "escape", "q",     "e", "z", "x",     "pageup", "pagedown"};
+                                     "escape", "q",     "e", "z", "x",     "pageup", "pagedown",
+                                     "m",      "n",     "i"};
 constexpr const char* kButtonNames[] = {"a",    "b",     "x",  "y",    "lb",   "rb",
                                         "back", "start", "up", "down", "left", "right"};
 static_assert(std::size(kKeyNames) == size_t(Key::kCount));

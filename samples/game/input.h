@@ -4,7 +4,7 @@
 //
 // Input script: a text file, one event per line, '#' starts a comment:
 //   TIME key NAME down|up|tap        NAME: w a s d up down left right shift j k space tab f1
-//                                          escape q e z x pageup pagedown
+//                                          escape q e z x pageup pagedown m n i
 //   TIME button NAME down|up|tap     NAME: a b x y lb rb back start up down left right
 //   TIME stick left|right X Y        axes in [-1, 1], +Y pushes forward (away from the player)
 //   TIME trigger left|right VALUE    in [0, 1]
@@ -48,6 +48,9 @@ enum class Key : uint8_t {
   kX,
   kPageUp,
   kPageDown,
+  kM,
+  kN,
+  kI,
   kCount
 };
 enum class Button : uint8_t {

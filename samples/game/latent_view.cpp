@@ -1,5 +1,7 @@
 #include "latent_view.h"
 
+#include "anima/control/policy.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +27,7 @@ std::vector<std::unique_ptr<LatentView>> LatentView::open_all(const anima::Pack&
     v->name_ = s->name;
     v->model_ = std::move(m).value();
     v->ws_ = anima::latent::LatentWorkspace(v->model_);
+    v->fingerprint_ = anima::control::latent_model_fingerprint(v->model_);
     const int n = v->model_.frame_count();
     const int q = v->model_.latent_dim();
     v->points_.resize(size_t(n));

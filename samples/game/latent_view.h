@@ -10,6 +10,7 @@
 // inversion costs O(N²) per iteration and is left to tools).
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <memory>
 #include <string>
@@ -34,6 +35,9 @@ class LatentView {
                                                            std::string& error);
 
   const std::string& name() const { return name_; }  // the LATM section's name
+  // anima::control::latent_model_fingerprint of the model: the identity policies are bound to,
+  // so a policy pack's copy of a model loaded twice shows once.
+  uint64_t fingerprint() const { return fingerprint_; }
   // One line: name, skeleton, frames, latent dimension, clips (made once at load).
   const std::string& description() const { return description_; }
   const std::vector<glm::vec2>& points() const { return points_; }
@@ -55,6 +59,7 @@ class LatentView {
  private:
   std::string name_;
   std::string description_;
+  uint64_t fingerprint_ = 0;
   anima::latent::LatentModel model_;
   anima::latent::LatentWorkspace ws_;
   std::vector<glm::vec2> points_;

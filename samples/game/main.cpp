@@ -47,7 +47,8 @@ std::string default_packs_dir() {
   return (exe.parent_path().parent_path() / "packs").string();
 }
 
-anima::Result<void> load_content(const game::Options& o, game::Content& content) {
+anima::Result<void> load_content(const game::Options& o, game::Content& content,
+                                 std::vector<std::string>& notes) {
   if (o.builtin) {
     if (auto r = game::add_builtin(content); !r) return r;
   }
@@ -65,7 +66,7 @@ anima::Result<void> load_content(const game::Options& o, game::Content& content)
     if (auto r = game::load_pack(p, content); !r) return r;
   }
   if (content.characters.empty()) return anima::make_error("no characters loaded");
-  return game::finish_content(content);
+  return game::finish_content(content, &notes);
 }
 
 struct Benchmark {
@@ -119,10 +120,20 @@ int main(int argc, char** argv) {
 
   // Content and scripts first: a bad pack must fail the same way with or without a GPU.
   game::Content content;
-  if (auto r = load_content(o, content); !r) return fail(r.error().message);
+  std::vector<std::string> notes;  // locomotion methods that are unavailable, and why
+  if (auto r = load_content(o, content, notes); !r) return fail(r.error().message);
   for (const game::CharacterAsset& a : content.characters) {
     for (const auto& v : a.latents) std::printf("latent model %s\n", v->description().c_str());
+    for (const auto& c : a.controllers) {
+      std::printf("latent controller '%s' for %s: %d samples (%s)\n", c.name.c_str(),
+                  a.model->name().c_str(), c.policy->sample_count(), c.source.c_str());
+    }
+    if (a.matching) {
+      std::printf("motion matching for %s: %s\n", a.model->name().c_str(),
+                  a.matching_source.c_str());
+    }
   }
+  for (const std::string& n : notes) std::printf("anima-game: %s\n", n.c_str());
   std::optional<game::InputScript> script;
   if (!o.input.empty()) {
     auto s = game::InputScript::load(o.input);
@@ -173,6 +184,9 @@ int main(int argc, char** argv) {
   go.seed = o.seed;
   go.hero_ai = o.hero_ai || (o.benchmark > 0.0 && o.input.empty());
   go.mode = o.mode;
+  if (!o.locomotion.empty()) game::parse_locomotion(o.locomotion, go.hero_locomotion);
+  go.crowd_locomotion = go.hero_locomotion;
+  if (!o.crowd_locomotion.empty()) game::parse_locomotion(o.crowd_locomotion, go.crowd_locomotion);
   int status = 0;
   {
     game::RendererConfig rc;
@@ -349,7 +363,12 @@ int main(int argc, char** argv) {
         << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << st.yaw
         << "\nhero_root_px=" << px.x << "\nhero_root_py=" << px.y << "\nhero_top_px=" << top.x
         << "\nhero_top_py=" << top.y << "\nhero_state=" << st.state << "\nhero_clip=" << st.clip_name
-        << "\ncharacters=" << g.agents().size() << "\n";
+        << "\ncharacters=" << g.agents().size() << "\nhero_method=" << st.method
+        << "\nhero_locomotion=" << game::locomotion_name(g.locomotion(0))
+        << "\ncrowd_locomotion=" << game::locomotion_name(g.locomotion(1))
+        << "\nhero_running=" << (h.locomotion ? h.locomotion->active().name() : st.method)
+        << "\nhero_switches=" << (h.locomotion ? h.locomotion->switches() : 0)
+        << "\ninertialize=" << (g.inertialize() ? 1 : 0) << "\n";
       int hits = 0;
       for (const auto& p : g.props()) hits += p.hits;
       const auto& ha = content.characters[size_t(h.asset)];
@@ -367,7 +386,9 @@ int main(int argc, char** argv) {
           << "\nlatent_plot=" << li.x0 << ',' << li.y0 << ',' << li.x1 << ',' << li.y1
           << "\nlatent_cells=" << li.cells_done << '/' << li.cells_total << "\nlatent_marker=";
         if (li.marker) f << li.marker_x << ',' << li.marker_y;
-        f << "\n";
+        f << "\nlatent_state=";
+        if (li.state) f << li.state_x << ',' << li.state_y;
+        f << "\nlatent_candidates=" << li.candidates << "\n";
       } else {
         f << "latent=none\n";
       }

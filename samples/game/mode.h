@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -43,6 +44,15 @@ struct LatentSubject {
   std::string_view clip;  // the model's clip name (no copy per frame); empty: none
   float time = 0.0f;      // seconds into it
   enum Place : uint8_t { kBottomRight, kBelowStatus } place = kBottomRight;
+  // A latent controller's state instead of the clip on show: model `latent_model` of the
+  // character (its latents[] index; -1: none), the state's first two latent coordinates, the
+  // candidates of its last step (the mode's storage) and the chosen one, and a trail of recent
+  // states, oldest first.
+  int latent_model = -1;
+  glm::vec2 state{0.0f};
+  std::span<const glm::vec2> candidates;
+  int chosen = -1;
+  std::span<const glm::vec2> trail;
 };
 
 class GameMode {

@@ -38,6 +38,10 @@ const char* usage_text() {
          "  --viewer               start in the pack viewer (--mode viewer)\n"
          "  --no-hud               start with the HUD hidden (F1 toggles)\n"
          "  --hero-ai              the hero wanders by itself\n"
+         "  --locomotion M         the hero's locomotion method in free roam: latent (the\n"
+         "                         latent controllers, default when a walk policy is loaded),\n"
+         "                         matching (motion matching) or clips (clip selection)\n"
+         "  --crowd-locomotion M   the same for the crowd (default: as the hero)\n"
          "  --validate             enable VK_LAYER_KHRONOS_validation; errors fail the run\n"
          "  --gpu NAME             pick the Vulkan device whose name contains NAME\n"
          "  --no-vsync             present without waiting for vertical blank\n"
@@ -115,6 +119,12 @@ anima::Result<Options> parse_options(int argc, char** argv) {
       o.hud = false;
     } else if (a == "--hero-ai") {
       o.hero_ai = true;
+    } else if (a == "--locomotion" || a == "--crowd-locomotion") {
+      std::string& out = a == "--locomotion" ? o.locomotion : o.crowd_locomotion;
+      r = value(out);
+      if (r && out != "latent" && out != "matching" && out != "clips") {
+        r = anima::make_error(a + " takes latent, matching or clips, not '" + out + "'");
+      }
     } else if (a == "--validate") {
       o.validate = true;
     } else if (a == "--gpu") {

@@ -33,6 +33,7 @@ struct Options {
   std::string present = "auto";  // auto | swapchain | shm (windowed runs)
   double dt = 1.0 / 60.0;        // fixed step of headless runs
   bool hero_ai = false;
+  std::string locomotion, crowd_locomotion;  // latent | matching | clips; empty: the default
   std::string gamepad_db;
   bool help = false;
 };

@@ -132,7 +132,10 @@ void Window::poll(InputState& s, bool hud_mouse, bool hud_keyboard) {
                 {Key::kZ, GLFW_KEY_Z, -1},
                 {Key::kX, GLFW_KEY_X, -1},
                 {Key::kPageUp, GLFW_KEY_PAGE_UP, -1},
-                {Key::kPageDown, GLFW_KEY_PAGE_DOWN, -1}};
+                {Key::kPageDown, GLFW_KEY_PAGE_DOWN, -1},
+                {Key::kM, GLFW_KEY_M, -1},
+                {Key::kN, GLFW_KEY_N, -1},
+                {Key::kI, GLFW_KEY_I, -1}};
     for (const auto& m : kMap) {
       const bool down = glfwGetKey(window_, m.a) == GLFW_PRESS ||
                         (m.b >= 0 && glfwGetKey(window_, m.b) == GLFW_PRESS);

@@ -50,9 +50,27 @@ World::World(Content& content, const GameOptions& options)
   }
   skin_scratch_.resize(max_joints);
 
-  const anima::CharacterModel& model = *content_.characters[size_t(hero_asset)].model;
+  const CharacterAsset& asset = content_.characters[size_t(hero_asset)];
+  const anima::CharacterModel& model = *asset.model;
+  const LocomotionAssets loco = asset.locomotion();
+  auto pick = [&](Locomotion wanted) {
+    return loco.available(wanted)            ? wanted
+           : loco.available(Locomotion::kLatent) ? Locomotion::kLatent
+                                                 : Locomotion::kClips;
+  };
+  locomotion_[0] = pick(options.hero_locomotion);
+  locomotion_[1] = pick(options.crowd_locomotion);
+  // Every agent's method: made once here (a policy or database for another skeleton was refused
+  // at load, so creation does not fail; if it did, the agent keeps clip selection).
+  auto make_agent = [&](Locomotion l) {
+    auto m = SwitchedLocomotion::create(model, loco, l);
+    SwitchedLocomotion* raw = m ? m->get() : nullptr;
+    Agent a{m ? anima::Character(model, std::move(m).value()) : anima::Character(model)};
+    a.locomotion = raw;
+    return a;
+  };
   agents_.reserve(size_t(options.crowd) + 1);
-  Agent hero{anima::Character(model)};
+  Agent hero = make_agent(locomotion_[0]);
   hero.asset = hero_asset;
   hero.hero = true;
   hero.tint = content_.characters[size_t(hero_asset)].has_vertex_colors
@@ -64,7 +82,7 @@ World::World(Content& content, const GameOptions& options)
   uint32_t rng = options.seed * 747796405u + 2891336453u;
   if (rng == 0) rng = 1;
   for (int i = 0; i < options.crowd; ++i) {
-    Agent a{anima::Character(model)};
+    Agent a = make_agent(locomotion_[1]);
     a.asset = hero_asset;
     a.rng = next_random(rng) | 1u;
     // Spawn on rings around the training area, facing random directions (goals are drawn before
@@ -155,9 +173,31 @@ glm::vec2 World::random_goal(uint32_t& rng) const {
   return {0.0f, -8.0f};
 }
 
+bool World::locomotion_available(Locomotion l) const {
+  return content_.characters[size_t(agents_[0].asset)].locomotion().available(l);
+}
+
+bool World::set_locomotion(int group, Locomotion l) {
+  if (!locomotion_available(l)) return false;
+  locomotion_[group & 1] = l;
+  for (Agent& a : agents_) {
+    if (a.locomotion && a.hero == (group == 0)) a.locomotion->select(l);
+  }
+  return true;
+}
+
+void World::set_inertialize(bool on) {
+  inertialize_ = on;
+  for (Agent& a : agents_) {
+    if (a.locomotion) a.locomotion->set_inertialize(on);
+  }
+}
+
 void World::step_agents(float dt) {
   const auto t0 = std::chrono::steady_clock::now();
+  auto t_crowd = t0;
   for (Agent& a : agents_) {
+    if (&a == &agents_[0] + 1) t_crowd = std::chrono::steady_clock::now();
     const anima::FrameStatus st = a.character.update(dt, a.steering);
     if (!st && !update_error_reported_) {  // the character keeps its last good pose
       std::fprintf(stderr, "anima-game: character update failed in %s (%s): %s\n", st.stage,
@@ -165,8 +205,10 @@ void World::step_agents(float dt) {
       update_error_reported_ = true;
     }
   }
-  runtime_ms_ +=
-      std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const auto t1 = std::chrono::steady_clock::now();
+  runtime_ms_ += std::chrono::duration<float, std::milli>(t1 - t0).count();
+  crowd_ms_ = agents_.size() > 1 ? std::chrono::duration<float, std::milli>(t1 - t_crowd).count()
+                                 : 0.0f;
 }
 
 AgentStatus World::status(const Agent& a) const {

@@ -23,6 +23,7 @@
 #include "anima/character/character.h"
 #include "content.h"
 #include "input.h"
+#include "locomotion.h"
 #include "mode.h"
 #include "renderer.h"
 
@@ -34,6 +35,10 @@ struct GameOptions {
   uint32_t seed = 1;
   bool hero_ai = false;  // the hero wanders too (benchmarks without a script)
   std::string mode;      // registered mode name; empty: the first (mode_names())
+  // Locomotion of the hero and of the crowd (locomotion.h); an unavailable one falls back to the
+  // latent controller, then clip selection.
+  Locomotion hero_locomotion = Locomotion::kLatent;
+  Locomotion crowd_locomotion = Locomotion::kLatent;
 };
 
 struct OrbitCamera {
@@ -63,6 +68,8 @@ struct Prop {
 
 struct Agent {
   anima::Character character;
+  // The character's method (owned by it): latent controllers, motion matching or clip selection.
+  SwitchedLocomotion* locomotion = nullptr;
   int asset = 0;
   glm::vec3 tint{1.0f};
   bool hero = false;
@@ -177,6 +184,15 @@ class World {
   std::span<const Agent> agents() const { return agents_; }
   // The runtime update of every agent with its steering (timed into runtime_ms).
   void step_agents(float dt);
+  // The locomotion method of the hero (group 0) or the crowd (group 1): every agent of the group
+  // switches at its next update. An unavailable method is refused (false).
+  bool set_locomotion(int group, Locomotion l);
+  Locomotion locomotion(int group) const { return locomotion_[group & 1]; }
+  bool locomotion_available(Locomotion l) const;
+  void set_inertialize(bool on);
+  bool inertialize() const { return inertialize_; }
+  // Time of the last step_agents over the crowd only (ms), for the HUD and benchmarks.
+  float crowd_ms() const { return crowd_ms_; }
   AgentStatus status(const Agent& a) const;
   std::span<Prop> props() { return props_; }
   std::span<const Prop> props() const { return props_; }
@@ -202,6 +218,9 @@ class World {
   bool hud_ = true;
   float time_ = 0.0f;
   float runtime_ms_ = 0.0f;
+  float crowd_ms_ = 0.0f;
+  Locomotion locomotion_[2] = {Locomotion::kClips, Locomotion::kClips};
+  bool inertialize_ = true;
   bool update_error_reported_ = false;
   int dropped_ = 0;
   std::vector<Agent> agents_;

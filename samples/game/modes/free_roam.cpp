@@ -1,10 +1,15 @@
 // Free roam ("play"): the hero, steered by the player (or wandering with --hero-ai), among the
-// props and a wandering crowd; punches and kicks aim at the nearest strikeable prop and rock it.
+// props and a wandering crowd; punches and kicks aim at the nearest strikeable prop (the
+// StrikeTask's target) and rock it. The hero and the crowd each run one locomotion method
+// (locomotion.h: latent controllers by default, motion matching, clip selection), switched with
+// M and N or in the HUD; I toggles the inertialization of the switches. The latent view shows a
+// running controller's state, its last step's candidates and a trail.
 // Steering, the wander AI, strikes and collisions are the runtime API's callers here
 // (anima::Steering in, Character position, yaw and status out); World::step_agents updates.
 #include <imgui.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string_view>
 
@@ -15,20 +20,19 @@
 namespace game {
 namespace {
 
-float clip_speed(const anima::CharacterModel& m, anima::ClipRole role, float fallback) {
-  const int c = m.clip_for(role);
-  return c >= 0 && m.stats(c).speed > 0.1f ? m.stats(c).speed : fallback;
-}
-
 class FreeRoamMode final : public GameMode {
  public:
   const char* name() const override { return "play"; }
   const char* keys() const override {
-    return "WASD/arrows move  Shift run  J punch  K kick  Space jump  Q/E orbit  wheel zoom";
+    return "WASD/arrows move  Shift run  J punch  K kick  Space jump  M/N hero/crowd method  "
+           "I inertialize  Q/E orbit  wheel zoom";
   }
 
   void update(World& w, const InputState& in, float dt) override {
     std::span<Agent> agents = w.agents();
+    if (in.pressed(Key::kM) || in.pressed(Button::kRight)) cycle_locomotion(w, 0);
+    if (in.pressed(Key::kN) || in.pressed(Button::kLeft)) cycle_locomotion(w, 1);
+    if (in.pressed(Key::kI)) w.set_inertialize(!w.inertialize());
     if (w.options().hero_ai) {
       wander(w, agents[0], dt);
     } else {
@@ -38,6 +42,7 @@ class FreeRoamMode final : public GameMode {
     w.step_agents(dt);
     for (Agent& a : agents) update_strikes(w, a);
     resolve_collisions(w);
+    record_trail(w);
   }
 
   CameraGoal camera(World& w) override {
@@ -67,7 +72,8 @@ class FreeRoamMode final : public GameMode {
   void hud_status(World& w) override {
     const Agent& h = w.hero();
     const AgentStatus st = w.status(h);
-    ImGui::Text("method  %s", st.method);
+    locomotion_lines(w);
+    ImGui::Separator();
     ImGui::Text("state  %s", st.state);
     const std::string_view clip = st.clip >= 0 ? st.clip_name : std::string_view("-");
     ImGui::Text("clip  %.*s  %.2f s", int(clip.size()), clip.data(), st.clip_time);
@@ -83,6 +89,16 @@ class FreeRoamMode final : public GameMode {
                 h.steering.speed);
     ImGui::Text("          action %s%s", anima::action_name(h.steering.action),
                 h.steering.has_target ? " (at target)" : "");
+    // The StrikeTask's target: the nearest strikeable prop within reach, as J and K would aim.
+    const int p = nearest_strikeable(w, h.character.position(), kStrikeRange);
+    if (p >= 0) {
+      const Prop& prop = w.props()[size_t(p)];
+      ImGui::Text("          strike target  %s, %.1f m, %.2f m up", prop.name.c_str(),
+                  glm::length(ground(prop.strike_point) - h.character.position()),
+                  prop.strike_point.y);
+    } else {
+      ImGui::TextDisabled("          strike target  none within %.0f m", kStrikeRange);
+    }
     ImGui::Text("hero  yaw %+.0f deg  speed %.2f m/s", glm::degrees(st.yaw), st.speed);
     ImGui::Text("characters %zu", w.agents().size());
     if (w.dropped_characters() > 0)
@@ -99,10 +115,122 @@ class FreeRoamMode final : public GameMode {
     s.asset = w.hero().asset;
     if (st.clip >= 0) s.clip = st.clip_name, s.time = st.clip_time;
     s.place = LatentSubject::kBottomRight;
+    // A running controller: its model, state, candidates and trail (record_trail).
+    if (const auto* c = hero_controller(w); c && trail_count_ > 0) {
+      s.latent_model = controller_view(w, *c);
+      s.state = trail_[trail_count_ - 1];
+      s.candidates = std::span<const glm::vec2>(candidates_.data(), size_t(candidate_count_));
+      s.chosen = c->controller_status().choice.action;
+      s.trail = std::span<const glm::vec2>(trail_.data(), size_t(trail_count_));
+    }
     return s;
   }
 
  private:
+  static constexpr float kStrikeRange = 3.0f;  // m, strikes aim at props this close
+
+  static const anima::control::LatentController* hero_controller(const World& w) {
+    const Agent& h = w.hero();
+    return h.locomotion ? h.locomotion->active_controller() : nullptr;
+  }
+  // The latent view (CharacterAsset::latents index) of a controller's model, -1: none.
+  static int controller_view(const World& w, const anima::control::LatentController& c) {
+    const CharacterAsset& a = w.content().characters[size_t(w.hero().asset)];
+    for (const auto& ctrl : a.controllers) {
+      if (ctrl.policy.get() == &c.policy()) return ctrl.view;
+    }
+    return -1;
+  }
+  static const char* controller_name(const World& w, const anima::control::LatentController& c) {
+    const CharacterAsset& a = w.content().characters[size_t(w.hero().asset)];
+    for (const auto& ctrl : a.controllers) {
+      if (ctrl.policy.get() == &c.policy()) return ctrl.name.c_str();
+    }
+    return "?";
+  }
+
+  void cycle_locomotion(World& w, int group) {
+    const int n = int(Locomotion::kCount);
+    for (int step = 1; step < n; ++step) {
+      const Locomotion next = Locomotion((int(w.locomotion(group)) + step) % n);
+      if (w.set_locomotion(group, next)) return;
+    }
+  }
+
+  // The hero controller's state, appended to the trail at each of its steps, and its candidates.
+  void record_trail(const World& w) {
+    const anima::control::LatentController* c = hero_controller(w);
+    if (!c) {
+      trail_count_ = 0, last_steps_ = -1, candidate_count_ = 0;
+      return;
+    }
+    const anima::control::ControllerStatus& cs = c->controller_status();
+    if (cs.steps == last_steps_ && trail_count_ > 0) return;
+    last_steps_ = cs.steps;
+    const bool two = c->policy().latent_dim() > 1;
+    const glm::vec2 x(cs.x[0], two ? cs.x[1] : 0.0f);
+    if (trail_count_ == int(trail_.size())) {
+      std::copy(trail_.begin() + 1, trail_.end(), trail_.begin());
+      --trail_count_;
+    }
+    trail_[size_t(trail_count_++)] = x;
+    const anima::control::ActionSet& as = c->last_actions();
+    candidate_count_ = cs.steps > 0 ? std::min(as.count, int(candidates_.size())) : 0;
+    for (int i = 0; i < candidate_count_; ++i) {
+      candidates_[size_t(i)] = glm::vec2(as.actions[i].x[0], two ? as.actions[i].x[1] : 0.0f);
+    }
+  }
+
+  void locomotion_lines(World& w) {
+    // One radio row per group: what the player picked (M / N cycle it).
+    for (int group = 0; group < 2; ++group) {
+      ImGui::PushID(group);
+      ImGui::Text(group == 0 ? "hero  [M]" : "crowd [N]");
+      for (int i = 0; i < int(Locomotion::kCount); ++i) {
+        const Locomotion l = Locomotion(i);
+        ImGui::SameLine();
+        if (!w.locomotion_available(l)) {
+          ImGui::TextDisabled("(%s: not loaded)", locomotion_flag_name(l));
+          continue;
+        }
+        if (ImGui::RadioButton(locomotion_name(l), w.locomotion(group) == l)) {
+          w.set_locomotion(group, l);
+        }
+      }
+      ImGui::PopID();
+    }
+    bool inert = w.inertialize();
+    if (ImGui::Checkbox("inertialize method switches [I]", &inert)) w.set_inertialize(inert);
+    const Agent& h = w.hero();
+    if (!h.locomotion) return;
+    ImGui::SameLine();
+    ImGui::TextDisabled("%d switches, blending %.1f cm", h.locomotion->switches(),
+                        100.0f * h.locomotion->blending());
+    // What runs now, and its numbers.
+    if (const anima::control::LatentController* c = h.locomotion->active_controller()) {
+      const anima::control::ControllerStatus& cs = c->controller_status();
+      ImGui::Text("running  latent controller '%s', step %d", controller_name(w, *c), cs.steps);
+      ImGui::Text("task  heading %+.0f deg (theta %+.0f deg in the root frame)  speed %.2f m/s",
+                  glm::degrees(h.steering.heading), glm::degrees(cs.theta[0]), h.steering.speed);
+      ImGui::Text("action  %d of %d  score %.2f  (reward %.2f, value %.2f)", cs.choice.action,
+                  cs.action_count, cs.choice.score, cs.choice.reward, cs.choice.value);
+      ImGui::Text("latent  (%+.2f, %+.2f)  pose variance %.2g", cs.x[0], cs.x[1],
+                  cs.pose_variance);
+    } else if (const anima::matching::MotionMatching* m = h.locomotion->matching();
+               m && &h.locomotion->active() == m) {
+      ImGui::Text("running  motion matching, entry %d", m->current_entry());
+      ImGui::Text("task  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
+                  h.steering.speed);
+      ImGui::Text("search  cost %.2f  %d searches, %d transitions", m->last_search().cost,
+                  m->searches(), m->transitions());
+    } else {
+      ImGui::Text("running  clip selection");
+      ImGui::Text("task  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
+                  h.steering.speed);
+    }
+    ImGui::Text("crowd update %.2f ms (%zu characters)", w.crowd_ms(), w.agents().size() - 1);
+  }
+
   int nearest_strikeable(const World& w, const glm::vec2& from, float max_distance) const {
     const auto props = w.props();
     int best = -1;
@@ -134,8 +262,8 @@ class FreeRoamMode final : public GameMode {
       const glm::vec2 right(-std::cos(cy), std::sin(cy));
       const glm::vec2 world = forward * move.y + right * move.x;
       s.heading = std::atan2(world.x, world.y);
-      const float walk = clip_speed(m, anima::ClipRole::kWalk, 1.4f);
-      const float run_speed = clip_speed(m, anima::ClipRole::kRun, 3.5f);
+      const float walk = role_speed(m, anima::ClipRole::kWalk, 1.4f);
+      const float run_speed = role_speed(m, anima::ClipRole::kRun, 3.5f);
       s.speed = run ? run_speed : walk * std::max(magnitude, 0.6f);
     }
     if (in.pressed(Key::kJ) || in.pressed(Button::kX)) s.action = anima::Action::kPunch;
@@ -144,7 +272,7 @@ class FreeRoamMode final : public GameMode {
     }
     if (in.pressed(Key::kSpace) || in.pressed(Button::kA)) s.action = anima::Action::kJump;
     if (s.action == anima::Action::kPunch || s.action == anima::Action::kKick) {
-      const int p = nearest_strikeable(w, h.character.position(), 3.0f);
+      const int p = nearest_strikeable(w, h.character.position(), kStrikeRange);
       if (p >= 0) {
         s.has_target = true;
         s.target = w.props()[size_t(p)].strike_point;
@@ -188,8 +316,8 @@ class FreeRoamMode final : public GameMode {
         for (const Prop& p : w.props()) avoid(ground(p.position), p.collision_radius);
         dir = dir + 1.5f * push;
         if (glm::length(dir) > 1e-4f) s.heading = std::atan2(dir.x, dir.y);
-        s.speed = a.running ? clip_speed(m, anima::ClipRole::kRun, 3.5f)
-                            : clip_speed(m, anima::ClipRole::kWalk, 1.4f);
+        s.speed = a.running ? role_speed(m, anima::ClipRole::kRun, 3.5f)
+                            : role_speed(m, anima::ClipRole::kWalk, 1.4f);
       }
     }
     a.steering = s;
@@ -239,6 +367,11 @@ class FreeRoamMode final : public GameMode {
 
   bool show_skeletons_ = false;
   bool show_steering_ = true;
+  // The hero controller's recent latent states (oldest first) and its last step's candidates.
+  std::array<glm::vec2, 48> trail_{};
+  int trail_count_ = 0, last_steps_ = -1;
+  std::array<glm::vec2, anima::control::kMaxActions> candidates_{};
+  int candidate_count_ = 0;
 };
 
 }  // namespace

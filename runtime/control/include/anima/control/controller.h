@@ -41,6 +41,8 @@ class LatentController : public MotionMethod {
   MethodStatus status() const override;
 
   const ControllerStatus& controller_status() const { return status_; }
+  // The candidates of the last step (status().choice.action indexes them), for HUDs.
+  const ActionSet& last_actions() const { return actions_; }
   const Policy& policy() const { return *policy_; }
   // One latent step at the controller rate from task parameters theta (root frame): exposed for
   // the bake's rollouts and the evaluation. Updates the latent state and status.
