@@ -4,6 +4,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
 #include <imgui.h>
+#include <imgui_internal.h>  // ImGuiContext::LogBuffer (capture_status_text)
 
 #include <algorithm>
 #include <cmath>
@@ -122,6 +123,7 @@ void Hud::build(World& world, const FrameStats& stats, const std::string& device
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
                    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoFocusOnAppearing);
   panel_background(false);
+  if (capture_text_) ImGui::LogToBuffer();
   const float fps = stats.frame_ms > 0.0f ? 1000.0f / stats.frame_ms : 0.0f;
   ImGui::Text("%.0f fps  %.2f ms/frame", fps, stats.frame_ms);
   ImGui::Text("runtime update %.3f ms   (Character::update + skinning)", stats.runtime_ms);
@@ -134,6 +136,17 @@ void Hud::build(World& world, const FrameStats& stats, const std::string& device
   ImGui::Text("mode  %s", mode.name());
   mode.hud_status(world);
   hud_bottom_ = ImGui::GetWindowPos().y + ImGui::GetWindowSize().y;
+  if (capture_text_) {
+    status_text_.clear();
+    for (const char* c = GImGui->LogBuffer.c_str(); *c; ++c) {
+      if (*c == '\n') {
+        status_text_ += " | ";
+      } else if (*c != '\r') {
+        status_text_ += *c;
+      }
+    }
+    ImGui::LogFinish();
+  }
   ImGui::End();
 
   mode.hud_panels(world, *this);

@@ -70,6 +70,10 @@ class Hud final : public Overlay, public HudContext {
   bool wants_mouse() const;
   bool wants_keyboard() const;
   const LatentPanelInfo& latent_info() const { return latent_info_; }
+  // Keep the text of the status window of the next built frame (lines joined by " | ") for the
+  // --report summary and the render tests; off by default (it allocates).
+  void capture_status_text(bool on) { capture_text_ = on; }
+  const std::string& status_text() const { return status_text_; }
 
  private:
   Hud() = default;
@@ -100,6 +104,8 @@ class Hud final : public Overlay, public HudContext {
   bool glfw_ = false;
   bool active_ = false;  // a frame was built and must be rendered
   LatentPanelInfo latent_info_;
+  bool capture_text_ = false;
+  std::string status_text_;
   float hud_bottom_ = 0.0f;  // lower edge of the status window
 };
 

@@ -270,6 +270,7 @@ int main(int argc, char** argv) {
       g.build_frame(frame, R.joints(), float(R.width()) / float(R.height()));
       const bool last_frame = (o.frames > 0 && frame_index + 1 >= o.frames) || g.quit_requested();
       const bool capture = (o.headless && !o.screenshot.empty() && last_frame) || shm;
+      (*hud)->capture_status_text(last_frame && !o.report.empty());
       (*hud)->build(g, stats, hud_device);
       if (auto r = R.end_frame(frame, hud->get(), capture); !r) {
         status = fail(r.error().message);
@@ -392,6 +393,7 @@ int main(int argc, char** argv) {
       } else {
         f << "latent=none\n";
       }
+      f << "hud_status=" << (*hud)->status_text() << "\n";
       f << "prop_hits=" << hits
         << "\nshadow_filter=" << (R.shadow_filtered() ? "linear" : "nearest") << "\n";
       if (!f) status = fail(o.report + ": cannot write the report");

@@ -780,3 +780,134 @@ TEST_CASE("the climbing gym shows its course, holds and the planned figure") {
   CHECK(hybrid > 10);
   CHECK(figure > 20);
 }
+
+namespace {
+
+// The default content's walk policy (SKEL + LATM + PLCY), baked by `anima-bake build content`.
+fs::path walk_policy_pack() { return fs::path(ANIMA_PACKS_DIR) / "walk_policy.anpk"; }
+
+std::string free_roam_missing() {
+  if (!fs::exists(humanoid_for_latent_tests()) || !fs::exists(walk_policy_pack())) {
+    return "needs " + humanoid_for_latent_tests().string() + " and " + walk_policy_pack().string() +
+           " (anima-bake build content -o build/packs)";
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("free roam: the hero walks on the latent controller, HUD lines and the state on the latent view") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  if (const std::string why = free_roam_missing(); !why.empty()) ANIMA_SKIP(why);
+  const fs::path dir = anima::test::scratch_dir("render_free_roam");
+  const std::string packs = "--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
+                            quote(walk_policy_pack().string());
+  // 2.5 s: walking since 0.2 s, veered right between 1.2 and 2.0 s.
+  const std::string scene = " --headless --frames 150 --width 1280 --height 720 --input " +
+                            quote(std::string(ANIMA_GAME_SCRIPTS) + "/free_roam.txt");
+  const Run r = run_game(packs + scene + " --screenshot " + quote((dir / "latent.png").string()) +
+                             " --report " + quote((dir / "latent.txt").string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("latent controller 'walk_policy' for humanoid: ") != std::string::npos);
+  CHECK(r.out.find("motion matching for humanoid: built at load from ") != std::string::npos);
+  const auto kv = read_report(dir / "latent.txt");
+  // The default: the latent controller for hero and crowd, running now (not idle, not a strike).
+  CHECK(kv.at("hero_locomotion") == "latent controller");
+  CHECK(kv.at("crowd_locomotion") == "latent controller");
+  CHECK(kv.at("hero_running") == "latent controller");
+  CHECK(std::stof(kv.at("hero_z")) > 1.5f);  // it walked forward
+  // The HUD's status window: the method, the task, the chosen action and its score.
+  const std::string hud = kv.at("hud_status");
+  CAPTURE(hud);
+  CHECK(hud.find("running  latent controller 'walk_policy', step ") != std::string::npos);
+  CHECK(hud.find("task  heading ") != std::string::npos);
+  CHECK(hud.find(" of 17  score ") != std::string::npos);
+  CHECK(hud.find("latent  (") != std::string::npos);
+  CHECK(hud.find("strike target  ") != std::string::npos);
+  // The latent view shows the controller's model with its state and 17 candidates.
+  REQUIRE(kv.at("latent").rfind("'walk' for humanoid: ", 0) == 0);
+  CHECK(kv.at("latent_models") == "1");  // the policy pack's copy of the model shows once
+  CHECK(kv.at("latent_candidates") == "17");
+  const std::vector<float> plot = numbers(kv.at("latent_plot"));
+  const std::vector<float> state = numbers(kv.at("latent_state"));
+  REQUIRE(plot.size() == 4);
+  REQUIRE(state.size() == 2);
+  CHECK(state[0] >= plot[0]);
+  CHECK(state[0] <= plot[2]);
+  CHECK(state[1] >= plot[1]);
+  CHECK(state[1] <= plot[3]);
+  const Image img = load_png(dir / "latent.png");
+  REQUIRE(img.w == 1280);
+  const int x0 = int(plot[0]), y0 = int(plot[1]), x1 = int(plot[2]), y1 = int(plot[3]);
+  // The state: a yellow disc of radius 5 at the reported point (nothing else in the panel is
+  // that colour); the candidates: cyan squares around it.
+  const int sx = int(state[0]), sy = int(state[1]);
+  const glm::ivec3 yellow(255, 255, 0), cyan(0, 255, 255);
+  const int disc = count_colour(img, sx - 7, sy - 7, sx + 8, sy + 8, yellow, 16);
+  const int cyan_px = count_colour(img, x0, y0, x1, y1, cyan, 16);
+  CAPTURE(disc);
+  CAPTURE(cyan_px);
+  CHECK(disc > 40);
+  CHECK(count_colour(img, x0, y0, x1, y1, yellow, 16) < disc + 40);
+  CHECK(cyan_px > 20);
+
+  // Clip selection for the hero: no controller state on the view, the clip's ring instead.
+  const Run clips = run_game(packs + scene + " --locomotion clips --screenshot " +
+                                 quote((dir / "clips.png").string()) + " --report " +
+                                 quote((dir / "clips.txt").string()),
+                             dir);
+  REQUIRE(clips.status == 0);
+  const auto kc = read_report(dir / "clips.txt");
+  CHECK(kc.at("hero_locomotion") == "clip selection");
+  CHECK(kc.at("crowd_locomotion") == "clip selection");
+  CHECK(kc.at("hero_running") == "clip selection");
+  CHECK(kc.at("latent_state").empty());
+  const Image plain = load_png(dir / "clips.png");
+  REQUIRE(plain.w == 1280);
+  CHECK(count_colour(plain, x0, y0, x1, y1, yellow, 16) < 10);
+  CHECK(count_colour(plain, x0, y0, x1, y1, cyan, 16) < 10);
+}
+
+TEST_CASE("free roam: motion matching runs the hero, switched to in the HUD with M") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  if (const std::string why = free_roam_missing(); !why.empty()) ANIMA_SKIP(why);
+  const fs::path dir = anima::test::scratch_dir("render_free_roam_mm");
+  // M at 0.1 s: latent controller -> motion matching for the hero; the crowd stays latent.
+  const fs::path script = dir / "mm.txt";
+  anima::test::write_text(script, "0.1 key m tap\n" + slurp(fs::path(ANIMA_GAME_SCRIPTS) /
+                                                             "free_roam.txt"));
+  const Run r = run_game("--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
+                             quote(walk_policy_pack().string()) +
+                             " --headless --frames 150 --width 1280 --height 720 --crowd 3 --input " +
+                             quote(script.string()) + " --screenshot " +
+                             quote((dir / "mm.png").string()) + " --report " +
+                             quote((dir / "mm.txt").string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto kv = read_report(dir / "mm.txt");
+  CHECK(kv.at("hero_locomotion") == "motion matching");
+  CHECK(kv.at("crowd_locomotion") == "latent controller");
+  CHECK(kv.at("hero_running") == "motion matching");
+  CHECK(kv.at("hero_state") == "match");
+  CHECK(std::stof(kv.at("hero_z")) > 1.5f);
+  const std::string hud = kv.at("hud_status");
+  CAPTURE(hud);
+  CHECK(hud.find("running  motion matching, entry ") != std::string::npos);
+  CHECK(kv.at("latent_state").empty());
+  // The hero is drawn at its projected root (clear of the HUD at this size): many pixels there
+  // differ from the ground below it.
+  const Image img = load_png(dir / "mm.png");
+  REQUIRE(img.w == 1280);
+  const float rx = std::stof(kv.at("hero_root_px")), ry = std::stof(kv.at("hero_root_py"));
+  const float ty = std::stof(kv.at("hero_top_py"));
+  REQUIRE(ry - ty > 30.0f);
+  const float height = ry - ty;
+  const glm::vec3 ref = mean(img, int(rx - height), int(ry) + 2, int(rx + height), int(ry) + 12);
+  const float body =
+      differing(img, int(rx - 0.2f * height), int(ty), int(rx + 0.2f * height), int(ry), ref, 0.12f);
+  CAPTURE(body);
+  CHECK(body > 0.15f);
+}
