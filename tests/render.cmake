@@ -5,9 +5,11 @@ if(TARGET anima-game)
   pkg_check_modules(ANIMA_RENDER_STB REQUIRED IMPORTED_TARGET stb)
   file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
   # shadow_receivers.cpp: the game's one piece of pure geometry the tests call directly.
+  # locomotion.cpp: free roam's method switcher, tested on the runtime directly.
   anima_add_test_suite(anima_render_tests LABELS render
     SOURCES ${RENDER_TESTS} ${CMAKE_SOURCE_DIR}/samples/game/shadow_receivers.cpp
-    LIBS PkgConfig::ANIMA_RENDER_STB glm::glm)
+            ${CMAKE_SOURCE_DIR}/samples/game/locomotion.cpp
+    LIBS PkgConfig::ANIMA_RENDER_STB glm::glm anima_runtime anima_bake_matching)
   target_include_directories(anima_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                         ${CMAKE_SOURCE_DIR}/samples/game)
   target_compile_definitions(anima_render_tests PRIVATE

@@ -70,17 +70,17 @@ anima::Result<void> load_content(const game::Options& o, game::Content& content,
 }
 
 struct Benchmark {
-  std::vector<float> frame_ms, runtime_ms, cpu_ms, wait_ms;
+  std::vector<float> frame_ms, runtime_ms, cpu_ms, wait_ms, crowd_ms, crowd_cpu_ms;
 };
 
 int write_benchmark(const Benchmark& b, const std::string& csv, double seconds,
                     const std::string& what) {
   std::ofstream f(csv);
   if (!f) return fail(csv + ": cannot write the benchmark CSV");
-  f << "frame,frame_ms,runtime_ms,cpu_ms,gpu_wait_ms\n";
+  f << "frame,frame_ms,runtime_ms,cpu_ms,gpu_wait_ms,crowd_ms,crowd_cpu_ms\n";
   for (size_t i = 0; i < b.frame_ms.size(); ++i) {
     f << i << ',' << b.frame_ms[i] << ',' << b.runtime_ms[i] << ',' << b.cpu_ms[i] << ','
-      << b.wait_ms[i] << '\n';
+      << b.wait_ms[i] << ',' << b.crowd_ms[i] << ',' << b.crowd_cpu_ms[i] << '\n';
   }
   if (b.frame_ms.empty()) return fail("benchmark recorded no frames");
   std::vector<float> s = b.frame_ms;
@@ -93,6 +93,18 @@ int write_benchmark(const Benchmark& b, const std::string& csv, double seconds,
               median, s.back(), 1000.0f / median);
   std::printf("runtime update ms: min %.3f  median %.3f  max %.3f\n", r.front(), r[r.size() / 2],
               r.back());
+  // The crowd's update alone (every agent but the hero): wall and the thread's CPU time.
+  auto summary = [](std::vector<float> v) {
+    std::sort(v.begin(), v.end());
+    double mean = 0.0;
+    for (float x : v) mean += x;
+    char line[120];
+    std::snprintf(line, sizeof line, "mean %.3f  median %.3f  p95 %.3f  max %.3f",
+                  mean / double(v.size()), v[v.size() / 2], v[v.size() * 95 / 100], v.back());
+    return std::string(line);
+  };
+  std::printf("crowd update ms: %s\n", summary(b.crowd_ms).c_str());
+  std::printf("crowd update cpu ms: %s\n", summary(b.crowd_cpu_ms).c_str());
   std::printf("csv: %s\n", csv.c_str());
   return 0;
 }
@@ -311,6 +323,8 @@ int main(int argc, char** argv) {
           bench.runtime_ms.push_back(g.runtime_ms());
           bench.cpu_ms.push_back(float(cpu_ms));
           bench.wait_ms.push_back(float(wait_ms + present_ms));
+          bench.crowd_ms.push_back(g.crowd_ms());
+          bench.crowd_cpu_ms.push_back(g.crowd_cpu_ms());
           if (ms_since(bench_start) >= o.benchmark * 1000.0) break;
         }
       }

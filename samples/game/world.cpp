@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <ctime>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "anima/core/pose.h"
@@ -13,6 +14,13 @@ namespace game {
 namespace {
 
 float approach(float t) { return 1.0f - std::exp(-t); }
+
+// CPU time of the calling thread (ms): the crowd update's own cost, whatever else runs.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
 
 const glm::vec3 kPalette[] = {{0.85f, 0.35f, 0.25f}, {0.25f, 0.55f, 0.85f}, {0.35f, 0.7f, 0.35f},
                               {0.85f, 0.7f, 0.25f},  {0.6f, 0.4f, 0.8f},    {0.3f, 0.75f, 0.75f},
@@ -196,8 +204,9 @@ void World::set_inertialize(bool on) {
 void World::step_agents(float dt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto t_crowd = t0;
+  double cpu_crowd = 0.0;
   for (Agent& a : agents_) {
-    if (&a == &agents_[0] + 1) t_crowd = std::chrono::steady_clock::now();
+    if (&a == &agents_[0] + 1) t_crowd = std::chrono::steady_clock::now(), cpu_crowd = thread_cpu_ms();
     const anima::FrameStatus st = a.character.update(dt, a.steering);
     if (!st && !update_error_reported_) {  // the character keeps its last good pose
       std::fprintf(stderr, "anima-game: character update failed in %s (%s): %s\n", st.stage,
@@ -209,6 +218,7 @@ void World::step_agents(float dt) {
   runtime_ms_ += std::chrono::duration<float, std::milli>(t1 - t0).count();
   crowd_ms_ = agents_.size() > 1 ? std::chrono::duration<float, std::milli>(t1 - t_crowd).count()
                                  : 0.0f;
+  crowd_cpu_ms_ = agents_.size() > 1 ? float(thread_cpu_ms() - cpu_crowd) : 0.0f;
 }
 
 AgentStatus World::status(const Agent& a) const {

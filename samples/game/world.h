@@ -193,6 +193,7 @@ class World {
   bool inertialize() const { return inertialize_; }
   // Time of the last step_agents over the crowd only (ms), for the HUD and benchmarks.
   float crowd_ms() const { return crowd_ms_; }
+  float crowd_cpu_ms() const { return crowd_cpu_ms_; }  // the same, CPU time of the thread
   AgentStatus status(const Agent& a) const;
   std::span<Prop> props() { return props_; }
   std::span<const Prop> props() const { return props_; }
@@ -218,7 +219,7 @@ class World {
   bool hud_ = true;
   float time_ = 0.0f;
   float runtime_ms_ = 0.0f;
-  float crowd_ms_ = 0.0f;
+  float crowd_ms_ = 0.0f, crowd_cpu_ms_ = 0.0f;
   Locomotion locomotion_[2] = {Locomotion::kClips, Locomotion::kClips};
   bool inertialize_ = true;
   bool update_error_reported_ = false;

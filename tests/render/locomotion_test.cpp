@@ -1,0 +1,139 @@
+// The free-roam locomotion switcher (samples/game/locomotion.cpp) on the default content: the
+// method the player picks runs, a latent controller takes over walking from the clip on show,
+// and a change of method is inertialized (no pose jump) unless switched off.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "anima/bake/matching/database.h"
+#include "anima/character/character.h"
+#include "anima/control/policy.h"
+#include "anima/core/pack.h"
+#include "anima/latent/model.h"
+#include "locomotion.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Content {
+  anima::PackBuffer humanoid_bytes, policy_bytes;
+  anima::CharacterModel model;
+  anima::latent::LatentModel latent;
+  std::unique_ptr<anima::control::Policy> policy;
+  anima::matching::MatchDatabase db;
+};
+
+// The baked humanoid and walk policy; null (and why) when the content build has not run.
+std::unique_ptr<Content> load(std::string& why) {
+  const fs::path dir = ANIMA_PACKS_DIR;
+  const fs::path h = dir / "humanoid.anpk", p = dir / "walk_policy.anpk";
+  if (!fs::exists(h) || !fs::exists(p)) {
+    why = "needs " + h.string() + " and " + p.string() + " (anima-bake build content)";
+    return nullptr;
+  }
+  auto c = std::make_unique<Content>();
+  auto hb = anima::PackBuffer::read_file(h.string());
+  auto pb = anima::PackBuffer::read_file(p.string());
+  REQUIRE(hb);
+  REQUIRE(pb);
+  c->humanoid_bytes = std::move(*hb);
+  c->policy_bytes = std::move(*pb);
+  auto hp = c->humanoid_bytes.open();
+  auto pp = c->policy_bytes.open();
+  REQUIRE(hp);
+  REQUIRE(pp);
+  auto m = anima::CharacterModel::from_pack(*hp);
+  REQUIRE(m);
+  c->model = std::move(*m);
+  auto desc = anima::control::read_policy(*pp);
+  REQUIRE(desc);
+  auto lm = anima::latent::read_latent_model(*pp, desc->model);
+  REQUIRE(lm);
+  c->latent = std::move(*lm);
+  auto pol = anima::control::Policy::create(c->latent, std::move(*desc));
+  REQUIRE(pol);
+  c->policy = std::make_unique<anima::control::Policy>(std::move(*pol));
+  std::vector<anima::Clip> clips;
+  for (const char* n : {"idle", "walk", "walk_turn_left_gentle", "walk_turn_right_gentle"}) {
+    const int i = c->model.find_clip(n);
+    REQUIRE(i >= 0);
+    clips.push_back(c->model.clips()[size_t(i)]);
+  }
+  auto dd = anima::bake::matching::build_match_database(c->model.skeleton(), c->model.name(),
+                                                        c->model.name(), clips);
+  REQUIRE(dd);
+  auto db = anima::matching::MatchDatabase::create(std::move(*dd));
+  REQUIRE(db);
+  c->db = std::move(*db);
+  return c;
+}
+
+// Walks 1 s with `from`, switches to `to` and walks 1 s more at 60 Hz. Returns the largest
+// frame-to-frame move of any joint (model space, m) in the 5 frames after the switch, and in
+// the 30 frames before it.
+std::pair<float, float> switch_jump(const Content& c, game::Locomotion from, game::Locomotion to,
+                                    bool inertialize, std::string* running = nullptr) {
+  game::LocomotionAssets assets;
+  assets.walk = c.policy.get();
+  assets.matching = &c.db;
+  auto method = game::SwitchedLocomotion::create(c.model, assets, from);
+  REQUIRE(method);
+  game::SwitchedLocomotion* loco = method->get();
+  loco->set_inertialize(inertialize);
+  anima::Character ch(c.model, std::move(*method));
+  anima::Steering s;
+  s.speed = 1.3f;
+  std::vector<glm::vec3> last(size_t(c.model.skeleton().joint_count()));
+  float before = 0.0f, after = 0.0f;
+  for (int f = 0; f < 120; ++f) {
+    if (f == 60) REQUIRE(loco->select(to));
+    REQUIRE(ch.update(1.0f / 60.0f, s));
+    float jump = 0.0f;
+    for (size_t j = 0; j < last.size(); ++j) {
+      const glm::vec3 p(ch.model_matrices()[j][3]);
+      if (f > 0) jump = std::max(jump, glm::length(p - last[j]));
+      last[j] = p;
+    }
+    if (f >= 30 && f < 60) before = std::max(before, jump);
+    if (f >= 60 && f < 65) after = std::max(after, jump);
+  }
+  if (running) *running = loco->active().name();
+  return {before, after};
+}
+
+}  // namespace
+
+TEST_CASE("free-roam locomotion: the chosen method runs, and method switches are inertialized") {
+  std::string why;
+  const auto c = load(why);
+  if (!c) ANIMA_SKIP(why);
+  std::string running;
+  // Clip selection -> motion matching mid-stride: motion matching starts from its own search,
+  // so the pose jumps when cut; inertialized, the worst frame stays near a walking frame's.
+  const auto [walk_cut, cut] =
+      switch_jump(*c, game::Locomotion::kClips, game::Locomotion::kMatching, false, &running);
+  CHECK(running == std::string("motion matching"));
+  const auto [walk_inert, inert] =
+      switch_jump(*c, game::Locomotion::kClips, game::Locomotion::kMatching, true);
+  MESSAGE("largest joint move per frame: walking " << walk_cut << " m, at the switch cut " << cut
+                                                   << " m, inertialized " << inert << " m");
+  CHECK(walk_cut == doctest::Approx(walk_inert));  // the same walk before the switch
+  CHECK(cut > 2.0f * walk_cut);
+  CHECK(inert < 0.5f * cut);
+  CHECK(inert < 1.5f * walk_inert);
+  // Clip selection -> the latent walk controller: it starts on the walk clip's training frame.
+  const auto [walk_l, latent] =
+      switch_jump(*c, game::Locomotion::kClips, game::Locomotion::kLatent, true, &running);
+  CHECK(running == std::string("latent controller"));
+  MESSAGE("to the latent controller: walking " << walk_l << " m, at the switch " << latent << " m");
+  CHECK(latent < 1.5f * walk_l);
+  // An unavailable method is refused; standing on the latent controller is the idle clip.
+  game::LocomotionAssets none;
+  auto m = game::SwitchedLocomotion::create(c->model, none, game::Locomotion::kLatent);
+  REQUIRE(m);
+  CHECK((*m)->selected() == game::Locomotion::kClips);
+  CHECK_FALSE((*m)->select(game::Locomotion::kMatching));
+}
