@@ -224,7 +224,16 @@ class FreeRoamMode final : public GameMode {
       ImGui::Text("search  cost %.2f  %d searches, %d transitions", m->last_search().cost,
                   m->searches(), m->transitions());
     } else {
-      ImGui::Text("running  clip selection");
+      // Why clip selection runs when another method was chosen.
+      const std::string_view state = h.locomotion->status().state;
+      const char* why = w.locomotion(0) == Locomotion::kClips ? ""
+                        : state == "punch" || state == "kick" || state == "jump"
+                            ? " (strikes and jumps are clips)"
+                        : state == "run" ? " (no run policy loaded: the run clips)"
+                        : state == "idle" && w.locomotion(0) == Locomotion::kLatent
+                            ? " (standing: the walk model has no idle)"
+                            : "";
+      ImGui::Text("running  clip selection%s", why);
       ImGui::Text("task  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
                   h.steering.speed);
     }
