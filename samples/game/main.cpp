@@ -378,8 +378,7 @@ int main(int argc, char** argv) {
         << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << st.yaw
         << "\nhero_root_px=" << px.x << "\nhero_root_py=" << px.y << "\nhero_top_px=" << top.x
         << "\nhero_top_py=" << top.y << "\nhero_state=" << st.state << "\nhero_clip=" << st.clip_name
-        << "\ncharacters=" << g.agents().size() << "\nhero_method=" << st.method
-        << "\nhero_locomotion=" << game::locomotion_name(g.locomotion(0))
+        << "\ncharacters=" << g.agents().size() << "\nhero_locomotion=" << game::locomotion_name(g.locomotion(0))
         << "\ncrowd_locomotion=" << game::locomotion_name(g.locomotion(1))
         << "\nhero_running=" << (h.locomotion ? h.locomotion->active().name() : st.method)
         << "\nhero_switches=" << (h.locomotion ? h.locomotion->switches() : 0)
