@@ -1,4 +1,5 @@
-// anima-bake match-db PACK -o OUT.anpk [--clips a,b] [--name N] [--rate HZ] [--drop-first N]
+// anima-bake match-db PACK -o OUT.anpk [--clips a,b | --all-clips] [--name N] [--quiet]
+//                      [--rate HZ] [--drop-first N]
 //                      [--left-foot J] [--right-foot J] [--hip J] [--weights w0,w1,w2,w3,w4]
 // Builds the motion-matching feature database (MTCH, docs/matching.md) from a character pack and
 // writes OUT: the input's sections plus the MTCH section. Default clips: those bound to the idle,
@@ -39,6 +40,7 @@ struct MatchDbArgs {
   int drop_first = 0;
   std::string left_foot = "LeftFoot", right_foot = "RightFoot", hip = "Hips";
   std::vector<float> weights;
+  bool all_clips = false, quiet = false;
 };
 
 void run_match_db(const MatchDbArgs& a) {
@@ -102,7 +104,10 @@ void run_match_db(const MatchDbArgs& a) {
   }
   // Which clips to index.
   std::vector<Clip> chosen;
-  if (!a.clips.empty()) {
+  if (a.all_clips && !a.clips.empty()) return fail(cmd, "give either --clips or --all-clips");
+  if (a.all_clips) {
+    chosen = clips;
+  } else if (!a.clips.empty()) {
     for (const std::string& n : a.clips) {
       const int i = model->find_clip(n);
       if (i < 0) return fail(cmd, a.pack + ": no clip '" + n + "'");
@@ -153,6 +158,7 @@ void run_match_db(const MatchDbArgs& a) {
     return fail(cmd, asset.error().message);
   }
   if (auto r = bake::write_file_atomic(a.output, bytes); !r) return fail(cmd, r.error().message);
+  if (a.quiet) return;
   std::printf("anima-bake match-db: wrote %s: %d entries (%.2f s) from %zu clips%s\n",
               a.output.c_str(), desc->entry_count(),
               desc->entry_count() / double(desc->sample_rate), chosen.size(),
@@ -248,6 +254,8 @@ void register_match(CLI::App& app) {
       ->required();
   c->add_option("--clips", db->clips, "clips to index (default: the idle, walk* and run* roles)")
       ->delimiter(',');
+  c->add_flag("--all-clips", db->all_clips, "index every clip of the pack");
+  c->add_flag("--quiet", db->quiet, "print nothing on success");
   c->add_option("--name", db->name, "MTCH section name (default: the character's)");
   c->add_option("--rate", db->rate, "resample every clip to this rate in Hz first");
   c->add_option("--drop-first", db->drop_first, "drop this many leading frames of every clip");

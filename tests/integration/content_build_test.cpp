@@ -91,7 +91,8 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
   CHECK(first.out.find("embed walk -> ") != std::string::npos);
   CHECK(first.out.find("embed strikes -> ") != std::string::npos);
   CHECK(first.out.find("policy walk_policy -> ") != std::string::npos);
-  CHECK(first.out.find("anima-bake build: 0 up to date, 4 baked") != std::string::npos);
+  CHECK(first.out.find("matching walk_matching -> ") != std::string::npos);
+  CHECK(first.out.find("anima-bake build: 0 up to date, 5 baked") != std::string::npos);
   check_humanoid_pack(packs / "humanoid.anpk");
   CHECK(fs::is_regular_file(packs / "humanoid.anpk.stamp"));
   // The latent models (docs/latent-model.md) trained from the humanoid's clips.
@@ -112,13 +113,35 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
     CHECK(pack->find(anima::fourcc("PLCY"), "walk_policy") != nullptr);
     CHECK(pack->find(anima::fourcc("LATM"), "walk") != nullptr);
   }
+  // Motion matching (docs/matching.md) on the walk model's clips: the pack carries its MTCH
+  // section, the database indexes exactly those clips, and the runtime method runs on it.
+  {
+    auto bytes = anima::read_file_bytes((packs / "walk_matching.anpk").string());
+    REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
+    auto pack = anima::Pack::open(*bytes);
+    REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+    CHECK(pack->find(anima::fourcc("MTCH"), "walk_matching") != nullptr);
+    CHECK(pack->find(anima::kSectionClipSet) != nullptr);
+    const std::string mm = quote((packs / "walk_matching.anpk").string());
+    Run dump = anima_bake(dir, "dump " + mm);
+    REQUIRE(dump.rc == 0);
+    CHECK(dump.out.find("5 ranges") != std::string::npos);
+    for (const char* clip : {"walk ", "walk_turn_left_gentle ", "walk_turn_right_gentle ",
+                             "walk_turn_left_sharp ", "walk_turn_right_sharp "}) {
+      CHECK_MESSAGE(dump.out.find(std::string("  range ") + clip) != std::string::npos, clip);
+    }
+    Run roll = anima_bake(dir, "match-rollout " + mm + " --steps 90");
+    INFO("stderr: ", roll.err);
+    CHECK(roll.rc == 0);
+    CHECK(roll.out.find("90 frames") != std::string::npos);
+  }
   // Hermetic default: the motion-data entry is skipped, so nothing else was written.
   CHECK_FALSE(fs::exists(packs / "cmu_walk.anpk"));
 
   Run second = anima_bake(dir, "build " + args);
   REQUIRE(second.rc == 0);
-  CHECK(second.out.find("[1/4] author humanoid: up to date") != std::string::npos);
-  CHECK(second.out.find("4 up to date, 0 baked") != std::string::npos);
+  CHECK(second.out.find("[1/5] author humanoid: up to date") != std::string::npos);
+  CHECK(second.out.find("5 up to date, 0 baked") != std::string::npos);
 
   Run quiet = anima_bake(dir, "build " + args + " --quiet");
   CHECK(quiet.rc == 0);
@@ -140,7 +163,8 @@ TEST_CASE("integration: the anima_content target baked the same pack as anima-ba
       anima_bake(dir, "build " + quote(content_dir()) + " -o " + quote((dir / "packs").string()));
   REQUIRE(r.rc == 0);
   // Bakes are deterministic and do not depend on where they write (training included).
-  for (const char* pack : {"humanoid.anpk", "walk.anpk", "strikes.anpk", "walk_policy.anpk"}) {
+  for (const char* pack : {"humanoid.anpk", "walk.anpk", "strikes.anpk", "walk_policy.anpk",
+                           "walk_matching.anpk"}) {
     CHECK_MESSAGE(read_text(built.parent_path() / pack) == read_text(dir / "packs" / pack), pack);
   }
 }

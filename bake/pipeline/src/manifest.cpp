@@ -188,11 +188,30 @@ struct Draft {
 
 class Context {
  public:
-  Context(std::string source, fs::path base_dir, fs::path out_dir, const PlanOptions& options)
+  Context(std::string source, fs::path base_dir, fs::path out_dir, const PlanOptions& options,
+          const Json& root)
       : source_(std::move(source)),
         base_dir_(std::move(base_dir)),
         out_dir_(std::move(out_dir)),
-        options_(options) {}
+        options_(options),
+        root_(root) {}
+
+  // The entry of `section` named `name` and its JSON path ("models[0]"), or nullptr. For a kind
+  // that takes another entry's fields (a matching database indexes an embed model's clips).
+  const Json* find_entry(const std::string& section, const std::string& name,
+                         std::string& path) const {
+    if (!root_.contains(section) || !root_.at(section).is_array()) return nullptr;
+    const Json& list = root_.at(section);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Json& e = list[i];
+      if (e.is_object() && e.contains("name") && e.at("name").is_string() &&
+          e.at("name").get<std::string>() == name) {
+        path = section + "[" + std::to_string(i) + "]";
+        return &e;
+      }
+    }
+    return nullptr;
+  }
 
   [[noreturn]] void error(const std::string& path, const std::string& what) const {
     throw_error(source_ + ": " + path + ": " + what);
@@ -238,6 +257,7 @@ class Context {
   fs::path base_dir_;
   fs::path out_dir_;
   const PlanOptions& options_;
+  const Json& root_;
 };
 
 // Typed access to one entry object. Field presence is checked against the kind's field list
@@ -648,6 +668,85 @@ void expand_cleanup(const Entry& e, Draft& d, const Context& ctx) {
   }
 }
 
+// models[]: {"kind": "matching", "model": M | "character": C | "clip_set": S, "clips": [...],
+//            "options": {"rate": 30, "drop_first": 1, "left_foot": J, "weights": [5 numbers], ...}}
+//   -> anima-bake match-db SRC.anpk -o OUT --name NAME --quiet (--clips a,b,... | --all-clips)
+//      [--rate HZ] [--drop-first N] [--left-foot J] [--right-foot J] [--hip J] [--weights w,...]
+// The motion-matching feature database (docs/matching.md): the source pack with an MTCH section.
+// With "model" (an "embed" entry) it indexes exactly that model's clips from that model's source
+// pack, so both methods are baked from the same data; it depends on the source's step only (not on
+// the training). Omitted clips mean every clip of the source, as for embed.
+void expand_matching(const Entry& e, Draft& d, const Context& ctx) {
+  d.kind_label = "matching";
+  std::string pack;
+  std::vector<std::string> clips;
+  if (e.has("model")) {
+    for (const char* other : {"character", "clip_set", "clips"}) {
+      if (e.has(other)) e.error(other, "give either model or character/clip_set and clips, not both");
+    }
+    const std::string model = e.name("model", true);
+    std::string model_path;
+    const Json* m = ctx.find_entry("models", model, model_path);
+    if (!m) e.error("model", "no model named " + quote(model));
+    const bool embed = m->contains("kind") && m->at("kind").is_string() &&
+                       m->at("kind").get<std::string>() == "embed";
+    if (!embed) e.error("model", quote(model) + " is " + model_path + ", expected an embed model");
+    const Entry source(*m, model_path, ctx);  // its fields are validated by its own expansion
+    pack = source_pack(source, d, ctx);
+    clips = source.strings("clips", true);
+  } else {
+    pack = source_pack(e, d, ctx);
+    clips = e.strings("clips", true);
+  }
+  d.args = {"match-db", pack, "-o", ctx.output_for(d.name), "--name", d.name, "--quiet"};
+  if (clips.empty()) {
+    d.args.emplace_back("--all-clips");
+  } else {
+    std::string list;
+    for (const std::string& c : clips) list += (list.empty() ? "" : ",") + c;
+    d.args.insert(d.args.end(), {"--clips", list});
+  }
+  if (!e.has("options")) return;
+  const Json& options = e.json("options");
+  if (!options.is_object()) e.error("options", std::string("expected an object, got ") + options.type_name());
+  const std::vector<std::string_view> known(std::begin(kMatchingOptionKeys), std::end(kMatchingOptionKeys));
+  for (const auto& [key, value] : options.items()) {
+    const std::string where = "options." + key;
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      e.error(where, "unknown matching option (expected " + join(known) + ")");
+    }
+    std::string text;
+    if (key == "left_foot" || key == "right_foot" || key == "hip") {
+      if (!value.is_string()) e.error(where, std::string("expected a joint name, got ") + value.type_name());
+      text = value.get<std::string>();
+      if (text.empty() || text.size() > 255 || std::any_of(text.begin(), text.end(), [](char c) {
+            return static_cast<unsigned char>(c) < 0x20;
+          })) {
+        e.error(where, "expected a joint name of 1-255 bytes without control characters");
+      }
+    } else if (key == "weights") {
+      if (!value.is_array() || value.size() != 5) {
+        e.error(where, "expected an array of 5 numbers (foot positions, foot velocities, hip "
+                       "velocity, trajectory positions, trajectory directions)");
+      }
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (!value[i].is_number() || !std::isfinite(value[i].get<double>()) || value[i].get<double>() < 0) {
+          e.error(where + "[" + std::to_string(i) + "]", "expected a number >= 0");
+        }
+        text += (i ? "," : "") + format_number(value[i].get<double>());
+      }
+    } else {
+      if (!value.is_number() || !std::isfinite(value.get<double>())) {
+        e.error(where, std::string("expected a finite number, got ") + value.type_name());
+      }
+      text = format_number(value.get<double>());
+    }
+    std::string flag = "--" + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    d.args.insert(d.args.end(), {flag, text});
+  }
+}
+
 const std::vector<KindInfo>& kinds() {
   static const std::vector<KindInfo> k = {
       {"characters", "author", {"source", "program", "roles"}, expand_author},
@@ -662,6 +761,10 @@ const std::vector<KindInfo>& kinds() {
        {"kind", "character", "clip_set", "clips", "preset", "options"},
        expand_embed},
       {"models", "policy", {"kind", "model", "task", "options"}, expand_policy},
+      {"models",
+       "matching",
+       {"kind", "model", "character", "clip_set", "clips", "options"},
+       expand_matching},
   };
   return k;
 }
@@ -841,7 +944,7 @@ ContentPlan plan_impl(std::string_view text, const std::string& source, const fs
   if (!root.is_object()) {
     throw_error(source + ": expected a JSON object at the top level, got " + root.type_name());
   }
-  const Context ctx(source, base_dir, out_dir, options);
+  const Context ctx(source, base_dir, out_dir, options, root);
   std::vector<std::string_view> top = {"anima_manifest", "comment"};
   for (const SectionInfo& s : kSections) top.push_back(s.name);
   for (const auto& [key, value] : root.items()) {

@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -170,9 +171,9 @@ TEST_CASE("manifest: each bad clip set and model field gives its own message") {
   CHECK(f.error(head + R"("clip_sets": [{"name": "hero", "character": "hero"}]})") ==
         "m.json: clip_sets[0].name: 'hero' is already the name of characters[0]");
   CHECK(f.error(head + R"("models": [{"name": "m", "kind": "gplvm"}]})") ==
-        "m.json: models[0].kind: expected 'embed' or 'policy', got 'gplvm'");
+        "m.json: models[0].kind: expected one of 'embed', 'policy', 'matching', got 'gplvm'");
   CHECK(f.error(head + R"("models": [{"name": "m"}]})") ==
-        "m.json: models[0].kind: missing (expected 'embed' or 'policy')");
+        "m.json: models[0].kind: missing (expected one of 'embed', 'policy', 'matching')");
   CHECK(f.error(head + R"("models": {}})") == "m.json: models: expected an array, got object");
 }
 
@@ -274,6 +275,67 @@ TEST_CASE("manifest: embed models depend on their source pack and pass every opt
   CHECK(set.deps == std::vector<size_t>{1});
   CHECK(set.args == std::vector<std::string>{"embed", f.pack("set"), "-o", f.pack("fromset"),
                                              "--name", "fromset", "--quiet"});
+}
+
+TEST_CASE("manifest: a matching database indexes its embed model's clips from the model's source") {
+  Fixture f;
+  auto plan = f.plan(R"({
+    "anima_manifest": 1,
+    "models": [
+      {"name": "mm", "kind": "matching", "model": "walk",
+       "options": {"weights": [0.75, 1, 1, 2, 1.5], "rate": 30, "drop_first": 1, "hip": "Hips"}},
+      {"name": "walk", "kind": "embed", "clip_set": "set", "clips": ["walk", "walk_turn"]},
+      {"name": "every", "kind": "matching", "character": "humanoid"}
+    ],
+    "clip_sets": [{"name": "set", "character": "humanoid"}],
+    "characters": [{"name": "humanoid", "source": "author"}]})");
+  REQUIRE_MESSAGE(plan.ok(), plan.error().message);
+  REQUIRE(plan->steps.size() == 5);
+  const BakeStep* mm = nullptr;
+  const BakeStep* every = nullptr;
+  for (const BakeStep& s : plan->steps) {
+    if (s.id == "matching mm") mm = &s;
+    if (s.id == "matching every") every = &s;
+  }
+  REQUIRE(mm != nullptr);
+  REQUIRE(every != nullptr);
+  CHECK(mm->entry == "models[0]");
+  CHECK(mm->output == f.pack("mm"));
+  // The model's source (the clip set), not the model: no wait for training.
+  CHECK(mm->inputs == std::vector<std::string>{f.pack("set")});
+  REQUIRE(mm->deps.size() == 1);
+  CHECK(plan->steps[mm->deps[0]].id == "clips set");
+  CHECK(mm->args == std::vector<std::string>{"match-db", f.pack("set"), "-o", f.pack("mm"),
+                                             "--name", "mm", "--quiet", "--clips", "walk,walk_turn",
+                                             "--drop-first", "1", "--hip", "Hips", "--rate", "30",
+                                             "--weights", "0.75,1,1,2,1.5"});
+  CHECK(every->args == std::vector<std::string>{"match-db", f.pack("humanoid"), "-o",
+                                                f.pack("every"), "--name", "every", "--quiet",
+                                                "--all-clips"});
+
+  const std::string head = R"({"anima_manifest": 1, "characters": [{"name": "hero", "source": )"
+                           R"("author"}], "models": [{"name": "walk", "kind": "embed", )"
+                           R"("character": "hero"}, {"name": "p", "kind": "policy", "model": "walk"}, )";
+  auto model = [&](const std::string& fields) {
+    return f.error(head + R"({"name": "m", "kind": "matching", )" + fields + "}]}");
+  };
+  CHECK(model(R"("model": "ghost")") == "m.json: models[2].model: no model named 'ghost'");
+  CHECK(model(R"("model": "p")") ==
+        "m.json: models[2].model: 'p' is models[1], expected an embed model");
+  CHECK(model(R"("model": "walk", "clips": ["walk"])") ==
+        "m.json: models[2].clips: give either model or character/clip_set and clips, not both");
+  CHECK(model(R"("clips": ["walk"])") ==
+        "m.json: models[2].character: missing (expected the name of a character or a clip set)");
+  CHECK(model(R"("model": "walk", "options": {"speed": 1})")
+            .rfind("m.json: models[2].options.speed: unknown matching option (expected rate, ", 0) == 0);
+  CHECK(model(R"("model": "walk", "options": {"weights": [1, 2]})")
+            .rfind("m.json: models[2].options.weights: expected an array of 5 numbers", 0) == 0);
+  CHECK(model(R"("model": "walk", "options": {"weights": [1, 1, 1, 1, -1]})") ==
+        "m.json: models[2].options.weights[4]: expected a number >= 0");
+  CHECK(model(R"("model": "walk", "options": {"hip": 3})") ==
+        "m.json: models[2].options.hip: expected a joint name, got number");
+  CHECK(model(R"("model": "walk", "options": {"rate": "30"})") ==
+        "m.json: models[2].options.rate: expected a finite number, got string");
 }
 
 TEST_CASE("manifest: characters expand to author and import steps") {
@@ -512,6 +574,27 @@ TEST_CASE("manifest: the default content trains the walk and strikes models from
     REQUIRE(step->deps.size() == 1);
     CHECK(plan->steps[step->deps[0]].id == "author humanoid");
   }
+}
+
+TEST_CASE("manifest: the default content bakes motion matching from the walk model's clips") {
+  const fs::path out = anima::test::scratch_dir("manifest_default_matching");
+  auto plan = anima::bake::plan_content(anima::test::source_dir() + "/content", out.string());
+  REQUIRE_MESSAGE(plan.ok(), plan.error().message);
+  const BakeStep* walk = nullptr;
+  const BakeStep* mm = nullptr;
+  for (const BakeStep& s : plan->steps) {
+    if (s.id == "embed walk") walk = &s;
+    if (s.id == "matching walk_matching") mm = &s;
+  }
+  REQUIRE(walk != nullptr);
+  REQUIRE(mm != nullptr);
+  CHECK(mm->inputs == walk->inputs);
+  auto clips_of = [](const BakeStep& s) {
+    auto it = std::find(s.args.begin(), s.args.end(), "--clips");
+    return it == s.args.end() || it + 1 == s.args.end() ? std::string() : *(it + 1);
+  };
+  CHECK(!clips_of(*walk).empty());
+  CHECK(clips_of(*mm) == clips_of(*walk));
 }
 
 TEST_CASE("manifest: the default content is hermetic and bakes the humanoid") {

@@ -49,6 +49,13 @@ inline constexpr std::string_view kCleanupOptionKeys[] = {
     "ground", "contact_height", "contact_speed", "release_speed", "release_cone", "blend_out",
 };
 
+// The keys a models[] "matching" entry accepts in its "options" object, each the
+// `anima-bake match-db` flag of that name with dashes for underscores (a test keeps them in step):
+// numbers rate, drop_first; joint names left_foot, right_foot, hip; weights an array of 5 numbers.
+inline constexpr std::string_view kMatchingOptionKeys[] = {
+    "rate", "drop_first", "left_foot", "right_foot", "hip", "weights",
+};
+
 // The keys a models[] "embed" entry accepts in its "options" object: exactly the keys of
 // `anima-bake embed --options` / --set (bake/latent/src/embed.cpp; a test keeps them equal). The
 // planner is built without the latent code, so it checks key names and value types only.
