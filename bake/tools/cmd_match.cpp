@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@
 #include "anima/bake/matching/rollout.h"
 #include "anima/bake/pack_writer.h"
 #include "anima/character/character_model.h"
+#include "anima/control/controller.h"
+#include "anima/control/policy.h"
+#include "anima/latent/model.h"
+#include "anima/core/random.h"
 #include "anima/core/sections.h"
 #include "anima/matching/motion_matching.h"
 #include "anima/registry/registry.h"
@@ -166,8 +171,9 @@ void run_match_db(const MatchDbArgs& a) {
 }
 
 struct RolloutArgs {
-  std::string pack, tasks, export_path, database, write_tasks;
+  std::string pack, tasks, export_path, database, write_tasks, method = "matching";
   double max_adjust = 1.5;
+  int start_sample = -1;
   uint32_t seed = 1;
   int steps = 1000;
   double speed = 1.3;
@@ -184,8 +190,6 @@ void run_match_rollout(const RolloutArgs& a) {
   if (!buffer) return fail(cmd, buffer.error().message);
   auto pack = buffer->open(&default_section_registry());
   if (!pack) return fail(cmd, a.pack + ": " + pack.error().message);
-  auto asset = anima::matching::MatchingAsset::from_pack(*pack, a.database);
-  if (!asset) return fail(cmd, a.pack + ": " + asset.error().message);
   std::vector<bake::matching::HeadingChange> script;
   if (!a.tasks.empty()) {
     auto s = bake::matching::read_heading_script(a.tasks);
@@ -194,22 +198,64 @@ void run_match_rollout(const RolloutArgs& a) {
   } else {
     script = bake::matching::random_heading_script(a.seed, a.steps / 30.0f);
   }
-  anima::matching::MatchingParams p;
-  if (a.brute) p.search_mode = anima::matching::SearchMode::kBruteForce;
-  p.inertialize = !a.cut;
-  p.foot_locking = !a.no_lock;
-  p.max_adjust = static_cast<float>(a.max_adjust);
-  auto method = (*asset)->make_method(p);
+  // The method: motion matching on the pack's MTCH, or the latent controller of its PLCY.
+  std::unique_ptr<anima::matching::MatchingAsset> asset;
+  std::unique_ptr<anima::matching::MotionMatching> mm;
+  std::optional<latent::LatentModel> latent_model;
+  std::optional<Skeleton> latent_skeleton;
+  std::optional<control::Policy> policy;
+  std::unique_ptr<control::LatentController> controller;
+  MotionMethod* method = nullptr;
+  const Skeleton* skeleton = nullptr;
+  if (a.method == "matching") {
+    auto made = anima::matching::MatchingAsset::from_pack(*pack, a.database);
+    if (!made) return fail(cmd, a.pack + ": " + made.error().message);
+    asset = std::move(*made);
+    anima::matching::MatchingParams p;
+    if (a.brute) p.search_mode = anima::matching::SearchMode::kBruteForce;
+    p.inertialize = !a.cut;
+    p.foot_locking = !a.no_lock;
+    p.max_adjust = static_cast<float>(a.max_adjust);
+    mm = asset->make_method(p);
+    method = mm.get();
+    skeleton = &asset->model.skeleton();
+  } else {
+    auto desc = control::read_policy(*pack, a.database);
+    if (!desc) return fail(cmd, a.pack + ": " + desc.error().message);
+    auto model = latent::read_latent_model(*pack, desc->model);
+    if (!model) return fail(cmd, a.pack + ": " + model.error().message);
+    latent_model = std::move(*model);
+    auto skel = read_skeleton(*pack, latent_model->desc().skeleton);
+    if (!skel) return fail(cmd, a.pack + ": " + skel.error().message);
+    latent_skeleton = std::move(*skel);
+    const std::string name = pack->find(control::kSectionPolicy, a.database)->name;
+    auto made = control::Policy::create(*latent_model, std::move(*desc), name);
+    if (!made) return fail(cmd, a.pack + ": " + made.error().message);
+    policy = std::move(*made);
+    // The start state anima-bake evaluate's first seed uses (its SplitMix64 seeded 1), unless set.
+    control::ControllerParams cp;
+    cp.start_sample = a.start_sample >= 0 ? a.start_sample
+                                          : int(SplitMix64{1}.next() % uint64_t(policy->sample_count()));
+    if (cp.start_sample >= policy->sample_count()) {
+      return fail(cmd, "--start-sample: the policy has " + std::to_string(policy->sample_count()) +
+                           " samples");
+    }
+    auto c = control::make_latent_controller(*latent_skeleton, *policy, cp);
+    if (!c) return fail(cmd, a.pack + ": " + c.error().message);
+    controller = std::move(*c);
+    method = controller.get();
+    skeleton = &*latent_skeleton;
+  }
   bake::matching::RolloutOptions o;
   o.steps = a.steps;
   o.speed = static_cast<float>(a.speed);
-  auto r = bake::matching::rollout(*method, (*asset)->model, script, o, "motion_matching");
+  auto r = bake::matching::rollout(*method, *skeleton, script, o,
+                                   a.method == "matching" ? "motion_matching" : "latent_controller");
   if (!r) return fail(cmd, r.error().message);
   if (!a.export_path.empty()) {
     auto src = bake::unpack_asset(buffer->bytes(), a.pack);
     const SkinnedMesh* mesh = src && src->mesh ? &*src->mesh : nullptr;
-    if (auto e = bake::export_gltf(a.export_path, (*asset)->model.skeleton(), {r->clip}, mesh);
-        !e) {
+    if (auto e = bake::export_gltf(a.export_path, *skeleton, {r->clip}, mesh); !e) {
       return fail(cmd, e.error().message);
     }
   }
@@ -222,10 +268,12 @@ void run_match_rollout(const RolloutArgs& a) {
   std::vector<double> us = r->advance_us;
   std::sort(us.begin(), us.end());
   std::printf(
-      "anima-bake match-rollout: %d frames, %zu heading changes, %d searches, %d "
+      "anima-bake match-rollout: %s, %d frames, %zu heading changes, %d searches, %d "
       "transitions, advance median %.2f us, p99 %.2f us\n",
-      a.steps, script.size() - 1, method->searches(), method->transitions(), us[us.size() / 2],
-      us[us.size() * 99 / 100]);
+      a.method.c_str(), a.steps, script.size() - 1, mm ? mm->searches() : 0,
+      mm ? mm->transitions() : 0, us[us.size() / 2], us[us.size() * 99 / 100]);
+  std::printf("  task reward %.1f over %d steps (exp(-%.0f |travel direction error|) per step)\n",
+              r->reward, a.steps - 1, double(o.kappa));
   double reach = 0.0;
   int reached = 0;
   std::string list;
@@ -273,7 +321,13 @@ void register_match(CLI::App& app) {
   r->add_option("--seed", ro->seed, "seed of the random script (without --tasks)");
   r->add_option("--steps", ro->steps, "frames at 30 Hz (default 1000)");
   r->add_option("--speed", ro->speed, "speed asked for, m/s (default 1.3)");
-  r->add_option("--database", ro->database, "MTCH section name (default: the first)");
+  r->add_option("--method", ro->method,
+                "matching (the pack's MTCH) or latent (the latent controller of its PLCY)")
+      ->check(CLI::IsMember({"matching", "latent"}));
+  r->add_option("--start-sample", ro->start_sample,
+                "--method latent: the policy sample to start from (default: evaluate's first seed's)");
+  r->add_option("--database", ro->database,
+                "MTCH (or with --method latent PLCY) section name (default: the first)");
   r->add_option("--export", ro->export_path, "write the rollout as glTF (.glb)");
   r->add_option("--write-tasks", ro->write_tasks, "write the script used (t,heading CSV)");
   r->add_option("--max-adjust", ro->max_adjust,

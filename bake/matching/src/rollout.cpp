@@ -73,14 +73,14 @@ std::string heading_script_csv(const std::vector<HeadingChange>& script) {
   return s;
 }
 
-Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
+Result<RolloutResult> rollout(MotionMethod& method, const Skeleton& skeleton,
                               const std::vector<HeadingChange>& script, const RolloutOptions& o,
                               const std::string& name) {
   if (script.empty()) return make_error("rollout: empty heading script");
   if (o.steps < 2 || !(o.dt > 0.0f && o.dt <= kMaxFrameStep)) {
     return make_error("rollout: needs at least 2 steps and dt in (0, 0.25] s");
   }
-  const int joints = model.skeleton().joint_count();
+  const int joints = skeleton.joint_count();
   RolloutResult r;
   std::vector<Transform> frames(static_cast<size_t>(o.steps) * static_cast<size_t>(joints));
   std::vector<RootSample> track(static_cast<size_t>(o.steps));
@@ -109,6 +109,13 @@ Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
     r.advance_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     float speed = 0.0f;
     (void)stage_integrate_root(delta, f == 0 ? 0.0f : o.dt, root, speed);
+    if (f > 0) {
+      const glm::vec2 move = root.position - start.position;
+      const float err = glm::dot(move, move) > 1e-12f
+                            ? std::abs(wrap_angle(std::atan2(move.x, move.y) - heading.heading))
+                            : 3.14159265f;
+      r.reward += std::exp(-o.kappa * err);
+    }
     yaw_unwrapped += wrap_angle(root.yaw - wrap_angle(yaw_unwrapped));
     track[static_cast<size_t>(f)] = {root.position, yaw_unwrapped};
     facing[static_cast<size_t>(f)] = root.yaw;

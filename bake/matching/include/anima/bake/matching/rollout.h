@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "anima/character/character_model.h"
 #include "anima/character/method.h"
 #include "anima/core/clip.h"
 #include "anima/core/result.h"
+#include "anima/core/skeleton.h"
 
 namespace anima::bake::matching {
 
@@ -36,6 +36,7 @@ struct RolloutOptions {
   int steps = 1000;         // frames
   float dt = 1.0f / 30.0f;  // s per frame
   float speed = 1.3f;       // m/s asked for
+  float kappa = 2.0f;       // task reward exp(-kappa |error|) (the latent evaluation's, kappa 2)
 };
 
 struct RolloutResult {
@@ -45,11 +46,16 @@ struct RolloutResult {
   float mean_error_deg = 0.0f;       // facing error, frames >= 1.5 s after a change
   std::vector<float> time_to_10deg;  // per change (after the first): s until the facing is within
                                      // 10 degrees of the new heading, -1 if never before the next
+  // The latent evaluation's task reward (anima-bake evaluate, docs/controllers.md): per frame
+  // exp(-kappa |e|), e the angle between the frame's root displacement and the heading asked for
+  // (pi when the root did not move), summed over the frames; its maximum is the frame count.
+  double reward = 0.0;
 };
 
-// Runs `method` (reset first) for options.steps frames from the origin facing the script's first
+// Runs `method` (reset first; any MotionMethod reading a HeadingTask: motion matching, the latent
+// controller) posing `skeleton` for options.steps frames from the origin facing the script's first
 // heading; the root integrates the method's deltas as the frame pipeline does.
-Result<RolloutResult> rollout(MotionMethod& method, const CharacterModel& model,
+Result<RolloutResult> rollout(MotionMethod& method, const Skeleton& skeleton,
                               const std::vector<HeadingChange>& script,
                               const RolloutOptions& options, const std::string& name = "rollout");
 
