@@ -12,10 +12,20 @@
 //   search us      one search with the bounding boxes / brute force: median over the queries the
 //                  rollout actually issued, each timed 20 times in a row (warm caches)
 //   frame us       advance() on frames without a search (median), and with one (median)
-//   char bytes     memory per character (method state and buffers); db bytes per database
+//   char bytes     memory per character (method state and buffers); db bytes per database in
+//                  memory; MTCH bytes the section's payload in a pack
 //   same           the two modes returned the same entry for every query (yes / NO)
+// "default" takes the clips of the pack's MTCH section when it has one (anima-bake build's
+// walk_matching.anpk: the walk model's clips), else its idle, walk* and run* roles.
+//
+// --policy P (repeatable): the latent controller of pack P (PLCY + LATM + SKEL, anima-bake
+// policy) in the same loop: frames N of its model, advance() per frame (median; one latent step
+// each at 30 Hz), bytes per character (the controller object plus every heap byte allocated while
+// making it, counted by this program's operator new) and the LATM + PLCY payload bytes.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <new>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +35,10 @@
 
 #include "anima/bake/import.h"
 #include "anima/bake/matching/database.h"
+#include "anima/bake/pack_writer.h"
+#include "anima/control/controller.h"
+#include "anima/control/policy.h"
+#include "anima/latent/model.h"
 #include "anima/character/frame.h"
 #include "anima/matching/motion_matching.h"
 #include "anima/registry/registry.h"
@@ -32,6 +46,17 @@
 using namespace anima;
 using namespace anima::matching;
 using Clock = std::chrono::steady_clock;
+
+// Heap bytes requested while g_count_bytes is set (the latent controller's per-character memory).
+static std::atomic<bool> g_count_bytes{false};
+static std::atomic<size_t> g_bytes{0};
+void* operator new(size_t n) {
+  if (g_count_bytes.load(std::memory_order_relaxed)) g_bytes += n;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -62,6 +87,16 @@ Dataset default_set(const std::string& path) {
   auto model = CharacterModel::from_pack(*pack);
   if (!model) die(model.error().message);
   Dataset d{"default", std::move(*model), {}};
+  if (const PackSection* mtch = pack->find(kSectionMatchDatabase)) {
+    auto db = read_match_database(*mtch);
+    if (!db) die(path + ": " + db.error().message);
+    for (int r = 0; r < db->range_count(); ++r) {
+      const int i = d.model.find_clip(db->range(r).clip);
+      if (i < 0) die(path + ": no clip " + db->range(r).clip);
+      d.clips.push_back(d.model.clips()[static_cast<size_t>(i)]);
+    }
+    return d;
+  }
   for (int r = 0; r < static_cast<int>(ClipRole::kCount); ++r) {
     const std::string role = role_name(static_cast<ClipRole>(r));
     const int i = d.model.clip_for(static_cast<ClipRole>(r));
@@ -129,6 +164,9 @@ void bench(const Dataset& d, int characters, int frames) {
   auto desc = bake::matching::build_match_database(d.model.skeleton(), d.model.name(),
                                                    d.model.name(), d.clips);
   if (!desc) die(desc.error().message);
+  bake::PackWriter one, none;
+  if (auto r = bake::matching::add_match_database(one, "db", *desc); !r) die(r.error().message);
+  const size_t section_bytes = one.bytes().size() - none.bytes().size();
   auto db = MatchDatabase::create(std::move(*desc));
   if (!db) die(db.error().message);
   auto clips = bind_database(d.model, *db);
@@ -183,10 +221,66 @@ void bench(const Dataset& d, int characters, int frames) {
     brute_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count() / 20);
     same = same && a.entry == b.entry && a.cost == b.cost;
   }
-  std::printf("| %-7s | %6d | %6.1f s | %8.2f | %8.2f | %6.2f | %6.2f | %6zu | %9zu | %4s |\n",
+  std::printf("| %-7s | %6d | %6.1f s | %8.2f | %8.2f | %6.2f | %6.2f | %6zu | %9zu | %9zu | %4s |\n",
               d.name.c_str(), db->entry_count(), db->entry_count() / 30.0, median(acc_us),
               median(brute_us), median(plain_us), median(search_frame_us),
-              methods[0]->memory_bytes(), db->memory_bytes(), same ? "yes" : "NO");
+              methods[0]->memory_bytes(), db->memory_bytes(), section_bytes, same ? "yes" : "NO");
+}
+
+void bench_latent(const std::string& path, int characters, int frames) {
+  auto buf = PackBuffer::read_file(path);
+  if (!buf) die(buf.error().message);
+  auto pack = buf->open();
+  if (!pack) die(path + ": " + pack.error().message);
+  auto desc = control::read_policy(*pack);
+  if (!desc) die(path + ": " + desc.error().message);
+  auto model = latent::read_latent_model(*pack, desc->model);
+  if (!model) die(path + ": " + model.error().message);
+  auto skel = read_skeleton(*pack, model->desc().skeleton);
+  if (!skel) die(path + ": " + skel.error().message);
+  const size_t payload = pack->find(control::kSectionPolicy)->data.size() +
+                         pack->find(latent::kSectionLatentModel, desc->model)->data.size();
+  auto policy = control::Policy::create(*model, std::move(*desc), "policy");
+  if (!policy) die(path + ": " + policy.error().message);
+  std::vector<std::unique_ptr<control::LatentController>> cs;
+  size_t char_bytes = 0;
+  for (int c = 0; c < characters; ++c) {
+    control::ControllerParams p;
+    p.start_sample = c % policy->sample_count();
+    g_bytes = 0;
+    g_count_bytes = true;
+    auto made = control::make_latent_controller(*skel, *policy, p);
+    g_count_bytes = false;
+    if (!made) die(path + ": " + made.error().message);
+    if (c == 0) char_bytes = g_bytes;  // includes sizeof(LatentController)
+    cs.push_back(std::move(*made));
+  }
+  std::vector<RootState> roots(static_cast<size_t>(characters));
+  std::vector<HeadingTask> tasks(static_cast<size_t>(characters), HeadingTask{0.0f, 1.3f});
+  std::vector<float> next_change(static_cast<size_t>(characters), 0.0f);
+  std::vector<Transform> pose(static_cast<size_t>(skel->joint_count()));
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<float> heading(-3.14159f, 3.14159f), gap(1.0f, 3.0f);
+  std::vector<double> us;
+  const float dt = 1.0f / 30.0f;
+  for (int f = 0; f < frames; ++f) {
+    for (int c = 0; c < characters; ++c) {
+      const size_t i = static_cast<size_t>(c);
+      if (f * dt >= next_change[i]) {
+        tasks[i].heading = heading(rng);
+        next_change[i] = f * dt + gap(rng);
+      }
+      RootDelta delta;
+      const auto t0 = Clock::now();
+      if (!cs[i]->advance(dt, Task(tasks[i]), roots[i], pose, delta)) die("controller failed");
+      us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+      float s = 0.0f;
+      (void)stage_integrate_root(delta, dt, roots[i], s);
+    }
+  }
+  std::printf("| %s | %d | %.1f s | %.2f | %zu | %zu |\n", path.c_str(), model->frame_count(),
+              model->frame_count() / double(model->desc().sample_rate), median(us), char_bytes,
+              payload);
 }
 
 }  // namespace
@@ -196,6 +290,7 @@ int main(int argc, char** argv) {
   std::string motion = std::string(ANIMA_BENCH_SHARED_DIR) + "/motiondata";
   std::string sets = "default,10s,30s,60s";
   int characters = 100, frames = 300;
+  std::vector<std::string> policies;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -212,6 +307,8 @@ int main(int argc, char** argv) {
       frames = std::max(10, std::atoi(value().c_str()));
     else if (a == "--sets")
       sets = value();
+    else if (a == "--policy")
+      policies.push_back(value());
     else
       die("unknown argument " + a + " (see the source header)");
   }
@@ -219,8 +316,8 @@ int main(int argc, char** argv) {
               frames);
   std::printf(
       "| data    | entries | seconds  | search us (boxes) | search us (brute) | frame us (no "
-      "search) | frame us (search) | char bytes | db bytes | same |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+      "search) | frame us (search) | char bytes | db bytes | MTCH bytes | same |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   size_t from = 0;
   while (from <= sets.size()) {
     const size_t comma = std::min(sets.find(',', from), sets.size());
@@ -237,6 +334,13 @@ int main(int argc, char** argv) {
       bench(cmu_set(motion, s, 60.0), characters, frames);
     else
       die("unknown set " + s + " (default, 10s, 30s, 60s)");
+  }
+  if (!policies.empty()) {
+    std::printf("\nlatent controller, %d characters x %d frames at 30 Hz, one thread\n\n",
+                characters, frames);
+    std::printf("| policy pack | frames N | seconds | frame us (one step) | char bytes | LATM+PLCY bytes |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    for (const std::string& p : policies) bench_latent(p, characters, frames);
   }
   return 0;
 }
