@@ -188,6 +188,55 @@ TEST_CASE("match bake: match-db and match-rollout end to end, errors leave nothi
   REQUIRE_MESSAGE(r.status == 0, r.err);
   CHECK(r.out.find("reached within 10 deg 2 of 2 changes") != std::string::npos);
   CHECK(std::filesystem::file_size(dir / "r.glb") > 1000);
+  // The task reward (the latent evaluation's): near its maximum when the travel follows the
+  // heading, near zero when the character stands (idle: the root does not move, error pi).
+  auto reward = [](const std::string& out) {
+    const size_t at = out.find("task reward ");
+    return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + 12);
+  };
+  CHECK(r.out.find("over 269 steps") != std::string::npos);
+  CHECK(reward(r.out) > 0.6 * 269);  // 197.7: about 1 s of error after each 90 degree turn
+  CHECK(reward(r.out) <= 269.0);
+  r = test::run_bake("match-rollout " + out + " --tasks " + (dir / "t.csv").string() +
+                         " --steps 270 --speed 0",
+                     dir);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  CHECK(reward(r.out) >= 0.0);
+  CHECK(reward(r.out) < 0.1 * 269);
+  // --all-clips indexes every clip (kick too); --quiet prints nothing.
+  const std::string all = (dir / "all.anpk").string();
+  r = test::run_bake("match-db " + in + " -o " + all + " --all-clips --quiet", dir);
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  CHECK(r.out.empty());
+  r = test::run_bake("dump " + all, dir);
+  CHECK(r.out.find("range kick") != std::string::npos);
+  r = test::run_bake("match-db " + in + " -o " + (dir / "none.anpk").string() + " --all-clips --clips walk", dir);
+  CHECK(r.status == 1);
+  CHECK(r.err.find("either --clips or --all-clips") != std::string::npos);
+  // The latent controller through the same harness (the golden tiny policy pack).
+  {
+    std::vector<std::byte> bytes;
+    REQUIRE(test::read_hex_file(std::filesystem::path(test::source_dir()) / "tests" / "golden" /
+                                    "pack_v1_plcy_v1.anpk.hex",
+                                bytes));
+    const auto policy = dir / "tiny_policy.anpk";
+    test::write_text(policy, std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    r = test::run_bake("match-rollout " + policy.string() + " --method latent --steps 60 --tasks " +
+                           (dir / "t.csv").string() + " --export " + (dir / "l.glb").string(),
+                       dir);
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(r.out.find("latent, 60 frames") != std::string::npos);
+    CHECK(reward(r.out) >= 0.0);
+    CHECK(reward(r.out) <= 59.0);
+    CHECK(std::filesystem::file_size(dir / "l.glb") > 500);
+    r = test::run_bake("match-rollout " + policy.string() + " --method latent --start-sample 100000",
+                       dir);
+    CHECK(r.status == 1);
+    CHECK(r.err.find("--start-sample") != std::string::npos);
+    r = test::run_bake("match-rollout " + out + " --method latent", dir);  // no PLCY section
+    CHECK(r.status == 1);
+    CHECK(r.err.find("anima-bake match-rollout: ") == 0);
+  }
   // Errors: one line, non-zero, no output written.
   const std::string none = (dir / "none.anpk").string();
   r = test::run_bake("match-db " + in + " -o " + none + " --clips walk,swim", dir);
