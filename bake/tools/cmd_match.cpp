@@ -7,11 +7,14 @@
 // use). Clips without root motion get it extracted; --rate resamples and --drop-first drops
 // leading frames (a capture's T-pose) from every clip; the clip set is then rewritten.
 //
-// anima-bake match-rollout PACK [--tasks T.csv | --seed S] [--steps N] [--speed V]
-//                      [--export ROLLOUT.glb] [--brute-force] [--cut] [--no-foot-lock]
-// Runs the motion-matching method on the pack's database against a heading script (t,heading;
-// or a seeded random one) at 30 Hz and prints searches, transitions, the facing error and the
-// time to within 10 degrees of each new heading; --export writes the rollout as glTF.
+// anima-bake match-rollout PACK [--method matching|latent] [--tasks T.csv | --seed S] [--steps N]
+//                      [--speed V] [--export ROLLOUT.glb] [--brute-force] [--cut] [--no-foot-lock]
+//                      [--start-sample K]
+// Runs the motion-matching method on the pack's database (or, with --method latent, the latent
+// controller of the pack's PLCY) against a heading script (t,heading; or a seeded random one) at
+// 30 Hz through one harness (bake/matching/rollout.h) and prints searches, transitions, the task
+// reward of the latent evaluation, the facing error and the time to within 10 degrees of each new
+// heading; --export writes the rollout as glTF.
 // Errors: one line "anima-bake <cmd>: <message>", exit 1, nothing written.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -28,9 +31,9 @@
 #include "anima/character/character_model.h"
 #include "anima/control/controller.h"
 #include "anima/control/policy.h"
-#include "anima/latent/model.h"
 #include "anima/core/random.h"
 #include "anima/core/sections.h"
+#include "anima/latent/model.h"
 #include "anima/matching/motion_matching.h"
 #include "anima/registry/registry.h"
 #include "commands.h"
@@ -234,9 +237,10 @@ void run_match_rollout(const RolloutArgs& a) {
     policy = std::move(*made);
     // The start state anima-bake evaluate's first seed uses (its SplitMix64 seeded 1), unless set.
     control::ControllerParams cp;
-    cp.start_sample = a.start_sample >= 0 ? a.start_sample
-                                          : int(SplitMix64{1}.next() % uint64_t(policy->sample_count()));
-    if (cp.start_sample >= policy->sample_count()) {
+    cp.start_sample = a.start_sample != -1
+                          ? a.start_sample
+                          : int(SplitMix64{1}.next() % uint64_t(policy->sample_count()));
+    if (cp.start_sample < 0 || cp.start_sample >= policy->sample_count()) {
       return fail(cmd, "--start-sample: the policy has " + std::to_string(policy->sample_count()) +
                            " samples");
     }

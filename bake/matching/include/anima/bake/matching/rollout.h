@@ -48,7 +48,8 @@ struct RolloutResult {
                                      // 10 degrees of the new heading, -1 if never before the next
   // The latent evaluation's task reward (anima-bake evaluate, docs/controllers.md): per frame
   // exp(-kappa |e|), e the angle between the frame's root displacement and the heading asked for
-  // (pi when the root did not move), summed over the frames; its maximum is the frame count.
+  // (pi when the root did not move), summed over the frames after the first (frame 0 advances by
+  // 0 s); its maximum is steps - 1.
   double reward = 0.0;
 };
 
