@@ -338,6 +338,17 @@ TEST_CASE("manifest: a matching database indexes its embed model's clips from th
         "m.json: models[2].options.rate: expected a finite number, got string");
 }
 
+TEST_CASE("manifest: every matching option is a flag of anima-bake match-db") {
+  const auto dir = anima::test::scratch_dir("manifest_matching_flags");
+  const auto r = anima::test::run_bake("match-db --help", dir);
+  REQUIRE(r.status == 0);
+  for (std::string_view key : anima::bake::kMatchingOptionKeys) {
+    std::string flag = "--" + std::string(key);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    CHECK_MESSAGE(r.out.find(flag + " ") != std::string::npos, flag);
+  }
+}
+
 TEST_CASE("manifest: characters expand to author and import steps") {
   Fixture f;
   auto plan = f.plan(R"({
