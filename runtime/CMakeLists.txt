@@ -7,12 +7,13 @@
 #   constraints  two-bone IK, foot-skate cleanup, the constrained pose solve (§6.1)      -> character, latent
 #   control      latent controllers: policies (PLCY) and the per-frame controller       -> latent, character
 #   matching     motion matching: feature database (MTCH), search, the MotionMethod     -> core, character
+#   baselines    motion-field and motion-graph controllers (Fig. 6 baselines)   -> core, character
 #   segments     segment databases, interpretation DP, assembly (Hsu et al. 2004)       -> core
 #   doodle       motion doodles: sketch recognition and keyframe synthesis (Thorne 2004) -> character, constraints
 #   planner      grasp-based walk/climb/swing/crawl planner (Kalisiak 1999)             -> core
 #   registry     default_section_registry(): every section kind the runtime knows
 #                -> core, latent, control, matching, segments
-set(ANIMA_RUNTIME_MODULES core latent character constraints control matching segments doodle planner
+set(ANIMA_RUNTIME_MODULES core latent character constraints control matching baselines segments doodle planner
     registry)
 foreach(module ${ANIMA_RUNTIME_MODULES})
   add_subdirectory(${module})

@@ -1,13 +1,15 @@
-// Rollouts and measurements of latent controllers (evaluate.h).
+// Rollouts and measurements of locomotion methods (evaluate.h).
 #include "anima/bake/policy/evaluate.h"
 
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
 #include <optional>
 #include <sstream>
 
+#include "anima/character/frame.h"
 #include "anima/core/pose.h"
 #include "anima/core/random.h"
 #include "anima/latent/pose_vector.h"
@@ -58,25 +60,32 @@ Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const
   return out;
 }
 
-Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
+std::vector<TaskChange> eval_task_script(const EvalOptions& o, int seed) {
+  if (!o.script.empty()) return o.script;
+  Rng rng{uint64_t(seed) * 7919u + 1};
+  std::vector<TaskChange> out;
+  const float duration = float(o.steps) / o.rate;
+  for (float t = 0.0f; t < duration;) {
+    out.push_back({t, (rng.uniform() * 2.0f - 1.0f) * kPi});
+    t += o.change_min + rng.uniform() * (o.change_max - o.change_min);
+  }
+  return out;
+}
+
+Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& skeleton,
                                    const EvalOptions& o) {
-  if (auto made = control::make_latent_controller(skeleton, policy, o.controller); !made) {
-    return made.error();
+  if (o.steps < 1 || o.seeds < 1 || !(o.change_min > 0) || o.change_max < o.change_min ||
+      !(o.rate > 0) || !(o.kappa > 0) || !std::isfinite(o.speed) || o.speed < 0) {
+    return make_error("evaluate: steps and seeds must be >= 1, 0 < change_min <= change_max, "
+                      "rate and kappa > 0, speed >= 0");
   }
-  if (o.steps < 1 || o.seeds < 1 || !(o.change_min > 0) || o.change_max < o.change_min) {
-    return make_error("evaluate: steps and seeds must be >= 1 and 0 < change_min <= change_max");
-  }
-  const latent::LatentModel& model = policy.model();
-  latent::LatentWorkspace lws(model);
-  const int q = model.latent_dim(), joints = skeleton.joint_count();
-  const float rate = policy.params().step_rate;
-  const float kappa = policy.params().kappa;
+  const int joints = skeleton.joint_count();
+  const float dt = 1.0f / o.rate;
   std::vector<int> toes;
   for (int j = 0; j < joints; ++j) {
     if (skeleton.names()[size_t(j)].find("Toe") != std::string::npos) toes.push_back(j);
   }
-  std::vector<float> y(size_t(model.pose_dim()));
-  std::vector<Transform> local(static_cast<size_t>(joints));
+  std::vector<Transform> local(static_cast<size_t>(joints)), cleaned(static_cast<size_t>(joints));
   std::vector<glm::mat4> world(static_cast<size_t>(joints));
   std::optional<constraints::FootCleanup> cleanup;
   if (o.cleanup) {
@@ -86,7 +95,6 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     if (!made) return make_error("evaluate: cleanup: " + made.error().message);
     cleanup.emplace(std::move(*made));
   }
-  std::vector<Transform> cleaned(static_cast<size_t>(joints));
   std::vector<Transform> record_frames;
   std::vector<RootSample> record_track;
   // Toe slide (m, summed over contact frames) of one pose stream placed at `root`.
@@ -112,82 +120,80 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     }
   };
   Slide all_raw, all_cleaned;
-  const int curve_len = std::max(1, int(o.curve_seconds * rate));
+  const int curve_len = std::max(1, int(o.curve_seconds * o.rate));
   std::vector<double> curve(size_t(curve_len), 0.0);
   std::vector<int> curve_n(size_t(curve_len), 0);
+  const double reach = double(o.reach_degrees) * std::numbers::pi / 180.0;
   EvalResult res;
+  res.name = subject.name();
   double step_seconds = 0;
   long long step_count = 0;
   for (int seed = 0; seed < o.seeds; ++seed) {
-    Rng rng{uint64_t(seed) * 7919u + 1};
-    control::ControllerParams cp = o.controller;
-    cp.start_sample = int(rng.next() % uint64_t(policy.sample_count()));
-    control::LatentController run(skeleton, policy, cp);
+    const std::vector<TaskChange> script = eval_task_script(o, seed);
+    auto method = subject.make(seed);
+    if (!method) return make_error("evaluate: " + res.name + ": " + method.error().message);
     EvalRollout r;
-    float px = 0, pz = 0, yaw = 0, target = 0;
-    float next_change = 0;
     size_t script_at = 0;
     int since = 0;
+    bool reached = true;
     double var_sum = 0;
     Slide raw{std::vector<glm::vec2>(toes.size()), std::vector<char>(toes.size(), 0)};
-    Slide fixed = raw, speed = raw;
+    Slide fixed = raw;
     if (cleanup) cleanup->reset();
+    RootState root;
     float yaw_unwrapped = 0;
+    HeadingTask heading{0.0f, o.speed};
+    const Task task(heading);
     for (int step = 0; step < o.steps; ++step) {
-      const float t = float(step) / rate;
-      if (!o.script.empty()) {
-        while (script_at < o.script.size() && o.script[script_at].t <= t) {
-          target = o.script[script_at++].heading;
-          since = 0;
-        }
-      } else if (t >= next_change) {
-        target = (rng.uniform() * 2.0f - 1.0f) * kPi;
-        next_change = t + o.change_min + rng.uniform() * (o.change_max - o.change_min);
+      const float t = float(step) / o.rate;
+      while (script_at < script.size() && script[script_at].t <= t) {
+        heading.heading = script[script_at++].heading;
         since = 0;
+        reached = false;
+        ++r.changes;
       }
-      const float theta = std::remainder(target - yaw, 2.0f * kPi);
+      RootDelta delta;
       const auto t0 = std::chrono::steady_clock::now();
-      if (!run.step(std::span<const float>(&theta, 1))) return make_error("evaluate: the controller failed");
+      const FrameStatus st = stage_advance(**method, dt, task, root, local, delta);
       step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ++step_count;
-      const control::ControllerStatus& st = run.controller_status();
-      const float vx = st.root[0], vz = st.root[1];
-      const float speed2 = vx * vx + vz * vz;
-      const float err = speed2 > 1e-8f ? std::fabs(std::remainder(std::atan2(vx, vz) - theta, 2.0f * kPi)) : kPi;
-      r.reward += std::exp(-kappa * err);
+      if (st.error != FrameError::kNone) {
+        return make_error("evaluate: " + res.name + ": step " + std::to_string(step) + ": " + st.what);
+      }
+      r.own_reward += subject.own_reward(**method);
+      var_sum += subject.pose_variance(**method);
+      const RootState before = root;
+      float speed = 0.0f;
+      (void)stage_integrate_root(delta, dt, root, speed);
+      yaw_unwrapped += wrap_angle(root.yaw - before.yaw);
+      const glm::vec2 moved = root.position - before.position;
+      const float err = glm::dot(moved, moved) > 1e-12f
+                            ? std::fabs(wrap_angle(std::atan2(moved.x, moved.y) - heading.heading))
+                            : kPi;
+      r.reward += std::exp(-o.kappa * err);
       if (since < curve_len) {
         curve[size_t(since)] += err;
         ++curve_n[size_t(since)];
       }
+      if (!reached && err <= reach) {
+        reached = true;
+        ++r.reached;
+        r.reach_seconds += double(since + 1) / o.rate;
+      }
       ++since;
-      // Integrate the root (the heading frame at the step's start).
-      const float c = std::cos(yaw), s = std::sin(yaw);
-      px += (c * vx + s * vz) / rate;
-      pz += (-s * vx + c * vz) / rate;
-      yaw = std::remainder(yaw + st.root[2] / rate, 2.0f * kPi);
-      yaw_unwrapped += st.root[2] / rate;
-      const std::span<const float> xs(st.x, size_t(q));
-      var_sum += latent::latent_pose_variance(model, xs, lws) / model.desc().mu_sigma;
-      latent::latent_pose_mean(model, xs, lws, y);
-      latent::vector_to_pose(y, skeleton.rest_pose(), local);
-      // `skate` (m/s) places the pose at the new position but the step's starting yaw, as it was
-      // first measured (docs/controllers.md quotes it); the cm-per-frame measures use the root
-      // the pose is shown at.
-      slide(speed, local, RootState{{px, pz}, std::atan2(s, c)});
-      const RootState shown{{px, pz}, yaw};
-      slide(raw, local, shown);
+      slide(raw, local, root);
       std::span<const Transform> out = local;
       if (cleanup) {
         cleaned = local;
-        if (cleanup->apply(1.0f / rate, Task{}, shown, cleaned).error != FrameError::kNone) {
+        if (cleanup->apply(dt, Task{}, root, cleaned).error != FrameError::kNone) {
           return make_error("evaluate: cleanup failed at step " + std::to_string(step));
         }
-        slide(fixed, cleaned, shown);
+        slide(fixed, cleaned, root);
         out = cleaned;
       }
-      if (o.record && seed == 0) {
+      if (o.record && seed == o.record_seed) {
         record_frames.insert(record_frames.end(), out.begin(), out.end());
-        record_track.push_back(RootSample{{px, pz}, yaw_unwrapped});
+        record_track.push_back(RootSample{root.position, yaw_unwrapped});
       }
     }
     r.skate_cm = raw.n ? 100.0 * raw.sum / double(raw.n) : 0.0;
@@ -198,28 +204,80 @@ Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton
     all_raw.n += raw.n;
     all_cleaned.sum += fixed.sum;
     all_cleaned.n += fixed.n;
-    r.mean_variance = var_sum / std::max(1, o.steps);
-    r.skate = speed.n ? speed.sum * rate / double(speed.n) : 0.0;
+    r.mean_variance = var_sum / o.steps;
     res.rollouts.push_back(std::move(r));
   }
   const double n = double(res.rollouts.size());
+  int changes = 0, reached = 0;
+  double reach_sum = 0;
   for (const EvalRollout& r : res.rollouts) {
     res.reward_mean += r.reward / n;
+    res.own_reward_mean += r.own_reward / n;
     res.variance_mean += r.mean_variance / n;
-    res.skate_mean += r.skate / n;
+    changes += r.changes;
+    reached += r.reached;
+    reach_sum += r.reach_seconds;
   }
   for (const EvalRollout& r : res.rollouts) res.reward_std += (r.reward - res.reward_mean) * (r.reward - res.reward_mean) / n;
   res.reward_std = std::sqrt(res.reward_std);
+  res.reached_fraction = changes ? double(reached) / changes : 0.0;
+  res.reach_seconds_mean = reached ? reach_sum / reached : std::numeric_limits<double>::quiet_NaN();
   for (int k = 0; k < curve_len; ++k) res.curve.push_back(curve_n[size_t(k)] ? curve[size_t(k)] / curve_n[size_t(k)] : 0.0);
   res.skate_cm_mean = all_raw.n ? 100.0 * all_raw.sum / double(all_raw.n) : 0.0;
   res.skate_cm_cleaned_mean = all_cleaned.n ? 100.0 * all_cleaned.sum / double(all_cleaned.n) : 0.0;
-  if (o.record) {
-    auto clip = Clip::create("rollout", rate, joints, std::move(record_frames), std::move(record_track));
+  if (o.record && !record_track.empty()) {
+    auto clip = Clip::create(res.name, o.rate, joints, std::move(record_frames), std::move(record_track));
     if (!clip) return make_error("evaluate: rollout clip: " + clip.error().message);
     res.rollout = std::move(*clip);
   }
   res.seconds_per_step = step_count ? step_seconds / double(step_count) : 0.0;
   return res;
+}
+
+LatentSubject::LatentSubject(const control::Policy& policy, const Skeleton& skeleton,
+                             control::ControllerParams params)
+    : policy_(&policy), skeleton_(&skeleton), params_(params), lws_(policy.model()) {}
+
+std::string LatentSubject::name() const {
+  return std::string("latent-") + control::predictor_name(params_.predictor);
+}
+
+Result<std::unique_ptr<MotionMethod>> LatentSubject::make(int seed) const {
+  Rng rng{uint64_t(seed) * 7919u + 1};
+  control::ControllerParams cp = params_;
+  cp.start_sample = int(rng.next() % uint64_t(policy_->sample_count()));
+  auto made = control::make_latent_controller(*skeleton_, *policy_, cp);
+  if (!made) return made.error();
+  last_steps_ = 0;
+  return std::unique_ptr<MotionMethod>(std::move(*made));
+}
+
+double LatentSubject::pose_variance(const MotionMethod& method) const {
+  // At 30 Hz the controller shows the pose of its previous latent point (x_prev).
+  const auto& st = static_cast<const control::LatentController&>(method).controller_status();
+  const latent::LatentModel& m = policy_->model();
+  return latent::latent_pose_variance(m, std::span<const float>(st.x_prev, size_t(m.latent_dim())), lws_) /
+         m.desc().mu_sigma;
+}
+
+double LatentSubject::own_reward(const MotionMethod& method) const {
+  const auto& st = static_cast<const control::LatentController&>(method).controller_status();
+  if (st.steps == last_steps_) return 0.0;
+  last_steps_ = st.steps;
+  const float speed2 = st.root[0] * st.root[0] + st.root[1] * st.root[1];
+  const float err = speed2 > 1e-8f ? std::fabs(wrap_angle(std::atan2(st.root[0], st.root[1]) - st.theta[0])) : kPi;
+  return std::exp(-policy_->params().kappa * err);
+}
+
+Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
+                                   const EvalOptions& options) {
+  if (auto made = control::make_latent_controller(skeleton, policy, options.controller); !made) {
+    return made.error();
+  }
+  EvalOptions o = options;
+  o.kappa = policy.params().kappa;
+  o.rate = policy.params().step_rate;
+  return evaluate_method(LatentSubject(policy, skeleton, options.controller), skeleton, o);
 }
 
 }  // namespace anima::bake::policy

@@ -1,0 +1,1 @@
+anima_add_module(anima_baselines EXPORT_NAME baselines PUBLIC_DEPS anima_core anima_character)
