@@ -10,13 +10,14 @@
 #   segments  segment databases: cuts, beats, clustering, SEGD encoder     -> pack, runtime segments
 #   planner   planner scenario files (JSON) for `anima-bake plan` and the game -> runtime planner
 #   matching  motion-matching feature database (MTCH) build and encoder    -> pack, runtime matching
+#   baselines value iteration for the Fig. 6 baselines (fields, graph), eval subjects -> policy, matching, runtime baselines
 find_package(TinyGLTF REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
-set(ANIMA_BAKE_MODULES pack import preview latent policy pipeline cleanup planner segments matching)
+set(ANIMA_BAKE_MODULES pack import preview latent policy pipeline cleanup planner segments matching baselines)
 foreach(module ${ANIMA_BAKE_MODULES})
   add_subdirectory(${module})
 endforeach()

@@ -61,6 +61,7 @@ anima_add_module_tests(runtime planner LIBS anima_planner)
 anima_add_module_tests(runtime doodle LIBS anima_doodle anima_authoring anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(runtime matching LIBS anima_matching anima_registry TOOLS anima-bake)
 anima_add_module_tests(runtime control LIBS anima_control TOOLS anima-bake)
+anima_add_module_tests(runtime baselines LIBS anima_baselines TOOLS anima-bake)
 
 anima_add_module_tests(bake pack LIBS anima_bake_pack TOOLS anima-bake)
 anima_add_module_tests(bake import LIBS anima_bake_import TOOLS anima-bake)
@@ -72,6 +73,7 @@ anima_add_module_tests(bake segments LIBS anima_bake_segments anima_bake_import 
 anima_add_module_tests(bake planner LIBS anima_bake_planner anima_bake_import TOOLS anima-bake)
 anima_add_module_tests(bake matching LIBS anima_bake_matching TOOLS anima-bake)
 anima_add_module_tests(bake policy LIBS anima_bake_policy anima_bake_pipeline TOOLS anima-bake)
+anima_add_module_tests(bake baselines LIBS anima_bake_baselines TOOLS anima-bake)
 anima_add_module_tests(content humanoid LIBS anima_authoring anima_bake_preview TOOLS anima-bake)
 
 # The realdata suite is always registered, whether or not ../shared/motiondata exists: without

@@ -241,7 +241,9 @@ bool MotionGraphMethod::advance(float dt, const Task& task, const RootState& roo
       if (cur_ < 0) return false;
     }
     if (matched >= 0) {
-      inert_.transition(ex.pose(cur_), ex.pose(matched), step_dt);
+      // The jump replaces frame f (shown last) by its match g, then plays g's next frame: the
+      // offsets are f - g (and their velocities), decayed from here on.
+      inert_.transition(ex.pose(matched), ex.previous_pose(matched), step_dt);
       ++jumps_;
     }
     const auto p = ex.pose(cur_);

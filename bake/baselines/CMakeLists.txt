@@ -1,0 +1,2 @@
+anima_add_module(anima_bake_baselines EXPORT_NAME bake_baselines
+  PUBLIC_DEPS anima_bake_policy anima_bake_matching anima_baselines anima_latent)
