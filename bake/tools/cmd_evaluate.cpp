@@ -1,6 +1,6 @@
 // anima-bake evaluate POLICY.anpk [--method latent,fields,graph,matching] [--policy NAME]
 //   [--predictor local|exact|both] [--character CLIPS.anpk] [--match-db MTCH.anpk]
-//   [--steps 1000] [--seeds 20] [--tasks FILE.csv] [--speed M/S] [--curve CURVE.csv]
+//   [--steps 1000] [--seeds 20] [--first-seed 0] [--tasks FILE.csv] [--speed M/S] [--curve CURVE.csv]
 //   [--plot CURVE.png] [--cleanup] [--export ROLLOUT.glb [--export-method M] [--export-seed S]]
 //   [--field-k 8] [--field-pull 0.1] [--graph-quantile 0.02] [--graph-min-jump 10]
 // Runs every locomotion method on the same data through one harness (bake/policy evaluate.h):
@@ -42,7 +42,7 @@ const char* const kMethods[] = {"latent", "fields", "graph", "matching"};
 struct EvaluateArgs {
   std::string input, policy, predictor = "local", tasks, curve, plot, export_path, export_method;
   std::string methods, character, match_db;
-  int steps = 1000, seeds = 20, export_seed = 0;
+  int steps = 1000, seeds = 20, first_seed = 0, export_seed = -1;
   float speed = -1.0f;
   bool cleanup = false;
   baselines::FieldParams field;
@@ -142,7 +142,12 @@ void run_evaluate(const EvaluateArgs& a) {
   if (o.steps < 1 || o.seeds < 1 || o.steps > 10000000 || o.seeds > 100000) {
     return fail(kCmd, "--steps and --seeds must be positive");
   }
-  if (a.export_seed < 0 || a.export_seed >= o.seeds) return fail(kCmd, "--export-seed must be in [0, --seeds)");
+  if (a.first_seed < 0 || a.first_seed > 1000000000) return fail(kCmd, "--first-seed must be >= 0");
+  o.first_seed = a.first_seed;
+  const int export_seed = a.export_seed < 0 ? a.first_seed : a.export_seed;
+  if (export_seed < a.first_seed || export_seed >= a.first_seed + o.seeds) {
+    return fail(kCmd, "--export-seed must be one of the evaluated seeds (--first-seed .. + --seeds - 1)");
+  }
   if (a.speed != -1.0f && !(a.speed >= 0.0f && a.speed < 100.0f)) return fail(kCmd, "--speed must be in [0, 100) m/s");
   if (!a.tasks.empty()) {
     auto bytes = read_file_bytes(a.tasks);
@@ -202,8 +207,8 @@ void run_evaluate(const EvaluateArgs& a) {
     for (size_t c = 0; c < clips->clips().size(); ++c) s += clips->stats(int(c)).speed;
     o.speed = float(s / double(clips->clips().size()));
   }
-  std::printf("policy '%s' on model '%s' (%d frames): %d seeds x %d steps, %s, speed %.2f m/s\n", name.c_str(),
-              policy->desc().model.c_str(), model->frame_count(), o.seeds, o.steps,
+  std::printf("policy '%s' on model '%s' (%d frames): seeds %d..%d x %d steps, %s, speed %.2f m/s\n", name.c_str(),
+              policy->desc().model.c_str(), model->frame_count(), o.first_seed, o.first_seed + o.seeds - 1, o.steps,
               o.script.empty() ? "random heading every 2-5 s" : a.tasks.c_str(), double(o.speed));
   if (!no_baselines.empty()) std::printf("baselines skipped: %s\n", no_baselines.c_str());
 
@@ -273,7 +278,7 @@ void run_evaluate(const EvaluateArgs& a) {
   for (const auto& s : subjects) {
     bp::EvalOptions so = o;
     so.record = !a.export_path.empty() && s->name() == export_method;
-    so.record_seed = a.export_seed;
+    so.record_seed = export_seed;
     auto r = bp::evaluate_method(*s, *skeleton, so);
     if (!r) return fail(kCmd, r.error().message);
     results.push_back(std::move(*r));
@@ -333,6 +338,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--match-db", a->match_db, "pack with an MTCH section (and its SKEL/CLIP/ROLE) for matching");
   cmd->add_option("--steps", a->steps, "steps per rollout (30 Hz)");
   cmd->add_option("--seeds", a->seeds, "rollouts (seeds)");
+  cmd->add_option("--first-seed", a->first_seed, "first seed (e.g. hold out the seeds used for tuning)");
   cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows");
   cmd->add_option("--speed", a->speed, "HeadingTask speed in m/s (default: the clips' mean speed)");
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
@@ -340,7 +346,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_flag("--cleanup", a->cleanup, "also run the poses through FootCleanup; skate side by side");
   cmd->add_option("--export", a->export_path, "write one rollout as glTF (.glb)");
   cmd->add_option("--export-method", a->export_method, "the method whose rollout --export writes (default: the first)");
-  cmd->add_option("--export-seed", a->export_seed, "the seed whose rollout --export writes (default 0)");
+  cmd->add_option("--export-seed", a->export_seed, "the seed whose rollout --export writes (default: --first-seed)");
   cmd->add_option("--field-k", a->field.neighbours, "motion fields: neighbours k (actions k + 1)");
   cmd->add_option("--field-pull", a->field.pull, "motion fields: pull towards the neighbours' next poses per step");
   cmd->add_option("--graph-quantile", a->graph.transition_quantile, "motion graph: transition distance quantile");

@@ -74,7 +74,7 @@ std::vector<TaskChange> eval_task_script(const EvalOptions& o, int seed) {
 
 Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& skeleton,
                                    const EvalOptions& o) {
-  if (o.steps < 1 || o.seeds < 1 || !(o.change_min > 0) || o.change_max < o.change_min ||
+  if (o.steps < 1 || o.seeds < 1 || o.first_seed < 0 || !(o.change_min > 0) || o.change_max < o.change_min ||
       !(o.rate > 0) || !(o.kappa > 0) || !std::isfinite(o.speed) || o.speed < 0) {
     return make_error("evaluate: steps and seeds must be >= 1, 0 < change_min <= change_max, "
                       "rate and kappa > 0, speed >= 0");
@@ -128,7 +128,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
   res.name = subject.name();
   double step_seconds = 0;
   long long step_count = 0;
-  for (int seed = 0; seed < o.seeds; ++seed) {
+  for (int seed = o.first_seed; seed < o.first_seed + o.seeds; ++seed) {
     const std::vector<TaskChange> script = eval_task_script(o, seed);
     auto method = subject.make(seed);
     if (!method) return make_error("evaluate: " + res.name + ": " + method.error().message);

@@ -104,7 +104,7 @@ TEST_CASE("baselines: field and graph advances are allocation-free and determini
   REQUIRE(gm.ok());
   const int joints = walk_model().skeleton().joint_count();
   for (MotionMethod* m : {static_cast<MotionMethod*>(fm->get()), static_cast<MotionMethod*>(gm->get())}) {
-    std::vector<Transform> a(size_t(joints)), b(size_t(joints));
+    std::vector<Transform> a(static_cast<size_t>(joints)), b(static_cast<size_t>(joints));
     HeadingTask heading{1.0f, 1.3f};
     const Task task(heading);
     RootState root;

@@ -40,6 +40,7 @@ struct TaskChange {
 struct EvalOptions {
   int steps = 1000;
   int seeds = 20;
+  int first_seed = 0;  // rollouts use seeds first_seed .. first_seed + seeds - 1
   float change_min = 2.0f;  // s, random task changes every [change_min, change_max] seconds
   float change_max = 5.0f;
   std::vector<TaskChange> script;  // non-empty: replaces the random changes (every seed)
@@ -53,7 +54,7 @@ struct EvalOptions {
   bool cleanup = false;          // also run each pose through a FootCleanup (legs by joint names)
   constraints::FootCleanupParams cleanup_params;
   bool record = false;           // keep one seed's rollout as a clip (cleaned with cleanup)
-  int record_seed = 0;
+  int record_seed = 0;           // which seed (first_seed by default)
 };
 
 // One method under evaluation.
