@@ -3,6 +3,7 @@
 //   [--steps 1000] [--seeds 20] [--first-seed 0] [--tasks FILE.csv] [--speed M/S] [--curve CURVE.csv]
 //   [--plot CURVE.png] [--cleanup] [--export ROLLOUT.glb [--export-method M] [--export-seed S]]
 //   [--field-k 8] [--field-pull 0.1] [--graph-quantile 0.02] [--graph-min-jump 10]
+//   [--matching-adjust 1.5]
 // Runs every locomotion method on the same data through one harness (bake/policy evaluate.h):
 // the latent controller of the pack's PLCY policy (local and/or exact predictor), and the
 // Fig. 6 baselines built in process from the clips the policy's latent model was trained on
@@ -47,6 +48,7 @@ struct EvaluateArgs {
   bool cleanup = false;
   baselines::FieldParams field;
   baselines::GraphParams graph;
+  matching::MatchingParams matching;
 };
 
 struct Opened {
@@ -147,6 +149,9 @@ void run_evaluate(const EvaluateArgs& a) {
   const int export_seed = a.export_seed < 0 ? a.first_seed : a.export_seed;
   if (export_seed < a.first_seed || export_seed >= a.first_seed + o.seeds) {
     return fail(kCmd, "--export-seed must be one of the evaluated seeds (--first-seed .. + --seeds - 1)");
+  }
+  if (!(a.matching.max_adjust >= 0.0f && a.matching.max_adjust <= 10.0f)) {
+    return fail(kCmd, "--matching-adjust must be in [0, 10] rad/s");
   }
   if (a.speed != -1.0f && !(a.speed >= 0.0f && a.speed < 100.0f)) return fail(kCmd, "--speed must be in [0, 100) m/s");
   if (!a.tasks.empty()) {
@@ -254,10 +259,10 @@ void run_evaluate(const EvaluateArgs& a) {
       auto mp = open_pack(a.match_db);
       if (!mp) return fail(kCmd, mp.error().message);
       match_pack.emplace(std::move(*mp));
-      s = bb::make_matching_subject(match_pack->pack);
+      s = bb::make_matching_subject(match_pack->pack, a.matching);
       std::printf("matching: the MTCH section of %s\n", a.match_db.c_str());
     } else {
-      s = bb::make_matching_subject(*clips, model->desc().skeleton);
+      s = bb::make_matching_subject(*clips, model->desc().skeleton, a.matching);
       std::printf("matching: a feature database built from the model's %zu clips\n", clips->clips().size());
     }
     if (!s) {
@@ -285,7 +290,7 @@ void run_evaluate(const EvaluateArgs& a) {
   }
   std::printf("%-13s %22s %11s %9s %10s %14s %12s", "method", "task reward (mean±std)", "own reward",
               "≤10° hit", "t→10° (s)", "pose var / μσ", "slide cm/fr");
-  if (a.cleanup) std::printf(" %12s", "cleaned");
+  if (a.cleanup) std::printf(" %18s", "cleaned (cm/frame)");
   std::printf(" %10s\n", "step (µs)");
   for (const bp::EvalResult& r : results) {
     char own[32] = "-", var[32] = "n/a";
@@ -293,7 +298,7 @@ void run_evaluate(const EvaluateArgs& a) {
     if (std::isfinite(r.variance_mean)) std::snprintf(var, sizeof var, "%.3g", r.variance_mean);
     std::printf("%-13s %12.1f ± %-7.1f %11s %8.0f%% %10.2f %14s %12.3f", r.name.c_str(), r.reward_mean,
                 r.reward_std, own, 100.0 * r.reached_fraction, r.reach_seconds_mean, var, r.skate_cm_mean);
-    if (a.cleanup) std::printf(" %12.3f", r.skate_cm_cleaned_mean);
+    if (a.cleanup) std::printf(" %18.3f", r.skate_cm_cleaned_mean);
     std::printf(" %10.1f\n", r.seconds_per_step * 1e6);
   }
   for (const bp::EvalResult& r : results) {
@@ -351,6 +356,8 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--field-pull", a->field.pull, "motion fields: pull towards the neighbours' next poses per step");
   cmd->add_option("--graph-quantile", a->graph.transition_quantile, "motion graph: transition distance quantile");
   cmd->add_option("--graph-min-jump", a->graph.min_jump, "motion graph: least frames between a transition's ends in one clip");
+  cmd->add_option("--matching-adjust", a->matching.max_adjust,
+                  "motion matching: most extra turn of the facing adjustment, rad/s (0: the clips' own turning)");
   cmd->callback([a] { run_evaluate(*a); });
 }
 

@@ -124,7 +124,7 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   REQUIRE(ev.status == 0);
   CHECK(ev.out.find("local") != std::string::npos);
   CHECK(ev.out.find("exact") != std::string::npos);
-  CHECK(test::read_text(dir / "c.csv").rfind("step,seconds,heading_error_local,heading_error_exact\n", 0) == 0);
+  CHECK(test::read_text(dir / "c.csv").rfind("step,seconds,heading_error_latent-local,heading_error_latent-exact\n", 0) == 0);
   test::write_text(dir / "tasks.csv", "t,heading\n0,0.5\n2,-1\n");
   CHECK(test::run_bake("evaluate " + p + " --seeds 1 --steps 90 --tasks " + (dir / "tasks.csv").string(), dir).status == 0);
   auto cleaned = test::run_bake("evaluate " + p + " --seeds 1 --steps 60 --cleanup --export " +
