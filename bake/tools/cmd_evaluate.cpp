@@ -207,10 +207,11 @@ void run_evaluate(const EvaluateArgs& a) {
   }
   if (a.speed >= 0.0f) {
     o.speed = a.speed;
-  } else if (clips) {
-    double s = 0;
-    for (size_t c = 0; c < clips->clips().size(); ++c) s += clips->stats(int(c)).speed;
-    o.speed = float(s / double(clips->clips().size()));
+  } else if (examples) {  // the median ground speed of the example frames (robust to stops)
+    std::vector<float> v;
+    for (int i = 0; i < examples->size(); ++i) v.push_back(glm::length(examples->step(i).translation) * examples->rate());
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    o.speed = v[v.size() / 2];
   }
   std::printf("policy '%s' on model '%s' (%d frames): seeds %d..%d x %d steps, %s, speed %.2f m/s\n", name.c_str(),
               policy->desc().model.c_str(), model->frame_count(), o.first_seed, o.first_seed + o.seeds - 1, o.steps,
@@ -345,7 +346,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--seeds", a->seeds, "rollouts (seeds)");
   cmd->add_option("--first-seed", a->first_seed, "first seed (e.g. hold out the seeds used for tuning)");
   cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows");
-  cmd->add_option("--speed", a->speed, "HeadingTask speed in m/s (default: the clips' mean speed)");
+  cmd->add_option("--speed", a->speed, "HeadingTask speed in m/s (default: the example frames' median ground speed)");
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
   cmd->add_option("--plot", a->plot, "write the heading error after a change as a PNG chart");
   cmd->add_flag("--cleanup", a->cleanup, "also run the poses through FootCleanup; skate side by side");

@@ -12,7 +12,6 @@
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
 #include "anima/core/random.h"
-#include "anima/latent/pose_vector.h"
 #include "anima/latent/predict.h"
 
 namespace anima::bake::policy {
