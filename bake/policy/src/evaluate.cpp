@@ -4,11 +4,10 @@
 #include <chrono>
 #include <limits>
 #include <cmath>
-#include <cstdlib>
 #include <numbers>
 #include <optional>
-#include <sstream>
 
+#include "anima/bake/matching/rollout.h"
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
 #include "anima/core/random.h"
@@ -27,35 +26,10 @@ struct Rng : SplitMix64 {
 }  // namespace
 
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where) {
+  auto parsed = matching::parse_heading_script(text, where);
+  if (!parsed) return parsed.error();
   std::vector<TaskChange> out;
-  std::istringstream in(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (number == 1) continue;  // header
-    if (line.empty() || line == "\r") continue;
-    const size_t comma = line.find(',');
-    char* end = nullptr;
-    TaskChange c;
-    bool ok = comma != std::string::npos;
-    if (ok) {
-      c.t = std::strtof(line.c_str(), &end);
-      ok = end == line.c_str() + comma;
-    }
-    if (ok) {
-      c.heading = std::strtof(line.c_str() + comma + 1, &end);
-      while (end && (*end == ' ' || *end == '\r')) ++end;
-      ok = end && *end == '\0';
-    }
-    if (!ok || !std::isfinite(c.t) || !std::isfinite(c.heading) || c.t < 0 ||
-        (!out.empty() && c.t < out.back().t)) {
-      return make_error(where + ":" + std::to_string(number) +
-                        ": expected 't,heading' (seconds >= 0, increasing; radians)");
-    }
-    out.push_back(c);
-  }
-  if (out.empty()) return make_error(where + ": no task rows after the header line");
+  for (const matching::HeadingChange& c : *parsed) out.push_back({c.t, c.heading});
   return out;
 }
 

@@ -125,7 +125,8 @@ class LatentSubject final : public EvalSubject {
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
                                    const EvalOptions& options);
 
-// Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing).
+// Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing);
+// the heading-script format of anima/bake/matching/rollout.h, parsed by it.
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where);
 
 }  // namespace anima::bake::policy
