@@ -4,7 +4,7 @@
 #   import    BVH and glTF importers, glTF exporter                        -> pack
 #   preview   software rasterizer and clip contact sheets (PNG)            -> pack
 #   latent    GPLVM training with the connectivity prior, latent plots     -> pack, preview, runtime latent
-#   policy    value iteration for latent controllers (PLCY), evaluation     -> pack, matching, runtime control
+#   policy    value iteration for latent controllers (PLCY), evaluation     -> pack, matching, runtime control, baselines
 #   pipeline  the content manifest and `anima-bake build`                  -> pack
 #   cleanup   foot-skate cleanup of a pack's clips (`anima-bake cleanup`)  -> pack, runtime constraints
 #   segments  segment databases: cuts, beats, clustering, SEGD encoder     -> pack, runtime segments

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "anima/bake/matching/rollout.h"
+#include "anima/baselines/examples.h"
 #include "anima/character/frame.h"
 #include "anima/core/pose.h"
 #include "anima/core/random.h"
@@ -139,10 +140,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
       float speed = 0.0f;
       (void)stage_integrate_root(delta, dt, root, speed);
       yaw_unwrapped += wrap_angle(root.yaw - before.yaw);
-      const glm::vec2 moved = root.position - before.position;
-      const float err = glm::dot(moved, moved) > 1e-12f
-                            ? std::fabs(wrap_angle(std::atan2(moved.x, moved.y) - heading.heading))
-                            : kPi;
+      const float err = anima::baselines::heading_error(root.position - before.position, heading.heading);
       r.reward += std::exp(-o.kappa * err);
       if (since < curve_len) {
         curve[size_t(since)] += err;
@@ -237,8 +235,7 @@ double LatentSubject::own_reward(const MotionMethod& method) const {
   const auto& st = static_cast<const control::LatentController&>(method).controller_status();
   if (st.steps == last_steps_) return 0.0;
   last_steps_ = st.steps;
-  const float speed2 = st.root[0] * st.root[0] + st.root[1] * st.root[1];
-  const float err = speed2 > 1e-8f ? std::fabs(wrap_angle(std::atan2(st.root[0], st.root[1]) - st.theta[0])) : kPi;
+  const float err = anima::baselines::heading_error({st.root[0], st.root[1]}, st.theta[0]);
   return std::exp(-policy_->params().kappa * err);
 }
 

@@ -34,13 +34,22 @@ float HeadingGrid::interpolate(const float* row, float theta) const {
   return w[0] * row[c[0]] + w[1] * row[c[1]];
 }
 
+float heading_error(glm::vec2 d, float theta) {
+  return d.x * d.x + d.y * d.y > 1e-12f ? std::fabs(wrap_angle(std::atan2(d.x, d.y) - theta)) : kPi;
+}
+
 float heading_reward(const RootDelta& step, float theta, float kappa) {
-  const glm::vec2 d = step.translation;
-  const float error = d.x * d.x + d.y * d.y > 1e-12f ? std::fabs(wrap_angle(std::atan2(d.x, d.y) - theta)) : kPi;
-  return std::exp(-kappa * error);
+  return std::exp(-kappa * heading_error(step.translation, theta));
 }
 
 float heading_after(const RootDelta& step, float theta) { return wrap_angle(theta - step.yaw); }
+
+void append_step(RootDelta& total, const RootDelta& step) {
+  const float c = std::cos(total.yaw), s = std::sin(total.yaw);
+  const glm::vec2 v = step.translation;
+  total.translation += glm::vec2(c * v.x + s * v.y, -s * v.x + c * v.y);
+  total.yaw += step.yaw;
+}
 
 Result<ExampleSet> ExampleSet::create(const CharacterModel& model, const ExampleParams& params) {
   if (!(params.velocity_weight >= 0.0f) || !(params.root_weight >= 0.0f) ||

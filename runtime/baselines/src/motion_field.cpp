@@ -12,10 +12,6 @@ namespace {
 // Inverse-square weights need a floor: an example state's nearest example is itself (d² = 0).
 constexpr float kDistanceFloor = 1e-4f;
 
-glm::vec2 rotate(glm::vec2 v, float yaw) {
-  const float c = std::cos(yaw), s = std::sin(yaw);
-  return {c * v.x + s * v.y, -s * v.x + c * v.y};
-}
 }  // namespace
 
 Result<MotionField> MotionField::create(const ExampleSet& examples, const FieldParams& p) {
@@ -163,8 +159,7 @@ bool MotionFieldMethod::advance(float dt, const Task& task, const RootState& roo
     const float theta = heading ? wrap_angle(heading->heading - (root.yaw + delta.yaw)) : 0.0f;
     RootDelta r;
     if (!step(theta, r)) return false;
-    delta.translation += rotate(r.translation, delta.yaw);
-    delta.yaw += r.yaw;
+    append_step(delta, r);
   }
   std::copy(cur_.pose.begin(), cur_.pose.end(), local_pose.begin());
   return true;

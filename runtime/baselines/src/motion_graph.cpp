@@ -9,10 +9,6 @@
 namespace anima::baselines {
 namespace {
 
-glm::vec2 rotate(glm::vec2 v, float yaw) {
-  const float c = std::cos(yaw), s = std::sin(yaw);
-  return {c * v.x + s * v.y, -s * v.x + c * v.y};
-}
 
 struct Succ {
   int to = 0;
@@ -249,8 +245,7 @@ bool MotionGraphMethod::advance(float dt, const Task& task, const RootState& roo
     const auto p = ex.pose(cur_);
     std::copy(p.begin(), p.end(), pose_.begin());
     inert_.apply(step_dt, pose_);
-    delta.translation += rotate(r.translation, delta.yaw);
-    delta.yaw += r.yaw;
+    append_step(delta, r);
   }
   std::copy(pose_.begin(), pose_.end(), local_pose.begin());
   return true;

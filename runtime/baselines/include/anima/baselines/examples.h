@@ -41,10 +41,14 @@ struct HeadingGrid {
   float interpolate(const float* row, float theta) const;
 };
 
-// exp(-κ |wrap(atan2(x, z) - θ)|); a step that does not move has error π.
+// |wrap(atan2(x, z) - θ)| of a ground displacement or velocity (x, z); π when it does not move.
+float heading_error(glm::vec2 displacement, float theta);
+// exp(-κ heading_error(step.translation, θ)).
 float heading_reward(const RootDelta& step, float theta, float kappa);
 // θ in the root frame after the step: wrap(θ - yaw).
 float heading_after(const RootDelta& step, float theta);
+// Appends `step` (in the heading frame where `total` ends) to `total` (in its start frame).
+void append_step(RootDelta& total, const RootDelta& step);
 
 // Scratch buffers of one user (FK), from ExampleSet::workspace().
 struct FeatureWorkspace {
