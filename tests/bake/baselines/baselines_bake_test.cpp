@@ -127,9 +127,12 @@ TEST_CASE("harness: the root-track reward equals the latent controller's own rew
 }
 
 TEST_CASE("baselines: motion fields and the motion graph follow a constant heading") {
-  // The default walk model's five clips (walk, gentle and sharp turns both ways).
-  auto l = load();
-  auto all = CharacterModel::from_pack(l->clips_pack).value();
+  // The default walk model's five clips (walk, gentle and sharp turns both ways); no latent model.
+  const fs::path dir = test::scratch_dir("baselines_heading");
+  REQUIRE(test::run_bake("author humanoid -o " + (dir / "h.anpk").string(), dir).status == 0);
+  const auto bytes = read_file_bytes((dir / "h.anpk").string()).value();
+  const Pack pack = Pack::open(bytes).value();
+  auto all = CharacterModel::from_pack(pack).value();
   std::vector<Clip> walks;
   for (const Clip& c : all.clips()) {
     if (c.name().rfind("walk", 0) == 0) walks.push_back(clip_extract_root_motion(c));
@@ -151,7 +154,7 @@ TEST_CASE("baselines: motion fields and the motion graph follow a constant headi
   REQUIRE(graph.ok());
   CHECK(rep.residual < 1e-3);
   for (const auto* s : {field->get(), graph->get()}) {
-    auto r = bp::evaluate_method(*s, l->skeleton, o);
+    auto r = bp::evaluate_method(*s, model.skeleton(), o);
     REQUIRE(r.ok());
     double late = 0;
     int n = 0;
