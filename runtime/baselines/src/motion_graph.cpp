@@ -74,6 +74,10 @@ Result<MotionGraph> MotionGraph::create(const ExampleSet& ex, const GraphParams&
   }
   const int n = ex.size();
   if (n < 2) return make_error("motion graph: fewer than 2 examples");
+  if (n > kMaxGraphExamples) {
+    return make_error("motion graph: " + std::to_string(n) + " example frames, at most " +
+                      std::to_string(kMaxGraphExamples) + " (the build compares every pair)");
+  }
   auto candidate = [&](int f, int g) {
     if (g == f || ex.next(g) < 0 || ex.next(g) == ex.next(f)) return false;
     return ex.clip(g) != ex.clip(f) || std::abs(ex.frame(g) - ex.frame(f)) >= p.min_jump;

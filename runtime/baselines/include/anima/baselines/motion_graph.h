@@ -26,6 +26,8 @@
 
 namespace anima::baselines {
 
+inline constexpr int kMaxGraphExamples = 8000;  // create() holds N² distances
+
 struct GraphParams {
   float transition_quantile = 0.02f;  // of all candidate frame-pair distances
   int min_jump = 10;                  // frames, within one clip
