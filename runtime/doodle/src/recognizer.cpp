@@ -37,7 +37,7 @@ constexpr GestureClass kClasses[] = {
     {"arc", "cc"},                  // walk, tip-toe, stomp walk, jump, leap (rules)
     {"straight_arc", "ef"},         // stiff-leg walk
     {"vertical_line", "gg"},        // in-place stomp
-    {"loop", "[co]*o[co]*"},        // front flip, back flip (rotation direction)
+    {"loop", "[hgefc]*o[hgefco]*"}, // front flip, back flip: any run with a loop piece
     {"box", "ghg"},                 // one-foot shuffle
     {"arc_drop", "cg"},             // hop on one leg
     {"rise_arc", "gc"},             // moonwalk
@@ -265,7 +265,9 @@ void Recognizer::reset() {
   task_done_ = false;
   dropped_ = 0;
   stroke_open_ = in_air_ = false;
-  piece_start_ = dir_ = ext_ = anchor_ = 0;
+  piece_start_ = dir_ = ext_ = anchor_ = stand_anchor_ = 0;
+  anchor_pos_ = glm::vec2(0.0f);
+  anchor_n_ = 0;
   paused_ = stood_ = false;
   max_speed_ = 0.0f;
   run_start_ = 0;
@@ -313,7 +315,9 @@ void Recognizer::add_point(const SketchPoint& q) {
   const float y = q.position.y;
   if (!stroke_open_) {
     stroke_open_ = true;
-    piece_start_ = anchor_ = i;
+    piece_start_ = anchor_ = stand_anchor_ = i;
+    anchor_pos_ = q.position;
+    anchor_n_ = 1;
     paused_ = stood_ = false;
     in_air_ = y >= p_.ground;
     dir_ = 0;
@@ -329,28 +333,39 @@ void Recognizer::add_point(const SketchPoint& q) {
   const float dt = q.t - prev.t;
   if (dt > 1e-6f) max_speed_ = std::max(max_speed_, glm::length(q.position - prev.position) / dt);
 
-  // Pauses.
+  // Pauses: the pen within pause_radius of the anchor for pause_time cuts the sketch.
   const SketchPoint& a = points_[size_t(anchor_)];
   if (glm::length(q.position - a.position) > p_.pause_radius) {
     anchor_ = i;
-    paused_ = stood_ = false;
-  } else {
-    if (!paused_ && q.t - a.t >= p_.pause_time) {
-      paused_ = true;
-      if (in_air_) {
-        cut_air(anchor_);
-      } else {
-        close_ground(anchor_);
-      }
+    paused_ = false;
+  } else if (!paused_ && q.t - a.t >= p_.pause_time) {
+    paused_ = true;
+    if (in_air_) {
+      cut_air(anchor_);
+    } else {
+      close_ground(anchor_);
     }
-    if (!in_air_ && !stood_ && q.t - a.t >= p_.stand_time) {
+  }
+  // Standing: on the ground within pause_radius of the mean of the points since the stand anchor
+  // for stand_time (the mean, not the first point: that one is often still moving as the pen
+  // comes to rest, and a resting pen creeps).
+  if (glm::length(q.position - anchor_pos_) > p_.pause_radius) {
+    stand_anchor_ = i;
+    anchor_pos_ = q.position;
+    anchor_n_ = 1;
+    stood_ = false;
+  } else {
+    ++anchor_n_;
+    anchor_pos_ += (q.position - anchor_pos_) / float(anchor_n_);
+    const SketchPoint& sa = points_[size_t(stand_anchor_)];
+    if (!in_air_ && !stood_ && q.t - sa.t >= p_.stand_time) {
       stood_ = true;
       Gesture g;
       g.motion = Motion::kStand;
-      g.start = g.end = g.apex = a.position;
-      g.t0 = a.t;
+      g.start = g.end = g.apex = anchor_pos_;
+      g.t0 = sa.t;
       g.t1 = g.t_apex = q.t;
-      g.first_point = anchor_;
+      g.first_point = stand_anchor_;
       g.last_point = i;
       g.recognized_at = q.t;
       emit(g);
@@ -487,6 +502,22 @@ void Recognizer::cut_air(int end, bool final_piece) {
   }
   split_[w++] = split_.back();
   split_.resize(w);
+  // Sparse samples (a slow device, a fast pen) leave too few points for the triangle search at a
+  // sharp corner, and the piece across it reads as curved. Such a piece is split at its point
+  // farthest from the chord when both halves are straight and meet at more than split_angle
+  // (a polyline corner; a sampled arc's halves are not both straight or meet at less).
+  for (size_t k = 0; k + 1 < split_.size() && split_.size() < split_.capacity(); ++k) {
+    const int a = split_[k], b = split_[k + 1];
+    if (b - a < 2 || straight(a, b)) continue;
+    const glm::vec2 A = P(a), d = glm::normalize(P(b) - A);
+    int far = a + 1;
+    for (int m = a + 1; m < b; ++m)
+      if (std::fabs(cross2(d, P(m) - A)) > std::fabs(cross2(d, P(far) - A))) far = m;
+    const glm::vec2 u = P(far) - A, v = P(b) - P(far);
+    if (glm::length(u) < 1e-6f || glm::length(v) < 1e-6f || !straight(a, far) || !straight(far, b)) continue;
+    const float turn = std::acos(std::clamp(glm::dot(glm::normalize(u), glm::normalize(v)), -1.0f, 1.0f));
+    if (turn > p_.split_angle) split_.insert(split_.begin() + std::ptrdiff_t(k + 1), far);
+  }
 
   for (size_t k = 0; k + 1 < split_.size(); ++k) {
     const int a = split_[k], b = split_[k + 1];
@@ -496,7 +527,11 @@ void Recognizer::cut_air(int end, bool final_piece) {
     if (chord < p_.min_segment) continue;
     // The cap of an extreme: the bit between a vertical cut and the first (or last) corner of the
     // piece, level within the hysteresis (or shorter than 0.4 cap_length), carries no token.
-    const bool end_piece = split_.size() > 2 && (k == 0 || k + 2 == split_.size());
+    // A whole piece is such a cap too when a pause, not a corner, cut it off, unless it joins
+    // the ground (the top of a very low arc).
+    const bool first_of_run = segment_count_ == run_first_segment_ && k == 0;
+    const bool end_piece = split_.size() > 2 ? (k == 0 || k + 2 == split_.size())
+                                             : !first_of_run && !final_piece;
     if (end_piece && chord < p_.cap_length &&
         (std::fabs(d.y) < p_.hysteresis || chord < 0.4f * p_.cap_length))
       continue;
@@ -506,7 +541,7 @@ void Recognizer::cut_air(int end, bool final_piece) {
       if (ang < p_.axis_angle) {
         // A run's first and last pieces join the ground (horizontal lines on the ground are
         // ground pieces), so a near-horizontal straight one there is the flat half of a low arc.
-        const bool joins_ground = (segment_count_ == run_first_segment_ && k == 0) ||
+        const bool joins_ground = first_of_run ||
                                   (final_piece && k + 2 == split_.size());
         t = joins_ground ? Token::kC : Token::kH;
       } else if (ang > kPi * 0.5f - p_.axis_angle) {
@@ -525,12 +560,31 @@ void Recognizer::cut_air(int end, bool final_piece) {
 }
 
 void Recognizer::emit_token(Token t, int first, int last) {
-  // Merge colinear neighbouring straights of the same run.
+  // Merges with the previous piece of the run:
+  //  - colinear neighbouring straights;
+  //  - neighbouring pieces that go the same way vertically where one is curved and the other
+  //    curved too or a straight stub shorter than cap_length (a pause or a corner, not a vertical
+  //    turn, cut them apart: a steep start or end of an arc near the ground, a hesitation).
   if (segment_count_ > run_first_segment_) {
     Segment& prev = segments_[segment_count_ - 1];
+    const auto P = [&](int k) { return points_[size_t(k)].position; };
+    const auto stub = [&](Token tok, int a, int b) {
+      return tok != Token::kC && tok != Token::kO && glm::length(P(b) - P(a)) < p_.cap_length;
+    };
+    const float dy0 = P(prev.last).y - P(prev.first).y, dy1 = P(last).y - P(first).y;
+    const bool c0 = prev.token == Token::kC, c1 = t == Token::kC;
+    if (dy0 * dy1 > 0.0f && ((c0 && c1) || (c0 && stub(t, first, last)) || (c1 && stub(prev.token, prev.first, prev.last)))) {
+      prev.last = last;
+      if (!c0) {  // the stub became part of a curve: the run's tokens changed, step them again
+        prev.token = Token::kC;
+        std::fill(dfa_state_.begin(), dfa_state_.end(), 0);
+        for (size_t k = run_first_segment_; k < segment_count_; ++k)
+          for (size_t i = 0; i < dfas_.size(); ++i) dfa_state_[i] = dfas_[i].step(dfa_state_[i], segments_[k].token);
+      }
+      return;
+    }
     if (prev.token == t && t != Token::kC && t != Token::kO) {
-      const glm::vec2 d0 = points_[size_t(prev.last)].position - points_[size_t(prev.first)].position;
-      const glm::vec2 d1 = points_[size_t(last)].position - points_[size_t(first)].position;
+      const glm::vec2 d0 = P(prev.last) - P(prev.first), d1 = P(last) - P(first);
       const float ang = std::atan2(std::fabs(cross2(d0, d1)), glm::dot(d0, d1));
       if (ang < p_.colinear_angle) {
         prev.last = last;
@@ -584,9 +638,15 @@ void Recognizer::finish_run(int end) {
   int apex = s;
   for (int k = s; k <= end; ++k)
     if (points_[size_t(k)].position.y > points_[size_t(apex)].position.y) apex = k;
-  g.apex = points_[size_t(apex)].position;
-  g.t_apex = points_[size_t(apex)].t;
-  g.height = g.apex.y;
+  // The apex: the middle of the stretch around the highest point that stays within apex_band of
+  // it (the single highest point wanders along a flat top with the hand's tremor).
+  int lo = apex, hi = apex;
+  const float top = points_[size_t(apex)].position.y;
+  while (lo > s && points_[size_t(lo - 1)].position.y >= top - p_.apex_band) --lo;
+  while (hi < end && points_[size_t(hi + 1)].position.y >= top - p_.apex_band) ++hi;
+  g.apex = {0.5f * (points_[size_t(lo)].position.x + points_[size_t(hi)].position.x), top};
+  g.t_apex = 0.5f * (points_[size_t(lo)].t + points_[size_t(hi)].t);
+  g.height = top;
   const float dx = g.end.x - g.start.x;
   g.backward = dx < 0.0f;
   g.apex_ratio = std::fabs(dx) > 1e-4f ? (g.apex.x - g.start.x) / dx : 0.5f;
@@ -609,12 +669,50 @@ void Recognizer::finish_run(int end) {
   if (g.motion != Motion::kUnknown) feet_together_ = motion_ends_feet_together(g.motion);
 }
 
+// The pen's total turning over the gesture, mirrored to rightward travel, in turns: a plain arc
+// turns by about -1/2 .. 0, each clockwise loop adds -1 (a front flip), each counter-clockwise
+// one +1 (a back flip). Returned shifted by +1/4, so that rounding counts the loops.
+float Recognizer::winding(const Gesture& g) const {
+  const float travel = g.end.x >= g.start.x ? 1.0f : -1.0f;
+  float turn = 0.0f;
+  glm::vec2 prev_dir{0.0f};
+  glm::vec2 acc{0.0f};
+  for (int k = g.first_point + 1; k <= g.last_point; ++k) {
+    acc += points_[size_t(k)].position - points_[size_t(k - 1)].position;
+    if (glm::length(acc) < 0.005f) continue;
+    const glm::vec2 d = glm::normalize(acc);
+    acc = glm::vec2(0.0f);
+    if (prev_dir != glm::vec2(0.0f)) {
+      float a = std::atan2(cross2(prev_dir, d), glm::dot(prev_dir, d));
+      // A cusp (the pen reverses, e.g. straight down then straight up) has no turning sense of its
+      // own: take the way round that passes through the direction of travel (a V, not a loop).
+      if (std::fabs(a) > 2.6f) {
+        const float half = 0.5f * a;
+        const float mx = prev_dir.x * std::cos(half) - prev_dir.y * std::sin(half);
+        if (mx * travel < 0.0f) a -= std::copysign(2.0f * kPi, a);
+      }
+      turn += a;
+    }
+    prev_dir = d;
+  }
+  return (turn * travel + 0.5f * kPi) / (2.0f * kPi);
+}
+
 Motion Recognizer::identify(int cls, Gesture& g) {
   const float len = std::fabs(g.end.x - g.start.x);
-  const float travel = g.end.x >= g.start.x ? 1.0f : -1.0f;
   auto clearance = [&](float c) { g.apex_offset = std::max(0.0f, p_.leg_length + c - g.height); };
+  auto flip = [&](float loops) {
+    const int k = int(std::lround(loops));
+    g.rotations = std::max(1, std::abs(k));
+    clearance(p_.flip_clearance);
+    return (k < 0 || (k == 0 && loops < 0.0f)) ? Motion::kFrontFlip : Motion::kBackFlip;
+  };
+  // A curved run that winds a whole turn is a loop even where the loop's backtracking is too small
+  // for an `o` piece (a flat loop drawn fast: its pieces stay monotone in x).
+  auto winds = [&](float loops) { return std::abs(std::lround(loops)) >= 1; };
   switch (Class(cls)) {
-    case kArc:
+    case kArc: {
+      if (const float w = winding(g); winds(w)) return flip(w);
       if (g.height > p_.h_walk || len > p_.max_step()) {
         clearance(p_.jump_clearance);
         return feet_together_ ? Motion::kJump : Motion::kLeap;
@@ -622,35 +720,19 @@ Motion Recognizer::identify(int cls, Gesture& g) {
       if (g.apex_ratio < p_.apex_tiptoe) return Motion::kTipToe;
       if (g.apex_ratio > p_.apex_stomp) return Motion::kStompWalk;
       return Motion::kWalk;
+    }
     case kStraightArc: return Motion::kStiffLeg;
     case kVertical: g.backward = false; return Motion::kInPlaceStomp;
-    case kLoop: {
-      // Total turning of the pen, mirrored to rightward travel: a plain arc turns by about
-      // -pi .. 0, each clockwise loop adds -2 pi (front flip), each counter-clockwise +2 pi.
-      float turn = 0.0f;
-      glm::vec2 prev_dir{0.0f};
-      glm::vec2 acc{0.0f};
-      for (int k = g.first_point + 1; k <= g.last_point; ++k) {
-        acc += points_[size_t(k)].position - points_[size_t(k - 1)].position;
-        if (glm::length(acc) < 0.005f) continue;
-        const glm::vec2 d = glm::normalize(acc);
-        acc = glm::vec2(0.0f);
-        if (prev_dir != glm::vec2(0.0f))
-          turn += std::atan2(cross2(prev_dir, d), glm::dot(prev_dir, d));
-        prev_dir = d;
-      }
-      const float loops = (turn * travel + 0.5f * kPi) / (2.0f * kPi);
-      const int k = int(std::lround(loops));
-      g.rotations = std::max(1, std::abs(k));
-      clearance(p_.flip_clearance);
-      return (k < 0 || (k == 0 && loops < 0.0f)) ? Motion::kFrontFlip : Motion::kBackFlip;
-    }
+    case kLoop: return flip(winding(g));
     case kBox: return Motion::kShuffleOneFoot;
     case kArcDrop: return Motion::kHop;
     case kRiseArc: return Motion::kMoonwalk;
     case kTrapezoid: clearance(p_.flip_clearance); g.rotations = 1; return Motion::kFrontLayout;
     case kDoublePeak: clearance(p_.flip_clearance); g.rotations = 1; return Motion::kFlipTwist;
-    case kDoubleArc: clearance(p_.jump_clearance); return Motion::kButterfly;
+    case kDoubleArc:
+      if (const float w = winding(g); winds(w)) return flip(w);
+      clearance(p_.jump_clearance);
+      return Motion::kButterfly;
     case kRampDrop: g.rotations = 1; return Motion::kHandspring;
   }
   return Motion::kUnknown;

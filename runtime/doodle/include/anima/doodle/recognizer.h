@@ -133,6 +133,8 @@ struct RecognizerParams {
   float corner_dmax = 0.06f;       // m
   float corner_alpha = 2.62f;      // rad (150 deg): widest opening angle that is a corner
   float corner_speed = 0.35f;      // reject corners faster than this fraction of the max speed
+  float split_angle = 1.22f;       // rad (70 deg): a curved piece of two straights meeting
+                                   // at more than this is split there (sparse samples)
   float straight_ratio = 1.2f;     // arc length / chord below this ...
   float straight_sagitta = 0.035f; // ... and max distance from the chord below this * chord
   float straight_jitter = 0.006f;  // m: or below this (hand jitter on short lines)
@@ -149,6 +151,7 @@ struct RecognizerParams {
   float h_walk = 0.35f;            // m: the jump line
   float leg_length = 0.93f;        // m: the character's hip height (d_maxstep and clearance)
   float max_step_factor = 1.15f;   // d_maxstep = max_step_factor * leg_length
+  float apex_band = 0.01f;         // m: the apex is the middle of the top stretch within this
   float apex_tiptoe = 0.35f;       // apex ratio below: tip-toe
   float apex_stomp = 0.65f;        // apex ratio above: stomp
   float jump_clearance = 0.12f;    // m: a jump's COM apex at least leg_length + this
@@ -188,6 +191,7 @@ class Recognizer {
   void emit_token(Token t, int first, int last);
   void emit(const Gesture& g);
   Motion identify(int cls, Gesture& g);
+  float winding(const Gesture& g) const;
 
   RecognizerParams p_;
   std::vector<Dfa> dfas_;
@@ -206,6 +210,9 @@ class Recognizer {
   int piece_start_ = 0;
   int dir_ = 0, ext_ = 0;
   int anchor_ = 0;
+  int stand_anchor_ = 0;
+  glm::vec2 anchor_pos_{0.0f};  // mean of the points since stand_anchor_
+  int anchor_n_ = 0;
   bool paused_ = false, stood_ = false;
   float max_speed_ = 0.0f;
   int run_start_ = 0;
