@@ -1,6 +1,7 @@
 // anima-bake doodle SKETCH.csv [-o OUT.glb] [--character humanoid|FILE.bvh|FILE.glb] [--scale S]
 //                   [--rate HZ] [--plot OUT.png]
-// anima-bake doodle --evaluate N [--seed S]      the labelled-corpus confusion matrix
+// anima-bake doodle SKETCH3D.csv --3d [-o OUT.glb] ...  a 3D sketch (t,x,y,z rays from "# eye")
+// anima-bake doodle --evaluate N [--seed S] [--3d]  the labelled-corpus confusion matrix
 // anima-bake doodle --write-glyphs DIR           one synthesized sketch file per motion
 // anima-bake doodle --bench                      per-frame costs and live latency
 //
@@ -28,6 +29,7 @@
 #include "anima/content/humanoid.h"
 #include "anima/core/pack.h"
 #include "anima/doodle/performer.h"
+#include "anima/doodle/sketch3d.h"
 #include "anima/doodle/sketch_synth.h"
 #include "commands.h"
 
@@ -46,6 +48,7 @@ struct DoodleArgs {
   uint64_t seed = 2;
   std::string glyphs;
   bool bench = false;
+  bool three_d = false;
 };
 
 std::string json_line(const Gesture& g) {
@@ -61,9 +64,27 @@ std::string json_line(const Gesture& g) {
   return buf;
 }
 
-// Performs a finished sketch in replay timing; frames at `rate` Hz with the root track.
+// In 3D: where the gesture starts and ends in the world, and its heading.
+std::string json_line_3d(const Gesture& g, const Sketch3D& map) {
+  const glm::vec3 a = map.world_at({g.start.x, 0.0f}), b = map.world_at({g.end.x, 0.0f});
+  const glm::vec3 x = map.world_at(g.apex);
+  glm::vec3 at;
+  float yaw = 0.0f;
+  map.place(0.5f * (g.start.x + g.end.x), at, yaw);
+  std::string line = json_line(g);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                ", \"start3d\": [%.4f, %.4f, %.4f], \"end3d\": [%.4f, %.4f, %.4f], \"apex3d\": [%.4f, %.4f, "
+                "%.4f], \"heading\": %.4f}",
+                a.x, a.y, a.z, b.x, b.y, b.z, x.x, x.y, x.z, yaw);
+  line.pop_back();
+  return line + buf;
+}
+
+// Performs a finished sketch in replay timing; frames at `rate` Hz with the root track. In 3D
+// (`map`) the root follows the gestures' ground path and turns to their headings.
 Result<Clip> perform(const Skeleton& skeleton, const std::vector<SketchPoint>& points, float rate,
-                     std::vector<Gesture>& gestures) {
+                     std::vector<Gesture>& gestures, const Sketch3D* map = nullptr) {
   DoodleParams params;
   params.replay = true;
   std::string err;
@@ -82,7 +103,13 @@ Result<Clip> perform(const Skeleton& skeleton, const std::vector<SketchPoint>& p
   RootDelta d;
   for (int f = 0; f < count; ++f) {
     perf->advance(f == 0 ? 0.0f : dt, t, {at.position, at.yaw}, pose, d);
-    at.position += d.translation;  // yaw stays 0: world axes are the heading frame's
+    if (map) {
+      glm::vec3 p;
+      map->place(perf->sketch_x(), p, at.yaw);
+      at.position = {p.x, p.z};
+    } else {
+      at.position += d.translation;  // yaw stays 0: world axes are the heading frame's
+    }
     frames.insert(frames.end(), pose.begin(), pose.end());
     root.push_back(at);
   }
@@ -135,14 +162,16 @@ Result<bake::Image> plot(const Recognizer& r, const RecognizerParams& p) {
 }
 
 void run_evaluate(const DoodleArgs& a) {
-  const Evaluation ev = evaluate_corpus(a.seed, a.evaluate, 9);
-  std::printf("corpus: seed %llu, %d sketches x 9 motions, %d gestures, %d spurious\n\n",
-              static_cast<unsigned long long>(a.seed), a.evaluate, ev.total, ev.extra);
+  const Evaluation ev = a.three_d ? evaluate_corpus_3d(a.seed, a.evaluate, 9) : evaluate_corpus(a.seed, a.evaluate, 9);
+  std::printf("corpus%s: seed %llu, %d sketches x 9 motions, %d gestures, %d spurious\n\n",
+              a.three_d ? " (3D, drawn over a camera view)" : "", static_cast<unsigned long long>(a.seed),
+              a.evaluate, ev.total, ev.extra);
   std::printf("| drawn \\ recognized | n | accuracy | confusions |\n|---|---|---|---|\n");
   int right = 0;
   for (int m = 0; m < kMotionCount; ++m) {
     int n = 0;
     for (int c : ev.counts[size_t(m)]) n += c;
+    if (n == 0) continue;  // not in this corpus (3D: the paper's subset)
     right += ev.counts[size_t(m)][size_t(m)];
     std::string conf;
     for (int c = 0; c < kMotionCount + 2; ++c) {
@@ -155,7 +184,7 @@ void run_evaluate(const DoodleArgs& a) {
                 conf.empty() ? "-" : conf.c_str());
   }
   std::printf("\nall: %.2f%%, worst motion %.1f%%\n", 100.0 * right / std::max(1, ev.total),
-              100.0 * ev.min_accuracy());
+              100.0 * ev.min_accuracy());  // motions absent from the corpus count as 100%
 }
 
 void run_glyphs(const DoodleArgs& a) {
@@ -205,7 +234,31 @@ void run_glyphs(const DoodleArgs& a) {
   std::vector<std::byte> bytes(text.size());
   std::memcpy(bytes.data(), text.data(), text.size());
   if (auto r = bake::write_file_atomic(a.glyphs + "/sequence.csv", bytes); !r) return fail("doodle", r.error().message);
-  std::printf("anima-bake doodle: wrote %d sketches and sequence.csv to %s\n", kMotionCount, a.glyphs.c_str());
+  // A 3D sketch: the paper's 3D subset on vertical planes turning left and right, drawn from a
+  // camera 9 m away, 35 degrees down; the file holds the world points the pen's rays pass through.
+  {
+    SketchSynth s3(78);
+    s3.set_style({});
+    for (Motion m : {Motion::kWalk, Motion::kWalk, Motion::kLeap, Motion::kWalk, Motion::kFrontFlip,
+                     Motion::kWalk, Motion::kInPlaceStomp, Motion::kTipToe, Motion::kStand, Motion::kJump,
+                     Motion::kStompWalk, Motion::kBackFlip, Motion::kWalk})
+      s3.add(m, false, 1);
+    std::vector<float> yaws;
+    for (size_t k = 0; k < s3.labels().size(); ++k) yaws.push_back(1.5708f + (k % 2 ? 0.3f : -0.3f) + 0.1f * float(k % 3));
+    const std::vector<glm::vec4> w = place_sketch(s3.sample(), s3.labels(), glm::vec3(-4.0f, 0.0f, 0.0f), yaws);
+    text = "# 3D: walk, walk, leap, walk, front flip, walk, in-place stomp, tip-toe, stand, jump, stomp walk,\n"
+           "# back flip, walk; drawn by anima-bake doodle --write-glyphs. Points the pen's rays pass through.\n"
+           "# eye 2.0 5.6 -8.0\n# target 2.0 0.5 0.0\nt,x,y,z\n";
+    for (const glm::vec4& p : w) {
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f\n", p.x, p.y, p.z, p.w);
+      text += line;
+    }
+    bytes.resize(text.size());
+    std::memcpy(bytes.data(), text.data(), text.size());
+    if (auto r = bake::write_file_atomic(a.glyphs + "/sequence3d.csv", bytes); !r) return fail("doodle", r.error().message);
+  }
+  std::printf("anima-bake doodle: wrote %d sketches, sequence.csv and sequence3d.csv to %s\n", kMotionCount,
+              a.glyphs.c_str());
 }
 
 void run_bench() {
@@ -298,7 +351,21 @@ void run_doodle(const DoodleArgs& a) {
   if (!bytes) return fail("doodle", bytes.error().message);
   SketchFile sketch;
   const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
-  if (std::string e = parse_sketch(text, sketch); !e.empty()) return fail("doodle", a.sketch + ": " + e);
+  std::unique_ptr<Sketch3D> map;
+  if (a.three_d) {
+    Sketch3DFile f;
+    if (std::string e = parse_sketch3d(text, f); !e.empty()) return fail("doodle", a.sketch + ": " + e);
+    Sketch3DParams mp;
+    mp.max_points = f.rays.size();
+    map = std::make_unique<Sketch3D>(mp);
+    for (const PenRay& r : f.rays) map->add(r);
+    map->end_stroke();
+    sketch.points.assign(map->points().begin(), map->points().end());
+    sketch.stroke_starts = {0};
+    if (sketch.points.empty()) return fail("doodle", a.sketch + ": no gesture could be mapped onto the ground");
+  } else if (std::string e = parse_sketch(text, sketch); !e.empty()) {
+    return fail("doodle", a.sketch + ": " + e);
+  }
   RecognizerParams rp;
   rp.max_points = int(kMaxSketchPoints);
   Recognizer rec(rp);
@@ -318,7 +385,7 @@ void run_doodle(const DoodleArgs& a) {
       skeleton = asset->skeleton;
       mesh = asset->mesh;
     }
-    auto clip = perform(skeleton, sketch.points, a.rate, gestures);
+    auto clip = perform(skeleton, sketch.points, a.rate, gestures, map.get());
     if (!clip) return fail("doodle", a.sketch + ": " + clip.error().message);
     if (auto r = bake::export_gltf(a.output, skeleton, {*clip}, mesh ? &*mesh : nullptr); !r)
       return fail("doodle", r.error().message);
@@ -328,7 +395,8 @@ void run_doodle(const DoodleArgs& a) {
     if (!img) return fail("doodle", img.error().message);
     if (auto r = bake::write_png(a.plot, *img); !r) return fail("doodle", r.error().message);
   }
-  for (const Gesture& g : gestures) std::printf("%s\n", json_line(g).c_str());
+  for (const Gesture& g : gestures)
+    std::printf("%s\n", (map ? json_line_3d(g, *map) : json_line(g)).c_str());
 }
 
 }  // namespace
@@ -346,6 +414,9 @@ void register_doodle(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "corpus seed for --evaluate (1 was used for tuning)");
   cmd->add_option("--write-glyphs", a->glyphs, "write one synthesized sketch per motion into DIR");
   cmd->add_flag("--bench", a->bench, "per-frame cost of recognition and synthesis, live latency");
+  cmd->add_flag("--3d", a->three_d,
+                "the sketch was drawn over a 3D view: t,x,y,z points its rays pass through, '# eye X Y Z' "
+                "(with --evaluate: the 3D corpus)");
   cmd->callback([a] { run_doodle(*a); });
 }
 

@@ -1,5 +1,6 @@
 // Incremental sketch recognition (recognizer.h).
 #include "anima/doodle/recognizer.h"
+#include "sketch_rows.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <functional>
 
 namespace anima::doodle {
 namespace {
@@ -742,12 +744,13 @@ void Recognizer::emit(const Gesture& g) {
   if (gesture_count_ < gestures_.size()) gestures_[gesture_count_++] = g;
 }
 
-std::string parse_sketch(std::string_view text, SketchFile& out) {
-  out.points.clear();
-  out.stroke_starts.clear();
+std::string parse_rows(std::string_view text, int columns,
+                       const std::function<void(const float*, bool)>& row,
+                       const std::function<std::string(std::string_view)>& comment) {
   bool new_stroke = true, header = false;
-  size_t line_no = 0, pos = 0;
+  size_t line_no = 0, pos = 0, count = 0;
   float last_t = -INFINITY;
+  const std::string shape = columns == 3 ? "'t,x,y'" : "'t,x,y,z'";
   while (pos <= text.size()) {
     size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
@@ -762,45 +765,61 @@ std::string parse_sketch(std::string_view text, SketchFile& out) {
       if (eol == text.size()) break;
       continue;
     }
-    if (line[b] == '#') continue;
-    float v[3];
+    if (line[b] == '#') {
+      if (comment) {
+        if (std::string e = comment(std::string_view(line).substr(b + 1)); !e.empty())
+          return "line " + std::to_string(line_no) + ": " + e;
+      }
+      continue;
+    }
+    float v[4];
     const char* c = line.c_str() + b;
     bool ok = true;
-    for (int k = 0; k < 3 && ok; ++k) {
+    for (int k = 0; k < columns && ok; ++k) {
       char* e = nullptr;
       v[k] = std::strtof(c, &e);
       if (e == c) ok = false;
       c = e;
       while (*c == ' ' || *c == '\t') ++c;
-      if (k < 2) {
+      if (k + 1 < columns) {
         if (*c != ',') ok = false;
         ++c;
       }
     }
     if (ok && *c != 0) ok = false;
     if (!ok) {
-      if (out.points.empty() && !header) {  // one header line before the first point
+      if (count == 0 && !header) {  // one header line before the first point
         header = true;
         continue;
       }
-      return "line " + std::to_string(line_no) + ": expected 't,x,y' (three numbers)";
+      return "line " + std::to_string(line_no) + ": expected " + shape + " (" +
+             std::to_string(columns) + " numbers)";
     }
-    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
-      return "line " + std::to_string(line_no) + ": a value is not finite";
+    for (int k = 0; k < columns; ++k)
+      if (!std::isfinite(v[k])) return "line " + std::to_string(line_no) + ": a value is not finite";
     if (v[0] < last_t)
       return "line " + std::to_string(line_no) + ": time goes backwards (" + std::to_string(v[0]) +
              " after " + std::to_string(last_t) + ")";
-    if (out.points.size() >= kMaxSketchPoints)
+    if (count >= kMaxSketchPoints)
       return "line " + std::to_string(line_no) + ": more than " +
              std::to_string(kMaxSketchPoints) + " points (the cap)";
     last_t = v[0];
-    if (new_stroke) out.stroke_starts.push_back(uint32_t(out.points.size()));
+    row(v, new_stroke);
     new_stroke = false;
-    out.points.push_back({v[0], {v[1], v[2]}});
+    ++count;
     if (eol == text.size()) break;
   }
-  if (out.points.empty()) return "no points";
+  if (count == 0) return "no points";
   return {};
+}
+
+std::string parse_sketch(std::string_view text, SketchFile& out) {
+  out.points.clear();
+  out.stroke_starts.clear();
+  return parse_rows(text, 3, [&](const float* v, bool new_stroke) {
+    if (new_stroke) out.stroke_starts.push_back(uint32_t(out.points.size()));
+    out.points.push_back({v[0], {v[1], v[2]}});
+  });
 }
 
 void recognize(const SketchFile& sketch, Recognizer& r) {

@@ -236,10 +236,12 @@ void SketchSynth::add(Motion m, bool backward, int rotations) {
   }
 }
 
-void SketchSynth::add_random(int count) {
+void SketchSynth::add_random(int count, std::span<const Motion> from, bool backward) {
+  const int n = from.empty() ? kMotionCount : int(from.size());
   for (int i = 0; i < count; ++i) {
-    const Motion m = Motion(std::min(kMotionCount - 1, int(uniform(0.0f, float(kMotionCount)))));
-    add(m, motion_has_backward(m) && uniform(0.0f, 1.0f) < 0.3f);
+    const int k = std::min(n - 1, int(uniform(0.0f, float(n))));
+    const Motion m = from.empty() ? Motion(k) : from[size_t(k)];
+    add(m, backward && motion_has_backward(m) && uniform(0.0f, 1.0f) < 0.3f);
   }
 }
 
@@ -281,6 +283,33 @@ double Evaluation::min_accuracy() const {
   return m;
 }
 
+void score(const std::vector<Label>& labels, std::span<const Gesture> gestures, Evaluation& ev) {
+  if (ev.counts.empty()) ev.counts.assign(kMotionCount, std::vector<int>(kMotionCount + 2, 0));
+  std::vector<bool> used(gestures.size(), false);
+  for (const Label& l : labels) {
+    int best = -1;
+    float best_overlap = 0.0f;
+    for (size_t g = 0; g < gestures.size(); ++g) {
+      const Gesture& G = gestures[g];
+      if (G.motion == Motion::kStand) continue;
+      const float ov = std::min(l.t1, G.t1) - std::max(l.t0, G.t0);
+      if (ov > best_overlap) best_overlap = ov, best = int(g);
+    }
+    int col = kMotionCount + 1;
+    if (best >= 0) {
+      used[size_t(best)] = true;
+      const Gesture& G = gestures[size_t(best)];
+      col = G.motion == Motion::kUnknown ? kMotionCount : int(G.motion);
+      if (col < kMotionCount && motion_has_backward(l.motion) && G.backward != l.backward)
+        col = kMotionCount;
+    }
+    ++ev.counts[size_t(l.motion)][size_t(col)];
+    ++ev.total;
+  }
+  for (size_t g = 0; g < gestures.size(); ++g)
+    if (!used[g] && gestures[g].motion != Motion::kStand) ++ev.extra;
+}
+
 Evaluation evaluate_corpus(uint64_t seed, int sketches, int per_sketch,
                            const RecognizerParams& params) {
   Evaluation ev;
@@ -294,29 +323,7 @@ Evaluation evaluate_corpus(uint64_t seed, int sketches, int per_sketch,
     rec.reset();
     for (const SketchPoint& p : pts) rec.add_point(p);
     rec.end_stroke();
-    std::vector<bool> used(rec.gestures().size(), false);
-    for (const Label& l : synth.labels()) {
-      int best = -1;
-      float best_overlap = 0.0f;
-      for (size_t g = 0; g < rec.gestures().size(); ++g) {
-        const Gesture& G = rec.gestures()[g];
-        if (G.motion == Motion::kStand) continue;
-        const float ov = std::min(l.t1, G.t1) - std::max(l.t0, G.t0);
-        if (ov > best_overlap) best_overlap = ov, best = int(g);
-      }
-      int col = kMotionCount + 1;
-      if (best >= 0) {
-        used[size_t(best)] = true;
-        const Gesture& G = rec.gestures()[size_t(best)];
-        col = G.motion == Motion::kUnknown ? kMotionCount : int(G.motion);
-        if (col < kMotionCount && motion_has_backward(l.motion) && G.backward != l.backward)
-          col = kMotionCount;
-      }
-      ++ev.counts[size_t(l.motion)][size_t(col)];
-      ++ev.total;
-    }
-    for (size_t g = 0; g < rec.gestures().size(); ++g)
-      if (!used[g] && rec.gestures()[g].motion != Motion::kStand) ++ev.extra;
+    score(synth.labels(), rec.gestures(), ev);
   }
   return ev;
 }

@@ -121,6 +121,8 @@ class DoodlePerformer final : public MotionMethod {
   // Ground positions of the feet along the travel direction (sketch x, m) and contact flags.
   float foot_x(int side) const { return foot_[side]; }
   bool foot_contact(int side) const { return contact_[side]; }
+  // Where the root stands along the sketch (sketch x, m): the unrolled path position in 3D.
+  float sketch_x() const { return origin_x_ + pelvis_x_; }
   // The centre of mass of the last pose, in sketch coordinates (x along travel, y up).
   glm::vec2 com() const { return com_; }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "anima/character/task.h"
@@ -46,8 +47,9 @@ class SketchSynth {
   // stand (a 0.7 s pause) before a jump when the feet are apart and a walking step before a
   // leap when they are together, so the label is what the rules must say. Stand is a pause.
   void add(Motion motion, bool backward = false, int rotations = 0);
-  // Appends a sequence of `count` random motions (backward variants at random).
-  void add_random(int count);
+  // Appends a sequence of `count` random motions, from `from` (all 18 when empty), backward
+  // variants at random when `backward`.
+  void add_random(int count, std::span<const Motion> from = {}, bool backward = true);
   // Samples the drawn path at the style's rate (call once, after the adds).
   std::vector<SketchPoint> sample();
 
@@ -89,5 +91,7 @@ struct Evaluation {
 };
 Evaluation evaluate_corpus(uint64_t seed, int sketches, int per_sketch,
                            const RecognizerParams& params = {});
+// Adds one sketch's labels, matched to the recognized gestures by time overlap, to `ev`.
+void score(const std::vector<Label>& labels, std::span<const Gesture> gestures, Evaluation& ev);
 
 }  // namespace anima::doodle
