@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "anima/doodle/performer.h"
+#include "anima/doodle/sketch3d.h"
 #include "anima/doodle/sketch_synth.h"
 #include "hud.h"
 #include "mode.h"
@@ -39,9 +40,6 @@ class DoodleMode final : public GameMode {
 
   void init(World& w) override {
     points_.reserve(kMaxPoints);
-    rays_.reserve(kMaxPoints);
-    world_pts_.reserve(kMaxPoints);
-    path_.reserve(1024);
     const CharacterAsset& a = w.content().characters[size_t(w.hero().asset)];
     asset_ = w.hero().asset;
     std::string err;
@@ -133,9 +131,11 @@ class DoodleMode final : public GameMode {
     if (three_d_) {
       fb.character(a, character_->model_matrices(), world_3d(),
                    a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.85f, 0.8f, 0.75f), true);
-      for (size_t i = 1; i < world_pts_.size(); ++i)
-        if (!stroke_break(i)) fb.line(world_pts_[i - 1], world_pts_[i], {1.0f, 0.45f, 0.2f, 1.0f});
-      for (const PathSegment& p : path_)
+      const auto pts = map_.world_points();
+      const auto rays = map_.rays();
+      for (size_t i = 1; i < pts.size(); ++i)
+        if (!rays[i].first) fb.line(pts[i - 1], pts[i], {1.0f, 0.45f, 0.2f, 1.0f});
+      for (const PathSegment& p : map_.path())
         fb.line(p.start + glm::vec3(0, 0.01f, 0), p.start + p.dir * p.length + glm::vec3(0, 0.01f, 0),
                 {0.2f, 0.4f, 1.0f, 1.0f});
       return;
@@ -195,191 +195,72 @@ class DoodleMode final : public GameMode {
     replaying_ = false;
     origin_ = demo ? kStartX : 0.0f;
     character_->set_root({origin_, kPlaneZ}, kPi * 0.5f);  // facing +X: the plane's travel direction
-    rays_.clear();
-    world_pts_.clear();
-    path_.clear();
-    gesture_start_ = 0;
-    unrolled_ = 0.0f;
+    map_.reset();
     pen_was_down_ = false;
-    dir_ = 0;
     if (three_d_) {
       origin_ = 0.0f;
       character_->set_root({0.0f, 0.0f}, kPi * 0.5f);  // the unrolled path runs along +X
     }
   }
 
-  // ---- 3D (paper §4.4) ----
-  struct Ray {
-    float t;
-    glm::vec2 px;     // screen position (pixels, y down) for the segmentation
-    glm::vec3 o, d;   // the pen's ray in the world when it was drawn
-    bool first;       // first point of a stroke
-  };
-  struct PathSegment {
-    float x0;          // unrolled start
-    glm::vec3 start;   // on the ground
-    glm::vec3 dir;     // horizontal unit vector along the gesture
-    float length;
-    float yaw;
-  };
-
-  bool stroke_break(size_t i) const { return i < rays_.size() && rays_[i].first; }
-
+  // ---- 3D (paper §4.4): anima::doodle::Sketch3D maps the pen's rays (sketch3d.h) ----
   void update_3d(World& w, const InputState& in) {
     const glm::vec2 virtual_screen(1600.0f, 1600.0f);
     if (demo_on_) {
       if (demo3d_.empty()) make_demo_3d(w, virtual_screen);
-      while (demo_next_ < demo3d_.size() && demo3d_[demo_next_].t <= clock_) add_ray(demo3d_[demo_next_++]);
+      while (demo_next_ < demo3d_.size() && demo3d_[demo_next_].t <= clock_) map_.add(demo3d_[demo_next_++]);
       if (demo_next_ == demo3d_.size()) {
         demo_on_ = false;
-        end_stroke_3d();
+        map_.end_stroke();
       }
     } else if (!replaying_) {
-      if (in.pen && in.screen.x > 0.0f && rays_.size() < kMaxPoints) {
-        Ray r{clock_, in.cursor, {}, {}, !pen_was_down_};
-        if (view_ray(w.last_view(), in.cursor, in.screen, r.o, r.d)) add_ray(r);
+      if (in.pen && in.screen.x > 0.0f) {
+        PenRay r;
+        r.t = clock_;
+        r.px = in.cursor;
+        r.first = !pen_was_down_;
+        if (view_ray(w.last_view(), in.cursor, in.screen, r.origin, r.dir)) map_.add(r);
         pen_was_down_ = true;
       } else if (pen_was_down_) {
         pen_was_down_ = false;
-        end_stroke_3d();
+        map_.end_stroke();
       }
     }
+    points_.assign(map_.points().begin(), map_.points().end());
+    complete_ = map_.complete();
   }
 
-  // Segmentation in the image: a gesture ends where the pen turns from going down to going up
-  // at a corner (the cusp between two arcs); a loop's smooth bottom is no end.
-  void add_ray(const Ray& r) {
-    if (r.first && !rays_.empty()) end_stroke_3d();
-    if (r.first) gesture_start_ = rays_.size(), dir_ = 0;
-    rays_.push_back(r);
-    world_pts_.push_back(ground_point(r));
-    const size_t i = rays_.size() - 1;
-    if (i == gesture_start_) {
-      ext_ = i;
-      return;
-    }
-    const float y = -r.px.y, ye = -rays_[ext_].px.y;
-    constexpr float kHysteresis = 6.0f;  // pixels
-    if (dir_ >= 0 && y >= ye) {
-      ext_ = i, dir_ = 1;
-    } else if (dir_ <= 0 && y <= ye) {
-      ext_ = i, dir_ = -1;
-    } else if (std::fabs(y - ye) > kHysteresis) {
-      if (dir_ < 0 && is_corner(ext_)) finish_gesture(ext_);
-      dir_ = -dir_;
-      ext_ = i;
-    }
-  }
-
-  bool is_corner(size_t m) const {
-    // The turn of the pen's direction across m, over about 6 pixels each side: a cusp turns by
-    // 90 degrees or more there, a loop's bottom (tens of pixels across) by far less.
-    size_t a = m, b = m;
-    while (a > gesture_start_ && glm::length(rays_[a].px - rays_[m].px) < 6.0f) --a;
-    while (b + 1 < rays_.size() && glm::length(rays_[b].px - rays_[m].px) < 6.0f) ++b;
-    const glm::vec2 u = rays_[m].px - rays_[a].px, v = rays_[b].px - rays_[m].px;
-    // The bottom of a loop moves against the direction of travel; a cusp between two gestures
-    // moves with it.
-    const float travel = rays_[m].px.x - rays_[gesture_start_].px.x;
-    if (travel * (rays_[b].px.x - rays_[a].px.x) <= 0.0f) return false;
-    if (glm::length(u) < 1e-3f || glm::length(v) < 1e-3f) return true;
-    return glm::dot(glm::normalize(u), glm::normalize(v)) < 0.5f;  // turned by more than 60 degrees
-  }
-
-  static glm::vec3 ground_point(const Ray& r) {
-    if (r.d.y > -1e-4f) return r.o + r.d * 50.0f;  // above the horizon: far away
-    return r.o + r.d * (-r.o.y / r.d.y);
-  }
-
-  void end_stroke_3d() {
-    if (rays_.size() > gesture_start_ + 1) finish_gesture(rays_.size() - 1);
-    complete_ = true;
-  }
-
-  // Start and end onto the ground, the rest onto the vertical plane V through them; the points
-  // in V's frame (u along the gesture, v up) continue the unrolled 2D sketch the performer reads.
-  void finish_gesture(size_t end) {
-    const size_t s0 = gesture_start_;
-    gesture_start_ = end;
-    if (end <= s0 + 1) return;
-    const glm::vec3 S = ground_point(rays_[s0]), E = ground_point(rays_[end]);
-    glm::vec3 d = E - S;
-    d.y = 0.0f;
-    float len = glm::length(d);
-    // An in-place gesture (a stomp) keeps the last heading (V through S along it).
-    const glm::vec3 dir = len > 0.1f ? d / len : (path_.empty() ? glm::vec3(1, 0, 0) : path_.back().dir);
-    if (len <= 0.1f) len = 0.0f;
-    const glm::vec3 n = glm::normalize(glm::cross(dir, glm::vec3(0, 1, 0)));
-    const float x0 = unrolled_;
-    for (size_t k = s0; k <= end; ++k) {
-      const Ray& r = rays_[k];
-      const float den = glm::dot(n, r.d);
-      glm::vec3 X = std::fabs(den) > 1e-5f ? r.o + r.d * (glm::dot(n, S - r.o) / den) : S;
-      if (k == s0) X = S;
-      if (k == end) X = S + dir * len;
-      world_pts_[k] = X;
-      const float u = glm::dot(X - S, dir), v = std::max(0.0f, X.y);
-      if (points_.size() < kMaxPoints) points_.push_back({r.t, {x0 + u, v}});
-    }
-    unrolled_ = x0 + len;
-    if (path_.size() < path_.capacity())
-      path_.push_back({x0, S, dir, len, std::atan2(dir.x, dir.z)});
-    complete_ = false;
-  }
-
-  // Where the character stands: its unrolled x along the path; the heading turns to each
-  // gesture's direction over its first 30 cm (the walker turns on its heel).
+  // Where the character stands: its place along the unrolled path, turning on its heel.
   glm::mat4 world_3d() const {
-    const float x = character_->position().x;
-    if (path_.empty()) return glm::mat4(1.0f);
-    size_t i = 0;
-    while (i + 1 < path_.size() && x >= path_[i + 1].x0) ++i;
-    const PathSegment& p = path_[i];
-    const glm::vec3 at = p.start + p.dir * std::clamp(x - p.x0, -0.5f, p.length + 0.5f);
-    float yaw = p.yaw;
-    if (i > 0) {
-      const float f = std::clamp((x - p.x0) / 0.3f, 0.0f, 1.0f);
-      yaw = path_[i - 1].yaw + anima::wrap_angle(p.yaw - path_[i - 1].yaw) * f;
-    }
+    glm::vec3 at;
+    float yaw;
+    map_.place(performer_->sketch_x(), at, yaw);
     glm::mat4 m = glm::mat4_cast(anima::quat_from_yaw(yaw));
     m[3] = glm::vec4(at.x, 0.0f, at.z, 1.0f);
     return m;
   }
 
   // The 3D demo: synthesized gestures placed on vertical planes along a zig-zag path over the
-  // ground, projected through the camera into a virtual screen, then processed like pen input.
+  // ground (place_sketch), projected through the camera into a virtual screen, then processed
+  // like pen input. Mostly across the view (gestures towards the camera lose their vertical
+  // turns, the paper's own limitation), turning left and right by 0.5 rad between gestures.
   void make_demo_3d(World& w, glm::vec2 screen) {
     SketchSynth s(7);
     s.set_style({});
     const Motion seq[] = {Motion::kWalk, Motion::kWalk, Motion::kLeap, Motion::kWalk,
                           Motion::kFrontFlip, Motion::kWalk, Motion::kWalk, Motion::kJump};
     for (Motion m : seq) s.add(m, false, 1);
-    const std::vector<SketchPoint> pts = s.sample();
+    std::vector<float> yaws;
+    for (size_t k = 0; k < s.labels().size(); ++k) yaws.push_back(kPi * 0.5f + (k % 2 ? -0.25f : 0.25f));
+    const std::vector<glm::vec4> pts = place_sketch(s.sample(), s.labels(), glm::vec3(-3.0f, 0.0f, 6.0f), yaws);
     const SceneView& v = w.last_view();
-    glm::vec3 at(-3.0f, 0.0f, 6.0f);
-    float yaw = kPi * 0.5f + 0.25f;  // towards +X, a little towards the camera
-    size_t k = 0;
-    bool first = true;
-    int g = 0;
-    for (const Label& l : s.labels()) {
-      while (k < pts.size() && pts[k].t < l.t0) ++k;
-      if (k >= pts.size()) break;
-      const glm::vec3 dir(std::sin(yaw), 0.0f, std::cos(yaw));
-      const float x_start = pts[k].position.x;
-      float x_end = x_start;
-      for (; k < pts.size() && pts[k].t <= l.t1; ++k) {
-        const glm::vec3 X = at + dir * (pts[k].position.x - x_start) + glm::vec3(0, pts[k].position.y, 0);
-        const glm::vec4 c = v.proj * v.view * glm::vec4(X, 1.0f);
-        const glm::vec2 px((c.x / c.w * 0.5f + 0.5f) * screen.x, (c.y / c.w * 0.5f + 0.5f) * screen.y);
-        Ray r{pts[k].t, px, {}, {}, first};
-        if (view_ray(v, px, screen, r.o, r.d)) demo3d_.push_back(r);
-        first = false;
-        x_end = pts[k].position.x;
-      }
-      at += dir * (x_end - x_start);
-      // Mostly across the view (gestures towards the camera lose their vertical turns, the
-      // paper's own limitation), turning left and right by 0.5 rad between gestures.
-      yaw = kPi * 0.5f + (++g % 2 ? -0.25f : 0.25f);
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const glm::vec4 c = v.proj * v.view * glm::vec4(pts[k].y, pts[k].z, pts[k].w, 1.0f);
+      PenRay r;
+      r.t = pts[k].x;
+      r.px = {(c.x / c.w * 0.5f + 0.5f) * screen.x, (c.y / c.w * 0.5f + 0.5f) * screen.y};
+      r.first = k == 0;
+      if (view_ray(v, r.px, screen, r.origin, r.dir)) demo3d_.push_back(r);
     }
   }
 
@@ -402,12 +283,8 @@ class DoodleMode final : public GameMode {
   size_t demo_next_ = 0;
   bool three_d_ = false;
   int settle_ = 0;
-  std::vector<Ray> rays_, demo3d_;
-  std::vector<glm::vec3> world_pts_;
-  std::vector<PathSegment> path_;
-  size_t gesture_start_ = 0, ext_ = 0;
-  int dir_ = 0;
-  float unrolled_ = 0.0f;
+  Sketch3D map_;  // the 3D mapping (its own buffers, reserved once)
+  std::vector<PenRay> demo3d_;
   bool pen_was_down_ = false;
   bool demo_on_ = false, complete_ = false, replaying_ = false;
   float clock_ = 0.0f, origin_ = 0.0f;
