@@ -1,6 +1,8 @@
 // anima-bake doodle SKETCH.csv [-o OUT.glb] [--character humanoid|FILE.bvh|FILE.glb] [--scale S]
 //                   [--rate HZ] [--plot OUT.png]
 // anima-bake doodle SKETCH3D.csv --3d [-o OUT.glb] ...  a 3D sketch (t,x,y,z rays from "# eye")
+// anima-bake doodle [SKETCH.csv] --character CHAR.csv [-o OUT.glb] [--plot OUT.png]
+//                   a drawn character (seven link strokes + annotations) as the armature
 // anima-bake doodle --evaluate N [--seed S] [--3d]  the labelled-corpus confusion matrix
 // anima-bake doodle --write-glyphs DIR           one synthesized sketch file per motion
 // anima-bake doodle --bench                      per-frame costs and live latency
@@ -28,6 +30,7 @@
 #include "anima/bake/canvas.h"
 #include "anima/content/humanoid.h"
 #include "anima/core/pack.h"
+#include "anima/doodle/character_sketch.h"
 #include "anima/doodle/performer.h"
 #include "anima/doodle/sketch3d.h"
 #include "anima/doodle/sketch_synth.h"
@@ -161,6 +164,79 @@ Result<bake::Image> plot(const Recognizer& r, const RecognizerParams& p) {
   return img;
 }
 
+// The drawn character of a sketch file (the first seven strokes are the links) and its strokes.
+std::string load_character(const std::string& path, SketchedCharacter& out, std::vector<std::vector<glm::vec2>>& strokes) {
+  auto bytes = read_file_bytes(path, size_t(64) << 20);
+  if (!bytes) return bytes.error().message;
+  SketchFile f;
+  const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  if (std::string e = parse_sketch(text, f); !e.empty()) return path + ": " + e;
+  strokes.clear();
+  for (size_t k = 0; k < f.stroke_starts.size(); ++k) {
+    const size_t b = f.stroke_starts[k], e = k + 1 < f.stroke_starts.size() ? f.stroke_starts[k + 1] : f.points.size();
+    strokes.emplace_back();
+    for (size_t i = b; i < e; ++i) strokes.back().push_back(f.points[i].position);
+  }
+  if (std::string e = build_character(strokes, {}, out); !e.empty()) return path + ": " + e;
+  return {};
+}
+
+// The character sketch with its boxes and joints (left) and the armature in the reference pose
+// with the strokes re-expressed on its bones (right).
+bake::Image plot_character(const SketchedCharacter& c, const std::vector<std::vector<glm::vec2>>& strokes) {
+  using namespace bake::preview;
+  glm::vec2 lo(1e9f), hi(-1e9f);
+  for (const auto& s : strokes)
+    for (const glm::vec2& q : s) lo = glm::min(lo, q), hi = glm::max(hi, q);
+  std::vector<Transform> model(size_t(c.skeleton.joint_count()));
+  fk_transforms(c.skeleton, c.skeleton.rest_pose(), model);
+  for (const Transform& t : model) lo.y = std::min(lo.y, t.translation.y), hi.y = std::max(hi.y, t.translation.y);
+  const float scale = 420.0f / std::max(0.3f, hi.y - lo.y);
+  const float panel = (hi.x - lo.x) * scale + 60.0f;
+  const int w = int(panel * 2.0f + 60.0f), h = int((hi.y - lo.y) * scale) + 80;
+  Canvas cv(w, h, Rgb(0.98f, 0.98f, 0.96f));
+  const Rect all{0, 0, w, h};
+  auto px = [&](glm::vec2 q, float x0) { return glm::vec2(x0 + 30.0f + (q.x - lo.x) * scale, float(h) - 40.0f - (q.y - lo.y) * scale); };
+  const Rgb ink(0.15f), box_c(0.3f, 0.55f, 0.9f), joint_c(0.85f, 0.25f, 0.2f), note_c(0.2f, 0.6f, 0.3f);
+  for (size_t k = 0; k < strokes.size(); ++k)
+    for (size_t i = 1; i < strokes[k].size(); ++i)
+      cv.line(px(strokes[k][i - 1], 0.0f), px(strokes[k][i], 0.0f), k < 7 ? ink : note_c, 2.0f, all);
+  for (int l = 0; l < kLinkCount; ++l) {
+    const LinkBox& b = c.boxes[size_t(l)];
+    const glm::vec2 v(-b.axis.y, b.axis.x);
+    const glm::vec2 corners[4] = {b.centre - b.half.x * b.axis - b.half.y * v, b.centre + b.half.x * b.axis - b.half.y * v,
+                                  b.centre + b.half.x * b.axis + b.half.y * v, b.centre - b.half.x * b.axis + b.half.y * v};
+    for (int k = 0; k < 4; ++k) cv.line(px(corners[k], 0.0f), px(corners[(k + 1) % 4], 0.0f), box_c, 1.0f, all);
+    cv.line(px(b.end(0), 0.0f), px(b.end(1), 0.0f), box_c, 1.0f, all);
+    cv.text(int(px(b.centre, 0.0f).x) + 4, int(px(b.centre, 0.0f).y), link_name(Link(l)), box_c, 1, all);
+  }
+  for (int k = 0; k < 6; ++k) cv.dot(px(c.joints[size_t(k)], 0.0f), 4.0f, joint_c, all);
+  cv.text(8, 8, "SKETCH, BOXES, JOINTS", ink, 1, all);
+  // The armature, side view (+Z to the right), in the reference pose.
+  const float x1 = panel + 30.0f;
+  const float cx = 0.5f * (lo.x + hi.x);
+  auto side = [&](const glm::vec3& m) { return px({cx + m.z, m.y}, x1); };
+  for (const SketchedCharacter::Drawing& d : c.drawings) {
+    if (!d.local.empty() && model[size_t(d.joint[0])].translation.x < -1e-4f) continue;  // right limbs hide
+    for (size_t i = 1; i < d.local.size(); ++i) {
+      const glm::vec3 a = model[size_t(d.joint[i - 1])].translation + d.local[i - 1];
+      const glm::vec3 b = model[size_t(d.joint[i])].translation + d.local[i];
+      cv.line(side(a), side(b), d.annotation ? note_c : Rgb(0.55f), 1.5f, all);
+    }
+  }
+  for (int j = 1; j < c.skeleton.joint_count(); ++j) {
+    const int p = c.skeleton.parents()[size_t(j)];
+    cv.line(side(model[size_t(p)].translation), side(model[size_t(j)].translation), joint_c, 2.5f, all);
+  }
+  for (int j = 0; j < c.skeleton.joint_count(); ++j) cv.dot(side(model[size_t(j)].translation), 3.0f, Rgb(0.1f), all);
+  cv.text(int(x1) + 8, 8, "ARMATURE, REFERENCE POSE", ink, 1, all);
+  bake::Image img;
+  img.width = cv.width();
+  img.height = cv.height();
+  img.rgb = cv.rgb();
+  return img;
+}
+
 void run_evaluate(const DoodleArgs& a) {
   const Evaluation ev = a.three_d ? evaluate_corpus_3d(a.seed, a.evaluate, 9) : evaluate_corpus(a.seed, a.evaluate, 9);
   std::printf("corpus%s: seed %llu, %d sketches x 9 motions, %d gestures, %d spurious\n\n",
@@ -257,8 +333,40 @@ void run_glyphs(const DoodleArgs& a) {
     std::memcpy(bytes.data(), text.data(), text.size());
     if (auto r = bake::write_file_atomic(a.glyphs + "/sequence3d.csv", bytes); !r) return fail("doodle", r.error().message);
   }
-  std::printf("anima-bake doodle: wrote %d sketches, sequence.csv and sequence3d.csv to %s\n", kMotionCount,
-              a.glyphs.c_str());
+  // Drawn characters: different proportions and stroke orders (docs/doodles.md shows them).
+  struct DrawnCharacter {
+    const char* file;
+    float limbs, torso;
+    std::array<Link, kLinkCount> order;
+  };
+  const DrawnCharacter characters[] = {
+      {"character.csv", 1.0f, 1.0f,
+       {Link::kHead, Link::kTorso, Link::kUpperArm, Link::kLowerArm, Link::kUpperLeg, Link::kLowerLeg, Link::kFoot}},
+      {"character_long_legs.csv", 1.35f, 0.8f,
+       {Link::kFoot, Link::kLowerLeg, Link::kUpperLeg, Link::kTorso, Link::kHead, Link::kLowerArm, Link::kUpperArm}},
+      {"character_stocky.csv", 0.7f, 1.25f,
+       {Link::kTorso, Link::kFoot, Link::kHead, Link::kUpperLeg, Link::kLowerArm, Link::kLowerLeg, Link::kUpperArm}},
+  };
+  for (const DrawnCharacter& dc : characters) {
+    const auto strokes = draw_character(dc.order, dc.limbs, dc.torso, true, 11);
+    text = "# a drawn character: seven link strokes in side view (any order), then annotations; drawn by\n"
+           "# anima-bake doodle --write-glyphs. t,x,y in s and m, a blank line between strokes.\nt,x,y\n";
+    float t = 0.0f;
+    for (const auto& st : strokes) {
+      for (const glm::vec2& q : st) {
+        std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f\n", t, q.x, q.y);
+        text += line;
+        t += 1.0f / 60.0f;
+      }
+      text += "\n";
+      t += 0.4f;
+    }
+    bytes.resize(text.size());
+    std::memcpy(bytes.data(), text.data(), text.size());
+    if (auto r = bake::write_file_atomic(a.glyphs + "/" + dc.file, bytes); !r) return fail("doodle", r.error().message);
+  }
+  std::printf("anima-bake doodle: wrote %d sketches, sequence.csv, sequence3d.csv and 3 characters to %s\n",
+              kMotionCount, a.glyphs.c_str());
 }
 
 void run_bench() {
@@ -345,6 +453,26 @@ void run_doodle(const DoodleArgs& a) {
   if (a.evaluate > 0) return run_evaluate(a);
   if (!a.glyphs.empty()) return run_glyphs(a);
   if (a.bench) return run_bench();
+  const bool drawn = a.character.size() > 4 && a.character.ends_with(".csv");
+  SketchedCharacter drawn_character;
+  std::vector<std::vector<glm::vec2>> character_strokes;
+  if (drawn) {
+    if (std::string e = load_character(a.character, drawn_character, character_strokes); !e.empty())
+      return fail("doodle", e);
+  }
+  if (a.sketch.empty() && drawn) {
+    // The character alone: its plot and its armature.
+    if (!a.plot.empty()) {
+      if (auto r = bake::write_png(a.plot, plot_character(drawn_character, character_strokes)); !r)
+        return fail("doodle", r.error().message);
+    }
+    const Skeleton& sk = drawn_character.skeleton;
+    std::printf("{\"character\": \"%s\", \"joints\": %d, \"annotations\": %zu", a.character.c_str(),
+                sk.joint_count(), drawn_character.annotation_link.size());
+    for (int l = 0; l < kLinkCount; ++l) std::printf(", \"%s\": %d", link_name(Link(l)), drawn_character.stroke_of[size_t(l)] + 1);
+    std::printf("}\n");
+    return;
+  }
   if (a.sketch.empty()) return fail("doodle", "no sketch file (see anima-bake doodle --help)");
   if (!(a.rate >= 1.0f && a.rate <= 240.0f)) return fail("doodle", "--rate must be in [1, 240] Hz");
   auto bytes = read_file_bytes(a.sketch, size_t(64) << 20);
@@ -374,7 +502,9 @@ void run_doodle(const DoodleArgs& a) {
   if (!a.output.empty()) {
     Skeleton skeleton;
     std::optional<SkinnedMesh> mesh;
-    if (a.character == "humanoid") {
+    if (drawn) {
+      skeleton = drawn_character.skeleton;
+    } else if (a.character == "humanoid") {
       auto c = content::author_character("humanoid");
       if (!c) return fail("doodle", c.error().message);
       skeleton = c->skeleton;
@@ -406,7 +536,9 @@ void register_doodle(CLI::App& app) {
   auto* cmd = app.add_subcommand("doodle", "Recognize a motion sketch and perform it (docs/doodles.md)");
   cmd->add_option("sketch", a->sketch, "sketch file: t,x,y per line (s, m), blank line between strokes");
   cmd->add_option("-o,--output", a->output, "write the performed animation (.glb or .gltf)");
-  cmd->add_option("--character", a->character, "humanoid (default) or a .bvh/.gltf/.glb skeleton");
+  cmd->add_option("--character", a->character,
+                  "humanoid (default), a .bvh/.gltf/.glb skeleton, or a drawn character sketch (.csv: seven link "
+                  "strokes, then annotations)");
   cmd->add_option("--scale", a->scale, "unit scale for --character files (CMU BVH: 0.056444)");
   cmd->add_option("--rate", a->rate, "frames per second of the written animation (1-240)");
   cmd->add_option("--plot", a->plot, "draw the sketch and the recognized gestures (PNG)");

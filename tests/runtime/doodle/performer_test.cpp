@@ -11,6 +11,7 @@
 #include "anima/bake/import.h"
 #include "anima/character/character.h"
 #include "anima/content/humanoid.h"
+#include "anima/doodle/character_sketch.h"
 #include "anima/doodle/performer.h"
 #include "anima/doodle/sketch_synth.h"
 
@@ -309,4 +310,110 @@ TEST_CASE("doodle: a host that hands a new, shorter sketch starts the performanc
   }
   CHECK(perf->recognizer().gestures().size() == 1);
   CHECK(hopped);
+}
+
+// ---- The drawn character (character_sketch.h) ----
+
+TEST_CASE("doodle: a drawn character's armature, whatever the proportions and the stroke order") {
+  using L = Link;
+  const std::array<L, kLinkCount> orders[] = {
+      {L::kHead, L::kTorso, L::kUpperArm, L::kLowerArm, L::kUpperLeg, L::kLowerLeg, L::kFoot},
+      {L::kFoot, L::kLowerLeg, L::kUpperLeg, L::kTorso, L::kHead, L::kLowerArm, L::kUpperArm},
+      {L::kTorso, L::kFoot, L::kHead, L::kUpperLeg, L::kLowerArm, L::kLowerLeg, L::kUpperArm},
+  };
+  const float shapes[][2] = {{1.0f, 1.0f}, {1.35f, 0.8f}, {0.7f, 1.25f}};
+  for (int k = 0; k < 3; ++k) {
+    const auto strokes = draw_character(orders[k], shapes[k][0], shapes[k][1], true, uint64_t(20 + k));
+    SketchedCharacter c;
+    const std::string err = build_character(strokes, {}, c);
+    INFO("character ", k, ": ", err);
+    REQUIRE(err.empty());
+    // Every link found its own stroke.
+    for (int l = 0; l < kLinkCount; ++l) CHECK(orders[k][size_t(c.stroke_of[size_t(l)])] == Link(l));
+    // The reference pose: bones vertical, feet horizontal; bone lengths are the sketch's.
+    const Skeleton& s = c.skeleton;
+    std::vector<Transform> m(size_t(s.joint_count()));
+    fk_transforms(s, s.rest_pose(), m);
+    auto at = [&](const char* n) { return m[size_t(s.find(n))].translation; };
+    const glm::vec2 knee = c.joints[4], hip = c.joints[3], ankle = c.joints[5];
+    CHECK(glm::length(at("LeftUpLeg") - at("LeftLeg")) == doctest::Approx(glm::length(knee - hip)).epsilon(1e-3));
+    CHECK(glm::length(at("LeftLeg") - at("LeftFoot")) == doctest::Approx(glm::length(ankle - knee)).epsilon(1e-3));
+    CHECK(std::fabs(at("LeftUpLeg").z - at("LeftFoot").z) < 1e-4f);
+    CHECK(std::fabs(at("LeftFoot").y - at("LeftToeEnd").y) < 1e-4f);
+    CHECK(at("LeftToeEnd").z > at("LeftFoot").z);  // facing +Z, the toe's side of the sketch
+    CHECK(at("LeftUpLeg").x > 0.0f);
+    CHECK(at("RightUpLeg").x < 0.0f);
+    CHECK(at("head").y > at("neck").y);
+    CHECK(at("waist").y > at("pelvis").y);
+    CHECK(at("upper_back").y > at("waist").y);
+    // The joints sit where the drawing's links meet: the knee within 3 cm of the drawn knee.
+    CHECK(glm::length(knee - (glm::vec2(0.0f, 0.09f * shapes[k][0]) +
+                              0.43f * shapes[k][0] * glm::vec2(std::sin(0.2094f), std::cos(0.2094f)))) < 0.03f);
+    // Annotations: the eye and the hat on the head, the sole on the foot; they are drawn.
+    REQUIRE(c.annotation_link.size() == 3);
+    CHECK(Link(c.annotation_link[0]) == Link::kHead);
+    CHECK(Link(c.annotation_link[1]) == Link::kHead);
+    CHECK(Link(c.annotation_link[2]) == Link::kFoot);
+    int notes = 0;
+    for (const auto& d : c.drawings) notes += d.annotation;
+    CHECK(notes == 4);  // the sole on both feet
+    // The strokes move rigidly onto their bones: the head's (all in the neck's frame) keeps its
+    // point-to-point distances.
+    const auto& head = c.drawings[0];
+    const auto& drawn = strokes[size_t(c.stroke_of[size_t(Link::kHead)])];
+    REQUIRE(head.local.size() == drawn.size());
+    for (size_t i = 1; i < drawn.size(); ++i)
+      CHECK(glm::length(head.local[i] - head.local[i - 1]) == doctest::Approx(glm::length(drawn[i] - drawn[i - 1])).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("doodle: bad character sketches give one-line errors") {
+  const std::array<Link, kLinkCount> order = {Link::kHead, Link::kTorso, Link::kUpperArm, Link::kLowerArm,
+                                              Link::kUpperLeg, Link::kLowerLeg, Link::kFoot};
+  const auto good = draw_character(order, 1.0f, 1.0f, false, 5);
+  SketchedCharacter c;
+  auto fails = [&](std::vector<std::vector<glm::vec2>> strokes, const char* what) {
+    const std::string e = build_character(strokes, {}, c);
+    INFO(e);
+    CHECK(e.find(what) != std::string::npos);
+    CHECK(e.find('\n') == std::string::npos);
+  };
+  fails({good.begin(), good.begin() + 6}, "seven link strokes");
+  auto dot = good;
+  dot[3] = {glm::vec2(0.5f, 1.0f), glm::vec2(0.5f, 1.0f), glm::vec2(0.5f, 1.0f)};
+  fails(dot, "degenerate");
+  auto one = good;
+  one[2] = {glm::vec2(0.5f, 1.0f)};
+  fails(one, "degenerate");
+  auto nan = good;
+  nan[0][3].x = std::nanf("");
+  fails(nan, "not finite");
+  // Seven strokes in a row (a snake): no torso with three joints.
+  std::vector<std::vector<glm::vec2>> snake;
+  for (int k = 0; k < kLinkCount; ++k) snake.push_back({{0.3f * k, 0.0f}, {0.3f * k + 0.28f, 0.05f}});
+  fails(snake, "three joints");
+}
+
+TEST_CASE("doodle: the doodle synthesis drives a drawn character: steps land on the arcs, jumps land") {
+  const std::array<Link, kLinkCount> order = {Link::kFoot, Link::kLowerLeg, Link::kUpperLeg, Link::kTorso,
+                                              Link::kHead, Link::kLowerArm, Link::kUpperArm};
+  SketchedCharacter c;
+  REQUIRE(build_character(draw_character(order, 1.2f, 0.9f, true, 9), {}, c).empty());
+  const CharacterModel model = model_for(c.skeleton);
+  const std::vector<SketchPoint> pts = glyphs({Motion::kWalk, Motion::kWalk, Motion::kStand, Motion::kJump, Motion::kFrontFlip});
+  DoodlePerformer* perf = nullptr;
+  const Run r = perform(model, pts, true, &perf);
+  REQUIRE(r.finite);
+  const auto gs = perf->recognizer().gestures();
+  REQUIRE(gs.size() >= 4);
+  const float x0 = gs[0].start.x;
+  // After the second step one ankle is at its arc's end; the flip lands at its end.
+  const float last = gs.back().end.x - x0;
+  const float a0 = r.ankle[0].back().z, a1 = r.ankle[1].back().z;
+  CHECK(std::min(std::fabs(a0 - last), std::fabs(a1 - last)) < 0.05f);
+  CHECK(skate_cm(r) < 0.5);
+  // Flight: the pelvis rises above its standing height during the jump.
+  float top = 0.0f;
+  for (const glm::vec3& p : r.pelvis) top = std::max(top, p.y);
+  CHECK(top > r.pelvis.front().y + 0.2f);
 }
