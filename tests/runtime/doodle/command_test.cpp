@@ -89,3 +89,69 @@ TEST_CASE("anima-bake doodle: malformed sketches give one line and exit 1, writi
   CHECK(rate.err.find("--rate") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
 }
+
+TEST_CASE("anima-bake doodle --3d: a sketch drawn over a camera view, mapped onto ground and planes") {
+  const fs::path dir = anima::test::scratch_dir("doodle_3d");
+  const fs::path src = fs::path(anima::test::source_dir()) / "content" / "doodles";
+  const fs::path glb = dir / "seq3d.glb";
+  const auto r = run_bake("doodle " + q(src / "sequence3d.csv") + " --3d -o " + q(glb), dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  // The file draws walk, walk, leap, walk, front flip, walk, in-place stomp, tip-toe, stand, jump,
+  // stomp walk, back flip, walk: each is recognized in order, with its place in the world.
+  const char* want[] = {"walk", "walk", "leap", "walk", "front_flip", "walk", "in_place_stomp", "tiptoe_walk",
+                        "stand", "jump", "stomp_walk", "back_flip", "walk"};
+  size_t at = 0;
+  for (const char* m : want) {
+    at = r.out.find(std::string("{\"motion\": \"") + m + "\"", at);
+    INFO(m);
+    REQUIRE(at != std::string::npos);
+    ++at;
+  }
+  CHECK(lines(r.out) == 13);
+  CHECK(r.out.find("\"start3d\": [") != std::string::npos);
+  CHECK(r.out.find("\"heading\": ") != std::string::npos);
+  CHECK(fs::file_size(glb) > 10000);
+  // Bad 3D files: no eye, a short line; one line, nothing written.
+  const fs::path out = dir / "bad.glb";
+  write_text(dir / "noeye.csv", "t,x,y,z\n0,0,0,0\n0.1,0.1,0.2,0\n");
+  write_text(dir / "short.csv", "# eye 0 5 -8\n0,0,0,0\n0.1,0.1,0.2\n");
+  for (const char* f : {"noeye.csv", "short.csv"}) {
+    const auto b = run_bake("doodle " + q(dir / f) + " --3d -o " + q(out), dir);
+    INFO(f, b.err);
+    CHECK(b.status == 1);
+    CHECK(lines(b.err) == 1);
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("anima-bake doodle --character: a drawn character performs the sketch; bad ones fail in one line") {
+  const fs::path dir = anima::test::scratch_dir("doodle_character");
+  const fs::path src = fs::path(anima::test::source_dir()) / "content" / "doodles";
+  const fs::path glb = dir / "drawn.glb", png = dir / "character.png";
+  const auto r = run_bake("doodle " + q(src / "sequence.csv") + " --character " + q(src / "character_long_legs.csv") +
+                              " -o " + q(glb),
+                          dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(fs::file_size(glb) > 10000);
+  const auto back = run_bake("import " + q(glb) + " -o " + q(dir / "drawn.anpk"), dir);
+  CHECK(back.status == 0);
+  const auto p = run_bake("doodle --character " + q(src / "character.csv") + " --plot " + q(png), dir);
+  CHECK(p.status == 0);
+  CHECK(p.out.find("\"joints\": 21") != std::string::npos);
+  CHECK(fs::file_size(png) > 1000);
+  // Six strokes only: one line, nothing written.
+  std::string six = read_text(src / "character.csv");
+  size_t cut = 0;
+  for (int k = 0; k < 6; ++k) cut = six.find("\n\n", cut) + 2;
+  write_text(dir / "six.csv", six.substr(0, cut));
+  const auto bad = run_bake("doodle " + q(src / "walk.csv") + " --character " + q(dir / "six.csv") + " -o " +
+                                q(dir / "bad.glb"),
+                            dir);
+  INFO(bad.err);
+  CHECK(bad.status == 1);
+  CHECK(lines(bad.err) == 1);
+  CHECK(bad.err.find("seven link strokes") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "bad.glb"));
+}
