@@ -682,6 +682,37 @@ TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground 
   CHECK(blue > 50);
 }
 
+TEST_CASE("the doodle mode performs with a drawn character: its strokes drawn on its armature") {
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
+  const fs::path dir = anima::test::scratch_dir("render_doodle_drawn");
+  const fs::path png = dir / "drawn.png", script = dir / "input.txt";
+  // X starts drawing a character; X again with no strokes builds the demo character's armature,
+  // which then performs the demo sketch.
+  anima::test::write_text(script, "0.1 key x tap\n0.3 key x tap\n");
+  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 420 --width 640 " +
+                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
+                             quote(png.string()),
+                         dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const Image img = load_png(png);
+  REQUIRE(img.w == 640);
+  // The annotations (cyan, a colour only the drawn character uses) and the link strokes
+  // (near-white) of the drawn character are drawn.
+  int cyan = 0, white = 0;
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const glm::vec3 c = img.at(x, y);
+      cyan += c.x < 0.35f && c.y > 0.75f && c.z > 0.75f;
+      white += c.x > 0.9f && c.y > 0.9f && c.z > 0.85f && y > img.h / 3;
+    }
+  }
+  CAPTURE(cyan);
+  CAPTURE(white);
+  CHECK(cyan > 5);
+  CHECK(white > 60);
+}
+
 TEST_CASE("path following: the character walks the drawn path, interpreted live by segments") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_path_follow");

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "anima/doodle/character_sketch.h"
 #include "anima/doodle/performer.h"
 #include "anima/doodle/sketch3d.h"
 #include "anima/doodle/sketch_synth.h"
@@ -36,7 +37,10 @@ constexpr float kPlaneZ = 9.0f;   // the sketch plane z = kPlaneZ, in front of t
 class DoodleMode final : public GameMode {
  public:
   const char* name() const override { return "doodle"; }
-  const char* keys() const override { return "Mouse draw  Space demo  K replay  J clear  Z 2D/3D"; }
+  const char* keys() const override {
+    return "Mouse draw  Space demo  K replay  J clear  Z 2D/3D  X draw a character (X again: build; none drawn: the "
+           "demo character; X: back to the hero)";
+  }
 
   void init(World& w) override {
     points_.reserve(kMaxPoints);
@@ -78,6 +82,14 @@ class DoodleMode final : public GameMode {
     }
     if (settle_ > 0) {
       --settle_;
+      return;
+    }
+    if (in.pressed(Key::kX) && !three_d_) {
+      character_key();
+      return;
+    }
+    if (sketching_) {
+      sketch_character(w, in);
       return;
     }
     if (in.pressed(Key::kSpace)) start(true);
@@ -140,8 +152,16 @@ class DoodleMode final : public GameMode {
                 {0.2f, 0.4f, 1.0f, 1.0f});
       return;
     }
-    fb.character(a, character_->model_matrices(), character_->world_matrix(),
-                 a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.85f, 0.8f, 0.75f), true);
+    if (drawn_active_) {
+      draw_drawn(fb);
+    } else {
+      fb.character(a, character_->model_matrices(), character_->world_matrix(),
+                   a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.85f, 0.8f, 0.75f), true);
+    }
+    // The strokes of a character being drawn, on the plane.
+    for (const auto& st : char_strokes_)
+      for (size_t i = 1; i < st.size(); ++i)
+        fb.line({st[i - 1].x, st[i - 1].y, kPlaneZ + 0.02f}, {st[i].x, st[i].y, kPlaneZ + 0.02f}, {0.1f, 0.1f, 0.1f, 1.0f});
     // The plane's ground and jump lines, then the sketch, coloured by recognized gesture.
     const float x0 = origin_ - 3.0f, x1 = origin_ + 14.0f, zline = kPlaneZ + 0.02f;
     fb.line({x0, 0.005f, zline}, {x1, 0.005f, zline}, {0.25f, 0.25f, 0.25f, 1.0f});
@@ -168,6 +188,12 @@ class DoodleMode final : public GameMode {
       ImGui::TextUnformatted(error_.c_str());
       return;
     }
+    if (sketching_) {
+      ImGui::Text("drawing a character: %zu of 7 link strokes (then annotations); X builds it", char_strokes_.size());
+      ImGui::TextDisabled("none drawn: X uses the demo character");
+      return;
+    }
+    if (!char_error_.empty()) ImGui::TextUnformatted(char_error_.c_str());
     const auto gs = performer_->recognizer().gestures();
     const anima::MethodStatus st = performer_->status();
     ImGui::Text("%s %s  %s", three_d_ ? "3D" : "2D", replaying_ ? "replay" : demo_on_ ? "demo sketch" : "live",
@@ -200,6 +226,92 @@ class DoodleMode final : public GameMode {
     if (three_d_) {
       origin_ = 0.0f;
       character_->set_root({0.0f, 0.0f}, kPi * 0.5f);  // the unrolled path runs along +X
+    }
+  }
+
+  // ---- The drawn character (paper §3, character_sketch.h) ----
+  // X: start drawing (strokes on the plane); X again: build the armature from the strokes (the
+  // demo character when none were drawn) and perform with it; X once more: back to the hero.
+  void character_key() {
+    if (drawn_active_) {
+      character_ = std::move(hero_);  // the drawn character goes before its model
+      performer_ = hero_performer_;
+      drawn_model_.reset();
+      drawn_.reset();
+      drawn_active_ = false;
+      start(true);
+      return;
+    }
+    if (!sketching_) {
+      sketching_ = true;
+      char_strokes_.clear();
+      char_error_.clear();
+      return;
+    }
+    sketching_ = false;
+    std::vector<std::vector<glm::vec2>> strokes = char_strokes_;
+    char_strokes_.clear();
+    if (strokes.empty()) {
+      const Link order[] = {Link::kHead, Link::kTorso, Link::kUpperArm, Link::kLowerArm, Link::kUpperLeg,
+                            Link::kLowerLeg, Link::kFoot};
+      strokes = draw_character(order, 1.0f, 1.0f, true, 11);
+    } else {
+      // Drawn on the plane: the lowest point is the ground, x from the drawing's middle.
+      glm::vec2 lo(1e9f);
+      for (const auto& st : strokes)
+        for (const glm::vec2& q : st) lo = glm::min(lo, q);
+      for (auto& st : strokes)
+        for (glm::vec2& q : st) q -= glm::vec2(lo.x, lo.y);
+    }
+    auto drawn = std::make_unique<SketchedCharacter>();
+    if (std::string e = build_character(strokes, {}, *drawn); !e.empty()) {
+      char_error_ = "character: " + e;
+      return;
+    }
+    std::vector<anima::Clip> clips{anima::clip_from_rest_pose(drawn->skeleton, "rest", 2, 30.0f)};
+    auto model = anima::CharacterModel::create("drawn", drawn->skeleton, std::move(clips));
+    std::string err;
+    auto perf = model ? make_doodle_performer(drawn->skeleton, {}, err) : nullptr;
+    if (!model || !perf) {
+      char_error_ = "character: " + (model ? err : model.error().message);
+      return;
+    }
+    drawn_ = std::move(drawn);
+    drawn_model_ = std::make_unique<anima::CharacterModel>(std::move(*model));
+    DoodlePerformer* p = perf.get();
+    auto c = std::make_unique<anima::Character>(*drawn_model_, std::move(perf));
+    hero_ = std::move(character_);
+    hero_performer_ = performer_;
+    character_ = std::move(c);
+    performer_ = p;
+    drawn_active_ = true;
+    char_error_.clear();
+    start(true);
+  }
+
+  void sketch_character(World& w, const InputState& in) {
+    glm::vec2 p;
+    if (in.pen && in.screen.x > 0.0f && unproject(w, in, p)) {
+      if (!pen_was_down_) char_strokes_.emplace_back();
+      if (char_strokes_.back().size() < 4096) char_strokes_.back().push_back(p);
+      pen_was_down_ = true;
+    } else {
+      pen_was_down_ = false;
+    }
+  }
+
+  // The drawn character: its strokes on its bones, each point in its joint's frame.
+  void draw_drawn(FrameBuilder& fb) const {
+    const glm::mat4 world = character_->world_matrix();
+    const auto model = character_->model_matrices();
+    for (const SketchedCharacter::Drawing& d : drawn_->drawings) {
+      const glm::vec4 colour = d.annotation ? glm::vec4(0.1f, 0.9f, 0.9f, 1.0f) : glm::vec4(0.95f, 0.95f, 0.9f, 1.0f);
+      glm::vec3 prev(0.0f);
+      for (size_t i = 0; i < d.local.size(); ++i) {
+        const glm::vec3 q = glm::vec3(world * model[size_t(d.joint[i])] * glm::vec4(d.local[i], 1.0f));
+        if (i > 0) fb.line(prev, q, colour);
+        prev = q;
+      }
     }
   }
 
@@ -279,6 +391,14 @@ class DoodleMode final : public GameMode {
   std::string error_;
   std::unique_ptr<anima::Character> character_;
   DoodlePerformer* performer_ = nullptr;  // owned by character_
+  // The drawn character: the hero waits in hero_ while it performs.
+  std::unique_ptr<anima::Character> hero_;
+  DoodlePerformer* hero_performer_ = nullptr;
+  std::unique_ptr<SketchedCharacter> drawn_;
+  std::unique_ptr<anima::CharacterModel> drawn_model_;
+  std::vector<std::vector<glm::vec2>> char_strokes_;
+  std::string char_error_;
+  bool sketching_ = false, drawn_active_ = false;
   std::vector<SketchPoint> points_, demo_;
   size_t demo_next_ = 0;
   bool three_d_ = false;
