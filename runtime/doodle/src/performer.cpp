@@ -123,7 +123,7 @@ bool DoodleRig::find(const Skeleton& s, DoodleRig& rig, std::string& error) {
     if (h <= 0) continue;
     const int lo = s.parents()[size_t(h)];
     const int up = lo > 0 ? s.parents()[size_t(lo)] : -1;
-    if (lo > 0 && up > 0) rig.arms[side] = {up, lo};
+    if (lo > 0 && up > 0) rig.arms[side] = {up, lo, h};
   }
   return true;
 }
@@ -138,6 +138,8 @@ struct DoodlePerformer::Body {
   float ik_weight[2] = {1.0f, 1.0f};
   glm::vec2 ankle[2]{};  // targets: sketch x, height
   float foot_pitch[2] = {0.0f, 0.0f};
+  float hand_weight = 0.0f;  // handspring support: hands planted at hand_x (sketch x)
+  float hand_x = 0.0f;
 };
 
 DoodlePerformer::DoodlePerformer(const Skeleton& skeleton, const DoodleRig& rig,
@@ -473,6 +475,15 @@ void DoodlePerformer::evaluate(Body& b) {
       b.pitch = 1.2f * std::sin(kPi * f);
       b.spin = 2.0f * kPi * f;
     }
+    if (m == Motion::kHandspring) {
+      // The turn lingers upside down (30% of its mean rate there), where the hands support the
+      // body: fully within about 40 degrees of upside down, fading out by 70.
+      const float g = f + 0.7f * std::sin(2.0f * kPi * f) / (2.0f * kPi);
+      b.pitch = 2.0f * kPi * flip_turns_ * g;
+      const float off = std::fabs(std::fabs(b.pitch) - kPi) / (70.0f * kPi / 180.0f);
+      if (rig_.arms[0].hand >= 0) b.hand_weight = smooth(2.5f * (1.0f - off));
+      b.hand_x = apex_.x;
+    }
   }
   if (!b.com_mode) {
     // The root halfway between the feet; as high as the stance allows.
@@ -593,9 +604,40 @@ void DoodlePerformer::build_pose(const Body& b, std::span<Transform> local) {
     fk_transforms(*skel_, local, model_);
   }
   }
+  if (b.hand_weight > 0.0f) plant_hands(b, anchor, local);
   const glm::vec3 c = com_of(model_);
   com_ = {anchor + glm::dot(c, forward_), c.y};
   pelvis_x_ = anchor;
+}
+
+// Handspring support: the body comes down until the lower hand reaches the ground, then arm IK
+// puts both hands on it at b.hand_x (weights fade in and out with b.hand_weight).
+void DoodlePerformer::plant_hands(const Body& b, float anchor, std::span<Transform> local) {
+  float low = 1e9f;
+  for (const DoodleRig::Arm& arm : rig_.arms)
+    if (arm.hand >= 0) low = std::min(low, model_[size_t(arm.hand)].translation.y);
+  const float drop = (low - hand_height_) * b.hand_weight;  // down to reach, up if below
+  local[0].translation -= drop * up_;
+  fk_transforms(*skel_, local, model_);
+  bool solved = false;
+  for (int s = 0; s < 2; ++s) {
+    const DoodleRig::Arm& arm = rig_.arms[s];
+    if (arm.hand < 0) continue;
+    constraints::TwoBoneIKInput in;
+    in.start = model_[size_t(arm.upper)];
+    in.mid = model_[size_t(arm.lower)];
+    in.end = model_[size_t(arm.hand)];
+    const float lat = glm::dot(model_[size_t(arm.hand)].translation, lateral_);
+    in.target = lat * lateral_ + hand_height_ * up_ + (b.hand_x - anchor) * forward_;
+    in.pole = -forward_;
+    in.mid_axis = glm::inverse(model_[size_t(arm.lower)].rotation) * lateral_;
+    in.weight = b.hand_weight;
+    const constraints::TwoBoneIKResult r = constraints::solve_two_bone_ik(in);
+    if (!r.valid) continue;
+    constraints::apply_two_bone_ik(r, arm.upper, arm.lower, local);
+    solved = true;
+  }
+  if (solved) fk_transforms(*skel_, local, model_);
 }
 
 bool DoodlePerformer::advance(float dt, const Task& task, const RootState&,

@@ -417,3 +417,43 @@ TEST_CASE("doodle: the doodle synthesis drives a drawn character: steps land on 
   for (const glm::vec3& p : r.pelvis) top = std::max(top, p.y);
   CHECK(top > r.pelvis.front().y + 0.2f);
 }
+
+TEST_CASE("doodle: the front handspring puts both hands on the ground while upside down") {
+  const CharacterModel model = model_for(content::humanoid_skeleton());
+  const std::vector<SketchPoint> pts = glyphs({Motion::kHandspring}, 31);
+  DoodlePerformer* perf = nullptr;
+  const Run r = perform(model, pts, true, &perf);
+  REQUIRE(r.finite);
+  REQUIRE(perf->recognizer().gestures().size() == 1);
+  REQUIRE(perf->recognizer().gestures()[0].motion == Motion::kHandspring);
+  // Re-run frame by frame to read the hands: the Run helper records ankles only.
+  DoodleRig rig;
+  std::string err;
+  REQUIRE(DoodleRig::find(model.skeleton(), rig, err));
+  REQUIRE(rig.arms[0].hand >= 0);
+  Character& c = *r.character;
+  c.set_root({0.0f, 0.0f}, 0.0f);
+  perf->set_replay(true);
+  SketchTask sketch{pts, true};
+  int planted = 0, inverted = 0;
+  float hand_x_min = 1e9f, hand_x_max = -1e9f;
+  for (float t = 0.0f; t < pts.back().t + 1.0f; t += 1.0f / 60.0f) {
+    REQUIRE(c.update(1.0f / 60.0f, Task(sketch)).ok());
+    const glm::mat4 w = c.world_matrix();
+    const glm::vec3 up = glm::mat3(w * c.model_matrices()[size_t(rig.pelvis)]) * glm::vec3(0, 1, 0);
+    if (glm::normalize(up).y > -0.7f) continue;  // within 45 degrees of upside down
+    ++inverted;
+    bool both = true;
+    for (int s = 0; s < 2; ++s) {
+      const glm::vec3 h = glm::vec3(w * c.model_matrices()[size_t(rig.arms[s].hand)][3]);
+      both = both && h.y < 0.06f && h.y > -0.01f;
+      hand_x_min = std::min(hand_x_min, h.z), hand_x_max = std::max(hand_x_max, h.z);
+    }
+    planted += both;
+  }
+  CAPTURE(inverted);
+  CAPTURE(planted);
+  CHECK(inverted >= 3);
+  CHECK(planted == inverted);              // every upside-down frame stands on both hands
+  CHECK(hand_x_max - hand_x_min < 0.08f);  // and they stay put (forward direction)
+}

@@ -13,7 +13,9 @@
 //              that keep the COM velocity continuous;
 //   contact    two-bone leg IK (anima::constraints) on every frame a foot is on the ground, the
 //              foot flat (or on its toes) at its footfall;
-//   flips      the body rotates about the COM by the sketched number of turns, tucked.
+//   flips      the body rotates about the COM by the sketched number of turns, tucked;
+//   handspring while the body is upside down the hands are planted on the ground at the
+//              flight's apex (two-bone arm IK; the body lowered until they reach).
 // Gestures wait in a queue. Live, a gesture starts when it has been recognized and the previous
 // one has ended; when the queue runs dry the character holds its pose (a live pause). In replay
 // mode every gesture starts at its sketched start time, so the timing is exactly the sketch's.
@@ -45,7 +47,7 @@ struct DoodleRig {
     int hip = -1, knee = -1, ankle = -1, toe = -1;
   } legs[2];  // 0 left (+X), 1 right
   struct Arm {
-    int upper = -1, lower = -1;
+    int upper = -1, lower = -1, hand = -1;
   } arms[2];
   // Finds the joints by name; false (and a message) when the legs cannot be mapped.
   static bool find(const Skeleton& skeleton, DoodleRig& rig, std::string& error);
@@ -131,6 +133,7 @@ class DoodlePerformer final : public MotionMethod {
   void begin(int gesture);
   void evaluate(Body& b);
   void build_pose(const Body& b, std::span<Transform> local);
+  void plant_hands(const Body& b, float anchor, std::span<Transform> local);
   glm::vec3 com_of(std::span<const Transform> model) const;
 
   const Skeleton* skel_;
@@ -169,6 +172,7 @@ class DoodlePerformer final : public MotionMethod {
   float t_takeoff_ = 0.0f, t_apex_ = 0.0f, t_touch_ = 0.0f;
   glm::vec2 apex_{0.0f};
   float flip_turns_ = 0.0f;
+  float hand_height_ = 0.03f;  // the hand joint above the ground when a hand is planted
 };
 
 // The performer for a skeleton found by DoodleRig::find, or null with `error` set.
