@@ -264,6 +264,16 @@ void run_evaluate(const DoodleArgs& a) {
 }
 
 void run_glyphs(const DoodleArgs& a) {
+  // Writes a text file atomically; false (and the one-line error) when it cannot.
+  auto save = [](const std::string& path, const std::string& text) {
+    std::vector<std::byte> bytes(text.size());
+    std::memcpy(bytes.data(), text.data(), text.size());
+    if (auto r = bake::write_file_atomic(path, bytes); !r) {
+      fail("doodle", r.error().message);
+      return false;
+    }
+    return true;
+  };
   std::error_code ec;
   std::filesystem::create_directories(a.glyphs, ec);
   for (int m = 0; m < kMotionCount; ++m) {
@@ -286,12 +296,7 @@ void run_glyphs(const DoodleArgs& a) {
       text += line;
     }
     const std::string path = a.glyphs + "/" + motion_name(Motion(m)) + ".csv";
-    std::vector<std::byte> bytes(text.size());
-    std::memcpy(bytes.data(), text.data(), text.size());
-    if (auto r = bake::write_file_atomic(path, bytes); !r) {
-      fail("doodle", r.error().message);
-      return;
-    }
+    if (!save(path, text)) return;
   }
   // And the paper's Fig. 1(b) line (step, leap, front flip, shuffle, hop) with more steps, for
   // the measurements in docs/doodles.md.
@@ -307,9 +312,7 @@ void run_glyphs(const DoodleArgs& a) {
     std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f\n", p.t, p.position.x, p.position.y);
     text += line;
   }
-  std::vector<std::byte> bytes(text.size());
-  std::memcpy(bytes.data(), text.data(), text.size());
-  if (auto r = bake::write_file_atomic(a.glyphs + "/sequence.csv", bytes); !r) return fail("doodle", r.error().message);
+  if (!save(a.glyphs + "/sequence.csv", text)) return;
   // A 3D sketch: the paper's 3D subset on vertical planes turning left and right, drawn from a
   // camera 9 m away, 35 degrees down; the file holds the world points the pen's rays pass through.
   {
@@ -329,9 +332,7 @@ void run_glyphs(const DoodleArgs& a) {
       std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f\n", p.x, p.y, p.z, p.w);
       text += line;
     }
-    bytes.resize(text.size());
-    std::memcpy(bytes.data(), text.data(), text.size());
-    if (auto r = bake::write_file_atomic(a.glyphs + "/sequence3d.csv", bytes); !r) return fail("doodle", r.error().message);
+    if (!save(a.glyphs + "/sequence3d.csv", text)) return;
   }
   // Drawn characters: different proportions and stroke orders (docs/doodles.md shows them).
   struct DrawnCharacter {
@@ -361,9 +362,7 @@ void run_glyphs(const DoodleArgs& a) {
       text += "\n";
       t += 0.4f;
     }
-    bytes.resize(text.size());
-    std::memcpy(bytes.data(), text.data(), text.size());
-    if (auto r = bake::write_file_atomic(a.glyphs + "/" + dc.file, bytes); !r) return fail("doodle", r.error().message);
+    if (!save(a.glyphs + "/" + dc.file, text)) return;
   }
   std::printf("anima-bake doodle: wrote %d sketches, sequence.csv, sequence3d.csv and 3 characters to %s\n",
               kMotionCount, a.glyphs.c_str());

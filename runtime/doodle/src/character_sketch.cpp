@@ -21,13 +21,12 @@ float segment_distance(glm::vec2 p, glm::vec2 a, glm::vec2 b, glm::vec2& closest
 }
 
 float stroke_distance(glm::vec2 p, std::span<const glm::vec2> s, glm::vec2& closest) {
-  float best = 1e30f;
   closest = s[0];
-  for (size_t k = 0; k + 1 < s.size() || k == 0; ++k) {
+  float best = glm::length(p - s[0]);
+  for (size_t k = 0; k + 1 < s.size(); ++k) {
     glm::vec2 c;
-    const float d = segment_distance(p, s[k], s[std::min(k + 1, s.size() - 1)], c);
+    const float d = segment_distance(p, s[k], s[k + 1], c);
     if (d < best) best = d, closest = c;
-    if (s.size() == 1) break;
   }
   return best;
 }

@@ -185,8 +185,10 @@ std::string parse_sketch3d(std::string_view text, Sketch3DFile& out) {
   std::vector<uint8_t> first;
   auto vec3_after = [](std::string_view s, const char* word, glm::vec3& v, bool& found) -> std::string {
     const size_t b = s.find_first_not_of(" \t");
+    const size_t n = std::string_view(word).size();
     if (b == std::string_view::npos || s.substr(b).rfind(word, 0) != 0) return {};
-    const std::string rest(s.substr(b + std::string_view(word).size()));
+    if (b + n < s.size() && s[b + n] != ' ' && s[b + n] != '\t') return {};  // "# eyes ...": a comment
+    const std::string rest(s.substr(b + n));
     char* e = nullptr;
     const char* c = rest.c_str();
     for (int k = 0; k < 3; ++k) {
