@@ -8,6 +8,7 @@
 #include <string>
 
 #include "anima/doodle/recognizer.h"
+#include "anima/doodle/sketch3d.h"
 #include "anima/doodle/sketch_synth.h"
 
 using namespace anima;
@@ -226,4 +227,17 @@ TEST_CASE("doodle: sketch files: header, comments, strokes, and clear errors") {
   CHECK(parse_sketch("0.2,0,0\n0.1,1,0\n", f).find("backwards") != std::string::npos);
   CHECK(parse_sketch("0,0,0\n0.1,1\n", f).find("line 2") == 0);
   CHECK(parse_sketch("0,0,0\n0.1,1,2,3\n", f).find("line 2") == 0);
+}
+
+// 3D (docs/doodles.md): the paper's subset drawn over a camera view, mapped back by Sketch3D.
+TEST_CASE("doodle: 3D corpus: walks, jumps, leaps, flips and stomps drawn over a camera view") {
+  const Evaluation ev = evaluate_corpus_3d(3, 150, 9);
+  int right = 0;
+  for (int m = 0; m < kMotionCount; ++m) right += ev.counts[size_t(m)][size_t(m)];
+  CHECK(double(right) / ev.total >= 0.93);  // 94.98% on 300 sketches
+  // Flips keep their loops and the in-place stomp stays a stomp (not two slides) in 3D.
+  CHECK(ev.accuracy(int(Motion::kFrontFlip)) >= 0.97);
+  CHECK(ev.accuracy(int(Motion::kBackFlip)) >= 0.97);
+  CHECK(ev.accuracy(int(Motion::kInPlaceStomp)) >= 0.98);
+  for (Motion m : motions_3d()) CHECK(ev.accuracy(int(m)) >= 0.85);
 }
