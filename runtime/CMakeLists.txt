@@ -4,7 +4,7 @@
 #   core         skeleton, pose, transforms, clips, FK, skinning, the pack container and its sections
 #   latent       the latent motion model (Levine et al. 2012 §4, §6.2-6.3)                 -> core
 #   character    frame stages, tasks, motion methods, characters, batch, inertialization -> core
-#   constraints  two-bone IK, foot-skate cleanup, the constrained pose solve (§6.1)      -> character, latent
+#   constraints  two-bone IK, foot-skate cleanup, the constrained pose solve (§6.1)      -> character, latent, control
 #   control      latent controllers: policies (PLCY) and the per-frame controller       -> latent, character
 #   matching     motion matching: feature database (MTCH), search, the MotionMethod     -> core, character
 #   segments     segment databases, interpretation DP, assembly (Hsu et al. 2004)       -> core

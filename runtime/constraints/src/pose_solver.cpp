@@ -375,9 +375,12 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
   std::copy(pose.begin(), pose.end(), mu_.begin());
   const auto parents = skeleton_->parents();
   const int iterations = std::clamp(params_.iterations, 1, 16);
+  const int max_iterations = std::clamp(params_.max_iterations, iterations, 32);
   released_.fill(false);
   active_.fill(false);
-  for (int it = 0; it < iterations; ++it) {
+  iterations_used_ = 0;
+  float previous_error = 0.0f;
+  for (int it = 0; it < max_iterations; ++it) {
     fk_transforms(*skeleton_, pose, model_);
     // m: from the iterate to μ, in model-space rotation vectors per joint, then the root shift.
     for (int j = 0; j < n_; ++j) {
@@ -390,6 +393,11 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
     offset_[3 * n_] = dt.x, offset_[3 * n_ + 1] = dt.y, offset_[3 * n_ + 2] = dt.z;
 
     int rows = build_rows(constraints, it == 0, false);
+    // Past the fixed count, only while the iterate (measured by build_rows) misses a constraint
+    // and the miss still shrinks by a tenth per iteration (an unreachable target stops here).
+    if (it >= iterations && (worst_error_ <= params_.tolerance || worst_error_ > 0.9f * previous_error)) break;
+    previous_error = worst_error_;
+    ++iterations_used_;
     // Active set: solve, release inequality rows whose multiplier pulls inward, solve again.
     for (int pass = 0; pass < 3; ++pass) {
       if (rows == 0) {

@@ -189,13 +189,11 @@ double latent_dynamics(const LatentModel& model, std::span<const float> x_t,
   return std::max(0.0, d.gamma[0] - quadratic(d.dynamics_kinv, m, k, nullptr));
 }
 
-double latent_pose_conditional(const LatentModel& model, std::span<const float> x_t,
-                               std::span<const float> x_prev, std::span<const float> y_prev,
-                               LatentWorkspace& ws, std::span<float> y) {
-  const int dim = model.pose_dim();
-  if (!pose_sizes_ok(model, x_t, ws) || static_cast<int>(x_prev.size()) != model.latent_dim() ||
-      static_cast<int>(y_prev.size()) != dim || static_cast<int>(y.size()) != dim) {
-    return -1.0;
+PoseCovariance latent_pose_covariance(const LatentModel& model, std::span<const float> x_t,
+                                      std::span<const float> x_prev, LatentWorkspace& ws) {
+  PoseCovariance out;
+  if (!pose_sizes_ok(model, x_t, ws) || static_cast<int>(x_prev.size()) != model.latent_dim()) {
+    return out;
   }
   const LatentModelDesc& d = model.desc();
   const int n = model.frame_count(), q = d.latent_dim;
@@ -204,27 +202,39 @@ double latent_pose_conditional(const LatentModel& model, std::span<const float> 
   double* v2 = WA::v2(ws).data();
   rbf_vector(d.x, n, q, x_t, d.alpha[0], d.alpha[1], k1);
   rbf_vector(d.x, n, q, x_prev, d.alpha[0], d.alpha[1], k2);
-  double* g1 = WA::y(ws).data();
-  double* g2 = WA::y2(ws).data();
-  weighted_mean(model, k1, g1);
-  weighted_mean(model, k2, g2);
   const double s22 = d.alpha[0] - quadratic(d.pose_kinv, n, k2, v2);
-  double s12 = 0.0, s11q = 0.0, d2 = 0.0;
+  double s12 = 0.0, d2 = 0.0;
   for (int i = 0; i < n; ++i) s12 += k1[i] * v2[i];
   for (int c = 0; c < q; ++c) {
     const double e = double(x_t[size_t(c)]) - double(x_prev[size_t(c)]);
     d2 += e * e;
   }
   s12 = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * d2) - s12;
-  s11q = quadratic(d.pose_kinv, n, k1, nullptr);
-  const double s11 = d.alpha[0] - s11q;
+  const double s11 = d.alpha[0] - quadratic(d.pose_kinv, n, k1, nullptr);
   // Σ22 > 0 for any x_prev because K⁻¹ includes the noise; the floor only guards rounding.
   const double floor = 1e-12 * d.alpha[0];
-  const double gain = s22 > floor ? s12 / s22 : 0.0;
+  out.ok = true;
+  out.gain = s22 > floor ? s12 / s22 : 0.0;
+  out.variance = std::max(0.0, s22 > floor ? s11 - s12 * s12 / s22 : s11);
+  return out;
+}
+
+double latent_pose_conditional(const LatentModel& model, std::span<const float> x_t,
+                               std::span<const float> x_prev, std::span<const float> y_prev,
+                               LatentWorkspace& ws, std::span<float> y) {
+  const int dim = model.pose_dim();
+  if (static_cast<int>(y_prev.size()) != dim || static_cast<int>(y.size()) != dim) return -1.0;
+  const PoseCovariance cov = latent_pose_covariance(model, x_t, x_prev, ws);
+  if (!cov.ok) return -1.0;
+  // The kernel vectors of x_t and x_prev are still in the workspace.
+  double* g1 = WA::y(ws).data();
+  double* g2 = WA::y2(ws).data();
+  weighted_mean(model, WA::k(ws).data(), g1);
+  weighted_mean(model, WA::k2(ws).data(), g2);
   for (int c = 0; c < dim; ++c) {
-    y[size_t(c)] = static_cast<float>(g1[c] + gain * (double(y_prev[size_t(c)]) - g2[c]));
+    y[size_t(c)] = static_cast<float>(g1[c] + cov.gain * (double(y_prev[size_t(c)]) - g2[c]));
   }
-  return std::max(0.0, s22 > floor ? s11 - s12 * s12 / s22 : s11);
+  return cov.variance;
 }
 
 double latent_pose_sparse(const LatentModel& model, std::span<const float> x,

@@ -1,13 +1,19 @@
-// Runtime constraints ("constraints"): the paper's Fig. 8 cases on clip output (Levine et al.
-// 2012 §6.1, docs/constraints.md). One character plays a clip through anima::Character with a
-// PoseConstraint that runs the foot-skate cleanup and then the constrained pose solver; W/S (or
-// the HUD) pick a scene, Q toggles the cleanup and E the scene's constraint:
-//   1 foot-skate cleanup on the walk (the planted feet drawn as green markers)
-//   2 hands on hips while walking (Fig. 8c)
-//   3 pointing the right forearm at a target circling the character (Fig. 8d)
+// Runtime constraints ("constraints"): the paper's Fig. 8 cases on a controller's output (Levine
+// et al. 2012 §6.1-6.2, docs/constraints.md). One character runs through anima::Character with an
+// anima::constraints::ConstraintStage: the conditional mean of the latent walk controller's model
+// given the pose displayed last frame, then the foot-skate cleanup, then the constrained pose
+// solve. W/S (or the HUD) pick a scene, Q toggles the cleanup, E the scene's constraint, Z the
+// conditional mean:
+//   1 foot-skate cleanup on the walk controller (the planted feet drawn as green markers)
+//   2 hands on hips while the walk controller walks (Fig. 8c)
+//   3 the walk controller pointing its right forearm at a target circling it (Fig. 8d)
 //   4 punching with the left hand holding a pole (Fig. 8b)
 //   5 punching a cylinder without penetrating it (Fig. 8a)
-// The pole, the cylinder and the target are drawn as magenta lines.
+// The walking scenes use the latent walk controller of the first pack with a PLCY section in the
+// hero's pack folder (walk_policy.anpk of the default content), steered to a new heading every
+// 3 s (the heading drawn as a cyan arrow on the ground); without one they play the walk clip. The
+// punches play the punch_forward clip (there is no punch controller yet). The pole, the cylinder
+// and the target are drawn as magenta lines.
 #include <imgui.h>
 
 #include <algorithm>
@@ -17,10 +23,13 @@
 #include <optional>
 #include <vector>
 
+#include <filesystem>
+
 #include "anima/character/character.h"
-#include "anima/constraints/foot_cleanup.h"
-#include "anima/constraints/pose_solver.h"
+#include "anima/constraints/constraint_stage.h"
+#include "anima/control/controller.h"
 #include "anima/core/pose.h"
+#include "anima/latent/model.h"
 #include "hud.h"
 #include "mode.h"
 #include "world.h"
@@ -33,29 +42,37 @@ namespace ac = anima::constraints;
 constexpr glm::vec4 kPropColour{1.0f, 0.1f, 0.9f, 1.0f};   // magenta: the pole, cylinder, target
 constexpr glm::vec4 kLockColour{0.1f, 1.0f, 0.2f, 1.0f};   // green: planted feet
 
-// The constraints stage of the mode's character: cleanup, then the solver.
-class SceneConstraint final : public anima::PoseConstraint {
- public:
-  std::optional<ac::FootCleanup> cleanup;
-  std::optional<ac::PoseSolver> solver;
-  std::array<ac::Constraint, 4> slots{};
-  int used = 0;
-  bool cleanup_on = true;
+constexpr glm::vec4 kHeadingColour{0.1f, 0.9f, 1.0f, 1.0f};  // cyan: the controller's heading
 
-  const char* name() const override { return "constraints mode"; }
-  void reset() override {
-    if (cleanup) cleanup->reset();
-    if (solver) solver->reset();
-  }
-  anima::FrameStatus apply(float dt, const anima::Task& task, const anima::RootState& root,
-                           std::span<anima::Transform> pose) override {
-    if (cleanup && cleanup_on) {
-      if (anima::FrameStatus s = cleanup->apply(dt, task, root, pose); !s) return s;
-    }
-    if (solver && used > 0) (void)solver->solve(root, pose, std::span(slots.data(), size_t(used)));
-    return {};
-  }
+// The latent walk controller's policy, from the first pack with a PLCY section in `dir` whose
+// model fits `skeleton`; null when there is none (the scenes then play clips).
+struct LoadedPolicy {
+  std::string path;
+  std::vector<std::byte> bytes;
+  std::optional<anima::latent::LatentModel> model;
+  std::optional<anima::control::Policy> policy;
 };
+std::unique_ptr<LoadedPolicy> load_policy(const std::string& dir, const anima::Skeleton& skeleton) {
+  for (const std::string& path : list_packs(dir)) {
+    auto bytes = anima::read_file_bytes(path);
+    if (!bytes) continue;
+    auto l = std::make_unique<LoadedPolicy>();
+    l->path = path;
+    l->bytes = std::move(bytes).value();
+    auto pack = anima::Pack::open(l->bytes);
+    if (!pack || !pack->find(anima::control::kSectionPolicy)) continue;
+    auto desc = anima::control::read_policy(*pack);
+    if (!desc) continue;
+    auto model = anima::latent::read_latent_model(*pack, desc->model);
+    if (!model || model->joint_count() != skeleton.joint_count()) continue;
+    l->model.emplace(std::move(model).value());
+    auto policy = anima::control::Policy::create(*l->model, std::move(desc).value(), "policy");
+    if (!policy) continue;
+    l->policy.emplace(std::move(policy).value());
+    return l;
+  }
+  return nullptr;
+}
 
 enum Scene { kCleanup, kHips, kPoint, kPole, kCylinder, kSceneCount };
 constexpr const char* kSceneNames[kSceneCount] = {"foot-skate cleanup", "hands on hips",
@@ -65,17 +82,20 @@ constexpr const char* kSceneNames[kSceneCount] = {"foot-skate cleanup", "hands o
 class ConstraintsMode final : public GameMode {
  public:
   const char* name() const override { return "constraints"; }
-  const char* keys() const override { return "W/S scene  Q cleanup on/off  E constraint on/off"; }
+  const char* keys() const override {
+    return "W/S scene  Q cleanup on/off  E constraint on/off  Z conditional mean on/off";
+  }
 
   void init(World& w) override {
     asset_ = w.hero().asset;
-    const anima::CharacterModel& m = *w.content().characters[size_t(asset_)].model;
+    const CharacterAsset& a = w.content().characters[size_t(asset_)];
+    const anima::CharacterModel& m = *a.model;
     const anima::Skeleton& s = m.skeleton();
     model_.resize(size_t(s.joint_count()));
-    if (auto legs = ac::FootCleanup::find_legs(s)) {
-      if (auto c = ac::FootCleanup::create(s, *legs)) stage_.cleanup.emplace(std::move(c).value());
+    if (auto stage = ac::ConstraintStage::create(s)) stage_.emplace(std::move(stage).value());
+    if (a.source != "builtin") {
+      policy_ = load_policy(std::filesystem::path(a.source).parent_path().string(), s);
     }
-    if (auto solver = ac::PoseSolver::create(s)) stage_.solver.emplace(std::move(solver).value());
     hips_ = s.find("Hips");
     lhand_ = s.find("LeftHand"), rhand_ = s.find("RightHand");
     rforearm_ = s.find("RightLowerArm");
@@ -89,11 +109,15 @@ class ConstraintsMode final : public GameMode {
   void update(World& w, const InputState& in, float dt) override {
     if (in.pressed(Key::kS) || in.pressed(Key::kDown)) start(w, (scene_ + 1) % kSceneCount);
     if (in.pressed(Key::kW) || in.pressed(Key::kUp)) start(w, (scene_ + kSceneCount - 1) % kSceneCount);
-    if (in.pressed(Key::kQ)) stage_.cleanup_on = !stage_.cleanup_on;
+    if (!stage_) return;
+    if (in.pressed(Key::kQ)) stage_->cleanup_on = !stage_->cleanup_on;
     if (in.pressed(Key::kE)) constraint_on_ = !constraint_on_;
+    if (in.pressed(Key::kZ)) stage_->conditional = !stage_->conditional;
     time_ += dt;
     configure();
-    if (character_) (void)character_->update(dt, anima::Task{});
+    // The controller turns by 1 rad every 3 s (from the start heading, +Z).
+    heading_.heading = std::floor(time_ / 3.0f);
+    if (character_) (void)character_->update(dt, anima::Task(heading_));
   }
 
   CameraGoal camera(World& w) override {
@@ -107,7 +131,7 @@ class ConstraintsMode final : public GameMode {
   }
 
   void build_frame(World& w, FrameBuilder& fb) override {
-    if (!character_) return;
+    if (!character_ || !stage_) return;
     const CharacterAsset& a = w.content().characters[size_t(asset_)];
     fb.character(a, character_->model_matrices(), character_->world_matrix(),
                  a.has_vertex_colors ? glm::vec3(1.0f) : glm::vec3(0.8f, 0.8f, 0.85f));
@@ -125,10 +149,20 @@ class ConstraintsMode final : public GameMode {
       }
       wire_cylinder(fb, t - glm::vec3(0.0f, 0.08f, 0.0f), 0.08f, 0.0f, 0.16f);
     }
-    if (stage_.cleanup && stage_.cleanup_on) {
-      for (int i = 0; i < stage_.cleanup->leg_count(); ++i) {
+    if (controller_) {
+      // The heading the controller is asked to walk: an arrow on the ground from the character.
+      const glm::vec2 p = character_->position();
+      const glm::vec3 o(p.x, 0.02f, p.y);
+      const glm::vec3 d(std::sin(heading_.heading), 0.0f, std::cos(heading_.heading));
+      const glm::vec3 side(d.z, 0.0f, -d.x), tip = o + 1.2f * d;
+      for (float k : {-0.02f, 0.0f, 0.02f}) fb.line(o + k * side, tip + k * side, kHeadingColour);
+      fb.line(tip, tip - 0.25f * d + 0.15f * side, kHeadingColour);
+      fb.line(tip, tip - 0.25f * d - 0.15f * side, kHeadingColour);
+    }
+    if (const ac::FootCleanup* cleanup = stage_->cleanup(); cleanup && stage_->cleanup_on) {
+      for (int i = 0; i < cleanup->leg_count(); ++i) {
         for (int k = 0; k < 2; ++k) {
-          const ac::ContactState& c = stage_.cleanup->contact(i, k);
+          const ac::ContactState& c = cleanup->contact(i, k);
           if (!c.locked) continue;
           const glm::vec3 p(c.lock.x, 0.005f, c.lock.z);
           fb.line(p - glm::vec3(0.05f, 0, 0), p + glm::vec3(0.05f, 0, 0), kLockColour);
@@ -156,11 +190,19 @@ class ConstraintsMode final : public GameMode {
     for (int i = 0; i < kSceneCount; ++i) {
       if (ImGui::RadioButton(kSceneNames[i], scene_ == i)) start(w, i);
     }
-    ImGui::Checkbox("foot-skate cleanup", &stage_.cleanup_on);
-    ImGui::Checkbox("scene constraint", &constraint_on_);
-    if (stage_.solver) {
-      ImGui::Text("solver: %d rows, %s", stage_.solver->active_rows(),
-                  stage_.solver->reached() ? "reached" : "best effort");
+    if (stage_) {
+      ImGui::Checkbox("foot-skate cleanup", &stage_->cleanup_on);
+      ImGui::Checkbox("scene constraint", &constraint_on_);
+      ImGui::Checkbox("conditional mean", &stage_->conditional);
+      if (controller_) {
+        ImGui::Text("driven by the latent controller");
+        ImGui::Text("  %s", policy_->path.c_str());
+        ImGui::Text("conditional gain %.3f  sigma %.4f", stage_->gain(), stage_->variance());
+      } else {
+        ImGui::Text("driven by clip playback");
+      }
+      ImGui::Text("solver: %d rows, %s", stage_->solver().active_rows(),
+                  stage_->solver().reached() ? "reached" : "best effort");
     }
     if (scene_ == kCylinder && character_) ImGui::Text("fist depth  %.1f cm", 100.0f * depth());
     ImGui::End();
@@ -170,16 +212,28 @@ class ConstraintsMode final : public GameMode {
   void start(World& w, int scene) {
     scene_ = scene;
     const anima::CharacterModel& m = *w.content().characters[size_t(asset_)].model;
-    const int clip = scene == kPole || scene == kCylinder ? punch_ : walk_;
-    character_ = std::make_unique<anima::Character>(m, anima::make_clip_playback(m, clip));
-    character_->set_constraint(&stage_);
-    stage_.reset();
+    const bool walking = scene != kPole && scene != kCylinder;
+    const int clip = walking ? walk_ : punch_;
+    controller_ = nullptr;
+    std::unique_ptr<anima::MotionMethod> method;
+    if (walking && policy_) {
+      if (auto c = anima::control::make_latent_controller(m.skeleton(), *policy_->policy)) {
+        controller_ = c->get();
+        method = std::move(c).value();
+      }
+    }
+    if (!method) method = anima::make_clip_playback(m, clip);
+    character_ = std::make_unique<anima::Character>(m, std::move(method));
+    if (stage_) {
+      if (!stage_->set_controller(controller_)) controller_ = nullptr;
+      character_->set_constraint(&*stage_);
+      stage_->reset();
+    }
     time_ = 0.0f;
     reframe_ = true;
     // Props in front of the character (it faces +Z): the pole at the left hand's side, the
     // cylinder where the punching fist goes at full reach, 8 cm nearer.
     const anima::Clip& c = m.clips()[size_t(clip)];
-    std::vector<anima::Transform> local(size_t(m.skeleton().joint_count()));
     float reach = 0.6f;
     glm::vec3 fist(0.0f, 1.3f, 0.6f), left(0.3f, 1.0f, 0.2f);
     for (int f = 0; f < c.frame_count() && rhand_ >= 0 && lhand_ >= 0; ++f) {
@@ -208,17 +262,19 @@ class ConstraintsMode final : public GameMode {
 
   // The solver's constraints for the scene on show.
   void configure() {
-    stage_.used = 0;
-    if (!constraint_on_ || !stage_.solver || !character_) return;
-    auto& cs = stage_.slots;
-    cs = {};
+    if (!stage_) return;
+    stage_->set_count(0);
+    if (!constraint_on_ || !character_) return;
+    const auto cs = stage_->constraints();
+    std::fill(cs.begin(), cs.end(), ac::Constraint{});
+    int used = 0;
     switch (scene_) {
       case kCleanup:
         break;
       case kHips:
         if (hips_ < 0 || lhand_ < 0 || rhand_ < 0) break;
         for (int side = 0; side < 2; ++side) {
-          ac::Constraint& c = cs[size_t(stage_.used++)];
+          ac::Constraint& c = cs[size_t(used++)];
           c.kind = ac::ConstraintKind::kPosition;
           c.joint = side == 0 ? lhand_ : rhand_;
           c.local = true;
@@ -232,14 +288,14 @@ class ConstraintsMode final : public GameMode {
         cs[0].joint = rforearm_;
         cs[0].offset = {-1.0f, 0.0f, 0.0f};  // the right arm's bones run along -X
         cs[0].target = target();
-        stage_.used = 1;
+        used = 1;
         break;
       case kPole:
         if (lhand_ < 0) break;
         cs[0].kind = ac::ConstraintKind::kPosition;
         cs[0].joint = lhand_;
         cs[0].target = glm::vec3(prop_.x - 0.03f, 1.05f, prop_.z);  // gripping the pole's side
-        stage_.used = 1;
+        used = 1;
         break;
       case kCylinder:
         if (rforearm_ < 0 || rhand_ < 0) break;
@@ -252,9 +308,10 @@ class ConstraintsMode final : public GameMode {
         cs[0].shape.a = prop_;
         cs[0].shape.b = prop_ + glm::vec3(0.0f, 2.0f, 0.0f);
         cs[0].shape.radius = cylinder_radius_;
-        stage_.used = 1;
+        used = 1;
         break;
     }
+    stage_->set_count(used);
   }
 
   static void wire_cylinder(FrameBuilder& fb, const glm::vec3& base, float r, float y0, float y1) {
@@ -278,7 +335,10 @@ class ConstraintsMode final : public GameMode {
   int hips_ = -1, lhand_ = -1, rhand_ = -1, rforearm_ = -1, walk_ = 0, punch_ = 0;
   float cylinder_radius_ = 0.15f;
   glm::vec3 prop_{0.0f};
-  SceneConstraint stage_;
+  anima::HeadingTask heading_;
+  std::optional<ac::ConstraintStage> stage_;
+  std::unique_ptr<LoadedPolicy> policy_;
+  anima::control::LatentController* controller_ = nullptr;  // owned by character_
   std::unique_ptr<anima::Character> character_;
   std::vector<anima::Transform> model_;
 };

@@ -2,6 +2,7 @@
 // bone lengths hold, inequalities only act when violated, bad input is refused, no allocation.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -103,6 +104,56 @@ TEST_CASE("pose solver: position and aim targets are met within 1 mm / 1 mrad; b
   REQUIRE(solver.solve({}, pose, cs));
   const glm::vec3 half = 0.5f * (m0[cs[0].joint].translation + cs[0].target);
   CHECK(glm::length(model_of(pose)[cs[0].joint].translation - half) < 1e-3f);
+}
+
+TEST_CASE("pose solver: aim targets up to 3 rad away converge (adaptive iterations)") {
+  const Skeleton& s = humanoid().skeleton;
+  const auto mu = walk_pose(0.3f);
+  const auto m0 = model_of(mu);
+  const int forearm = joint("RightLowerArm");
+  const glm::vec3 a0 = glm::normalize(m0[forearm].rotation * glm::vec3(-1.0f, 0.0f, 0.0f));
+  // Perpendiculars of the forearm axis to turn it about.
+  const glm::vec3 u = glm::normalize(glm::cross(a0, glm::vec3(0.0f, 1.0f, 0.0f)));
+  const glm::vec3 v = glm::cross(a0, u);
+  for (int fixed = 0; fixed < 2; ++fixed) {
+    SolverParams params;
+    if (fixed) params.max_iterations = params.iterations;  // the old fixed count
+    auto solver = PoseSolver::create(s, params).value();
+    int reached = 0, total = 0, most = 0;
+    float worst = 0.0f;
+    for (float angle : {1.0f, 1.5f, 2.0f, 2.5f, 3.0f}) {
+      for (int k = 0; k < 8; ++k) {
+        const float phi = 0.785398f * float(k);
+        const glm::vec3 axis = std::cos(phi) * u + std::sin(phi) * v;
+        const glm::vec3 dir = glm::angleAxis(angle, axis) * a0;
+        std::vector<Constraint> cs(1);
+        cs[0].kind = ConstraintKind::kAim;
+        cs[0].joint = forearm;
+        cs[0].offset = {-1.0f, 0.0f, 0.0f};
+        cs[0].local = true;
+        cs[0].target = m0[forearm].translation + 1.5f * dir;
+        std::vector<Transform> pose = mu;
+        REQUIRE(solver.solve({}, pose, cs));
+        const auto m1 = model_of(pose);
+        const glm::vec3 got = glm::normalize(m1[forearm].rotation * cs[0].offset);
+        const glm::vec3 want = glm::normalize(cs[0].target - m1[forearm].translation);
+        const float miss = std::acos(std::clamp(glm::dot(got, want), -1.0f, 1.0f));
+        CHECK(std::isfinite(miss));
+        worst = std::max(worst, miss);
+        reached += solver.reached();
+        ++total;
+        most = std::max(most, solver.iterations_used());
+        check_bones(m0, m1);
+      }
+    }
+    MESSAGE((fixed ? "fixed 6 iterations" : "adaptive") << ": " << reached << " of " << total
+            << " aim targets 1-3 rad away reached, worst miss " << worst << " rad, most iterations " << most);
+    if (!fixed) {
+      CHECK(reached == total);
+      CHECK(worst < 1e-3f);
+      CHECK(most <= 16);
+    }
+  }
 }
 
 TEST_CASE("pose solver: world targets use the root; a foot lock pins where it started") {

@@ -6,9 +6,10 @@
 // quaternion by θ/2), the root translation's W_0² / σ from the root height channel; channels the
 // model holds constant get `constant_weight`.
 //
-// A latent controller (or a host playing a clip the model was trained on, with the training
-// frames' latent points) calls conditional() each frame before PoseSolver::solve(). Fixed buffers
-// sized in create(); conditional() allocates nothing.
+// A host playing a clip the model was trained on (with the training frames' latent points)
+// calls conditional() each frame before PoseSolver::solve(); a LatentController's output goes
+// through carry() (ConstraintStage does this). Fixed buffers sized in create(); nothing per frame
+// allocates.
 #pragma once
 
 #include <span>
@@ -35,11 +36,30 @@ class LatentPrior {
                      std::span<const Transform> previous, std::span<Transform> pose,
                      PoseSolver& solver);
 
+  // The same conditional mean in deviation form, for a pose stream that already follows g_y
+  // between latent points (a LatentController's output, ConstraintStage): `pose` holds the
+  // stream's pose on entry and μ = pose + gain (previous displayed - previous stream pose) on
+  // return, in pose-vector space (the root keeps its horizontal place and yaw). `gain` is the
+  // deviation's decay over this frame (latent_pose_covariance's Σ12/Σ22, raised to the fraction of
+  // a latent step the frame covers), `variance` σ sets the solver's weights. The first frame
+  // after forget() carries nothing. Call displayed() with the pose shown after the solve.
+  // Returns false (nothing written) on a size mismatch.
+  bool carry(double gain, double variance, std::span<Transform> pose, PoseSolver& solver);
+  void displayed(std::span<const Transform> pose);
+  void forget() { carrying_ = false; }
+  // The solver's weights from σ: W_c² / (4 σ) per joint, W_0² / σ for the root translation.
+  void set_weights(double variance, PoseSolver& solver) const;
+  const latent::LatentModel& model() const { return *model_; }
+
  private:
+  void write_pose(std::span<Transform> pose) const;  // y_ into pose, keeping its root's place and yaw
+
   const latent::LatentModel* model_ = nullptr;
   const Skeleton* skeleton_ = nullptr;
   latent::LatentWorkspace ws_;
   std::vector<float> reference_, y_prev_, y_;
+  std::vector<float> stream_prev_, shown_prev_;  // carry(): last frame's stream and shown poses
+  bool carrying_ = false;
   std::vector<float> w2_;  // per joint: mean W² of its quaternion channels (0: constant)
   float root_w2_ = 0.0f;
 };

@@ -73,6 +73,10 @@ struct Constraint {
 
 struct SolverParams {
   int iterations = 6;               // Gauss-Newton iterations (1 = the linearised solve only)
+  // Adaptive: past `iterations`, iterate on while a constraint is off by more than `tolerance`
+  // and the worst miss still shrinks by 10% per iteration, up to this many in all (large aim
+  // turns; docs/constraints.md). Set it to `iterations` for a fixed count.
+  int max_iterations = 16;
   float damping = 1e-6f;            // ε relative to the mean diagonal of J W⁻¹ Jᵀ
   float max_step = 1.0f;            // rad per joint per iteration
   float tolerance = 1e-3f;          // m (position, lock, penetration) / rad (aim, limits), for reached
@@ -100,6 +104,7 @@ class PoseSolver {
   bool solve(const RootState& root, std::span<Transform> pose, std::span<Constraint> constraints);
   bool reached() const { return reached_; }
   int active_rows() const { return rows_; }
+  int iterations_used() const { return iterations_used_; }  // of the last solve
   // Forgets foot-lock anchors.
   void reset();
 
@@ -134,6 +139,7 @@ class PoseSolver {
   float worst_error_ = 0.0f;
   bool reached_ = false;
   int rows_ = 0;
+  int iterations_used_ = 0;
 };
 
 }  // namespace anima::constraints

@@ -13,6 +13,7 @@
 //   latent_velocity            O(M (q + c)) for the first c channels, variance + O(M²)
 //   latent_dynamics            O(D q), variance + O(D²)
 //   latent_pose_conditional    2 pose means + O(N²)
+//   latent_pose_covariance     O(N q) + O(N²)
 //   latent_invert              O(N d) for the start, then per iteration a mean, a variance and
 //                              their gradients: O(N (q d) + N²)
 // The sparse pose predictor (when the model has m inducing points) costs O(m (q + d)) and O(m²).
@@ -67,6 +68,18 @@ double latent_dynamics(const LatentModel& model, std::span<const float> x_t,
 double latent_pose_conditional(const LatentModel& model, std::span<const float> x_t,
                                std::span<const float> x_prev, std::span<const float> y_prev,
                                LatentWorkspace& ws, std::span<float> y);
+
+// The 2x2 noise-free covariance of §6.2 without the means (2 kernel vectors + O(N²)): the
+// conditional's gain Σ12/Σ22 (how much of a deviation y_prev - g_y(x_prev) carries to x_t) and
+// variance Σ11 - Σ12²/Σ22. latent_pose_conditional() is g_y(x_t) + gain (y_prev - g_y(x_prev)).
+// ok false on a size mismatch.
+struct PoseCovariance {
+  bool ok = false;
+  double gain = 0.0;
+  double variance = 0.0;
+};
+PoseCovariance latent_pose_covariance(const LatentModel& model, std::span<const float> x_t,
+                                      std::span<const float> x_prev, LatentWorkspace& ws);
 
 struct InversionOptions {
   int max_iterations = 50;
