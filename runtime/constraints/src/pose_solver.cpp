@@ -379,7 +379,8 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
   released_.fill(false);
   active_.fill(false);
   iterations_used_ = 0;
-  float previous_error = 0.0f;
+  float best_error = 3.4e38f;
+  int since_best = 0;
   for (int it = 0; it < max_iterations; ++it) {
     fk_transforms(*skeleton_, pose, model_);
     // m: from the iterate to μ, in model-space rotation vectors per joint, then the root shift.
@@ -394,9 +395,11 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
 
     int rows = build_rows(constraints, it == 0, false);
     // Past the fixed count, only while the iterate (measured by build_rows) misses a constraint
-    // and the miss still shrinks by a tenth per iteration (an unreachable target stops here).
-    if (it >= iterations && (worst_error_ <= params_.tolerance || worst_error_ > 0.9f * previous_error)) break;
-    previous_error = worst_error_;
+    // and the smallest miss so far shrank by a tenth within the last three iterations (an
+    // unreachable target stops three iterations after `iterations`).
+    if (worst_error_ < 0.9f * best_error) best_error = worst_error_, since_best = 0;
+    if (it >= iterations && (worst_error_ <= params_.tolerance || since_best >= 3)) break;
+    ++since_best;
     ++iterations_used_;
     // Active set: solve, release inequality rows whose multiplier pulls inward, solve again.
     for (int pass = 0; pass < 3; ++pass) {

@@ -74,8 +74,8 @@ struct Constraint {
 struct SolverParams {
   int iterations = 6;               // Gauss-Newton iterations (1 = the linearised solve only)
   // Adaptive: past `iterations`, iterate on while a constraint is off by more than `tolerance`
-  // and the worst miss still shrinks by 10% per iteration, up to this many in all (large aim
-  // turns; docs/constraints.md). Set it to `iterations` for a fixed count.
+  // and the smallest worst miss so far shrank by 10% within the last 3 iterations, up to this
+  // many in all (large aim turns; docs/constraints.md). Set it to `iterations` for a fixed count.
   int max_iterations = 16;
   float damping = 1e-6f;            // ε relative to the mean diagonal of J W⁻¹ Jᵀ
   float max_step = 1.0f;            // rad per joint per iteration
