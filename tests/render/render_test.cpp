@@ -579,41 +579,78 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
 
-TEST_CASE("the constraints mode shows its scenes: the cylinder punch and the planted-foot markers") {
+TEST_CASE("the constraints mode shows its scenes on the walk controller's output and the punch") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_constraints");
-  // S four times: scene 5, punching the cylinder without penetrating it.
-  const fs::path script = dir / "cylinder.txt";
-  anima::test::write_text(script, "0.1 key s tap\n0.2 key s tap\n0.3 key s tap\n0.4 key s tap\n");
-  const auto count = [&](const char* name, bool cleanup) {
-    const fs::path png = dir / (std::string(name) + ".png"), report = dir / (std::string(name) + ".txt");
-    if (!cleanup) anima::test::write_text(script, "0.1 key s tap\n0.2 key s tap\n0.3 key s tap\n0.4 key s tap\n0.5 key q tap\n");
-    const Run r = run_game(content_args() + " --headless --no-hud --mode constraints --frames 60 --width 480" +
-                               " --height 270 --input " + quote(script.string()) + " --screenshot " +
-                               quote(png.string()) + " --report " + quote(report.string()),
+  // With the default content the walking scenes run on the latent walk controller (walk_policy
+  // beside humanoid.anpk): it draws its heading as an orange arrow. Without it they play clips.
+  const bool controller = fs::exists(fs::path(ANIMA_PACKS_DIR) / "walk_policy.anpk") &&
+                          content_args() != "--builtin";
+  if (!controller) {
+    const char* ci = std::getenv("CI");
+    if (ci && std::string(ci) == "true") FAIL("the default content (walk_policy.anpk) is not baked");
+    MESSAGE("no walk_policy.anpk beside the humanoid: the walking scenes play clips");
+  }
+  struct Counts {
+    int magenta = 0, green = 0, orange = 0;
+    Image img;
+  };
+  // `keys`: taps 0.1 s apart ("s": next scene, "q": cleanup, "e": the scene's constraint).
+  const auto shot = [&](const char* name, const std::string& keys, int frames) {
+    const fs::path png = dir / (std::string(name) + ".png"), report = dir / (std::string(name) + ".txt"),
+                   script = dir / (std::string(name) + "-input.txt");
+    std::string text;
+    for (size_t i = 0; i < keys.size(); ++i) text += std::to_string(0.1 * double(i + 1)) + " key " + keys[i] + " tap\n";
+    anima::test::write_text(script, text);
+    const Run r = run_game(content_args() + " --headless --no-hud --mode constraints --frames " +
+                               std::to_string(frames) + " --width 480 --height 270 --input " +
+                               quote(script.string()) + " --screenshot " + quote(png.string()) +
+                               " --report " + quote(report.string()),
                            dir);
     INFO(r.err);
     REQUIRE(r.status == 0);
     CHECK(read_report(report).at("mode") == "constraints");
-    const Image img = load_png(png);
-    REQUIRE(img.w == 480);
-    int magenta = 0, green = 0;
-    for (int y = 0; y < img.h; ++y) {
-      for (int x = 0; x < img.w; ++x) {
-        const glm::vec3 c = img.at(x, y);
-        magenta += c.x > 0.8f && c.y < 0.4f && c.z > 0.7f;  // the cylinder's wireframe
-        green += c.x < 0.4f && c.y > 0.8f && c.z < 0.45f;   // the planted feet's markers
+    Counts c;
+    c.img = load_png(png);
+    REQUIRE(c.img.w == 480);
+    for (int y = 0; y < c.img.h; ++y) {
+      for (int x = 0; x < c.img.w; ++x) {
+        const glm::vec3 p = c.img.at(x, y);
+        c.magenta += p.x > 0.8f && p.y < 0.4f && p.z > 0.7f;                // props' wireframes
+        c.green += p.x < 0.4f && p.y > 0.8f && p.z < 0.45f;                 // planted feet
+        c.orange += p.x > 0.85f && p.y > 0.3f && p.y < 0.6f && p.z < 0.15f;  // controller heading
       }
     }
-    return std::pair(magenta, green);
+    return c;
   };
-  const auto [magenta, green] = count("with_cleanup", true);
-  CHECK(magenta > 200);
-  CHECK(green > 4);
-  // Q turns the cleanup off: the markers go, the cylinder stays.
-  const auto [magenta_off, green_off] = count("without_cleanup", false);
-  CHECK(magenta_off > 200);
-  CHECK(green_off < green);
+  const auto changed = [](const Image& a, const Image& b) {
+    int n = 0;
+    for (int y = 0; y < a.h; ++y) {
+      for (int x = 0; x < a.w; ++x) n += glm::length(a.at(x, y) - b.at(x, y)) > 0.2f;
+    }
+    return n;
+  };
+  // 1. Foot-skate cleanup on the controller's walk: planted-foot markers; Q removes them.
+  const Counts cleanup = shot("cleanup", "", 90), raw = shot("cleanup_off", "q", 90);
+  CAPTURE(cleanup.green);
+  CAPTURE(cleanup.orange);
+  CHECK(cleanup.green > 4);
+  CHECK(raw.green < cleanup.green);
+  if (controller) CHECK(cleanup.orange > 20);
+  // 2. Hands on hips while the controller walks: E (constraint off) changes the character.
+  const Counts hips = shot("hips", "s", 120), arms = shot("hips_off", "se", 120);
+  const int moved = changed(hips.img, arms.img);
+  CAPTURE(moved);
+  if (controller) CHECK(hips.orange > 20);
+  CHECK(moved > 60);
+  // 3. Pointing at the circling target (drawn in magenta).
+  const Counts point = shot("point", "ss", 90);
+  CHECK(point.magenta > 20);
+  if (controller) CHECK(point.orange > 20);
+  // 5. The punch into the cylinder: its wireframe; the fist stays out (the solver's tests).
+  const Counts cylinder = shot("cylinder", "ssss", 60);
+  CHECK(cylinder.magenta > 200);
+  CHECK(cylinder.orange < 5);  // clip playback: no controller heading drawn
 }
 
 TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures coloured, character drawn") {

@@ -11,7 +11,7 @@
 //   5 punching a cylinder without penetrating it (Fig. 8a)
 // The walking scenes use the latent walk controller of the first pack with a PLCY section in the
 // hero's pack folder (walk_policy.anpk of the default content), steered to a new heading every
-// 3 s (the heading drawn as a cyan arrow on the ground); without one they play the walk clip. The
+// 3 s (the heading drawn as an orange arrow on the ground); without one they play the walk clip. The
 // punches play the punch_forward clip (there is no punch controller yet). The pole, the cylinder
 // and the target are drawn as magenta lines.
 #include <imgui.h>
@@ -42,7 +42,7 @@ namespace ac = anima::constraints;
 constexpr glm::vec4 kPropColour{1.0f, 0.1f, 0.9f, 1.0f};   // magenta: the pole, cylinder, target
 constexpr glm::vec4 kLockColour{0.1f, 1.0f, 0.2f, 1.0f};   // green: planted feet
 
-constexpr glm::vec4 kHeadingColour{0.1f, 0.9f, 1.0f, 1.0f};  // cyan: the controller's heading
+constexpr glm::vec4 kHeadingColour{1.0f, 0.45f, 0.0f, 1.0f};  // orange: the controller's heading
 
 // The latent walk controller's policy, from the first pack with a PLCY section in `dir` whose
 // model fits `skeleton`; null when there is none (the scenes then play clips).
