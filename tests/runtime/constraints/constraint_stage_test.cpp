@@ -6,6 +6,7 @@
 // (the controller tests' recipe).
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -131,6 +132,56 @@ TEST_CASE("constraint stage on a latent controller: hands on hips met within 1 m
   const Skeleton two = Skeleton::create({"a", "b"}, {-1, 0}, {Transform{}, Transform{}}).value();
   auto other = ConstraintStage::create(two).value();
   CHECK_FALSE(other.set_controller(a.controller).ok());
+}
+
+TEST_CASE("constraint stage on a latent controller: foot cleanup pins the toes, knees stay inside their limits") {
+  const Setup& s = setup();
+  Rig a(s), free(s, false);
+  a.hands(false);
+  const FootCleanup& cleanup = *a.stage.cleanup();
+  REQUIRE(cleanup.leg_count() == 2);
+  const auto world = [](const Rig& r, int j) {
+    return glm::vec3(r.character.world_matrix() * r.character.model_matrices()[size_t(j)][3]);
+  };
+  // The knee's signed bend about its hinge (local X on the humanoid) from the local rotation.
+  const auto bend = [](const Rig& r, int knee) {
+    const glm::quat q = r.character.local_pose()[size_t(knee)].rotation;
+    return 2.0f * std::atan2(q.x, q.w);
+  };
+  double slide = 0.0, raw = 0.0;
+  int frames = 0;
+  float sign = 0.0f, worst_bend = 0.0f, least_bend = 10.0f;
+  std::array<glm::vec3, 2> last{}, last_raw{};
+  std::array<bool, 2> was{};
+  for (int f = 0; f < 600; ++f) {
+    a.step(f, 1.0f / 60.0f);
+    free.step(f, 1.0f / 60.0f);
+    for (int leg = 0; leg < 2; ++leg) {
+      const int toe = cleanup.leg(leg).toe, knee = cleanup.leg(leg).knee;
+      const glm::vec3 p = world(a, toe), q = world(free, toe);
+      const bool locked = cleanup.contact(leg, 1).locked;
+      if (locked && was[size_t(leg)]) {
+        slide += glm::length(glm::vec2(p.x - last[size_t(leg)].x, p.z - last[size_t(leg)].z));
+        raw += glm::length(glm::vec2(q.x - last_raw[size_t(leg)].x, q.z - last_raw[size_t(leg)].z));
+        ++frames;
+      }
+      was[size_t(leg)] = locked, last[size_t(leg)] = p, last_raw[size_t(leg)] = q;
+      if (sign == 0.0f && std::fabs(bend(free, knee)) > 0.3f) sign = bend(free, knee) > 0.0f ? 1.0f : -1.0f;
+      if (sign != 0.0f) {
+        worst_bend = std::max(worst_bend, sign * bend(a, knee));
+        least_bend = std::min(least_bend, sign * bend(a, knee));
+      }
+    }
+  }
+  const double cm = 100.0 * slide / std::max(frames, 1), raw_cm = 100.0 * raw / std::max(frames, 1);
+  MESSAGE("controller walk at 60 Hz, toe slide per locked frame: " << raw_cm << " cm raw, " << cm
+          << " cm with the stage (" << frames << " frames); knee bend " << least_bend << ".." << worst_bend << " rad");
+  CHECK(frames > 200);
+  CHECK(cm < 0.02);   // pinned (the lock holds x and z; the goal is 0.2 cm)
+  CHECK(raw_cm > 5.0 * cm);
+  REQUIRE(sign != 0.0f);
+  CHECK(least_bend > -0.01f);  // never hyperextended
+  CHECK(worst_bend < cleanup.params().max_knee_bend + 0.01f);
 }
 
 TEST_CASE("constraint stage on a latent controller: the displayed pose returns to the controller's after a release") {
