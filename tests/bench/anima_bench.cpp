@@ -28,7 +28,8 @@
 // Group "constraints": runtime constraints (docs/constraints.md), one core, per call: the analytic
 // two-bone IK job over 1024 varied leg poses and targets; the foot-skate cleanup and the
 // constrained pose solve (hands on hips + both feet locked: four constraints) per frame on the
-// humanoid (<packs>/humanoid.anpk) playing its walk. These rows time this thread's CPU time
+// humanoid (<packs>/humanoid.anpk) playing its walk; the whole ConstraintStage on the latent walk
+// controller (<packs>/walk_policy.anpk). These rows time this thread's CPU time
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
@@ -61,6 +62,7 @@
 #include "anima/core/sections.h"
 #include "anima/character/batch.h"
 #include "anima/character/character.h"
+#include "anima/constraints/constraint_stage.h"
 #include "anima/constraints/foot_cleanup.h"
 #include "anima/constraints/pose_solver.h"
 #include "anima/constraints/two_bone_ik.h"
@@ -826,6 +828,73 @@ void suite_constraints(const Options& o, std::vector<Row>& rows) {
                if (f % 30 == 0) solver->reset();  // a new pair of foot anchors twice a second
                (void)solver->solve(roots[f], pose, cs);
              });
+
+  // The whole constraints stage on the latent walk controller's output (Character::update at
+  // 60 Hz): the conditional mean (one latent_pose_covariance per 30 Hz step), the cleanup and
+  // hands on hips. Only the stage's apply() is timed, through a forwarding PoseConstraint.
+  const char* stage_name = "stage on the walk controller";
+  const std::string policy_path = o.packs_dir + "/walk_policy.anpk";
+  auto pbuffer = PackBuffer::read_file(policy_path);
+  Result<Pack> ppack = pbuffer ? pbuffer->open() : Result<Pack>(pbuffer.error());
+  Result<control::PolicyDesc> pdesc = ppack ? control::read_policy(*ppack) : Result<control::PolicyDesc>(ppack.error());
+  Result<latent::LatentModel> pmodel =
+      pdesc ? latent::read_latent_model(*ppack, pdesc->model) : Result<latent::LatentModel>(pdesc.error());
+  Result<control::Policy> policy =
+      pmodel ? control::Policy::create(*pmodel, *pdesc) : Result<control::Policy>(pmodel.error());
+  auto stage = constraints::ConstraintStage::create(skel);
+  if (!policy || !stage) {
+    rows.push_back(absent_row("constraints", stage_name, !policy ? policy.error().message : stage.error().message));
+    return;
+  }
+  struct Timed final : PoseConstraint {
+    PoseConstraint* inner = nullptr;
+    double spent = 0.0;
+    const char* name() const override { return "timed"; }
+    void reset() override { inner->reset(); }
+    FrameStatus apply(float dt, const Task& task, const RootState& root, std::span<Transform> pose) override {
+      const double t0 = thread_seconds();
+      const FrameStatus st = inner->apply(dt, task, root, pose);
+      spent += thread_seconds() - t0;
+      return st;
+    }
+  } timed;
+  timed.inner = &*stage;
+  for (int side = 0; side < 2; ++side) {
+    constraints::Constraint& c = stage->constraints()[size_t(side)];
+    c.kind = constraints::ConstraintKind::kPosition;
+    c.joint = side == 0 ? lhand : rhand;
+    c.local = true;
+    c.target = glm::vec3(side == 0 ? 0.2f : -0.2f, 1.0f, 0.03f);
+  }
+  stage->set_count(2);
+  std::vector<double> per;
+  double check = 0.0;
+  for (int r = 0; r < o.repeats; ++r) {
+    auto controller = control::make_latent_controller(skel, *policy);
+    if (!controller || !stage->set_controller(controller->get())) {
+      rows.push_back(absent_row("constraints", stage_name, "the policy does not fit the humanoid"));
+      return;
+    }
+    Character character(*model, std::move(controller).value());
+    character.set_constraint(&timed);
+    timed.spent = 0.0;
+    HeadingTask heading;
+    for (int f = 0; f < frames; ++f) {
+      heading.heading = std::floor(float(f) / 180.0f);  // a new heading every 3 s
+      (void)character.update(1.0f / 60.0f, Task(heading));
+      check += character.local_pose()[1].rotation.w;
+    }
+    per.push_back(timed.spent / frames);
+  }
+  Row rr;
+  rr.group = "constraints";
+  rr.name = stage_name;
+  rr.text.emplace_back("what", "ConstraintStage::apply: conditional mean + foot cleanup + hands on hips, 60 Hz");
+  rr.metrics = {{"calls", "calls", double(frames), 0},
+                {"joints", "joints", double(skel.joint_count()), 0},
+                {"ns/call", "ns_per_call", 1e9 * median(per), 1}};
+  if (!std::isfinite(check)) rr.status = "absent: a non-finite result";
+  rows.push_back(rr);
 }
 
 }  // namespace

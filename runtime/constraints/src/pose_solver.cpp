@@ -379,6 +379,7 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
   released_.fill(false);
   active_.fill(false);
   iterations_used_ = 0;
+  constexpr int kPatience = 2;  // iterations without a 10% better worst miss before giving up
   float best_error = 3.4e38f;
   int since_best = 0;
   for (int it = 0; it < max_iterations; ++it) {
@@ -398,7 +399,7 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
     // and the smallest miss so far shrank by a tenth within the last three iterations (an
     // unreachable target stops three iterations after `iterations`).
     if (worst_error_ < 0.9f * best_error) best_error = worst_error_, since_best = 0;
-    if (it >= iterations && (worst_error_ <= params_.tolerance || since_best >= 3)) break;
+    if (it >= iterations && (worst_error_ <= params_.tolerance || since_best >= kPatience)) break;
     ++since_best;
     ++iterations_used_;
     // Active set: solve, release inequality rows whose multiplier pulls inward, solve again.
