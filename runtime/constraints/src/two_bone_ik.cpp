@@ -101,7 +101,7 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   if (in.twist_angle != 0.0f) start_model = glm::angleAxis(in.twist_angle, t_hat) * start_model;
 
   const glm::quat q_start = glm::normalize(in.start.rotation);
-  out.start_correction = weighted(glm::normalize(glm::inverse(q_start) * start_model * q_start), weight);
+  out.start_correction = weighted(glm::normalize(glm::conjugate(q_start) * start_model * q_start), weight);
   out.mid_correction = weighted(
       glm::quat(c_half, s_half * axis_local.x, s_half * axis_local.y, s_half * axis_local.z), weight);
   out.end_position = in.start.translation + start_model * reach;
