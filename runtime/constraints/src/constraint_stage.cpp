@@ -29,10 +29,10 @@ Result<void> ConstraintStage::set_controller(const control::LatentController* co
     auto prior = LatentPrior::create(model, *skeleton_);
     if (!prior) return make_error("constraint stage: " + prior.error().message);
     prior_.emplace(std::move(prior).value());
-    ws_.emplace(model);
+    at_x_ = latent::PosePointTerms(model);
+    at_prev_ = latent::PosePointTerms(model);
   } else {
     prior_.reset();
-    ws_.reset();
   }
   controller_ = controller;
   steps_ = -1;
@@ -51,9 +51,17 @@ void ConstraintStage::follow_controller(float dt) {
   const control::ControllerStatus& st = controller_->controller_status();
   const control::Policy& policy = controller_->policy();
   const size_t q = size_t(policy.latent_dim());
-  const auto segment = [&] {
-    const latent::PoseCovariance c = latent::latent_pose_covariance(
-        policy.model(), std::span<const float>(st.x, q), std::span<const float>(st.x_prev, q), *ws_);
+  const latent::LatentModel& model = policy.model();
+  const std::span<const float> x(st.x, q), x_prev(st.x_prev, q);
+  // The terms of the new step's x_prev are the last step's x when the controller moved one step.
+  const auto segment = [&](bool reuse) {
+    if (reuse && at_x_.valid && std::equal(x_prev.begin(), x_prev.end(), at_x_.x.begin())) {
+      std::swap(at_prev_, at_x_);
+    } else {
+      at_prev_.set(model, x_prev);
+    }
+    at_x_.set(model, x);
+    const latent::PoseCovariance c = latent::latent_pose_covariance(model, at_x_, at_prev_);
     // The gain is clamped to [0, 1]: a deviation decays, it never grows or flips.
     return Segment{c.ok ? std::clamp(c.gain, 0.0, 1.0) : 0.0, c.ok ? c.variance : 0.0};
   };
@@ -65,7 +73,7 @@ void ConstraintStage::follow_controller(float dt) {
   const int taken = st.steps - steps_;
   if (steps_ < 0 || taken < 0) {
     // First frame, or the controller was reset: nothing to carry.
-    current_ = before_ = segment();
+    current_ = before_ = segment(false);
     phase_ = 0.0f;
     prior_->forget();
     gain_ = 0.0;
@@ -80,8 +88,10 @@ void ConstraintStage::follow_controller(float dt) {
     return;
   }
   // `taken` steps: the shown pose left the old segment and is `after` into the new one.
-  before_ = taken == 1 ? current_ : segment();  // x_{t-2} is unknown after several steps
-  current_ = segment();
+  // One step: the segment before is the old one. Several: x_{t-2} is unknown, the new one stands in.
+  before_ = current_;
+  current_ = segment(taken == 1);
+  if (taken > 1) before_ = current_;
   const float after = std::clamp(phase_ + total - float(taken), 0.0f, std::min(total, 1.0f));
   phase_ = after;
   steps_ = st.steps;

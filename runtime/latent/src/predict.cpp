@@ -189,6 +189,19 @@ double latent_dynamics(const LatentModel& model, std::span<const float> x_t,
   return std::max(0.0, d.gamma[0] - quadratic(d.dynamics_kinv, m, k, nullptr));
 }
 
+namespace {
+// Gain and conditional variance from the 2x2 Σ of §6.2.
+PoseCovariance covariance_of(const LatentModelDesc& d, double s11, double s12, double s22) {
+  // Σ22 > 0 for any x_prev because K⁻¹ includes the noise; the floor only guards rounding.
+  const double floor = 1e-12 * d.alpha[0];
+  PoseCovariance out;
+  out.ok = true;
+  out.gain = s22 > floor ? s12 / s22 : 0.0;
+  out.variance = std::max(0.0, s22 > floor ? s11 - s12 * s12 / s22 : s11);
+  return out;
+}
+}  // namespace
+
 PoseCovariance latent_pose_covariance(const LatentModel& model, std::span<const float> x_t,
                                       std::span<const float> x_prev, LatentWorkspace& ws) {
   PoseCovariance out;
@@ -211,12 +224,39 @@ PoseCovariance latent_pose_covariance(const LatentModel& model, std::span<const 
   }
   s12 = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * d2) - s12;
   const double s11 = d.alpha[0] - quadratic(d.pose_kinv, n, k1, nullptr);
-  // Σ22 > 0 for any x_prev because K⁻¹ includes the noise; the floor only guards rounding.
-  const double floor = 1e-12 * d.alpha[0];
-  out.ok = true;
-  out.gain = s22 > floor ? s12 / s22 : 0.0;
-  out.variance = std::max(0.0, s22 > floor ? s11 - s12 * s12 / s22 : s11);
-  return out;
+  return covariance_of(d, s11, s12, s22);
+}
+
+PosePointTerms::PosePointTerms(const LatentModel& model)
+    : x(size_t(model.latent_dim()), 0.0f), k(size_t(model.frame_count()), 0.0), v(k) {}
+
+bool PosePointTerms::set(const LatentModel& model, std::span<const float> point) {
+  const LatentModelDesc& d = model.desc();
+  const int n = model.frame_count();
+  valid = false;
+  if (point.size() != x.size() || int(k.size()) != n || int(x.size()) != d.latent_dim) return false;
+  std::copy(point.begin(), point.end(), x.begin());
+  rbf_vector(d.x, n, d.latent_dim, point, d.alpha[0], d.alpha[1], k.data());
+  kv = quadratic(d.pose_kinv, n, k.data(), v.data());
+  valid = true;
+  return true;
+}
+
+PoseCovariance latent_pose_covariance(const LatentModel& model, const PosePointTerms& t,
+                                      const PosePointTerms& prev) {
+  const LatentModelDesc& d = model.desc();
+  const size_t n = size_t(model.frame_count());
+  if (!t.valid || !prev.valid || t.k.size() != n || prev.v.size() != n || t.x.size() != prev.x.size()) {
+    return {};
+  }
+  double s12 = 0.0, d2 = 0.0;
+  for (size_t i = 0; i < n; ++i) s12 += t.k[i] * prev.v[i];
+  for (size_t c = 0; c < t.x.size(); ++c) {
+    const double e = double(t.x[c]) - double(prev.x[c]);
+    d2 += e * e;
+  }
+  s12 = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * d2) - s12;
+  return covariance_of(d, d.alpha[0] - t.kv, s12, d.alpha[0] - prev.kv);
 }
 
 double latent_pose_conditional(const LatentModel& model, std::span<const float> x_t,

@@ -18,7 +18,8 @@
 //
 // The cleanup (when the skeleton has legs) sees μ, so its contact release tests the desired
 // velocity under the conditional mean, as the paper's does. Costs per frame: the solve and the
-// cleanup, plus one latent_pose_covariance per controller step (O(N²), N training frames).
+// cleanup, plus one O(N²) product per controller step (N training frames; the last step's terms
+// are kept as the new x_prev's, latent::PosePointTerms).
 // Allocation-free and deterministic per frame; buffers sized in create().
 #pragma once
 
@@ -88,7 +89,7 @@ class ConstraintStage final : public PoseConstraint {
   std::optional<FootCleanup> cleanup_;
   std::optional<LatentPrior> prior_;
   const control::LatentController* controller_ = nullptr;
-  std::optional<latent::LatentWorkspace> ws_;
+  latent::PosePointTerms at_x_, at_prev_;  // pose-GP terms of the controller's x and x_prev
   std::vector<float> default_weights_;
   float default_root_weight_ = 0.0f;
   std::array<Constraint, PoseSolver::kMaxConstraints> slots_{};

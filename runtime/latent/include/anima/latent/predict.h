@@ -81,6 +81,22 @@ struct PoseCovariance {
 PoseCovariance latent_pose_covariance(const LatentModel& model, std::span<const float> x_t,
                                       std::span<const float> x_prev, LatentWorkspace& ws);
 
+// One latent point's pose-GP terms, kept so that a stream of conditionals along a path (each
+// step's x_prev is the last step's x_t) costs one O(N²) product per step instead of two:
+// k = k(X, x), v = K⁻¹ k, kv = kᵀ v. Sized for the model at construction; set() allocates nothing.
+struct PosePointTerms {
+  PosePointTerms() = default;
+  explicit PosePointTerms(const LatentModel& model);
+  bool set(const LatentModel& model, std::span<const float> x);  // false on a size mismatch
+  std::vector<float> x;
+  std::vector<double> k, v;
+  double kv = 0.0;
+  bool valid = false;
+};
+// latent_pose_covariance from the terms of x_t and x_prev: O(N).
+PoseCovariance latent_pose_covariance(const LatentModel& model, const PosePointTerms& t,
+                                      const PosePointTerms& prev);
+
 struct InversionOptions {
   int max_iterations = 50;
   double tolerance = 1e-7;  // stop when a step changes the objective by less (relative)
