@@ -820,7 +820,7 @@ void suite_constraints(const Options& o, std::vector<Row>& rows) {
   cs[3] = cs[2];
   cs[3].joint = rfoot;
   std::vector<Transform> model_pose(skel.joint_count());
-  time_stage("pose solve, 4 constraints", "PoseSolver::solve, hands on hips + 2 foot locks, 6 GN iterations",
+  time_stage("pose solve, 4 constraints", "PoseSolver::solve, hands on hips + 2 foot locks, 6 GN iterations (+ adaptive)",
              [&](int f, std::span<Transform> pose) {
                fk_transforms(skel, poses[f], model_pose);
                cs[0].target = model_pose[hips].translation + glm::vec3(0.2f, 0.05f, 0.0f);
