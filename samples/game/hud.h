@@ -40,6 +40,9 @@ struct LatentPanelInfo {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the embedding plot
   bool marker = false;                   // the ring on the frame on show
   float marker_x = 0, marker_y = 0;
+  bool state = false;                    // a latent controller's state marker
+  float state_x = 0, state_y = 0;
+  int candidates = 0;                    // its last step's candidates drawn
   int cells_done = 0, cells_total = 0;  // variance image cells computed so far
 };
 
@@ -67,6 +70,10 @@ class Hud final : public Overlay, public HudContext {
   bool wants_mouse() const;
   bool wants_keyboard() const;
   const LatentPanelInfo& latent_info() const { return latent_info_; }
+  // Keep the text of the status window of the next built frame (lines joined by " | ") for the
+  // --report summary and the render tests; off by default (it allocates).
+  void capture_status_text(bool on) { capture_text_ = on; }
+  const std::string& status_text() const { return status_text_; }
 
  private:
   Hud() = default;
@@ -97,6 +104,8 @@ class Hud final : public Overlay, public HudContext {
   bool glfw_ = false;
   bool active_ = false;  // a frame was built and must be rendered
   LatentPanelInfo latent_info_;
+  bool capture_text_ = false;
+  std::string status_text_;
   float hud_bottom_ = 0.0f;  // lower edge of the status window
 };
 

@@ -47,7 +47,8 @@ std::string default_packs_dir() {
   return (exe.parent_path().parent_path() / "packs").string();
 }
 
-anima::Result<void> load_content(const game::Options& o, game::Content& content) {
+anima::Result<void> load_content(const game::Options& o, game::Content& content,
+                                 std::vector<std::string>& notes) {
   if (o.builtin) {
     if (auto r = game::add_builtin(content); !r) return r;
   }
@@ -65,21 +66,21 @@ anima::Result<void> load_content(const game::Options& o, game::Content& content)
     if (auto r = game::load_pack(p, content); !r) return r;
   }
   if (content.characters.empty()) return anima::make_error("no characters loaded");
-  return game::finish_content(content);
+  return game::finish_content(content, &notes);
 }
 
 struct Benchmark {
-  std::vector<float> frame_ms, runtime_ms, cpu_ms, wait_ms;
+  std::vector<float> frame_ms, runtime_ms, cpu_ms, wait_ms, crowd_ms, crowd_cpu_ms;
 };
 
 int write_benchmark(const Benchmark& b, const std::string& csv, double seconds,
                     const std::string& what) {
   std::ofstream f(csv);
   if (!f) return fail(csv + ": cannot write the benchmark CSV");
-  f << "frame,frame_ms,runtime_ms,cpu_ms,gpu_wait_ms\n";
+  f << "frame,frame_ms,runtime_ms,cpu_ms,gpu_wait_ms,crowd_ms,crowd_cpu_ms\n";
   for (size_t i = 0; i < b.frame_ms.size(); ++i) {
     f << i << ',' << b.frame_ms[i] << ',' << b.runtime_ms[i] << ',' << b.cpu_ms[i] << ','
-      << b.wait_ms[i] << '\n';
+      << b.wait_ms[i] << ',' << b.crowd_ms[i] << ',' << b.crowd_cpu_ms[i] << '\n';
   }
   if (b.frame_ms.empty()) return fail("benchmark recorded no frames");
   std::vector<float> s = b.frame_ms;
@@ -92,6 +93,18 @@ int write_benchmark(const Benchmark& b, const std::string& csv, double seconds,
               median, s.back(), 1000.0f / median);
   std::printf("runtime update ms: min %.3f  median %.3f  max %.3f\n", r.front(), r[r.size() / 2],
               r.back());
+  // The crowd's update alone (every agent but the hero): wall and the thread's CPU time.
+  auto summary = [](std::vector<float> v) {
+    std::sort(v.begin(), v.end());
+    double mean = 0.0;
+    for (float x : v) mean += x;
+    char line[120];
+    std::snprintf(line, sizeof line, "mean %.3f  median %.3f  p95 %.3f  max %.3f",
+                  mean / double(v.size()), v[v.size() / 2], v[v.size() * 95 / 100], v.back());
+    return std::string(line);
+  };
+  std::printf("crowd update ms: %s\n", summary(b.crowd_ms).c_str());
+  std::printf("crowd update cpu ms: %s\n", summary(b.crowd_cpu_ms).c_str());
   std::printf("csv: %s\n", csv.c_str());
   return 0;
 }
@@ -119,10 +132,20 @@ int main(int argc, char** argv) {
 
   // Content and scripts first: a bad pack must fail the same way with or without a GPU.
   game::Content content;
-  if (auto r = load_content(o, content); !r) return fail(r.error().message);
+  std::vector<std::string> notes;  // locomotion methods that are unavailable, and why
+  if (auto r = load_content(o, content, notes); !r) return fail(r.error().message);
   for (const game::CharacterAsset& a : content.characters) {
     for (const auto& v : a.latents) std::printf("latent model %s\n", v->description().c_str());
+    for (const auto& c : a.controllers) {
+      std::printf("latent controller '%s' for %s: %d samples (%s)\n", c.name.c_str(),
+                  a.model->name().c_str(), c.policy->sample_count(), c.source.c_str());
+    }
+    if (a.matching) {
+      std::printf("motion matching for %s: %s\n", a.model->name().c_str(),
+                  a.matching_source.c_str());
+    }
   }
+  for (const std::string& n : notes) std::printf("anima-game: %s\n", n.c_str());
   std::optional<game::InputScript> script;
   if (!o.input.empty()) {
     auto s = game::InputScript::load(o.input);
@@ -173,6 +196,9 @@ int main(int argc, char** argv) {
   go.seed = o.seed;
   go.hero_ai = o.hero_ai || (o.benchmark > 0.0 && o.input.empty());
   go.mode = o.mode;
+  if (!o.locomotion.empty()) game::parse_locomotion(o.locomotion, go.hero_locomotion);
+  go.crowd_locomotion = go.hero_locomotion;
+  if (!o.crowd_locomotion.empty()) game::parse_locomotion(o.crowd_locomotion, go.crowd_locomotion);
   int status = 0;
   {
     game::RendererConfig rc;
@@ -256,6 +282,7 @@ int main(int argc, char** argv) {
       g.build_frame(frame, R.joints(), float(R.width()) / float(R.height()));
       const bool last_frame = (o.frames > 0 && frame_index + 1 >= o.frames) || g.quit_requested();
       const bool capture = (o.headless && !o.screenshot.empty() && last_frame) || shm;
+      (*hud)->capture_status_text(last_frame && !o.report.empty());
       (*hud)->build(g, stats, hud_device);
       if (auto r = R.end_frame(frame, hud->get(), capture); !r) {
         status = fail(r.error().message);
@@ -296,6 +323,8 @@ int main(int argc, char** argv) {
           bench.runtime_ms.push_back(g.runtime_ms());
           bench.cpu_ms.push_back(float(cpu_ms));
           bench.wait_ms.push_back(float(wait_ms + present_ms));
+          bench.crowd_ms.push_back(g.crowd_ms());
+          bench.crowd_cpu_ms.push_back(g.crowd_cpu_ms());
           if (ms_since(bench_start) >= o.benchmark * 1000.0) break;
         }
       }
@@ -349,7 +378,11 @@ int main(int argc, char** argv) {
         << "\nhero_x=" << root.x << "\nhero_z=" << root.z << "\nhero_yaw=" << st.yaw
         << "\nhero_root_px=" << px.x << "\nhero_root_py=" << px.y << "\nhero_top_px=" << top.x
         << "\nhero_top_py=" << top.y << "\nhero_state=" << st.state << "\nhero_clip=" << st.clip_name
-        << "\ncharacters=" << g.agents().size() << "\n";
+        << "\ncharacters=" << g.agents().size() << "\nhero_locomotion=" << game::locomotion_name(g.locomotion(0))
+        << "\ncrowd_locomotion=" << game::locomotion_name(g.locomotion(1))
+        << "\nhero_running=" << (h.locomotion ? h.locomotion->active().name() : st.method)
+        << "\nhero_switches=" << (h.locomotion ? h.locomotion->switches() : 0)
+        << "\ninertialize=" << (g.inertialize() ? 1 : 0) << "\n";
       int hits = 0;
       for (const auto& p : g.props()) hits += p.hits;
       const auto& ha = content.characters[size_t(h.asset)];
@@ -367,10 +400,13 @@ int main(int argc, char** argv) {
           << "\nlatent_plot=" << li.x0 << ',' << li.y0 << ',' << li.x1 << ',' << li.y1
           << "\nlatent_cells=" << li.cells_done << '/' << li.cells_total << "\nlatent_marker=";
         if (li.marker) f << li.marker_x << ',' << li.marker_y;
-        f << "\n";
+        f << "\nlatent_state=";
+        if (li.state) f << li.state_x << ',' << li.state_y;
+        f << "\nlatent_candidates=" << li.candidates << "\n";
       } else {
         f << "latent=none\n";
       }
+      f << "hud_status=" << (*hud)->status_text() << "\n";
       f << "prop_hits=" << hits
         << "\nshadow_filter=" << (R.shadow_filtered() ? "linear" : "nearest") << "\n";
       if (!f) status = fail(o.report + ": cannot write the report");
