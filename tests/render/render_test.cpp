@@ -582,14 +582,15 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
 TEST_CASE("the constraints mode shows its scenes on the walk controller's output and the punch") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_constraints");
-  // With the default content the walking scenes run on the latent walk controller (walk_policy
-  // beside humanoid.anpk): it draws its heading as an orange arrow. Without it they play clips.
-  const bool controller = fs::exists(fs::path(ANIMA_PACKS_DIR) / "walk_policy.anpk") &&
-                          content_args() != "--builtin";
+  // With the default content's walk_policy.anpk loaded the walking scenes run on the latent walk
+  // controller, which draws its heading as an orange arrow. Without it they play clips.
+  const fs::path policy = fs::path(ANIMA_PACKS_DIR) / "walk_policy.anpk";
+  const bool controller = fs::exists(policy) && content_args() != "--builtin";
+  const std::string content = content_args() + (controller ? " --pack " + quote(policy.string()) : "");
   if (!controller) {
     const char* ci = std::getenv("CI");
     if (ci && std::string(ci) == "true") FAIL("the default content (walk_policy.anpk) is not baked");
-    MESSAGE("no walk_policy.anpk beside the humanoid: the walking scenes play clips");
+    MESSAGE("no " << policy.string() << ": the walking scenes play clips");
   }
   struct Counts {
     int magenta = 0, green = 0, orange = 0;
@@ -602,7 +603,7 @@ TEST_CASE("the constraints mode shows its scenes on the walk controller's output
     std::string text;
     for (size_t i = 0; i < keys.size(); ++i) text += std::to_string(0.1 * double(i + 1)) + " key " + keys[i] + " tap\n";
     anima::test::write_text(script, text);
-    const Run r = run_game(content_args() + " --headless --no-hud --mode constraints --frames " +
+    const Run r = run_game(content + " --headless --no-hud --mode constraints --frames " +
                                std::to_string(frames) + " --width 480 --height 270 --input " +
                                quote(script.string()) + " --screenshot " + quote(png.string()) +
                                " --report " + quote(report.string()),

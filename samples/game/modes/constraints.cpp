@@ -9,8 +9,8 @@
 //   3 the walk controller pointing its right forearm at a target circling it (Fig. 8d)
 //   4 punching with the left hand holding a pole (Fig. 8b)
 //   5 punching a cylinder without penetrating it (Fig. 8a)
-// The walking scenes use the latent walk controller of the first pack with a PLCY section in the
-// hero's pack folder (walk_policy.anpk of the default content), steered to a new heading every
+// The walking scenes use the hero's latent walk controller (CharacterAsset::locomotion().walk:
+// walk_policy.anpk of the default content), steered to a new heading every
 // 3 s (the heading drawn as an orange arrow on the ground); without one they play the walk clip. The
 // punches play the punch_forward clip (there is no punch controller yet). The pole, the cylinder
 // and the target are drawn as magenta lines.
@@ -23,13 +23,10 @@
 #include <optional>
 #include <vector>
 
-#include <filesystem>
-
 #include "anima/character/character.h"
 #include "anima/constraints/constraint_stage.h"
 #include "anima/control/controller.h"
 #include "anima/core/pose.h"
-#include "anima/latent/model.h"
 #include "hud.h"
 #include "mode.h"
 #include "world.h"
@@ -43,36 +40,6 @@ constexpr glm::vec4 kPropColour{1.0f, 0.1f, 0.9f, 1.0f};   // magenta: the pole,
 constexpr glm::vec4 kLockColour{0.1f, 1.0f, 0.2f, 1.0f};   // green: planted feet
 
 constexpr glm::vec4 kHeadingColour{1.0f, 0.45f, 0.0f, 1.0f};  // orange: the controller's heading
-
-// The latent walk controller's policy, from the first pack with a PLCY section in `dir` whose
-// model fits `skeleton`; null when there is none (the scenes then play clips).
-struct LoadedPolicy {
-  std::string path;
-  std::vector<std::byte> bytes;
-  std::optional<anima::latent::LatentModel> model;
-  std::optional<anima::control::Policy> policy;
-};
-std::unique_ptr<LoadedPolicy> load_policy(const std::string& dir, const anima::Skeleton& skeleton) {
-  for (const std::string& path : list_packs(dir)) {
-    auto bytes = anima::read_file_bytes(path);
-    if (!bytes) continue;
-    auto l = std::make_unique<LoadedPolicy>();
-    l->path = path;
-    l->bytes = std::move(bytes).value();
-    auto pack = anima::Pack::open(l->bytes);
-    if (!pack || !pack->find(anima::control::kSectionPolicy)) continue;
-    auto desc = anima::control::read_policy(*pack);
-    if (!desc) continue;
-    auto model = anima::latent::read_latent_model(*pack, desc->model);
-    if (!model || model->joint_count() != skeleton.joint_count()) continue;
-    l->model.emplace(std::move(model).value());
-    auto policy = anima::control::Policy::create(*l->model, std::move(desc).value(), "policy");
-    if (!policy) continue;
-    l->policy.emplace(std::move(policy).value());
-    return l;
-  }
-  return nullptr;
-}
 
 enum Scene { kCleanup, kHips, kPoint, kPole, kCylinder, kSceneCount };
 constexpr const char* kSceneNames[kSceneCount] = {"foot-skate cleanup", "hands on hips",
@@ -93,8 +60,10 @@ class ConstraintsMode final : public GameMode {
     const anima::Skeleton& s = m.skeleton();
     model_.resize(size_t(s.joint_count()));
     if (auto stage = ac::ConstraintStage::create(s)) stage_.emplace(std::move(stage).value());
-    if (a.source != "builtin") {
-      policy_ = load_policy(std::filesystem::path(a.source).parent_path().string(), s);
+    // The content's walk policy (CharacterAsset::controllers, loaded from walk_policy.anpk).
+    policy_ = a.locomotion().walk;
+    for (const CharacterAsset::Controller& c : a.controllers) {
+      if (c.policy.get() == policy_) policy_source_ = c.source + ": PLCY '" + c.name + "'";
     }
     hips_ = s.find("Hips");
     lhand_ = s.find("LeftHand"), rhand_ = s.find("RightHand");
@@ -196,7 +165,7 @@ class ConstraintsMode final : public GameMode {
       ImGui::Checkbox("conditional mean", &stage_->conditional);
       if (controller_) {
         ImGui::Text("driven by the latent controller");
-        ImGui::Text("  %s", policy_->path.c_str());
+        ImGui::Text("  %s", policy_source_.c_str());
         ImGui::Text("conditional gain %.3f  sigma %.4f", stage_->gain(), stage_->variance());
       } else {
         ImGui::Text("driven by clip playback");
@@ -217,7 +186,7 @@ class ConstraintsMode final : public GameMode {
     controller_ = nullptr;
     std::unique_ptr<anima::MotionMethod> method;
     if (walking && policy_) {
-      if (auto c = anima::control::make_latent_controller(m.skeleton(), *policy_->policy)) {
+      if (auto c = anima::control::make_latent_controller(m.skeleton(), *policy_)) {
         controller_ = c->get();
         method = std::move(c).value();
       }
@@ -337,7 +306,8 @@ class ConstraintsMode final : public GameMode {
   glm::vec3 prop_{0.0f};
   anima::HeadingTask heading_;
   std::optional<ac::ConstraintStage> stage_;
-  std::unique_ptr<LoadedPolicy> policy_;
+  const anima::control::Policy* policy_ = nullptr;  // the content's walk policy, or none
+  std::string policy_source_;
   anima::control::LatentController* controller_ = nullptr;  // owned by character_
   std::unique_ptr<anima::Character> character_;
   std::vector<anima::Transform> model_;
