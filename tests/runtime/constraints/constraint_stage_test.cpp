@@ -128,6 +128,22 @@ TEST_CASE("constraint stage on a latent controller: hands on hips met within 1 m
   CHECK(a.stage.gain() <= 1.0);
   CHECK(a.stage.variance() > 0.0);
   CHECK(a.controller->controller_status().steps >= 119);
+  // The kept kernel terms give the covariance the two-point form computes.
+  {
+    const latent::LatentModel& m = *s.model;
+    const auto& st = a.controller->controller_status();
+    const std::span<const float> x(st.x, size_t(m.latent_dim())), xp(st.x_prev, size_t(m.latent_dim()));
+    latent::LatentWorkspace ws(m);
+    latent::PosePointTerms tx(m), tp(m);
+    REQUIRE(tx.set(m, x));
+    REQUIRE(tp.set(m, xp));
+    const latent::PoseCovariance direct = latent::latent_pose_covariance(m, x, xp, ws);
+    const latent::PoseCovariance kept = latent::latent_pose_covariance(m, tx, tp);
+    REQUIRE(direct.ok);
+    REQUIRE(kept.ok);
+    CHECK(kept.gain == doctest::Approx(direct.gain).epsilon(1e-9));
+    CHECK(kept.variance == doctest::Approx(direct.variance).epsilon(1e-9));
+  }
   // A controller for another skeleton is refused.
   const Skeleton two = Skeleton::create({"a", "b"}, {-1, 0}, {Transform{}, Transform{}}).value();
   auto other = ConstraintStage::create(two).value();
