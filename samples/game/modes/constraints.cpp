@@ -10,10 +10,10 @@
 //   4 punching with the left hand holding a pole (Fig. 8b)
 //   5 punching a cylinder without penetrating it (Fig. 8a)
 // The walking scenes use the hero's latent walk controller (CharacterAsset::locomotion().walk:
-// walk_policy.anpk of the default content), steered to a new heading every
-// 3 s (the heading drawn as an orange arrow on the ground); without one they play the walk clip. The
-// punches play the punch_forward clip (there is no punch controller yet). The pole, the cylinder
-// and the target are drawn as magenta lines.
+// walk_policy.anpk of the default content), steered to a new heading every 3 s (drawn as an
+// orange arrow on the ground); without one they play the walk clip. The HUD's "gain floor" is
+// the stage's min_gain (0: the paper's conditional gain). The punches play the punch_forward clip
+// (there is no punch controller yet). The pole, the cylinder and the target are magenta lines.
 #include <imgui.h>
 
 #include <algorithm>
@@ -78,10 +78,9 @@ class ConstraintsMode final : public GameMode {
   void update(World& w, const InputState& in, float dt) override {
     if (in.pressed(Key::kS) || in.pressed(Key::kDown)) start(w, (scene_ + 1) % kSceneCount);
     if (in.pressed(Key::kW) || in.pressed(Key::kUp)) start(w, (scene_ + kSceneCount - 1) % kSceneCount);
-    if (!stage_) return;
-    if (in.pressed(Key::kQ)) stage_->cleanup_on = !stage_->cleanup_on;
     if (in.pressed(Key::kE)) constraint_on_ = !constraint_on_;
-    if (in.pressed(Key::kZ)) stage_->conditional = !stage_->conditional;
+    if (stage_ && in.pressed(Key::kQ)) stage_->cleanup_on = !stage_->cleanup_on;
+    if (stage_ && in.pressed(Key::kZ)) stage_->conditional = !stage_->conditional;
     time_ += dt;
     configure();
     // The controller turns by 1 rad every 3 s (from the start heading, +Z).
@@ -163,10 +162,11 @@ class ConstraintsMode final : public GameMode {
       ImGui::Checkbox("foot-skate cleanup", &stage_->cleanup_on);
       ImGui::Checkbox("scene constraint", &constraint_on_);
       ImGui::Checkbox("conditional mean", &stage_->conditional);
+      ImGui::SliderFloat("gain floor", &stage_->min_gain, 0.0f, 0.95f, "%.2f");  // 0: the paper's
       if (controller_) {
         ImGui::Text("driven by the latent controller");
         ImGui::Text("  %s", policy_source_.c_str());
-        ImGui::Text("conditional gain %.3f  sigma %.4f", stage_->gain(), stage_->variance());
+        ImGui::Text("conditional gain %.3f  sigma %.2e", stage_->gain(), stage_->variance());
       } else {
         ImGui::Text("driven by clip playback");
       }

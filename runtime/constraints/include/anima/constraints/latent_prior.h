@@ -49,7 +49,6 @@ class LatentPrior {
   void forget() { carrying_ = false; }
   // The solver's weights from σ: W_c² / (4 σ) per joint, W_0² / σ for the root translation.
   void set_weights(double variance, PoseSolver& solver) const;
-  const latent::LatentModel& model() const { return *model_; }
 
  private:
   void write_pose(std::span<Transform> pose) const;  // y_ into pose, keeping its root's place and yaw
