@@ -11,10 +11,11 @@
 // frame's *displayed* pose from last frame's controller pose, decayed by the model's gain
 // Σ12/Σ22 of the latent step it moved along (LatentPrior::carry): at the controller's 30 Hz this
 // is exactly g_y(x) + Σ12/Σ22 (y_prev - g_y(x_prev)) for the pair of latent points the shown pose
-// lies between; at other frame rates the gain is split by the fraction of each step the frame
+// last moved along; at other frame rates the gain is split by the fraction of each step the frame
 // covers (gain^fraction per step). The metric is the model's W²/(4σ) with σ = Σ11 - Σ12²/Σ22.
 // Without a controller, or with `conditional` off, μ is the method's pose and the metric the
-// solver's default (the clip-pose metric).
+// solver's default (the clip-pose metric). The gain is clamped to [min_gain, 1]. A controller
+// reset is noticed (its step count falls); after LatentController::set_state call reset().
 //
 // The cleanup (when the skeleton has legs) sees μ, so its contact release tests the desired
 // velocity under the conditional mean, as the paper's does. Costs per frame: the solve and the
