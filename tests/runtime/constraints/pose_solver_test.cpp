@@ -10,6 +10,7 @@
 #include "../../alloc_counter.h"
 #include "../../test_util.h"
 #include "anima/character/frame.h"
+#include "anima/constraints/latent_prior.h"
 #include "anima/constraints/pose_solver.h"
 #include "anima/core/pack.h"
 #include "anima/core/pose.h"
@@ -305,36 +306,39 @@ TEST_CASE("pose solver: unreachable and bad input; four constraints allocation-f
   CHECK(std::memcmp(pose.data(), first.data(), sizeof(Transform) * mu.size()) == 0);
 }
 
-TEST_CASE("pose solver: the punching fist stays out of the cylinder (penetration depth with and without)") {
-  // punch_forward with a 15 cm cylinder 8 cm short of the right fist's full reach, as in the game's
-  // constraints mode: the forearm (3 samples, 4 cm radius) against it every frame.
-  const Humanoid& h = humanoid();
-  const Skeleton& s = h.skeleton;
+namespace {
+
+// punch_forward with a 15 cm cylinder 8 cm short of the right fist's full reach, as in the game's
+// constraints mode: the forearm (3 samples, 4 cm radius) against it every frame.
+struct CylinderPunch {
   const Clip* punch = nullptr;
-  for (const Clip& c : h.clips) {
-    if (c.name() == "punch_forward") punch = &c;
+  int arm = -1, hand = -1;
+  std::vector<Constraint> cs = std::vector<Constraint>(1);
+  CylinderPunch() {
+    for (const Clip& c : humanoid().clips) {
+      if (c.name() == "punch_forward") punch = &c;
+    }
+    REQUIRE(punch);
+    arm = joint("RightLowerArm"), hand = joint("RightHand");
+    glm::vec3 fist(0.0f, 0.0f, -1e9f);
+    for (int f = 0; f < punch->frame_count(); ++f) {
+      std::vector<Transform> pose(punch->frame(f).begin(), punch->frame(f).end());
+      const glm::vec3 p = model_of(pose)[hand].translation;
+      if (p.z > fist.z) fist = p;
+    }
+    cs[0].kind = ConstraintKind::kNonPenetration;
+    cs[0].joint = arm;
+    cs[0].child = hand;
+    cs[0].samples = 3;
+    cs[0].radius = 0.04f;
+    cs[0].local = true;
+    cs[0].shape.kind = ShapeKind::kCylinder;
+    cs[0].shape.radius = 0.15f;
+    cs[0].shape.a = glm::vec3(fist.x, 0.0f, fist.z + 0.15f - 0.08f);
+    cs[0].shape.b = cs[0].shape.a + glm::vec3(0.0f, 2.0f, 0.0f);
   }
-  REQUIRE(punch);
-  const int arm = joint("RightLowerArm"), hand = joint("RightHand");
-  glm::vec3 fist(0.0f, 0.0f, -1e9f);
-  for (int f = 0; f < punch->frame_count(); ++f) {
-    std::vector<Transform> pose(punch->frame(f).begin(), punch->frame(f).end());
-    const glm::vec3 p = model_of(pose)[hand].translation;
-    if (p.z > fist.z) fist = p;
-  }
-  std::vector<Constraint> cs(1);
-  cs[0].kind = ConstraintKind::kNonPenetration;
-  cs[0].joint = arm;
-  cs[0].child = hand;
-  cs[0].samples = 3;
-  cs[0].radius = 0.04f;
-  cs[0].local = true;
-  cs[0].shape.kind = ShapeKind::kCylinder;
-  cs[0].shape.radius = 0.15f;
-  cs[0].shape.a = glm::vec3(fist.x, 0.0f, fist.z + 0.15f - 0.08f);
-  cs[0].shape.b = cs[0].shape.a + glm::vec3(0.0f, 2.0f, 0.0f);
-  auto solver = PoseSolver::create(s).value();
-  const auto depth = [&](const std::vector<Transform>& pose) {
+  // Deepest point of the forearm (11 samples) inside the cylinder, m.
+  float depth(const std::vector<Transform>& pose) const {
     const auto m = model_of(pose);
     float worst = 0.0f;
     for (int k = 0; k <= 10; ++k) {
@@ -343,19 +347,77 @@ TEST_CASE("pose solver: the punching fist stays out of the cylinder (penetration
       worst = std::max(worst, 0.15f + 0.04f - r);
     }
     return worst;
-  };
+  }
+};
+
+}  // namespace
+
+TEST_CASE("pose solver: the punching fist stays out of the cylinder (penetration depth with and without)") {
+  CylinderPunch c;
+  auto solver = PoseSolver::create(humanoid().skeleton).value();
   float without = 0.0f, with = 0.0f;
   int touching = 0;
-  for (int f = 0; f < punch->frame_count(); ++f) {
-    std::vector<Transform> pose(punch->frame(f).begin(), punch->frame(f).end());
-    without = std::max(without, depth(pose));
-    REQUIRE(solver.solve({}, pose, cs));
-    with = std::max(with, depth(pose));
+  for (int f = 0; f < c.punch->frame_count(); ++f) {
+    std::vector<Transform> pose(c.punch->frame(f).begin(), c.punch->frame(f).end());
+    without = std::max(without, c.depth(pose));
+    REQUIRE(solver.solve({}, pose, c.cs));
+    with = std::max(with, c.depth(pose));
     touching += solver.active_rows() > 0;
   }
   MESSAGE("punch_forward into the cylinder: max penetration " << 100.0f * without << " cm without the constraint, "
-          << 100.0f * with << " cm with it (" << touching << " of " << punch->frame_count() << " frames in contact)");
+          << 100.0f * with << " cm with it (" << touching << " of " << c.punch->frame_count() << " frames in contact)");
   CHECK(without > 0.07f);
   CHECK(with < 0.005f);  // under 5 mm between the samples
   CHECK(touching > 0);
+}
+
+TEST_CASE("pose solver: the punch on a strikes latent model's conditional mean stays out of the cylinder") {
+  // A latent model of punch_forward (the strikes model's recipe, one clip): each frame μ is the
+  // conditional mean at the training frame's latent point given the pose displayed last frame,
+  // with the model's metric; the cylinder as above.
+  CylinderPunch c;
+  const Skeleton& s = humanoid().skeleton;
+  const auto dir = test::scratch_dir("constraints-solver-strikes");
+  REQUIRE(test::run_bake("author humanoid -o " + (dir / "h.anpk").string(), dir).status == 0);
+  REQUIRE(test::run_bake("embed " + (dir / "h.anpk").string() +
+                             " --clips punch_forward --latent-dim 3 --no-mirror --iterations 60 --quiet -o " +
+                             (dir / "m.anpk").string(),
+                         dir).status == 0);
+  const auto mb = read_file_bytes((dir / "m.anpk").string()).value();
+  auto mp = Pack::open(mb);
+  REQUIRE(mp.ok());
+  const latent::LatentModel model = latent::read_latent_model(*mp).value();
+  REQUIRE(model.frame_count() == c.punch->frame_count());
+  const int q = model.latent_dim();
+  std::vector<float> x(static_cast<size_t>(q)), xp(static_cast<size_t>(q));
+  float depth[2] = {0.0f, 0.0f}, after_contact[2] = {0.0f, 0.0f};
+  for (int constrained = 0; constrained < 2; ++constrained) {
+    auto solver = PoseSolver::create(s).value();
+    auto prior = LatentPrior::create(model, s).value();
+    std::vector<Transform> pose(static_cast<size_t>(s.joint_count())), previous(pose.size());
+    int last_contact = -1;
+    for (int f = 0; f < c.punch->frame_count(); ++f) {
+      std::copy(c.punch->frame(f).begin(), c.punch->frame(f).end(), pose.begin());
+      for (int k = 0; k < q; ++k) {
+        x[size_t(k)] = float(model.latent_point(f)[k]);
+        xp[size_t(k)] = float(model.latent_point(std::max(f - 1, 0))[k]);
+      }
+      if (f > 0) REQUIRE(prior.conditional(x, xp, previous, pose, solver) > 0.0);
+      c.cs[0].enabled = constrained == 1;
+      REQUIRE(solver.solve({}, pose, c.cs));
+      if (solver.active_rows() > 0) last_contact = f;
+      depth[constrained] = std::max(depth[constrained], c.depth(pose));
+      // The displayed pose after the contact: how far the forearm still sits from the clip's.
+      if (last_contact >= 0 && f > last_contact) {
+        const auto a = model_of(pose), b = model_of(std::vector<Transform>(c.punch->frame(f).begin(), c.punch->frame(f).end()));
+        after_contact[constrained] = std::max(after_contact[constrained], glm::length(a[c.hand].translation - b[c.hand].translation));
+      }
+      previous = pose;
+    }
+  }
+  MESSAGE("punch_forward through its latent model's conditional mean: max penetration " << 100.0f * depth[0]
+          << " cm without the constraint, " << 100.0f * depth[1] << " cm with it; fist off the clip after the contact "
+          << 100.0f * after_contact[1] << " cm");
+  CHECK(depth[0] > 0.05f);
+  CHECK(depth[1] < 0.005f);
 }
