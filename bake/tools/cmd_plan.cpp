@@ -26,6 +26,7 @@ struct PlanArgs {
   double budget = 10.0;
   float speed = 1.0f;
   bool no_smooth = false;
+  bool no_canned = false;
   std::string png;
   int png_every = 10;
 };
@@ -98,6 +99,7 @@ void run_plan(const PlanArgs& a) {
   file->params.seed = a.seed;
   file->params.budget_seconds = a.budget;
   file->params.smooth = !a.no_smooth;
+  if (a.no_canned) file->params.canned = false;
   auto result = planner::plan(file->scenario, file->params);
   if (!result) {
     fail("plan", a.scenario + ": " + result.error().message);
@@ -150,6 +152,7 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--budget", args->budget, "Planning time budget in seconds (default 10)");
   cmd->add_option("--speed", args->speed, "Playback speed of the fastest point, m/s (default 1)");
   cmd->add_flag("--no-smooth", args->no_smooth, "Keep the raw search path (no smoothing passes)");
+  cmd->add_flag("--no-canned", args->no_canned, "The thesis's FSM effects only (no canned transition sequences)");
   cmd->add_option("--png", args->png, "Also write a side view of the plan as PNG");
   cmd->add_option("--png-every", args->png_every, "Draw every N-th pose in the PNG (default 10)")
       ->check(CLI::Range(1, 100000));

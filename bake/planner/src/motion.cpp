@@ -28,6 +28,7 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
   j["regrasps"] = st.regrasps;
   j["turnarounds"] = st.turnarounds;
   j["resteps"] = st.resteps;
+  j["canned"] = st.canned;
   j["correction_seconds"] = st.correction_seconds;
   j["iterations"] = st.iterations;
   j["evaluations"] = st.evaluations;

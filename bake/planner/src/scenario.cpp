@@ -74,7 +74,8 @@ void read_params(const Json& j, planner::Params& p) {
   only_keys(j, path, {"cell", "step_cells", "max_neighs", "max_walks", "max_walk_len", "max_samples",
                       "max_attempts", "max_len", "max_correction_steps", "comfort_threshold",
                       "min_limb_sep", "min_hand_foot_sep", "stall_iterations", "crawl_distance",
-                      "stretched", "grasp_spacing", "max_step_candidates", "step_clearance"});
+                      "stretched", "grasp_spacing", "max_step_candidates", "step_clearance",
+                      "canned"});
   f("cell", p.cell, 0.01f, 1.0f);
   f("step_cells", p.step_cells, 0.25f, 8.0f);
   i("max_neighs", p.max_neighs, 1, 1000);
@@ -93,6 +94,10 @@ void read_params(const Json& j, planner::Params& p) {
   f("grasp_spacing", p.grasp_spacing, 0.02f, 10.0f);
   i("max_step_candidates", p.max_step_candidates, 1, 100);
   f("step_clearance", p.step_clearance, 0.0f, 1.0f);
+  if (auto it = j.find("canned"); it != j.end()) {
+    if (!it->is_boolean()) bad(path + ".canned", "expected true or false");
+    p.canned = it->get<bool>();
+  }
 }
 
 PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {

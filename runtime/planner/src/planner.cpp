@@ -103,8 +103,17 @@ class Planner {
   bool swinging_edges(std::vector<PlanState>& seg, PlanState st);
   bool crawling_edges(std::vector<PlanState>& seg, PlanState st);
   bool stalled() const { return since_best_ >= P_.stall_iterations; }
+  bool settled(const PlanState& st) const;
   int grasping(const PlanState& st, int limb) const { return st.grasp[size_t(limb)]; }
   bool low_ceiling_ahead(const PlanState& st, const Points& pts) const;
+  // --- canned sequences -----------------------------------------------------------------------
+  struct Key;
+  bool key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, float shift, PlanState& out) const;
+  bool blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const;
+  bool play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor);
+  bool canned_crouch(std::vector<PlanState>& seg, PlanState st);
+  bool canned_stand(std::vector<PlanState>& seg, PlanState st);
+  bool canned_mantle(std::vector<PlanState>& seg, PlanState st, int top_foot);
   bool room_to_stand(const Points& pts) const;
 
   // --- search ---------------------------------------------------------------------------------
@@ -512,6 +521,180 @@ bool Planner::room_to_stand(const Points& pts) const {
   return true;
 }
 
+// --- canned sequences (§5.4.4) ----------------------------------------------------------------
+//
+// A canned sequence is a short list of key poses for one transition, written once by hand (the
+// thesis's "pregenerated sequences", here attached to FSM edges instead of a place in the
+// world): each key gives the pelvis relative to an anchor (a foot grasp), the trunk's forward lean,
+// the neck and the joints of the free limbs, in thesis units and degrees with x forward (mirrored
+// when facing -x). Grasped limbs stay on their grasps by 2-link IK; limbs in `release` let go
+// before the key, limbs in `soft` let go only where IK cannot keep them. The keys are joined by
+// the smoothing pass's interpolation (IK kept, collisions checked); where a key or an in-between
+// pose collides the whole sequence is retried shifted by -0.25, +0.25, -0.5 units, then the FSM
+// falls back to the thesis's effect. Params::canned switches them off.
+
+struct Planner::Key {
+  float px, py, lean, neck, shoulder, elbow, hip, knee;
+  uint8_t release = 0, soft = 0;  // bits 1 << Limb
+};
+
+constexpr uint8_t kBothHands = (1 << kHandA) | (1 << kHandB);
+
+bool Planner::key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, float shift, PlanState& out) const {
+  constexpr float kD = 3.14159265358979f / 180.0f;
+  out = st;
+  out.from_walk = false;
+  for (int l = 0; l < kLimbCount; ++l) if (k.release & (1 << l)) out.grasp[size_t(l)] = -1;
+  Pose& p = out.pose;
+  const float s = float(p.facing), u = m_.scale;
+  p.q[0] = anchor.x + s * (k.px + shift) * u;
+  p.q[1] = anchor.y + k.py * u;
+  p.q[2] = 3.14159265358979f / 2 - s * k.lean * kD;
+  p.q[3 + kNeck] = std::clamp(k.neck * kD, m_.min[kNeck], m_.max[kNeck]);
+  for (int l = 0; l < kLimbCount; ++l) {
+    const int jb = base_joint(l), jm = middle_joint(l);
+    if (out.grasp[size_t(l)] >= 0 && solve_limb_ik(m_, p, l, gpos(out.grasp[size_t(l)]))) continue;
+    if (out.grasp[size_t(l)] >= 0) {
+      if (!(k.soft & (1 << l))) return false;
+      out.grasp[size_t(l)] = -1;
+    }
+    p.q[size_t(3 + jb)] = std::clamp((is_hand(l) ? k.shoulder : k.hip) * kD, m_.min[size_t(jb)], m_.max[size_t(jb)]);
+    p.q[size_t(3 + jm)] = std::clamp((is_hand(l) ? k.elbow : k.knee) * kD, m_.min[size_t(jm)], m_.max[size_t(jm)]);
+  }
+  out.root = -1;
+  set_root(out, out.mode);
+  if (out.root < 0) return false;
+  return !collides(out, figure_points(m_, p));
+}
+
+// Canonical-space blend for canned keys: pelvis position, trunk angle and joints linear, then
+// every limb `b` holds put back on its grasp by IK (limbs `b` lets go of are free on the way).
+// Steps of at most `step_cells` cells of the fastest point; false where IK fails or a pose collides.
+bool Planner::blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const {
+  out.clear();
+  const Points pa = figure_points(m_, a.pose), pb = figure_points(m_, b.pose);
+  float far = 0;
+  for (int k = 0; k < kPointCount; ++k) far = std::max(far, glm::length(pb[size_t(k)] - pa[size_t(k)]));
+  const int n = std::min(400, std::max(1, int(std::ceil(far / (P_.step_cells * w_.cell())))));
+  for (int i = 1; i < n; ++i) {
+    const float t = float(i) / float(n);
+    PlanState s = b;
+    for (int d = 0; d < kDof; ++d) s.pose.q[size_t(d)] = a.pose.q[size_t(d)] + (b.pose.q[size_t(d)] - a.pose.q[size_t(d)]) * t;
+    s.pose.q[2] = wrap_angle(a.pose.q[2] + angle_diff(b.pose.q[2], a.pose.q[2]) * t);
+    for (int l = 0; l < kLimbCount; ++l) {
+      const int g = b.grasp[size_t(l)];
+      if (g >= 0 && !solve_limb_ik(m_, s.pose, l, gpos(g))) return false;
+    }
+    if (collides(s, figure_points(m_, s.pose))) return false;
+    out.push_back(s);
+  }
+  return true;
+}
+
+bool Planner::play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor) {
+  std::vector<PlanState> trial, lin;
+  for (float shift : {0.0f, -0.25f, 0.25f, -0.5f}) {
+    trial.clear();
+    PlanState cur = st, next;
+    bool ok = true;
+    for (int i = 0; i < n && ok; ++i) {
+      ok = key_pose(cur, keys[i], anchor, shift, next);
+      if (!ok) break;
+      ok = blend(cur, next, lin);
+      if (!ok) {
+        // Via the key's pelvis height first (squat or rise before the trunk turns).
+        PlanState mid = cur;
+        mid.pose.q[1] = next.pose.q[1];
+        mid.grasp = next.grasp;
+        mid.root = next.root;
+        std::vector<PlanState> second;
+        ok = blend(cur, mid, lin) && blend(mid, next, second);
+        if (ok) {
+          lin.push_back(mid);
+          lin.insert(lin.end(), second.begin(), second.end());
+        }
+      }
+      trial.insert(trial.end(), lin.begin(), lin.end());
+      trial.push_back(next);
+      cur = next;
+    }
+    if (ok) {
+      seg.insert(seg.end(), trial.begin(), trial.end());
+      st = cur;
+      ++stats_.canned;
+      return true;
+    }
+  }
+  return false;
+}
+
+// walking -> crawling: from standing on both feet, squat and pitch the trunk forward under the
+// ceiling, then a hand takes a load point ahead of the feet.
+bool Planner::canned_crouch(std::vector<PlanState>& seg, PlanState t) {
+  // A squat with the trunk upright, then the trunk pitched forward low (fits a ceiling 2 units
+  // up); where the squat does not fit (the head already under the ceiling), straight to the
+  // second key.
+  static const Key keys[] = {
+      {-0.3f, 0.95f, 25, 10, 220, 20, 0, 0},
+      {0.4f, 0.72f, 80, 0, 305, 30, 0, 0},
+  };
+  // Anchored at the front foot (the one nearer the goal): the pelvis ends just ahead of it, both
+  // knees folded under the trunk.
+  const int front = grasp_dist(t.grasp[kFootA]) <= grasp_dist(t.grasp[kFootB]) ? kFootA : kFootB;
+  const glm::vec2 anchor = gpos(t.grasp[size_t(front)]);
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 2, anchor) && !play(trial, t, keys + 1, 1, anchor)) return false;
+  const float s = float(t.pose.facing);
+  auto ahead = [&](int g) { return s * (gpos(g).x - anchor.x) > 0.2f; };
+  for (int h : {kHandA, kHandB}) {
+    auto hc = candidates(t, h, kLoadM, ahead);
+    if (hc.empty()) continue;
+    attach(trial, t, h, hc.front());
+    t.mode = Mode::kCrawling;
+    set_root(t, Mode::kCrawling);
+    trial.push_back(t);
+    seg.insert(seg.end(), trial.begin(), trial.end());
+    crawl_start_x_ = figure_com(m_, figure_points(m_, t.pose)).x;
+    return true;
+  }
+  return false;
+}
+
+// crawling -> walking: both feet down, the hands let go, the trunk rises to standing; the foot
+// further from the goal then lets go.
+bool Planner::canned_stand(std::vector<PlanState>& seg, PlanState t) {
+  static const Key keys[] = {
+      {0.1f, 0.95f, 60, 10, 230, 20, 0, 0, kBothHands},
+      {0.0f, 1.30f, 30, 5, 200, 15, 0, 0},
+      {0.0f, 1.50f, 0, 0, 180, 15, 0, 0},
+  };
+  t.mode = Mode::kWalking;
+  const glm::vec2 anchor = 0.5f * (gpos(t.grasp[kFootA]) + gpos(t.grasp[kFootB]));
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 3, anchor)) return false;
+  detach(t, grasp_dist(t.grasp[kFootA]) > grasp_dist(t.grasp[kFootB]) ? kFootA : kFootB, Mode::kWalking);
+  trial.push_back(t);
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
+// climbing -> walking ("mantling"): one foot is on the top, the hand on the edge; the lower foot
+// lets go and tucks, the pelvis comes up over the top foot, the hands let go (as soon as IK can
+// no longer keep them), the figure stands on the top foot.
+bool Planner::canned_mantle(std::vector<PlanState>& seg, PlanState t, int top_foot) {
+  const uint8_t low = uint8_t(1 << sibling(top_foot));
+  const Key keys[] = {
+      {-0.45f, 0.85f, 55, 20, 240, 30, 70, -100, low, kBothHands},
+      {-0.15f, 1.20f, 35, 10, 210, 20, 40, -70, 0, kBothHands},
+      {0.0f, 1.50f, 5, 0, 180, 15, 5, -10, kBothHands},
+  };
+  t.mode = Mode::kWalking;
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 3, gpos(t.grasp[size_t(top_foot)]))) return false;
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
 // --- the locomotion FSM (§4.7, §5.3) ---------------------------------------------------------
 
 bool Planner::consult_fsm(std::vector<PlanState>& seg) {
@@ -583,6 +766,10 @@ bool Planner::walking_edges(std::vector<PlanState>& seg, PlanState st) {
       if (fc.empty()) return false;
       attach(trial, t, ff, fc.front());
     }
+    if (P_.canned && canned_crouch(trial, t)) {
+      seg = std::move(trial);
+      return true;
+    }
     // Brownian motion (here: a descent on the hand-to-ground distance, grasp-aware) until a hand
     // can reach a load point ahead of the feet.
     const float s = float(t.pose.facing);
@@ -642,6 +829,7 @@ bool Planner::climbing_edges(std::vector<PlanState>& seg, PlanState st) {
     if (!cands.empty()) {
       PlanState t = st;
       attach(seg, t, ff, cands.front());
+      if (P_.canned && canned_mantle(seg, t, ff)) return true;
       t.grasp[kHandA] = t.grasp[kHandB] = -1;
       t.mode = Mode::kWalking;
       t.root = int8_t(ff);
@@ -762,6 +950,7 @@ bool Planner::crawling_edges(std::vector<PlanState>& seg, PlanState st) {
   const float com_x = figure_com(m_, pts).x;
   const bool feet = st.grasp[kFootA] >= 0 && st.grasp[kFootB] >= 0;
   if (feet && std::fabs(com_x - crawl_start_x_) >= P_.crawl_distance && room_to_stand(pts)) {
+    if (P_.canned && canned_stand(seg, st)) return true;
     PlanState t = st;
     t.grasp[kHandA] = t.grasp[kHandB] = -1;
     t.mode = Mode::kWalking;
@@ -825,17 +1014,34 @@ std::vector<PlanState> Planner::random_walk(const PlanState& from, int len, floa
   return out;
 }
 
+// A pose the FSM can go on from: the contacts its mode keeps between edges (walking one foot,
+// climbing one hand and one foot, swinging one hand, crawling three limbs). Poses inside an
+// edge's effect (a foot on its way down, both feet down during a step's posture correction) are
+// not: a backtrack to one, and the walks from it, would leave the FSM without an edge to take.
+bool Planner::settled(const PlanState& st) const {
+  int hands = 0, feet = 0;
+  for (int l = 0; l < kLimbCount; ++l) (is_hand(l) ? hands : feet) += st.grasp[size_t(l)] >= 0;
+  switch (st.mode) {
+    case Mode::kWalking: return hands == 0 && feet == 1;
+    case Mode::kClimbing: return hands == 1 && feet == 1;
+    case Mode::kSwinging: return hands == 1 && feet == 0;
+    case Mode::kCrawling: return hands + feet == 3;
+  }
+  return false;
+}
+
 void Planner::backtrack() {
   ++stats_.backtracks;
-  std::vector<size_t> walked;
+  std::vector<size_t> walked, any;
   for (size_t i = problem_start_; i < path_.size(); ++i) {
-    if (path_[i].from_walk) walked.push_back(i);
+    if (!settled(path_[i]) && i != problem_start_) continue;
+    (path_[i].from_walk ? walked : any).push_back(i);
   }
   size_t at;
   if (!walked.empty()) {
     at = walked[size_t(rng_.below(int(walked.size())))];
   } else {
-    at = problem_start_ + size_t(rng_.below(int(path_.size() - problem_start_)));
+    at = any[size_t(rng_.below(int(any.size())))];
   }
   for (size_t i = at + 1; i < path_.size(); ++i) --stats_.mode_poses[size_t(path_[i].mode)];
   path_.resize(at + 1);  // mode, grasps, root and facing come back with the pose

@@ -1,10 +1,11 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
 // prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
 // CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
 // loaded machine run with a larger wall budget to measure it), median and interquartile range of
 // wall time and of this thread's CPU time, median backtracks and random walks, and the share of
-// time in posture correction. docs/planner.md quotes its output.
+// time in posture correction. --per-seed: one line per plan on stderr; --no-canned: the thesis's
+// FSM effects only (Params::canned off). docs/planner.md quotes its output.
 #include <time.h>
 
 #include <algorithm>
@@ -39,6 +40,8 @@ int main(int argc, char** argv) {
   unsigned first = 1;
   double budget = 10.0;
   double cpu_budget = -1.0;
+  bool per_seed = false;
+  bool no_canned = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,13 +56,15 @@ int main(int argc, char** argv) {
     else if (a == "--first-seed") first = unsigned(std::atol(next()));
     else if (a == "--budget") budget = std::atof(next());
     else if (a == "--cpu-budget") cpu_budget = std::atof(next());
+    else if (a == "--per-seed") per_seed = true;
+    else if (a == "--no-canned") no_canned = true;
     else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "anima-planner-bench: unknown option %s\n", a.c_str());
       return 2;
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] SCENARIO.json...\n");
     return 2;
   }
   if (cpu_budget <= 0) cpu_budget = budget;
@@ -78,6 +83,7 @@ int main(int argc, char** argv) {
       anima::planner::Params p = file->params;
       p.seed = first + unsigned(s);
       p.budget_seconds = budget;
+      if (no_canned) p.canned = false;
       const double c0 = thread_cpu_seconds();
       auto r = anima::planner::plan(file->scenario, p);
       const double c1 = thread_cpu_seconds();
@@ -93,6 +99,12 @@ int main(int argc, char** argv) {
       back.push_back(st.backtracks);
       walks.push_back(st.random_walks);
       max_back = std::max(max_back, st.backtracks);
+      if (per_seed) {
+        std::fprintf(stderr, "%s seed %u: %s cpu %.3f s wall %.3f s backtracks %d walks %d transitions %d%s%s\n",
+                     file->scenario.name.c_str(), p.seed, st.success ? "ok" : "FAIL", c1 - c0, st.wall_seconds,
+                     st.backtracks, st.random_walks, st.mode_transitions, st.success ? "" : " ",
+                     st.success ? "" : st.failure.c_str());
+      }
       corr += st.correction_seconds;
       total += st.wall_seconds;
     }

@@ -146,6 +146,7 @@ struct Params {
   float step_clearance = 0.12f;       // m, arc height of a limb moving to a new grasp
   int max_iterations = 200000;        // outer loop bound (besides the time budget)
   double budget_seconds = 10.0;       // wall-clock budget; over it the plan fails
+  bool canned = true;                 // canned sequences for walk->crawl, crawl->walk, climb->walk
   bool smooth = true;                 // whole-body then per-limb smoothing
   int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
   uint32_t seed = 1;
@@ -199,6 +200,7 @@ struct PlanStats {
   int regrasps = 0;          // self-loops taken
   int turnarounds = 0;
   int resteps = 0;
+  int canned = 0;            // canned sequences played
   int iterations = 0;
   long long evaluations = 0;  // distance-map / discomfort evaluations
   std::array<int, 4> mode_poses{};  // raw poses per mode
