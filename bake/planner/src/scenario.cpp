@@ -158,7 +158,9 @@ PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {
     const std::string m = text(*it, "start.mode");
     if (m == "walking") s.start_mode = planner::Mode::kWalking;
     else if (m == "swinging") s.start_mode = planner::Mode::kSwinging;
-    else bad("start.mode", "expected \"walking\" or \"swinging\" (a plan starts standing or hanging)");
+    else if (m == "climbing") s.start_mode = planner::Mode::kClimbing;
+    else if (m == "crawling") s.start_mode = planner::Mode::kCrawling;
+    else bad("start.mode", "expected \"walking\", \"climbing\", \"swinging\" or \"crawling\"");
   }
   const Json& g = need(root, "$", "goal");
   if (!g.is_object()) bad("goal", "expected an object");

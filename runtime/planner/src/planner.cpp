@@ -4,6 +4,7 @@
 // correction; the locomotion FSM; restepping, turn-around, milestones; the two smoothing passes.
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 
 #include "figure_internal.h"
@@ -71,6 +72,8 @@ class Planner {
  private:
   // --- evaluation -----------------------------------------------------------------------------
   bool collides(const PlanState& st, const Points& pts) const;
+  // Start modes climbing and crawling: `limb` takes the nearest grasp point of `types` it reaches.
+  bool start_contact(PlanState& st, int limb, uint8_t types) const;
   float potential(const Points& pts) const { return w_.potential(figure_com(m_, pts)); }
   float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
@@ -107,7 +110,10 @@ class Planner {
   int grasping(const PlanState& st, int limb) const { return st.grasp[size_t(limb)]; }
   bool low_ceiling_ahead(const PlanState& st, const Points& pts) const;
   // --- canned sequences -----------------------------------------------------------------------
-  struct Key;
+  struct Key {  // one key pose of a canned sequence (see "canned sequences" below)
+    float px, py, lean, neck, shoulder, elbow, hip, knee;
+    uint8_t release = 0, soft = 0;  // bits 1 << Limb
+  };
   bool key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, float shift, PlanState& out) const;
   bool blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const;
   bool play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor);
@@ -150,6 +156,7 @@ class Planner {
   int last_turn_ = -1000000;
   float crawl_start_x_ = 0;
   Clock::time_point t0_;
+  std::clock_t c0_ = 0;
   double correction_s_ = 0;
   bool stop_ = false;
   std::string stop_reason_;
@@ -183,10 +190,6 @@ Result<PlanState> Planner::setup() {
 
   PlanState st;
   st.mode = sc_.start_mode;
-  if (st.mode != Mode::kWalking && st.mode != Mode::kSwinging) {
-    return make_error(std::string("start mode '") + mode_name(st.mode) +
-                      "' is not supported (walking or swinging)");
-  }
   const bool hang = st.mode == Mode::kSwinging;
   st.pose = hang ? hanging_pose(m_, sc_.start, sc_.start_facing) : standing_pose(m_, sc_.start, sc_.start_facing);
   // The start contact: the nearest fitting grasp point within 1.5 cells, else one added there.
@@ -210,6 +213,28 @@ Result<PlanState> Planner::setup() {
     rf.point = gpos(best);
     from_root_frame(m_, st.pose, limb, rf);
   }
+  if (st.mode == Mode::kClimbing || st.mode == Mode::kCrawling) {
+    // Start key poses (thesis units, degrees, as the canned keys): climbing stands back from the
+    // wall with a hand reaching up; crawling kneels with the trunk forward. The other contacts
+    // are the grasp points nearest each limb's tip that 2-link IK reaches without collision.
+    static const Key climb{-0.7f, 1.30f, -5, 0, 350, 20, 20, -30};
+    static const Key crawl{0.4f, 0.72f, 80, 0, 305, 30, 0, 0};
+    const bool climbing = st.mode == Mode::kClimbing;
+    PlanState k;
+    if (!key_pose(st, climbing ? climb : crawl, gpos(best), 0.0f, k)) {
+      return make_error(std::string("the start pose (") + mode_name(st.mode) + ") collides with an obstacle");
+    }
+    st = k;
+    const int more[2][2] = {{kHandA, -1}, {kHandA, kFootB}};
+    for (int l : more[climbing ? 0 : 1]) {
+      if (l < 0) break;
+      if (!start_contact(st, l, is_hand(l) ? (climbing ? kPend | kHyb | kLoadM : kLoadM) : kLoadM)) {
+        if (l == kFootB && start_contact(st, kHandB, kLoadM)) continue;
+        return make_error(std::string("start mode '") + mode_name(st.mode) + "': no grasp point within reach of " +
+                          (is_hand(l) ? "a hand" : "the other foot"));
+      }
+    }
+  }
   const Points pts = figure_points(m_, st.pose);
   if (collides(st, pts)) {
     return make_error(std::string("the start pose (") + (hang ? "hanging" : "standing") +
@@ -232,6 +257,26 @@ Result<PlanState> Planner::setup() {
     from = goals[i];
   }
   return st;
+}
+
+bool Planner::start_contact(PlanState& st, int limb, uint8_t types) const {
+  const glm::vec2 tip = figure_points(m_, st.pose)[size_t(limb_tip(limb))];
+  std::vector<std::pair<float, int>> order;
+  for (size_t g = 0; g < grasps_.size(); ++g) {
+    bool taken = false;
+    for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == int(g);
+    if (!taken && (mask_of(grasps_[g].type) & types)) order.push_back({glm::length(grasps_[g].at - tip), int(g)});
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [d, g] : order) {
+    Pose p;
+    if (reach(st, limb, g, p)) {
+      st.pose = p;
+      st.grasp[size_t(limb)] = int16_t(g);
+      return true;
+    }
+  }
+  return false;
 }
 
 bool Planner::collides(const PlanState& st, const Points& pts) const {
@@ -364,7 +409,8 @@ bool Planner::out_of_time() {
   if (stop_) return true;
   if (ctl_.cancel && ctl_.cancel->load(std::memory_order_relaxed)) {
     stop_ = true, stop_reason_ = "cancelled";
-  } else if (std::chrono::duration<double>(Clock::now() - t0_).count() > P_.budget_seconds) {
+  } else if ((P_.budget_cpu ? double(std::clock() - c0_) / CLOCKS_PER_SEC
+                             : std::chrono::duration<double>(Clock::now() - t0_).count()) > P_.budget_seconds) {
     stop_ = true, stop_reason_ = "time budget";
   }
   return stop_;
@@ -532,11 +578,6 @@ bool Planner::room_to_stand(const Points& pts) const {
 // the smoothing pass's interpolation (IK kept, collisions checked); where a key or an in-between
 // pose collides the whole sequence is retried shifted by -0.25, +0.25, -0.5 units, then the FSM
 // falls back to the thesis's effect. Params::canned switches them off.
-
-struct Planner::Key {
-  float px, py, lean, neck, shoulder, elbow, hip, knee;
-  uint8_t release = 0, soft = 0;  // bits 1 << Limb
-};
 
 constexpr uint8_t kBothHands = (1 << kHandA) | (1 << kHandB);
 
@@ -1282,6 +1323,7 @@ void Planner::smooth_limbs() {
 
 Result<Plan> Planner::run() {
   t0_ = Clock::now();
+  c0_ = std::clock();
   auto start = setup();
   if (!start) return start.error();
   path_.clear();

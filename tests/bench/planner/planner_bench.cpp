@@ -1,11 +1,13 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
 // prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
 // CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
 // loaded machine run with a larger wall budget to measure it), median and interquartile range of
 // wall time and of this thread's CPU time, median backtracks and random walks, and the share of
 // time in posture correction. --per-seed: one line per plan on stderr; --no-canned: the thesis's
-// FSM effects only (Params::canned off). docs/planner.md quotes its output.
+// FSM effects only (Params::canned off); --cpu-only: the planner's own budget is the CPU budget
+// (Params::budget_cpu), so a loaded machine does not cut plans short. docs/planner.md quotes its
+// output.
 #include <time.h>
 
 #include <algorithm>
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   double cpu_budget = -1.0;
   bool per_seed = false;
   bool no_canned = false;
+  bool cpu_only = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -58,13 +61,14 @@ int main(int argc, char** argv) {
     else if (a == "--cpu-budget") cpu_budget = std::atof(next());
     else if (a == "--per-seed") per_seed = true;
     else if (a == "--no-canned") no_canned = true;
+    else if (a == "--cpu-only") cpu_only = true;
     else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "anima-planner-bench: unknown option %s\n", a.c_str());
       return 2;
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] SCENARIO.json...\n");
     return 2;
   }
   if (cpu_budget <= 0) cpu_budget = budget;
@@ -83,6 +87,7 @@ int main(int argc, char** argv) {
       anima::planner::Params p = file->params;
       p.seed = first + unsigned(s);
       p.budget_seconds = budget;
+      if (cpu_only) p.budget_cpu = true, p.budget_seconds = cpu_budget;
       if (no_canned) p.canned = false;
       const double c0 = thread_cpu_seconds();
       auto r = anima::planner::plan(file->scenario, p);
@@ -92,7 +97,7 @@ int main(int argc, char** argv) {
         return 1;
       }
       const auto& st = r->stats;
-      ok += st.success;
+      ok += st.success && st.wall_seconds <= budget;
       ok_cpu += st.success && (c1 - c0) <= cpu_budget;
       wall.push_back(st.wall_seconds * 1e3);
       cpu.push_back((c1 - c0) * 1e3);

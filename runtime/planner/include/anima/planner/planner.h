@@ -146,6 +146,8 @@ struct Params {
   float step_clearance = 0.12f;       // m, arc height of a limb moving to a new grasp
   int max_iterations = 200000;        // outer loop bound (besides the time budget)
   double budget_seconds = 10.0;       // wall-clock budget; over it the plan fails
+  bool budget_cpu = false;            // measure the budget in this process's CPU time (std::clock)
+                                      // instead: for benchmarks on a loaded machine, one plan at a time
   bool canned = true;                 // canned sequences for walk->crawl, crawl->walk, climb->walk
   bool smooth = true;                 // whole-body then per-limb smoothing
   int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
