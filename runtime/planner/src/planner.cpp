@@ -609,7 +609,8 @@ bool Planner::key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, floa
 }
 
 // Canonical-space blend for canned keys: pelvis position, trunk angle and joints linear, then
-// every limb `b` holds put back on its grasp by IK (limbs `b` lets go of are free on the way).
+// every limb `b` holds put back on its grasp by IK (limbs `b` lets go of are free on the way, and
+// may touch the grasp they leave).
 // Steps of at most `step_cells` cells of the fastest point; false where IK fails or a pose collides.
 bool Planner::blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const {
   out.clear();
@@ -626,7 +627,9 @@ bool Planner::blend(const PlanState& a, const PlanState& b, std::vector<PlanStat
       const int g = b.grasp[size_t(l)];
       if (g >= 0 && !solve_limb_ik(m_, s.pose, l, gpos(g))) return false;
     }
-    if (collides(s, figure_points(m_, s.pose))) return false;
+    PlanState contact = s;  // a limb letting go may still touch the grasp it leaves
+    for (int l = 0; l < kLimbCount; ++l) if (contact.grasp[size_t(l)] < 0) contact.grasp[size_t(l)] = a.grasp[size_t(l)];
+    if (collides(contact, figure_points(m_, s.pose))) return false;
     out.push_back(s);
   }
   return true;
