@@ -101,6 +101,73 @@ TEST_CASE("planner scenario: the five demonstrations load and plan") {
   }
 }
 
+TEST_CASE("planner start modes: climbing and crawling scenarios start in their mode with its contacts and plan") {
+  const planner::FigureModel m = planner::thesis_figure(planner::Params{}.figure_scale);
+  for (const char* name : {"start_climbing", "start_crawling"}) {
+    CAPTURE(name);
+    auto f = bake::load_planner_scenario(content(name));
+    REQUIRE(f);
+    const bool climbing = std::string(name) == "start_climbing";
+    CHECK(f->scenario.start_mode == (climbing ? planner::Mode::kClimbing : planner::Mode::kCrawling));
+    f->params.budget_seconds = 30.0;
+    int solved = 0;
+    for (uint32_t seed : {1u, 2u}) {
+      f->params.seed = seed;
+      auto plan = planner::plan(f->scenario, f->params);
+      REQUIRE(plan);
+      solved += plan->stats.success;
+      const planner::PlanState& first = plan->states.front();
+      CHECK(first.mode == f->scenario.start_mode);
+      int hands = 0, feet = 0;
+      for (int l = 0; l < planner::kLimbCount; ++l) {
+        if (first.grasp[size_t(l)] < 0) continue;
+        (planner::is_hand(l) ? hands : feet) += 1;
+        // Each contact lies on its grasp point.
+        const auto pts = planner::figure_points(m, first.pose);
+        CHECK(glm::length(pts[size_t(planner::limb_tip(l))] - plan->grasps[size_t(first.grasp[size_t(l)])].at) < 2e-3f);
+      }
+      if (climbing) {
+        CHECK(hands == 1);
+        CHECK(feet == 1);
+      } else {
+        CHECK(hands + feet == 3);
+      }
+      // The plan leaves the start mode for walking at the goal.
+      if (plan->stats.success) CHECK(plan->states.back().mode == planner::Mode::kWalking);
+    }
+    CHECK(solved >= 1);
+  }
+  // Refused with the start mode named: climbing on open floor (no hold overhead; the key pose's
+  // free foot goes through the floor), crawling 0.5 m from the bounds (the legs stretch out behind).
+  CHECK(error_of(with("\"mode\": \"walking\"", "\"mode\": \"climbing\"")).find("start pose (climbing)") != std::string::npos);
+  CHECK(error_of(with("\"mode\": \"walking\"", "\"mode\": \"crawling\"")).find("crawling") != std::string::npos);
+}
+
+TEST_CASE("planner canned sequences: the crawl course crouches and stands up by them, and they switch off") {
+  auto f = bake::load_planner_scenario(content("crawling"));
+  REQUIRE(f);
+  f->params.budget_seconds = 30.0;
+  int canned = 0, solved = 0;
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    f->params.seed = seed;
+    auto plan = planner::plan(f->scenario, f->params);
+    REQUIRE(plan);
+    solved += plan->stats.success;
+    canned += plan->stats.canned;
+  }
+  CHECK(solved >= 2);
+  CHECK(canned >= 2);  // crouch (walking -> crawling) and stand (crawling -> walking) at least once
+  f->params.canned = false;
+  f->params.seed = 1;
+  auto off = planner::plan(f->scenario, f->params);
+  REQUIRE(off);
+  CHECK(off->stats.canned == 0);
+  auto p = bake::parse_planner_scenario(with("\"name\": \"mini\",", "\"name\": \"mini\", \"params\": {\"canned\": false},"), "c.json");
+  REQUIRE(p);
+  CHECK(!p->params.canned);
+  CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"canned\": 1},")).find("params.canned") != std::string::npos);
+}
+
 TEST_CASE("anima-bake plan: glb with the motion and the obstacles, one JSON line of statistics") {
   const fs::path dir = test::scratch_dir("plan");
   const fs::path out = dir / "climb.glb";
