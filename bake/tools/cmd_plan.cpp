@@ -27,6 +27,7 @@ struct PlanArgs {
   float speed = 1.0f;
   bool no_smooth = false;
   bool no_canned = false;
+  bool spline = false;
   std::string png;
   int png_every = 10;
 };
@@ -121,7 +122,7 @@ void run_plan(const PlanArgs& a) {
   if (a.output.empty()) return;
   const Skeleton skeleton = content::humanoid_skeleton();
   auto clip = bake::plan_to_clip(*result, file->params, skeleton, a.speed,
-                                 file->scenario.name.empty() ? "plan" : file->scenario.name);
+                                 file->scenario.name.empty() ? "plan" : file->scenario.name, 30.0f, a.spline);
   if (!clip) {
     fail("plan", clip.error().message);
     return;
@@ -152,6 +153,7 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--budget", args->budget, "Planning time budget in seconds (default 10)");
   cmd->add_option("--speed", args->speed, "Playback speed of the fastest point, m/s (default 1)");
   cmd->add_flag("--no-smooth", args->no_smooth, "Keep the raw search path (no smoothing passes)");
+  cmd->add_flag("--spline", args->spline, "Spline playback in the glb (velocity continuous between grasp events)");
   cmd->add_flag("--no-canned", args->no_canned, "The thesis's FSM effects only (no canned transition sequences)");
   cmd->add_option("--png", args->png, "Also write a side view of the plan as PNG");
   cmd->add_option("--png-every", args->png_every, "Draw every N-th pose in the PNG (default 10)")

@@ -130,10 +130,21 @@ bool plan_state_to_pose(const planner::PlanState& st, const planner::FigureModel
 }
 
 Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params,
-                          const Skeleton& sk, float speed, const std::string& name, float rate) {
+                          const Skeleton& sk, float speed, const std::string& name, float rate, bool spline) {
   if (plan.states.empty()) return make_error("plan has no poses");
   const planner::FigureModel m = planner::thesis_figure(params.figure_scale);
   const size_t n = size_t(sk.joint_count());
+  if (spline) {
+    const std::vector<planner::PlanState> samples = planner::sample_plan(m, plan, speed, rate, true);
+    if (samples.size() > size_t(Clip::kMaxFrames)) return make_error("plan too long for one clip");
+    std::vector<Transform> out(samples.size() * n);
+    for (size_t f = 0; f < samples.size(); ++f) {
+      if (!plan_state_to_pose(samples[f], m, sk, std::span<Transform>(out.data() + f * n, n))) {
+        return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
+      }
+    }
+    return Clip::create(name, rate, int(n), std::move(out));
+  }
   std::vector<Transform> keys(plan.states.size() * n);
   for (size_t i = 0; i < plan.states.size(); ++i) {
     if (!plan_state_to_pose(plan.states[i], m, sk, std::span<Transform>(keys.data() + i * n, n))) {

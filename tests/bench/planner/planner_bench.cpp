@@ -1,4 +1,4 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] [--playback] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
 // prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
 // CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
@@ -6,8 +6,10 @@
 // wall time and of this thread's CPU time, median backtracks and random walks, and the share of
 // time in posture correction. --per-seed: one line per plan on stderr; --no-canned: the thesis's
 // FSM effects only (Params::canned off); --cpu-only: the planner's own budget is the CPU budget
-// (Params::budget_cpu), so a loaded machine does not cut plans short. docs/planner.md quotes its
-// output.
+// (Params::budget_cpu), so a loaded machine does not cut plans short; --playback: a second table,
+// the median over solved plans of the largest velocity jump of any figure point between 30 Hz
+// samples (planner::max_velocity_jump), linear playback (the thesis) beside spline playback.
+// docs/planner.md quotes its output.
 #include <time.h>
 
 #include <algorithm>
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   bool per_seed = false;
   bool no_canned = false;
   bool cpu_only = false;
+  bool playback = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -62,13 +65,14 @@ int main(int argc, char** argv) {
     else if (a == "--per-seed") per_seed = true;
     else if (a == "--no-canned") no_canned = true;
     else if (a == "--cpu-only") cpu_only = true;
+    else if (a == "--playback") playback = true;
     else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "anima-planner-bench: unknown option %s\n", a.c_str());
       return 2;
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--cpu-only] [--playback] SCENARIO.json...\n");
     return 2;
   }
   if (cpu_budget <= 0) cpu_budget = budget;
@@ -80,7 +84,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "anima-planner-bench: %s\n", file.error().message.c_str());
       return 1;
     }
-    std::vector<double> wall, cpu, back, walks;
+    std::vector<double> wall, cpu, back, walks, jump_lin, jump_spl;
     double corr = 0, total = 0;
     int ok = 0, ok_cpu = 0, max_back = 0;
     for (int s = 0; s < seeds; ++s) {
@@ -104,6 +108,11 @@ int main(int argc, char** argv) {
       back.push_back(st.backtracks);
       walks.push_back(st.random_walks);
       max_back = std::max(max_back, st.backtracks);
+      if (playback && st.success) {
+        const auto m = anima::planner::thesis_figure(p.figure_scale);
+        jump_lin.push_back(anima::planner::max_velocity_jump(m, anima::planner::sample_plan(m, *r, 1.0f, 30.0f, false), 30.0f));
+        jump_spl.push_back(anima::planner::max_velocity_jump(m, anima::planner::sample_plan(m, *r, 1.0f, 30.0f, true), 30.0f));
+      }
       if (per_seed) {
         std::fprintf(stderr, "%s seed %u: %s cpu %.3f s wall %.3f s backtracks %d walks %d transitions %d%s%s\n",
                      file->scenario.name.c_str(), p.seed, st.success ? "ok" : "FAIL", c1 - c0, st.wall_seconds,
@@ -117,6 +126,11 @@ int main(int argc, char** argv) {
                 file->scenario.name.c_str(), ok, seeds, ok_cpu, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
                 quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
                 quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0);
+    if (playback) {
+      std::printf("|   %s playback (%zu solved) | max velocity jump, linear: median %.2f m/s (max %.2f) | spline: median %.2f m/s (max %.2f) |\n",
+                  file->scenario.name.c_str(), jump_lin.size(), quantile(jump_lin, 0.5), quantile(jump_lin, 1.0),
+                  quantile(jump_spl, 0.5), quantile(jump_spl, 1.0));
+    }
     std::fflush(stdout);
   }
   return 0;

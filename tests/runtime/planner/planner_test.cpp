@@ -338,3 +338,28 @@ TEST_CASE("planner: keyframe times follow the fastest point") {
   CHECK(t[0] == 0.0f);
   CHECK(t[1] == doctest::Approx(0.25f));
 }
+
+TEST_CASE("planner: playback samples keep their grasps, linear and spline, and start and end on the plan") {
+  const Scenario s = flat_walk(3.0f);
+  const Params p = quick(1);
+  auto r = plan(s, p);
+  REQUIRE(r);
+  REQUIRE(r->stats.success);
+  const FigureModel m = thesis_figure(p.figure_scale);
+  const std::vector<float> t = keyframe_times(m, r->states, 1.0f);
+  for (bool spline : {false, true}) {
+    CAPTURE(spline);
+    const std::vector<PlanState> samples = sample_plan(m, *r, 1.0f, 30.0f, spline);
+    REQUIRE(samples.size() == size_t(std::ceil(t.back() * 30.0f)) + 1);
+    for (int d = 0; d < kDof; ++d) CHECK(samples.front().pose.q[size_t(d)] == doctest::Approx(r->states.front().pose.q[size_t(d)]).epsilon(1e-4));
+    for (int d = 0; d < kDof; ++d) CHECK(samples.back().pose.q[size_t(d)] == doctest::Approx(r->states.back().pose.q[size_t(d)]).epsilon(1e-4));
+    for (const PlanState& st : samples) {
+      const Points pts = figure_points(m, st.pose);
+      if (st.root >= 0 && st.grasp[size_t(st.root)] >= 0) {
+        CHECK(glm::length(pts[size_t(limb_tip(st.root))] - r->grasps[size_t(st.grasp[size_t(st.root)])].at) < 2e-3f);
+      }
+    }
+    // A walk at 1 m/s: no point of the figure changes velocity by more than a few m/s per frame.
+    CHECK(max_velocity_jump(m, samples, 30.0f) < 4.0f);
+  }
+}

@@ -45,10 +45,12 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
 // RightLowerLeg): planar x -> world +Z, y -> +Y, limbs A -> Left, B -> Right; each bone points
 // along its planar link, the feet stay level, and each frame is shifted so that the humanoid's
 // root extremity (sole or hand) lies on the figure's. Keyframes are timed by
-// planner::keyframe_times at `speed` and resampled to `rate` Hz. No root track.
+// planner::keyframe_times at `speed` and resampled to `rate` Hz: joint rotations slerped between
+// keyframes, or, with `spline`, each frame mapped from planner::sample_plan's spline sample (velocity
+// continuous within constant-grasp stretches). No root track.
 Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params,
                           const Skeleton& skeleton, float speed, const std::string& name,
-                          float rate = 30.0f);
+                          float rate = 30.0f, bool spline = false);
 
 // Joint-space local transforms of one planner state (same mapping as plan_to_clip); `out` has
 // skeleton.joint_count() entries. False when the skeleton lacks a humanoid joint.

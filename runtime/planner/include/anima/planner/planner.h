@@ -234,4 +234,18 @@ Result<Plan> plan(const Scenario& s, const Params& params, const PlanControl& co
 std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanState>& states,
                                   float speed);
 
+// Playback samples at `rate` Hz over keyframe_times(speed). Within a stretch of constant grasps,
+// root, mode and facing the root-frame coordinates (root point, root link angle, nine joints) are
+// interpolated, linearly (the thesis: G1 breaks at every keyframe) or, with `spline`, by a cubic
+// Hermite spline with monotone (Fritsch-Carlson) tangents, one-sided at the stretch's ends, so
+// velocity is continuous within each stretch and nothing overshoots (beyond the thesis); the other
+// held grasps are restored by 2-link IK. Grasp events stay discontinuous, as the thesis intends:
+// across one the canonical configuration is interpolated linearly.
+std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float speed, float rate,
+                                   bool spline);
+// The largest change of velocity of any figure point between consecutive samples (m/s) within
+// the constant-grasp stretches (samples next to a grasp event are left out): the "velocity
+// break" of a sampled playback.
+float max_velocity_jump(const FigureModel& m, const std::vector<PlanState>& samples, float rate);
+
 }  // namespace anima::planner
