@@ -118,6 +118,7 @@ class Planner {
   bool blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const;
   bool play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor);
   bool canned_crouch(std::vector<PlanState>& seg, PlanState st);
+  bool hand_down_ahead(std::vector<PlanState>& seg, PlanState& t, float from_x);
   bool canned_stand(std::vector<PlanState>& seg, PlanState st);
   bool canned_mantle(std::vector<PlanState>& seg, PlanState st, int top_foot);
   bool room_to_stand(const Points& pts) const;
@@ -688,16 +689,23 @@ bool Planner::canned_crouch(std::vector<PlanState>& seg, PlanState t) {
   const glm::vec2 anchor = gpos(t.grasp[size_t(front)]);
   std::vector<PlanState> trial;
   if (!play(trial, t, keys, 2, anchor) && !play(trial, t, keys + 1, 1, anchor)) return false;
+  if (!hand_down_ahead(trial, t, anchor.x)) return false;
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
+// The end of walking -> crawling: a hand takes a load point at least 0.2 m ahead of `from_x`;
+// three contacts, crawling.
+bool Planner::hand_down_ahead(std::vector<PlanState>& seg, PlanState& t, float from_x) {
   const float s = float(t.pose.facing);
-  auto ahead = [&](int g) { return s * (gpos(g).x - anchor.x) > 0.2f; };
+  auto ahead = [&](int g) { return s * (gpos(g).x - from_x) > 0.2f; };
   for (int h : {kHandA, kHandB}) {
     auto hc = candidates(t, h, kLoadM, ahead);
     if (hc.empty()) continue;
-    attach(trial, t, h, hc.front());
+    attach(seg, t, h, hc.front());
     t.mode = Mode::kCrawling;
     set_root(t, Mode::kCrawling);
-    trial.push_back(t);
-    seg.insert(seg.end(), trial.begin(), trial.end());
+    seg.push_back(t);
     crawl_start_x_ = figure_com(m_, figure_points(m_, t.pose)).x;
     return true;
   }
@@ -818,20 +826,11 @@ bool Planner::walking_edges(std::vector<PlanState>& seg, PlanState st) {
     // can reach a load point ahead of the feet.
     const float s = float(t.pose.facing);
     const float feet_x = 0.5f * (gpos(t.grasp[kFootA]).x + gpos(t.grasp[kFootB]).x);
-    auto ahead = [&](int g) { return s * (gpos(g).x - feet_x) > 0.2f; };
     PlanState n;
     for (int it = 0; it < 300; ++it) {
-      for (int h : {kHandA, kHandB}) {
-        auto hc = candidates(t, h, kLoadM, ahead);
-        if (!hc.empty()) {
-          attach(trial, t, h, hc.front());
-          t.mode = Mode::kCrawling;
-          set_root(t, Mode::kCrawling);
-          trial.push_back(t);
-          seg = std::move(trial);
-          crawl_start_x_ = figure_com(m_, figure_points(m_, t.pose)).x;
-              return true;
-        }
+      if (hand_down_ahead(trial, t, feet_x)) {
+        seg = std::move(trial);
+        return true;
       }
       auto hand_gap = [&](const PlanState& x) {
         const Points p = figure_points(m_, x.pose);
