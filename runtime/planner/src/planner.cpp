@@ -1330,6 +1330,7 @@ Result<Plan> Planner::run() {
   if (!start) return start.error();
   path_.clear();
   append(*start);
+  crawl_start_x_ = figure_com(m_, figure_points(m_, start->pose)).x;  // a crawling start crawls from here
   std::vector<glm::vec2> goals = sc_.milestones;
   goals.push_back(sc_.goal);
   bool ok = true;
