@@ -101,7 +101,7 @@ struct Scenario {
   std::vector<GraspPoint> grasps;                 // empty: generated along obstacle surfaces
   glm::vec2 start{0.0f};                          // where the feet stand (hands hang: swinging)
   int start_facing = 1;
-  Mode start_mode = Mode::kWalking;
+  Mode start_mode = Mode::kWalking;                // climbing, crawling: key pose + nearest contacts
   glm::vec2 goal{0.0f};  // reached when the COM is within goal_radius
   float goal_radius = 0.15f;
   std::vector<glm::vec2> milestones;  // COM positions passed through in order before the goal
