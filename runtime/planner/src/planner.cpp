@@ -4,6 +4,7 @@
 // correction; the locomotion FSM; restepping, turn-around, milestones; the two smoothing passes.
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 
 #include "figure_internal.h"
@@ -71,6 +72,8 @@ class Planner {
  private:
   // --- evaluation -----------------------------------------------------------------------------
   bool collides(const PlanState& st, const Points& pts) const;
+  // Start modes climbing and crawling: `limb` takes the nearest grasp point of `types` it reaches.
+  bool start_contact(PlanState& st, int limb, uint8_t types) const;
   float potential(const Points& pts) const { return w_.potential(figure_com(m_, pts)); }
   float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
@@ -103,8 +106,21 @@ class Planner {
   bool swinging_edges(std::vector<PlanState>& seg, PlanState st);
   bool crawling_edges(std::vector<PlanState>& seg, PlanState st);
   bool stalled() const { return since_best_ >= P_.stall_iterations; }
+  bool settled(const PlanState& st) const;
   int grasping(const PlanState& st, int limb) const { return st.grasp[size_t(limb)]; }
   bool low_ceiling_ahead(const PlanState& st, const Points& pts) const;
+  // --- canned sequences -----------------------------------------------------------------------
+  struct Key {  // one key pose of a canned sequence (see "canned sequences" below)
+    float px, py, lean, neck, shoulder, elbow, hip, knee;
+    uint8_t release = 0, soft = 0;  // bits 1 << Limb
+  };
+  bool key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, float shift, PlanState& out) const;
+  bool blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const;
+  bool play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor);
+  bool canned_crouch(std::vector<PlanState>& seg, PlanState st);
+  bool hand_down_ahead(std::vector<PlanState>& seg, PlanState& t, float from_x);
+  bool canned_stand(std::vector<PlanState>& seg, PlanState st);
+  bool canned_mantle(std::vector<PlanState>& seg, PlanState st, int top_foot);
   bool room_to_stand(const Points& pts) const;
 
   // --- search ---------------------------------------------------------------------------------
@@ -141,6 +157,7 @@ class Planner {
   int last_turn_ = -1000000;
   float crawl_start_x_ = 0;
   Clock::time_point t0_;
+  std::clock_t c0_ = 0;
   double correction_s_ = 0;
   bool stop_ = false;
   std::string stop_reason_;
@@ -174,10 +191,6 @@ Result<PlanState> Planner::setup() {
 
   PlanState st;
   st.mode = sc_.start_mode;
-  if (st.mode != Mode::kWalking && st.mode != Mode::kSwinging) {
-    return make_error(std::string("start mode '") + mode_name(st.mode) +
-                      "' is not supported (walking or swinging)");
-  }
   const bool hang = st.mode == Mode::kSwinging;
   st.pose = hang ? hanging_pose(m_, sc_.start, sc_.start_facing) : standing_pose(m_, sc_.start, sc_.start_facing);
   // The start contact: the nearest fitting grasp point within 1.5 cells, else one added there.
@@ -201,6 +214,28 @@ Result<PlanState> Planner::setup() {
     rf.point = gpos(best);
     from_root_frame(m_, st.pose, limb, rf);
   }
+  if (st.mode == Mode::kClimbing || st.mode == Mode::kCrawling) {
+    // Start key poses (thesis units, degrees, as the canned keys): climbing stands back from the
+    // wall with a hand reaching up; crawling kneels with the trunk forward. The other contacts
+    // are the grasp points nearest each limb's tip that 2-link IK reaches without collision.
+    static const Key climb{-0.7f, 1.30f, -5, 0, 350, 20, 20, -30};
+    static const Key crawl{0.4f, 0.72f, 80, 0, 305, 30, 0, 0};
+    const bool climbing = st.mode == Mode::kClimbing;
+    PlanState k;
+    if (!key_pose(st, climbing ? climb : crawl, gpos(best), 0.0f, k)) {
+      return make_error(std::string("the start pose (") + mode_name(st.mode) + ") collides with an obstacle");
+    }
+    st = k;
+    const int more[2][2] = {{kHandA, -1}, {kHandA, kFootB}};
+    for (int l : more[climbing ? 0 : 1]) {
+      if (l < 0) break;
+      if (!start_contact(st, l, is_hand(l) ? (climbing ? kPend | kHyb | kLoadM : kLoadM) : kLoadM)) {
+        if (l == kFootB && start_contact(st, kHandB, kLoadM)) continue;
+        return make_error(std::string("start mode '") + mode_name(st.mode) + "': no grasp point within reach of " +
+                          (is_hand(l) ? "a hand" : "the other foot"));
+      }
+    }
+  }
   const Points pts = figure_points(m_, st.pose);
   if (collides(st, pts)) {
     return make_error(std::string("the start pose (") + (hang ? "hanging" : "standing") +
@@ -223,6 +258,26 @@ Result<PlanState> Planner::setup() {
     from = goals[i];
   }
   return st;
+}
+
+bool Planner::start_contact(PlanState& st, int limb, uint8_t types) const {
+  const glm::vec2 tip = figure_points(m_, st.pose)[size_t(limb_tip(limb))];
+  std::vector<std::pair<float, int>> order;
+  for (size_t g = 0; g < grasps_.size(); ++g) {
+    bool taken = false;
+    for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == int(g);
+    if (!taken && (mask_of(grasps_[g].type) & types)) order.push_back({glm::length(grasps_[g].at - tip), int(g)});
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [d, g] : order) {
+    Pose p;
+    if (reach(st, limb, g, p)) {
+      st.pose = p;
+      st.grasp[size_t(limb)] = int16_t(g);
+      return true;
+    }
+  }
+  return false;
 }
 
 bool Planner::collides(const PlanState& st, const Points& pts) const {
@@ -355,7 +410,8 @@ bool Planner::out_of_time() {
   if (stop_) return true;
   if (ctl_.cancel && ctl_.cancel->load(std::memory_order_relaxed)) {
     stop_ = true, stop_reason_ = "cancelled";
-  } else if (std::chrono::duration<double>(Clock::now() - t0_).count() > P_.budget_seconds) {
+  } else if ((P_.budget_cpu ? double(std::clock() - c0_) / CLOCKS_PER_SEC
+                             : std::chrono::duration<double>(Clock::now() - t0_).count()) > P_.budget_seconds) {
     stop_ = true, stop_reason_ = "time budget";
   }
   return stop_;
@@ -512,6 +568,185 @@ bool Planner::room_to_stand(const Points& pts) const {
   return true;
 }
 
+// --- canned sequences (§5.4.4) ----------------------------------------------------------------
+//
+// A canned sequence is a short list of key poses for one transition, written once by hand (the
+// thesis's "pregenerated sequences", here attached to FSM edges instead of a place in the
+// world): each key gives the pelvis relative to an anchor (a foot grasp), the trunk's forward lean,
+// the neck and the joints of the free limbs, in thesis units and degrees with x forward (mirrored
+// when facing -x). Grasped limbs stay on their grasps by 2-link IK; limbs in `release` let go
+// before the key, limbs in `soft` let go only where IK cannot keep them. The keys are joined by
+// the smoothing pass's interpolation (IK kept, collisions checked); where a key or an in-between
+// pose collides the whole sequence is retried shifted by -0.25, +0.25, -0.5 units, then the FSM
+// falls back to the thesis's effect. Params::canned switches them off.
+
+constexpr uint8_t kBothHands = (1 << kHandA) | (1 << kHandB);
+
+bool Planner::key_pose(const PlanState& st, const Key& k, glm::vec2 anchor, float shift, PlanState& out) const {
+  constexpr float kD = 3.14159265358979f / 180.0f;
+  out = st;
+  out.from_walk = false;
+  for (int l = 0; l < kLimbCount; ++l) if (k.release & (1 << l)) out.grasp[size_t(l)] = -1;
+  Pose& p = out.pose;
+  const float s = float(p.facing), u = m_.scale;
+  p.q[0] = anchor.x + s * (k.px + shift) * u;
+  p.q[1] = anchor.y + k.py * u;
+  p.q[2] = 3.14159265358979f / 2 - s * k.lean * kD;
+  p.q[3 + kNeck] = std::clamp(k.neck * kD, m_.min[kNeck], m_.max[kNeck]);
+  for (int l = 0; l < kLimbCount; ++l) {
+    const int jb = base_joint(l), jm = middle_joint(l);
+    if (out.grasp[size_t(l)] >= 0 && solve_limb_ik(m_, p, l, gpos(out.grasp[size_t(l)]))) continue;
+    if (out.grasp[size_t(l)] >= 0) {
+      if (!(k.soft & (1 << l))) return false;
+      out.grasp[size_t(l)] = -1;
+    }
+    p.q[size_t(3 + jb)] = std::clamp((is_hand(l) ? k.shoulder : k.hip) * kD, m_.min[size_t(jb)], m_.max[size_t(jb)]);
+    p.q[size_t(3 + jm)] = std::clamp((is_hand(l) ? k.elbow : k.knee) * kD, m_.min[size_t(jm)], m_.max[size_t(jm)]);
+  }
+  out.root = -1;
+  set_root(out, out.mode);
+  if (out.root < 0) return false;
+  return !collides(out, figure_points(m_, p));
+}
+
+// Canonical-space blend for canned keys: pelvis position, trunk angle and joints linear, then
+// every limb `b` holds put back on its grasp by IK (limbs `b` lets go of are free on the way, and
+// may touch the grasp they leave).
+// Steps of at most `step_cells` cells of the fastest point; false where IK fails or a pose collides.
+bool Planner::blend(const PlanState& a, const PlanState& b, std::vector<PlanState>& out) const {
+  out.clear();
+  const Points pa = figure_points(m_, a.pose), pb = figure_points(m_, b.pose);
+  float far = 0;
+  for (int k = 0; k < kPointCount; ++k) far = std::max(far, glm::length(pb[size_t(k)] - pa[size_t(k)]));
+  const int n = std::min(400, std::max(1, int(std::ceil(far / (P_.step_cells * w_.cell())))));
+  for (int i = 1; i < n; ++i) {
+    const float t = float(i) / float(n);
+    PlanState s = b;
+    for (int d = 0; d < kDof; ++d) s.pose.q[size_t(d)] = a.pose.q[size_t(d)] + (b.pose.q[size_t(d)] - a.pose.q[size_t(d)]) * t;
+    s.pose.q[2] = wrap_angle(a.pose.q[2] + angle_diff(b.pose.q[2], a.pose.q[2]) * t);
+    for (int l = 0; l < kLimbCount; ++l) {
+      const int g = b.grasp[size_t(l)];
+      if (g >= 0 && !solve_limb_ik(m_, s.pose, l, gpos(g))) return false;
+    }
+    PlanState contact = s;  // a limb letting go may still touch the grasp it leaves
+    for (int l = 0; l < kLimbCount; ++l) if (contact.grasp[size_t(l)] < 0) contact.grasp[size_t(l)] = a.grasp[size_t(l)];
+    if (collides(contact, figure_points(m_, s.pose))) return false;
+    out.push_back(s);
+  }
+  return true;
+}
+
+bool Planner::play(std::vector<PlanState>& seg, PlanState& st, const Key* keys, int n, glm::vec2 anchor) {
+  std::vector<PlanState> trial, lin;
+  for (float shift : {0.0f, -0.25f, 0.25f, -0.5f}) {
+    trial.clear();
+    PlanState cur = st, next;
+    bool ok = true;
+    for (int i = 0; i < n && ok; ++i) {
+      ok = key_pose(cur, keys[i], anchor, shift, next);
+      if (!ok) break;
+      ok = blend(cur, next, lin);
+      if (!ok) {
+        // Via the key's pelvis height first (squat or rise before the trunk turns).
+        PlanState mid = cur;
+        mid.pose.q[1] = next.pose.q[1];
+        mid.grasp = next.grasp;
+        mid.root = next.root;
+        std::vector<PlanState> second;
+        ok = blend(cur, mid, lin) && blend(mid, next, second);
+        if (ok) {
+          lin.push_back(mid);
+          lin.insert(lin.end(), second.begin(), second.end());
+        }
+      }
+      trial.insert(trial.end(), lin.begin(), lin.end());
+      trial.push_back(next);
+      cur = next;
+    }
+    if (ok) {
+      seg.insert(seg.end(), trial.begin(), trial.end());
+      st = cur;
+      ++stats_.canned;
+      return true;
+    }
+  }
+  return false;
+}
+
+// walking -> crawling: from standing on both feet, squat and pitch the trunk forward under the
+// ceiling, then a hand takes a load point ahead of the feet.
+bool Planner::canned_crouch(std::vector<PlanState>& seg, PlanState t) {
+  // A squat with the trunk upright, then the trunk pitched forward low (fits a ceiling 2 units
+  // up); where the squat does not fit (the head already under the ceiling), straight to the
+  // second key.
+  static const Key keys[] = {
+      {-0.3f, 0.95f, 25, 10, 220, 20, 0, 0},
+      {0.4f, 0.72f, 80, 0, 305, 30, 0, 0},
+  };
+  // Anchored at the front foot (the one nearer the goal): the pelvis ends just ahead of it, both
+  // knees folded under the trunk.
+  const int front = grasp_dist(t.grasp[kFootA]) <= grasp_dist(t.grasp[kFootB]) ? kFootA : kFootB;
+  const glm::vec2 anchor = gpos(t.grasp[size_t(front)]);
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 2, anchor) && !play(trial, t, keys + 1, 1, anchor)) return false;
+  if (!hand_down_ahead(trial, t, anchor.x)) return false;
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
+// The end of walking -> crawling: a hand takes a load point at least 0.2 m ahead of `from_x`;
+// three contacts, crawling.
+bool Planner::hand_down_ahead(std::vector<PlanState>& seg, PlanState& t, float from_x) {
+  const float s = float(t.pose.facing);
+  auto ahead = [&](int g) { return s * (gpos(g).x - from_x) > 0.2f; };
+  for (int h : {kHandA, kHandB}) {
+    auto hc = candidates(t, h, kLoadM, ahead);
+    if (hc.empty()) continue;
+    attach(seg, t, h, hc.front());
+    t.mode = Mode::kCrawling;
+    set_root(t, Mode::kCrawling);
+    seg.push_back(t);
+    crawl_start_x_ = figure_com(m_, figure_points(m_, t.pose)).x;
+    return true;
+  }
+  return false;
+}
+
+// crawling -> walking: both feet down, the hands let go, the trunk rises to standing; the foot
+// further from the goal then lets go.
+bool Planner::canned_stand(std::vector<PlanState>& seg, PlanState t) {
+  static const Key keys[] = {
+      {0.1f, 0.95f, 60, 10, 230, 20, 0, 0, kBothHands},
+      {0.0f, 1.30f, 30, 5, 200, 15, 0, 0},
+      {0.0f, 1.50f, 0, 0, 180, 15, 0, 0},
+  };
+  t.mode = Mode::kWalking;
+  const glm::vec2 anchor = 0.5f * (gpos(t.grasp[kFootA]) + gpos(t.grasp[kFootB]));
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 3, anchor)) return false;
+  detach(t, grasp_dist(t.grasp[kFootA]) > grasp_dist(t.grasp[kFootB]) ? kFootA : kFootB, Mode::kWalking);
+  trial.push_back(t);
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
+// climbing -> walking ("mantling"): one foot is on the top, the hand on the edge; the lower foot
+// lets go and tucks, the pelvis comes up over the top foot, the hands let go (as soon as IK can
+// no longer keep them), the figure stands on the top foot.
+bool Planner::canned_mantle(std::vector<PlanState>& seg, PlanState t, int top_foot) {
+  const uint8_t low = uint8_t(1 << sibling(top_foot));
+  const Key keys[] = {
+      {-0.45f, 0.85f, 55, 20, 240, 30, 70, -100, low, kBothHands},
+      {-0.15f, 1.20f, 35, 10, 210, 20, 40, -70, 0, kBothHands},
+      {0.0f, 1.50f, 5, 0, 180, 15, 5, -10, kBothHands},
+  };
+  t.mode = Mode::kWalking;
+  std::vector<PlanState> trial;
+  if (!play(trial, t, keys, 3, gpos(t.grasp[size_t(top_foot)]))) return false;
+  seg.insert(seg.end(), trial.begin(), trial.end());
+  return true;
+}
+
 // --- the locomotion FSM (§4.7, §5.3) ---------------------------------------------------------
 
 bool Planner::consult_fsm(std::vector<PlanState>& seg) {
@@ -583,24 +818,19 @@ bool Planner::walking_edges(std::vector<PlanState>& seg, PlanState st) {
       if (fc.empty()) return false;
       attach(trial, t, ff, fc.front());
     }
+    if (P_.canned && canned_crouch(trial, t)) {
+      seg = std::move(trial);
+      return true;
+    }
     // Brownian motion (here: a descent on the hand-to-ground distance, grasp-aware) until a hand
     // can reach a load point ahead of the feet.
     const float s = float(t.pose.facing);
     const float feet_x = 0.5f * (gpos(t.grasp[kFootA]).x + gpos(t.grasp[kFootB]).x);
-    auto ahead = [&](int g) { return s * (gpos(g).x - feet_x) > 0.2f; };
     PlanState n;
     for (int it = 0; it < 300; ++it) {
-      for (int h : {kHandA, kHandB}) {
-        auto hc = candidates(t, h, kLoadM, ahead);
-        if (!hc.empty()) {
-          attach(trial, t, h, hc.front());
-          t.mode = Mode::kCrawling;
-          set_root(t, Mode::kCrawling);
-          trial.push_back(t);
-          seg = std::move(trial);
-          crawl_start_x_ = figure_com(m_, figure_points(m_, t.pose)).x;
-              return true;
-        }
+      if (hand_down_ahead(trial, t, feet_x)) {
+        seg = std::move(trial);
+        return true;
       }
       auto hand_gap = [&](const PlanState& x) {
         const Points p = figure_points(m_, x.pose);
@@ -642,6 +872,7 @@ bool Planner::climbing_edges(std::vector<PlanState>& seg, PlanState st) {
     if (!cands.empty()) {
       PlanState t = st;
       attach(seg, t, ff, cands.front());
+      if (P_.canned && canned_mantle(seg, t, ff)) return true;
       t.grasp[kHandA] = t.grasp[kHandB] = -1;
       t.mode = Mode::kWalking;
       t.root = int8_t(ff);
@@ -762,6 +993,7 @@ bool Planner::crawling_edges(std::vector<PlanState>& seg, PlanState st) {
   const float com_x = figure_com(m_, pts).x;
   const bool feet = st.grasp[kFootA] >= 0 && st.grasp[kFootB] >= 0;
   if (feet && std::fabs(com_x - crawl_start_x_) >= P_.crawl_distance && room_to_stand(pts)) {
+    if (P_.canned && canned_stand(seg, st)) return true;
     PlanState t = st;
     t.grasp[kHandA] = t.grasp[kHandB] = -1;
     t.mode = Mode::kWalking;
@@ -825,17 +1057,34 @@ std::vector<PlanState> Planner::random_walk(const PlanState& from, int len, floa
   return out;
 }
 
+// A pose the FSM can go on from: the contacts its mode keeps between edges (walking one foot,
+// climbing one hand and one foot, swinging one hand, crawling three limbs). Poses inside an
+// edge's effect (a foot on its way down, both feet down during a step's posture correction) are
+// not: a backtrack to one, and the walks from it, would leave the FSM without an edge to take.
+bool Planner::settled(const PlanState& st) const {
+  int hands = 0, feet = 0;
+  for (int l = 0; l < kLimbCount; ++l) (is_hand(l) ? hands : feet) += st.grasp[size_t(l)] >= 0;
+  switch (st.mode) {
+    case Mode::kWalking: return hands == 0 && feet == 1;
+    case Mode::kClimbing: return hands == 1 && feet == 1;
+    case Mode::kSwinging: return hands == 1 && feet == 0;
+    case Mode::kCrawling: return hands + feet == 3;
+  }
+  return false;
+}
+
 void Planner::backtrack() {
   ++stats_.backtracks;
-  std::vector<size_t> walked;
+  std::vector<size_t> walked, any;
   for (size_t i = problem_start_; i < path_.size(); ++i) {
-    if (path_[i].from_walk) walked.push_back(i);
+    if (!settled(path_[i]) && i != problem_start_) continue;
+    (path_[i].from_walk ? walked : any).push_back(i);
   }
   size_t at;
   if (!walked.empty()) {
     at = walked[size_t(rng_.below(int(walked.size())))];
   } else {
-    at = problem_start_ + size_t(rng_.below(int(path_.size() - problem_start_)));
+    at = any[size_t(rng_.below(int(any.size())))];
   }
   for (size_t i = at + 1; i < path_.size(); ++i) --stats_.mode_poses[size_t(path_[i].mode)];
   path_.resize(at + 1);  // mode, grasps, root and facing come back with the pose
@@ -1076,10 +1325,12 @@ void Planner::smooth_limbs() {
 
 Result<Plan> Planner::run() {
   t0_ = Clock::now();
+  c0_ = std::clock();
   auto start = setup();
   if (!start) return start.error();
   path_.clear();
   append(*start);
+  crawl_start_x_ = figure_com(m_, figure_points(m_, start->pose)).x;  // a crawling start crawls from here
   std::vector<glm::vec2> goals = sc_.milestones;
   goals.push_back(sc_.goal);
   bool ok = true;
@@ -1204,6 +1455,111 @@ std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanSt
     t[i] = t[i - 1] + std::max(d / std::max(speed, 1e-3f), 1.0f / 120.0f);
   }
   return t;
+}
+
+namespace {
+
+using RootVec = std::array<float, kDof>;  // root point x, y, root link angle, nine joints
+
+RootVec to_root_vec(const FigureModel& m, const Pose& p, int root) {
+  const RootFrame r = root_frame(m, p, root);
+  RootVec v{};
+  v[0] = r.point.x, v[1] = r.point.y, v[2] = r.angle;
+  for (int j = 0; j < kJointCount; ++j) v[size_t(3 + j)] = p.q[size_t(3 + j)];
+  return v;
+}
+
+bool same_stretch(const PlanState& a, const PlanState& b) {
+  return a.grasp == b.grasp && a.root == b.root && a.mode == b.mode && a.pose.facing == b.pose.facing;
+}
+
+}  // namespace
+
+std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float speed, float rate, bool spline) {
+  std::vector<PlanState> out;
+  const auto& st = plan.states;
+  if (st.empty() || !(rate > 0)) return out;
+  const std::vector<float> t = keyframe_times(m, st, speed);
+  const int frames = std::max(1, int(std::ceil(t.back() * rate)) + 1);
+  out.reserve(size_t(frames));
+  size_t k = 0;
+  for (int f = 0; f < frames; ++f) {
+    const float time = std::min(t.back(), float(f) / rate);
+    while (k + 1 < t.size() && t[k + 1] < time) ++k;
+    const size_t k1 = std::min(k + 1, t.size() - 1);
+    const float span = t[k1] - t[k];
+    const float u = span > 0 ? std::clamp((time - t[k]) / span, 0.0f, 1.0f) : 0.0f;
+    PlanState s = st[k];
+    if (k1 == k || !same_stretch(st[k], st[k1]) || st[k].root < 0) {
+      const float w = u;
+      for (int d = 0; d < kDof; ++d) s.pose.q[size_t(d)] = st[k].pose.q[size_t(d)] + (st[k1].pose.q[size_t(d)] - st[k].pose.q[size_t(d)]) * w;
+      s.pose.q[2] = wrap_angle(st[k].pose.q[2] + wrap_angle(st[k1].pose.q[2] - st[k].pose.q[2]) * w);
+      out.push_back(s);
+      continue;
+    }
+    const int root = st[k].root;
+    const RootVec a = to_root_vec(m, st[k].pose, root);
+    RootVec b = to_root_vec(m, st[k1].pose, root);
+    b[2] = a[2] + wrap_angle(b[2] - a[2]);
+    RootVec v{};
+    if (!spline) {
+      for (int d = 0; d < kDof; ++d) v[size_t(d)] = a[size_t(d)] + (b[size_t(d)] - a[size_t(d)]) * u;
+    } else {
+      // Tangents (per second), per coordinate, as in monotone piecewise-cubic (Fritsch-Carlson)
+      // interpolation: the weighted harmonic mean of the two neighbouring slopes, zero where they
+      // differ in sign or one is zero (a limb that stops decelerates over the segment before),
+      // one-sided at the stretch's ends. No overshoot past the keyframes.
+      auto tangent = [&](size_t i, const RootVec& at) {
+        RootVec m_i{};
+        const bool has_lo = i > 0 && same_stretch(st[i - 1], st[i]);
+        const bool has_hi = i + 1 < st.size() && same_stretch(st[i], st[i + 1]);
+        RootVec lo = to_root_vec(m, st[has_lo ? i - 1 : i].pose, root), hi = to_root_vec(m, st[has_hi ? i + 1 : i].pose, root);
+        lo[2] = at[2] + wrap_angle(lo[2] - at[2]);
+        hi[2] = at[2] + wrap_angle(hi[2] - at[2]);
+        const float h0 = has_lo ? t[i] - t[i - 1] : 0.0f, h1 = has_hi ? t[i + 1] - t[i] : 0.0f;
+        for (int d = 0; d < kDof; ++d) {
+          const float d0 = h0 > 0 ? (at[size_t(d)] - lo[size_t(d)]) / h0 : 0.0f;
+          const float d1 = h1 > 0 ? (hi[size_t(d)] - at[size_t(d)]) / h1 : 0.0f;
+          if (!(h0 > 0)) m_i[size_t(d)] = d1;
+          else if (!(h1 > 0)) m_i[size_t(d)] = d0;
+          else if (d0 * d1 <= 0) m_i[size_t(d)] = 0;
+          else {
+            const float w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+            m_i[size_t(d)] = (w1 + w2) / (w1 / d0 + w2 / d1);
+          }
+        }
+        return m_i;
+      };
+      const RootVec ma = tangent(k, a), mb = tangent(k1, b);
+      const float u2 = u * u, u3 = u2 * u;
+      const float h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
+      for (int d = 0; d < kDof; ++d) {
+        v[size_t(d)] = h00 * a[size_t(d)] + h10 * span * ma[size_t(d)] + h01 * b[size_t(d)] + h11 * span * mb[size_t(d)];
+      }
+      for (int j = 0; j < kJointCount; ++j) v[size_t(3 + j)] = std::clamp(v[size_t(3 + j)], m.min[size_t(j)], m.max[size_t(j)]);
+    }
+    for (int j = 0; j < kJointCount; ++j) s.pose.q[size_t(3 + j)] = v[size_t(3 + j)];
+    from_root_frame(m, s.pose, root, RootFrame{{v[0], v[1]}, wrap_angle(v[2])});
+    for (int l = 0; l < kLimbCount; ++l) {
+      const int g = s.grasp[size_t(l)];
+      if (g >= 0 && l != root && size_t(g) < plan.grasps.size()) solve_limb_ik(m, s.pose, l, plan.grasps[size_t(g)].at);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+float max_velocity_jump(const FigureModel& m, const std::vector<PlanState>& samples, float rate) {
+  float worst = 0;
+  for (size_t i = 1; i + 1 < samples.size(); ++i) {
+    if (!same_stretch(samples[i - 1], samples[i]) || !same_stretch(samples[i], samples[i + 1])) continue;
+    const Points a = figure_points(m, samples[i - 1].pose), b = figure_points(m, samples[i].pose),
+                 c = figure_points(m, samples[i + 1].pose);
+    for (int p = 0; p < kPointCount; ++p) {
+      worst = std::max(worst, glm::length((c[size_t(p)] - b[size_t(p)]) - (b[size_t(p)] - a[size_t(p)])) * rate);
+    }
+  }
+  return worst;
 }
 
 }  // namespace anima::planner

@@ -101,7 +101,7 @@ struct Scenario {
   std::vector<GraspPoint> grasps;                 // empty: generated along obstacle surfaces
   glm::vec2 start{0.0f};                          // where the feet stand (hands hang: swinging)
   int start_facing = 1;
-  Mode start_mode = Mode::kWalking;
+  Mode start_mode = Mode::kWalking;                // climbing, crawling: key pose + nearest contacts
   glm::vec2 goal{0.0f};  // reached when the COM is within goal_radius
   float goal_radius = 0.15f;
   std::vector<glm::vec2> milestones;  // COM positions passed through in order before the goal
@@ -146,6 +146,9 @@ struct Params {
   float step_clearance = 0.12f;       // m, arc height of a limb moving to a new grasp
   int max_iterations = 200000;        // outer loop bound (besides the time budget)
   double budget_seconds = 10.0;       // wall-clock budget; over it the plan fails
+  bool budget_cpu = false;            // measure the budget in this process's CPU time (std::clock)
+                                      // instead: for benchmarks on a loaded machine, one plan at a time
+  bool canned = true;                 // canned sequences for walk->crawl, crawl->walk, climb->walk
   bool smooth = true;                 // whole-body then per-limb smoothing
   int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
   uint32_t seed = 1;
@@ -199,6 +202,7 @@ struct PlanStats {
   int regrasps = 0;          // self-loops taken
   int turnarounds = 0;
   int resteps = 0;
+  int canned = 0;            // canned sequences played
   int iterations = 0;
   long long evaluations = 0;  // distance-map / discomfort evaluations
   std::array<int, 4> mode_poses{};  // raw poses per mode
@@ -229,5 +233,19 @@ Result<Plan> plan(const Scenario& s, const Params& params, const PlanControl& co
 // Playback timing: seconds from each state to the next at `speed` m/s of the fastest point.
 std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanState>& states,
                                   float speed);
+
+// Playback samples at `rate` Hz over keyframe_times(speed). Within a stretch of constant grasps,
+// root, mode and facing the root-frame coordinates (root point, root link angle, nine joints) are
+// interpolated, linearly (the thesis: G1 breaks at every keyframe) or, with `spline`, by a cubic
+// Hermite spline with monotone (Fritsch-Carlson) tangents, one-sided at the stretch's ends, so
+// velocity is continuous within each stretch and nothing overshoots (beyond the thesis); the other
+// held grasps are restored by 2-link IK. Grasp events stay discontinuous, as the thesis intends:
+// across one the canonical configuration is interpolated linearly.
+std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float speed, float rate,
+                                   bool spline);
+// The largest change of velocity of any figure point between consecutive samples (m/s) within
+// the constant-grasp stretches (samples next to a grasp event are left out): the "velocity
+// break" of a sampled playback.
+float max_velocity_jump(const FigureModel& m, const std::vector<PlanState>& samples, float rate);
 
 }  // namespace anima::planner
