@@ -30,6 +30,30 @@ struct EvaluateArgs {
   bool cleanup = false;
 };
 
+// Strike policies: reward, closest joint-to-target distance and hits (evaluate_strike_policy).
+void run_strike_evaluate(const control::Policy& policy, const Skeleton& skeleton,
+                         const std::string& name, const std::vector<control::Predictor>& predictors,
+                         bake::policy::EvalOptions o) {
+  std::printf("strike policy '%s' on model '%s': %d seeds x %d steps, a target in reach every "
+              "2-5 s (blind: the same targets, never told)\n%-10s %22s %20s %10s %16s %12s\n",
+              name.c_str(), policy.desc().model.c_str(), o.seeds, o.steps, "predictor",
+              "task reward (mean±std)", "closest (m, mean/med)", "hits", "pose var / μσ", "step (µs)");
+  for (int run = 0; run < 2 * int(predictors.size()); ++run) {
+    const control::Predictor p = predictors[size_t(run / 2)];
+    const bool blind = run % 2 == 1;  // the same targets, never told: chance level
+    o.controller.predictor = p;
+    auto r = bake::policy::evaluate_strike_policy(policy, skeleton, o, blind);
+    if (!r) {
+      fail("evaluate", r.error().message);
+      return;
+    }
+    std::printf("%-10s %12.1f ± %-7.1f %10.3f / %-7.3f %5.0f%%/%-4d %16.3g %12.1f\n",
+                (std::string(control::predictor_name(p)) + (blind ? " blind" : "")).c_str(), r->reward_mean, r->reward_std, r->closest_mean,
+                r->closest_median, 100.0 * r->hit_rate, r->targets, r->variance_mean,
+                r->seconds_per_step * 1e6);
+  }
+}
+
 void run_evaluate(const EvaluateArgs& a) {
   namespace bp = bake::policy;
   constexpr const char* kCmd = "evaluate";
@@ -94,6 +118,10 @@ void run_evaluate(const EvaluateArgs& a) {
   auto policy = control::Policy::create(*model, std::move(*desc), name);
   if (!policy) {
     fail(kCmd, a.input + ": " + policy.error().message);
+    return;
+  }
+  if (policy->desc().task == control::TaskKind::kStrike) {
+    run_strike_evaluate(*policy, *skeleton, name, predictors, o);
     return;
   }
   std::printf("policy '%s' on model '%s': %d seeds x %d steps, %s\n", name.c_str(),

@@ -1,4 +1,4 @@
-// anima-bake policy MODEL.anpk -o POLICY.anpk [--model NAME] [--name NAME] [--task heading]
+// anima-bake policy MODEL.anpk -o POLICY.anpk [--model NAME] [--name NAME] [--task heading|strike]
 //   [--set key=value]... [--report report.json] [--quiet] [--options]
 // Bakes a latent controller (docs/controllers.md): value iteration and Bellman-error refinement
 // over the LATM model of MODEL.anpk. Writes a pack holding every section of MODEL.anpk (the
@@ -15,6 +15,7 @@
 #include "anima/bake/pack_writer.h"
 #include "anima/bake/policy/policy_bake.h"
 #include "anima/core/pack.h"
+#include "anima/core/sections.h"
 #include "anima/latent/model.h"
 #include "commands.h"
 
@@ -39,8 +40,10 @@ void run_policy(const PolicyArgs& a) {
     return;
   }
   bp::PolicyBakeOptions o;
-  if (a.task != "heading") {
-    fail(kCmd, "unknown --task '" + a.task + "' (expected heading)");
+  if (a.task == "strike") {
+    o.task = control::TaskKind::kStrike;
+  } else if (a.task != "heading") {
+    fail(kCmd, "unknown --task '" + a.task + "' (expected heading or strike)");
     return;
   }
   for (const std::string& kv : a.sets) {
@@ -80,6 +83,17 @@ void run_policy(const PolicyArgs& a) {
   if (!model) {
     fail(kCmd, a.input + ": " + model.error().message);
     return;
+  }
+  if (o.task == control::TaskKind::kStrike) {
+    auto skeleton = read_skeleton(*pack);
+    if (!skeleton) {
+      fail(kCmd, a.input + ": the strike task needs the skeleton: " + skeleton.error().message);
+      return;
+    }
+    if (auto ok = bp::resolve_strike_joint(o, *skeleton); !ok) {
+      fail(kCmd, ok.error().message);
+      return;
+    }
   }
   const bool tty = !a.quiet && isatty(fileno(stderr));
   const char* last_phase = "";
@@ -148,7 +162,7 @@ void register_policy(CLI::App& app) {
   cmd->add_option("-o,--output", a->output, "pack to write (the input's sections + PLCY)");
   cmd->add_option("--model", a->model, "LATM section name (default: the first)");
   cmd->add_option("--name", a->name, "PLCY section name (default: the output's file stem)");
-  cmd->add_option("--task", a->task, "task: heading (directional locomotion)");
+  cmd->add_option("--task", a->task, "task: heading (directional locomotion) or strike (with --set joint=NAME)");
   cmd->add_option("--set", a->sets, "any option as key=value (repeat; list: --options)");
   cmd->add_option("--report", a->report, "write a JSON report of the bake");
   cmd->add_flag("--quiet", a->quiet, "print nothing but errors");

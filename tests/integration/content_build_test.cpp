@@ -2,6 +2,9 @@
 // up-to-date reruns, failing steps, broken manifests and bad flags, and agreement with the steps
 // CMake baked for the anima_content target.
 #include <doctest/doctest.h>
+
+#include <cstring>
+#include <tuple>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -90,12 +93,15 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
   CHECK(first.out.find("author humanoid -> ") != std::string::npos);
   CHECK(first.out.find("embed walk -> ") != std::string::npos);
   CHECK(first.out.find("embed strikes -> ") != std::string::npos);
-  CHECK(first.out.find("policy walk_policy -> ") != std::string::npos);
-  CHECK(first.out.find("anima-bake build: 0 up to date, 4 baked") != std::string::npos);
+  CHECK(first.out.find("embed run -> ") != std::string::npos);
+  for (const char* policy : {"walk_policy", "run_policy", "punch_policy", "kick_policy"}) {
+    CHECK(first.out.find(std::string("policy ") + policy + " -> ") != std::string::npos);
+  }
+  CHECK(first.out.find("anima-bake build: 0 up to date, 8 baked") != std::string::npos);
   check_humanoid_pack(packs / "humanoid.anpk");
   CHECK(fs::is_regular_file(packs / "humanoid.anpk.stamp"));
   // The latent models (docs/latent-model.md) trained from the humanoid's clips.
-  for (const char* model : {"walk", "strikes"}) {
+  for (const char* model : {"walk", "run", "strikes"}) {
     auto bytes = anima::read_file_bytes((packs / (std::string(model) + ".anpk")).string());
     REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
     auto pack = anima::Pack::open(*bytes);
@@ -103,22 +109,31 @@ TEST_CASE("integration: anima-bake build bakes the default content, then finds i
     CHECK(pack->find(anima::kSectionSkeleton) != nullptr);
     CHECK(pack->find(anima::fourcc("LATM")) != nullptr);
   }
-  // The walk controller (docs/controllers.md), bound to the walk model it carries.
-  {
-    auto bytes = anima::read_file_bytes((packs / "walk_policy.anpk").string());
+  // The walk, run, punch and kick controllers (docs/controllers.md), each bound to the model it
+  // carries; the punch and kick controllers are strike policies.
+  for (const auto& [policy, model, task] :
+       {std::tuple{"walk_policy", "walk", 0u}, std::tuple{"run_policy", "run", 0u},
+        std::tuple{"punch_policy", "strikes", 1u}, std::tuple{"kick_policy", "strikes", 1u}}) {
+    auto bytes = anima::read_file_bytes((packs / (std::string(policy) + ".anpk")).string());
     REQUIRE_MESSAGE(bytes.ok(), bytes.error().message);
     auto pack = anima::Pack::open(*bytes);
     REQUIRE_MESSAGE(pack.ok(), pack.error().message);
-    CHECK(pack->find(anima::fourcc("PLCY"), "walk_policy") != nullptr);
-    CHECK(pack->find(anima::fourcc("LATM"), "walk") != nullptr);
+    const anima::PackSection* s = pack->find(anima::fourcc("PLCY"), policy);
+    REQUIRE(s != nullptr);
+    CHECK(pack->find(anima::fourcc("LATM"), model) != nullptr);
+    // The payload starts with the task kind (PLCY v2: 0 heading, 1 strike).
+    uint32_t kind = 99;
+    REQUIRE(s->data.size() >= 4);
+    std::memcpy(&kind, s->data.data(), 4);
+    CHECK(kind == task);
   }
   // Hermetic default: the motion-data entry is skipped, so nothing else was written.
   CHECK_FALSE(fs::exists(packs / "cmu_walk.anpk"));
 
   Run second = anima_bake(dir, "build " + args);
   REQUIRE(second.rc == 0);
-  CHECK(second.out.find("[1/4] author humanoid: up to date") != std::string::npos);
-  CHECK(second.out.find("4 up to date, 0 baked") != std::string::npos);
+  CHECK(second.out.find("[1/8] author humanoid: up to date") != std::string::npos);
+  CHECK(second.out.find("8 up to date, 0 baked") != std::string::npos);
 
   Run quiet = anima_bake(dir, "build " + args + " --quiet");
   CHECK(quiet.rc == 0);
@@ -140,7 +155,8 @@ TEST_CASE("integration: the anima_content target baked the same pack as anima-ba
       anima_bake(dir, "build " + quote(content_dir()) + " -o " + quote((dir / "packs").string()));
   REQUIRE(r.rc == 0);
   // Bakes are deterministic and do not depend on where they write (training included).
-  for (const char* pack : {"humanoid.anpk", "walk.anpk", "strikes.anpk", "walk_policy.anpk"}) {
+  for (const char* pack : {"humanoid.anpk", "walk.anpk", "run.anpk", "strikes.anpk", "walk_policy.anpk",
+                           "run_policy.anpk", "punch_policy.anpk", "kick_policy.anpk"}) {
     CHECK_MESSAGE(read_text(built.parent_path() / pack) == read_text(dir / "packs" / pack), pack);
   }
 }

@@ -611,7 +611,9 @@ void expand_policy(const Entry& e, Draft& d, const Context& ctx) {
   d.ref_sections.emplace_back("models");
   d.args = {"policy", pack, "-o", ctx.output_for(d.name), "--name", d.name, "--model", model, "--quiet"};
   if (auto task = e.string("task")) {
-    if (*task != "heading") e.error("task", "expected 'heading', got " + quote(*task));
+    if (*task != "heading" && *task != "strike") {
+      e.error("task", "expected 'heading' or 'strike', got " + quote(*task));
+    }
     d.args.insert(d.args.end(), {"--task", *task});
   }
   add_option_args(e, d, kPolicyOptionKeys, "policy");

@@ -19,6 +19,10 @@ using control::Policy;
 using control::PolicyDesc;
 using control::Predictor;
 
+float sq3(const float* a, const float* b) {
+  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+}
+
 double now() {
   using clock = std::chrono::steady_clock;
   return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
@@ -323,7 +327,7 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
   const int q = model.latent_dim();
   const latent::LatentModelDesc& md = model.desc();
   if (!(md.mu_sigma > 0)) return make_error("policy bake: the latent model has no mean pose variance");
-  if (o.grid < 2 || o.grid > control::kMaxGridCells) return make_error("policy bake: grid must be in [2, 4096]");
+  if (o.task == control::TaskKind::kHeading && (o.grid < 2 || o.grid > control::kMaxGridCells)) return make_error("policy bake: grid must be in [2, 4096]");
   const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   PolicyDesc d;
   d.model = std::move(model_name);
@@ -349,12 +353,33 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
     if (count > 0 && sum > 0) result.mu_sigma = sum / count;
   }
   d.params.c_y = float(double(o.params.c_y) / result.mu_sigma);
-  d.task_dims = 1;
-  d.grid = {o.grid, 1};
   const float pi = std::numbers::pi_v<float>;
-  d.grid_min = {-pi, 0.0f};
-  d.grid_max = {pi, 0.0f};
-  d.periodic = {1, 0};
+  const bool strike = o.task == control::TaskKind::kStrike;
+  if (strike) {
+    // θ = (target distance, target angle) around the character (§7.1), a 2-D grid.
+    if (o.strike_chain.empty()) {
+      return make_error("policy bake: the strike task needs a striking joint (--set joint=NAME)");
+    }
+    if (!(o.distance_max > o.distance_min) || o.distance_grid < 2 || o.angle_grid < 2 ||
+        o.distance_grid * o.angle_grid > control::kMaxGridCells) {
+      return make_error("policy bake: the strike grid needs distance_max > distance_min and at "
+                        "least 2 points per dimension");
+    }
+    const bool full = o.angle_range >= pi - 1e-6f;
+    d.task_dims = 2;
+    d.grid = {o.distance_grid, o.angle_grid};
+    d.grid_min = {o.distance_min, full ? -pi : -o.angle_range};
+    d.grid_max = {o.distance_max, full ? pi : o.angle_range};
+    d.periodic = {0, uint8_t(full ? 1 : 0)};
+    d.params.kappa = o.strike_kappa;
+    d.strike_chain = o.strike_chain;
+  } else {
+    d.task_dims = 1;
+    d.grid = {o.grid, 1};
+    d.grid_min = {-pi, 0.0f};
+    d.grid_max = {pi, 0.0f};
+    d.periodic = {1, 0};
+  }
   // Initial samples: every example frame with a predecessor in its clip, (x_t, x_t - x_{t-1}).
   double xm[latent::kMaxLatentDim] = {}, x2 = 0, v2 = 0;
   int examples = 0;
@@ -395,6 +420,35 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
   }
   const int cells = d.cells();
   d.values.assign(size_t(examples) * size_t(cells), 0.0f);
+  if (strike) {
+    // v_min: a fraction of the striking joint's peak speed in each example clip (mean over clips).
+    auto probe = Policy::create(model, d, "bake");
+    if (!probe) return probe.error();
+    control::ControlWorkspace ws(*probe);
+    double sum = 0;
+    int clips = 0;
+    for (const latent::LatentClipRange& c : md.clips) {
+      double peak = 0;
+      float prev[3], cur[3];
+      for (int f = c.start; f < c.start + c.count; ++f) {
+        float xf[latent::kMaxLatentDim];
+        for (int i = 0; i < q; ++i) xf[i] = float(md.x[size_t(f * q + i)]);
+        control::strike_joint_position(*probe, std::span<const float>(xf, size_t(q)), ws, cur);
+        if (f > c.start) {
+          const double v = std::sqrt(double(sq3(cur, prev))) * double(d.params.step_rate);
+          peak = std::max(peak, v);
+        }
+        std::copy(cur, cur + 3, prev);
+      }
+      if (c.count > 1) {
+        sum += peak;
+        ++clips;
+      }
+    }
+    result.strike_peak_speed = clips ? sum / clips : 0.0;
+    d.strike_speed = o.strike_speed > 0 ? o.strike_speed
+                                        : float(o.strike_speed_fraction * result.strike_peak_speed);
+  }
 
   PolicyProgress pr;
   pr.refine_steps = o.refine_steps;

@@ -77,6 +77,21 @@ const std::vector<Key>& keys() {
       REAL(em_width, 1e-9, 1e6, "cluster variance = this · mean |ẋ|² of its members (paper 1/16)"),
       INT(threads, 0, 256, "worker threads (0: every core)"),
       INT(seed, 0, 9007199254740991LL, "seed of the rollouts and the clustering"),
+      Key{"joint", "strike: the striking joint's name (a hand for punches, a foot for kicks)",
+          [](PolicyBakeOptions& o, std::string_view v) {
+            if (v.empty()) return false;
+            o.joint = std::string(v);
+            return true;
+          },
+          [](const PolicyBakeOptions& o) { return o.joint.empty() ? std::string("none") : o.joint; }},
+      REAL(strike_kappa, 0.0, 1e3, "strike reward sharpness (1/m): R = exp(-strike_kappa d) H(v)"),
+      REAL(strike_speed, 0.0, 1e3, "strike speed threshold v_min (m/s); 0: strike_speed_fraction x the examples' mean peak joint speed"),
+      REAL(strike_speed_fraction, 0.0, 10.0, "v_min as a fraction of the examples' mean peak joint speed"),
+      INT(distance_grid, 2, 64, "strike θ grid points over the target distance"),
+      REAL(distance_min, 0.0, 100.0, "strike θ grid: nearest target distance (m)"),
+      REAL(distance_max, 0.001, 100.0, "strike θ grid: farthest target distance (m)"),
+      INT(angle_grid, 2, 64, "strike θ grid points over the target angle"),
+      REAL(angle_range, 0.01, 3.1415927, "strike θ grid: angles in [-this, this] rad (>= π: periodic)"),
       Key{"quality_reference", "μσ of c_y: midpoints (s² halfway between example frames) or examples (the paper)",
           [](PolicyBakeOptions& o, std::string_view v) {
             if (v == "midpoints") o.quality_midpoints = true;
@@ -134,6 +149,21 @@ std::string policy_option_help() {
   return out;
 }
 
+Result<void> resolve_strike_joint(PolicyBakeOptions& o, const Skeleton& skeleton) {
+  o.strike_chain.clear();
+  if (o.task != control::TaskKind::kStrike) return {};
+  if (o.joint.empty()) {
+    return make_error("policy options: the strike task needs a striking joint (--set joint=NAME)");
+  }
+  const int j = skeleton.find(o.joint);
+  if (j < 0) return make_error("policy options: the skeleton has no joint '" + o.joint + "'");
+  for (int at = j; at >= 0; at = skeleton.parents()[size_t(at)]) o.strike_chain.insert(o.strike_chain.begin(), at);
+  if (o.strike_chain.size() > size_t(control::kMaxStrikeChain)) {
+    return make_error("policy options: joint '" + o.joint + "' is more than 16 joints from the root");
+  }
+  return {};
+}
+
 std::vector<std::byte> encode_policy(const control::PolicyDesc& d) {
   PayloadWriter w;
   const uint32_t head[8] = {uint32_t(d.task), uint32_t(d.task_dims), uint32_t(d.latent_dim),
@@ -145,6 +175,9 @@ std::vector<std::byte> encode_policy(const control::PolicyDesc& d) {
   for (float f : {p.discount, p.rho, p.c_x, p.c_y, p.kappa, p.velocity_scale, p.step_rate, p.dynamics_floor}) w.f32(f);
   w.i32(p.neighbours);
   for (float f : {d.grid_min[0], d.grid_min[1], d.grid_max[0], d.grid_max[1]}) w.f32(f);
+  w.f32(d.strike_speed);
+  w.u32(uint32_t(d.strike_chain.size()));
+  for (int32_t j : d.strike_chain) w.i32(j);
   w.string(d.model);
   w.align();
   for (float f : d.samples) w.f32(f);
@@ -178,7 +211,13 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
     first = false;
   }
   char b[256];
-  std::snprintf(b, sizeof b, "\n  },\n  \"velocity_scale\": %.9g,\n  \"c_y\": %.9g,\n  \"mu_sigma\": %.9g,\n  \"mu_sigma_examples\": %.9g,\n  \"seconds\": %.3f,\n  \"steps\": [",
+  out += "\n  },";
+  if (o.task == control::TaskKind::kStrike) {
+    std::snprintf(b, sizeof b, "\n  \"task\": \"strike\",\n  \"strike_chain_joints\": %d,\n  \"strike_peak_speed\": %.6g,\n  \"strike_speed\": %.6g,",
+                  int(r.desc.strike_chain.size()), r.strike_peak_speed, double(r.desc.strike_speed));
+    out += b;
+  }
+  std::snprintf(b, sizeof b, "\n  \"velocity_scale\": %.9g,\n  \"c_y\": %.9g,\n  \"mu_sigma\": %.9g,\n  \"mu_sigma_examples\": %.9g,\n  \"seconds\": %.3f,\n  \"steps\": [",
                 double(r.desc.params.velocity_scale), double(r.desc.params.c_y), r.mu_sigma, r.mu_sigma_examples, r.seconds);
   out += b;
   for (size_t i = 0; i < r.steps.size(); ++i) {

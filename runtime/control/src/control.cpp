@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <glm/gtc/quaternion.hpp>
 
 #include "anima/latent/pose_vector.h"
 
@@ -268,11 +269,86 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
     c.pose_variance = float(pv);
     c.quality = float(-double(p.c_x) * dev / out.dynamics_variance - double(p.c_y) * pv);
   }
+  task_features(policy, x, ws, out);
   return true;
+}
+
+bool strike_joint_position(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                           float* position) {
+  const latent::LatentModel& model = policy.model();
+  const latent::LatentModelDesc& d = model.desc();
+  const std::span<const int32_t> channels = policy.strike_channels(), columns = policy.strike_columns();
+  const int q = d.latent_dim, n = model.frame_count(), nc = int(channels.size());
+  if (nc == 0 || int(x.size()) != q || ws.kvec_.size() < size_t(n)) return false;
+  // The chain's channels of g_y(x) = b + Σ_i k(x, x_i) W_i, only those FK needs.
+  double v[5 + 7 * kMaxStrikeChain];
+  for (int c = 0; c < nc; ++c) v[c] = d.pose_mean[size_t(channels[size_t(c)])];
+  const size_t pc = d.pose_channels.size();
+  for (int i = 0; i < n; ++i) {
+    const double* p = d.x.data() + size_t(i) * size_t(q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(x[size_t(c)]) - p[c]);
+    const double k = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
+    const double* w = d.pose_weights.data() + size_t(i) * pc;
+    for (int c = 0; c < nc; ++c) {
+      if (columns[size_t(c)] >= 0) v[c] += k * w[columns[size_t(c)]];
+    }
+  }
+  // Forward kinematics: the root at (0, height, 0) with its tilt, then each chain joint's local
+  // translation and rotation (pose_vector.h), in the order Policy::strike_channels lists them.
+  auto quat = [](const double* c) {
+    const glm::quat r{static_cast<float>(c[3]), static_cast<float>(c[0]), static_cast<float>(c[1]),
+                      static_cast<float>(c[2])};  // (w, x, y, z)
+    const float len = glm::length(r);
+    return len > 1e-8f ? r / len : glm::quat(1, 0, 0, 0);
+  };
+  glm::vec3 at(0.0f, float(v[0]), 0.0f);
+  glm::quat rot = quat(v + 1);
+  const int joints = int(policy.desc().strike_chain.size());
+  for (int j = 1; j < joints; ++j) {
+    const double* c = v + 5 + 7 * (j - 1);
+    at += rot * glm::vec3(float(c[4]), float(c[5]), float(c[6]));
+    rot = rot * quat(c);
+  }
+  position[0] = at.x;
+  position[1] = at.y;
+  position[2] = at.z;
+  return true;
+}
+
+float strike_speed_gate(float speed, float v_min) {
+  if (!(v_min > 0.0f)) return 1.0f;
+  return std::clamp((speed - 0.5f * v_min) / (0.5f * v_min), 0.0f, 1.0f);
+}
+
+void task_features(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                   ActionSet& actions) {
+  if (policy.desc().task != TaskKind::kStrike) return;
+  const float rate = policy.params().step_rate;
+  float from[3];
+  if (!strike_joint_position(policy, x, ws, from)) return;
+  for (int a = 0; a < actions.count; ++a) {
+    Candidate& c = actions.actions[a];
+    float p[3];
+    strike_joint_position(policy, std::span<const float>(c.x, x.size()), ws, p);
+    // Into the heading frame of the step's start: rotate by the step's yaw, add its translation.
+    const float yaw = c.root[2] / rate, cs = std::cos(yaw), sn = std::sin(yaw);
+    c.joint[0] = c.root[0] / rate + cs * p[0] + sn * p[2];
+    c.joint[1] = p[1];
+    c.joint[2] = c.root[1] / rate - sn * p[0] + cs * p[2];
+    const float dx = c.joint[0] - from[0], dy = c.joint[1] - from[1], dz = c.joint[2] - from[2];
+    c.joint_speed = std::sqrt(dx * dx + dy * dy + dz * dz) * rate;
+  }
 }
 
 float task_reward(const Policy& policy, std::span<const float> theta, const Candidate& c) {
   const PolicyParams& p = policy.params();
+  if (policy.desc().task == TaskKind::kStrike) {
+    const float dx = c.joint[0] - theta[0] * std::sin(theta[1]);
+    const float dz = c.joint[2] - theta[0] * std::cos(theta[1]);
+    return std::exp(-p.kappa * std::sqrt(dx * dx + dz * dz)) *
+           strike_speed_gate(c.joint_speed, policy.desc().strike_speed);
+  }
   const float speed2 = c.root[0] * c.root[0] + c.root[1] * c.root[1];
   const float error = speed2 > 1e-8f ? std::fabs(wrap_angle(std::atan2(c.root[0], c.root[1]) - theta[0]))
                                      : kPi;
@@ -281,7 +357,18 @@ float task_reward(const Policy& policy, std::span<const float> theta, const Cand
 
 void advance_task(const Policy& policy, std::span<const float> theta, const Candidate& c,
                   std::span<float> theta_next) {
-  theta_next[0] = wrap_angle(theta[0] - c.root[2] / policy.params().step_rate);
+  const float rate = policy.params().step_rate;
+  if (policy.desc().task == TaskKind::kStrike) {
+    // The target in the new root frame: undo the step's translation, then its yaw.
+    const float tx = theta[0] * std::sin(theta[1]) - c.root[0] / rate;
+    const float tz = theta[0] * std::cos(theta[1]) - c.root[1] / rate;
+    const float yaw = c.root[2] / rate, cs = std::cos(yaw), sn = std::sin(yaw);
+    const float nx = cs * tx - sn * tz, nz = sn * tx + cs * tz;
+    theta_next[0] = std::sqrt(nx * nx + nz * nz);
+    theta_next[1] = std::atan2(nx, nz);
+    return;
+  }
+  theta_next[0] = wrap_angle(theta[0] - c.root[2] / rate);
 }
 
 int grid_weights(const PolicyDesc& d, std::span<const float> theta, int* cell, float* weight) {

@@ -86,6 +86,8 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
                                std::span<Transform> local_pose, RootDelta& delta) {
   const float rate = policy_->params().step_rate;
   const HeadingTask* heading = task.get<HeadingTask>();
+  const StrikeTask* strike = task.get<StrikeTask>();
+  const PolicyDesc& desc = policy_->desc();
   float remaining = dt * rate;  // in steps
   glm::vec2 moved(0.0f);
   float turned = 0.0f;
@@ -99,7 +101,20 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
     remaining -= take;
     if (phase_ >= 1.0f - 1e-6f) {
       float theta[kMaxTaskDims] = {0.0f, 0.0f};
-      if (heading) {
+      if (desc.task == TaskKind::kStrike) {
+        // The target in the root's heading frame now (polar); none: the grid's far edge ahead.
+        theta[0] = desc.grid_max[0];
+        if (strike && strike->has_target) {
+          const float yaw = root.yaw + turned;
+          const float c0 = std::cos(root.yaw), s0 = std::sin(root.yaw);
+          const glm::vec2 at = root.position + glm::vec2(c0 * moved.x + s0 * moved.y, -s0 * moved.x + c0 * moved.y);
+          const glm::vec2 d(strike->target.x - at.x, strike->target.z - at.y);
+          const float cy = std::cos(yaw), sy = std::sin(yaw);
+          const glm::vec2 local(cy * d.x - sy * d.y, sy * d.x + cy * d.y);
+          theta[0] = glm::length(local);
+          theta[1] = std::atan2(local.x, local.y);
+        }
+      } else if (heading) {
         theta[0] = std::remainder(heading->heading - (root.yaw + turned),
                                   2.0f * std::numbers::pi_v<float>);
       }

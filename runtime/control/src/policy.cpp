@@ -13,6 +13,7 @@ namespace anima::control {
 const char* task_kind_name(TaskKind kind) {
   switch (kind) {
     case TaskKind::kHeading: return "heading";
+    case TaskKind::kStrike: return "strike";
   }
   return "unknown";
 }
@@ -163,7 +164,26 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (d.latent_dim != q) {
     return policy_error(name, "latent dim " + std::to_string(d.latent_dim) + " differs from the model's " + std::to_string(q));
   }
-  if (d.task != TaskKind::kHeading) return policy_error(name, "unknown task kind");
+  if (d.task != TaskKind::kHeading && d.task != TaskKind::kStrike) {
+    return policy_error(name, "unknown task kind");
+  }
+  const bool strike = d.task == TaskKind::kStrike;
+  if (strike && d.task_dims != 2) return policy_error(name, "a strike task has 2 task dims");
+  if (strike != !d.strike_chain.empty() || d.strike_chain.size() > size_t(kMaxStrikeChain)) {
+    return policy_error(name, strike ? "a strike task needs a joint chain of 1 to 16 joints"
+                                     : "only a strike task has a joint chain");
+  }
+  if (!(d.strike_speed >= 0.0f) || !std::isfinite(d.strike_speed)) {
+    return policy_error(name, "strike speed threshold must be finite and >= 0");
+  }
+  for (size_t i = 0; i < d.strike_chain.size(); ++i) {
+    const int32_t j = d.strike_chain[i];
+    if ((i == 0) != (j == 0) || j < 0 || j >= model.joint_count() ||
+        (i > 0 && j <= d.strike_chain[i - 1])) {
+      return policy_error(name, "strike chain must start at the root (0) and increase through "
+                                "joints of the model");
+    }
+  }
   if (d.task_dims < 1 || d.task_dims > kMaxTaskDims) return policy_error(name, "task dims not 1 or 2");
   for (int i = 0; i < d.task_dims; ++i) {
     if (d.grid[size_t(i)] < 2 || !(d.grid_max[size_t(i)] > d.grid_min[size_t(i)]) ||
@@ -289,6 +309,21 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (!ok_pose || !ok_vel || !ok_dyn) {
     return policy_error(name, "a local kernel matrix of the latent model is not positive definite");
   }
+  if (strike) {
+    // FK channels of the chain (pose_vector.h), in the order strike_joint_position reads them.
+    const int joints = model.joint_count();
+    for (int c = 0; c < 5; ++c) out.strike_channels_.push_back(c);
+    for (size_t i = 1; i < d.strike_chain.size(); ++i) {
+      const int j = d.strike_chain[i];
+      for (int c = 0; c < 4; ++c) out.strike_channels_.push_back(1 + 4 * j + c);
+      for (int c = 0; c < 3; ++c) out.strike_channels_.push_back(latent::pose_translation_offset(joints, j) + c);
+    }
+    const std::vector<int32_t>& pc = md.pose_channels;
+    for (int32_t ch : out.strike_channels_) {
+      const auto it = std::lower_bound(pc.begin(), pc.end(), ch);
+      out.strike_columns_.push_back(it != pc.end() && *it == ch ? int32_t(it - pc.begin()) : -1);
+    }
+  }
   out.desc_ = std::move(d);
   return out;
 }
@@ -303,14 +338,15 @@ std::span<const float> Policy::sample(int i) const {
 // i32 neighbours;
 // f32 grid min[2], grid max[2]; model name (string); align; f32 samples[S·2q]; align;
 // f32 values[S·cells]; align.
+// PLCY v2: v1 with task kind 0 (heading) or 1 (strike), and after grid max: f32 strike speed,
+// u32 strike chain length (0 .. 16), i32 chain joints[length].
 
 Result<PolicyDesc> decode_policy(const PackSection& section) {
-  if (auto ok = check_section_kind(section, kSectionPolicy, kPolicySectionVersion); !ok) {
-    return ok.error();
-  }
+  const uint16_t version = section.version == 1 ? 1 : kPolicySectionVersion;
+  if (auto ok = check_section_kind(section, kSectionPolicy, version); !ok) return ok.error();
   PayloadReader r(section);
   uint32_t task = 0, dims = 0, q = 0, samples = 0, grid[2] = {}, periodic[2] = {};
-  if (!r.u32_in(task, 0, 0, "task kind") || !r.u32_in(dims, 1, kMaxTaskDims, "task dims") ||
+  if (!r.u32_in(task, 0, version == 1 ? 0 : 1, "task kind") || !r.u32_in(dims, 1, kMaxTaskDims, "task dims") ||
       !r.u32_in(q, 1, latent::kMaxLatentDim, "latent dim") ||
       !r.u32_in(samples, 1, kMaxSamples, "sample count") ||
       !r.u32_in(grid[0], 2, kMaxGridCells, "grid points") ||
@@ -331,10 +367,21 @@ Result<PolicyDesc> decode_policy(const PackSection& section) {
       !r.f32(p.kappa, "kappa") || !r.f32(p.velocity_scale, "velocity scale") ||
       !r.f32(p.step_rate, "step rate") || !r.f32(p.dynamics_floor, "dynamics floor") || !r.i32(p.neighbours, "neighbours") ||
       !r.f32(d.grid_min[0], "grid min") || !r.f32(d.grid_min[1], "grid min") ||
-      !r.f32(d.grid_max[0], "grid max") || !r.f32(d.grid_max[1], "grid max") ||
-      !r.string(d.model, "model name") || !r.align()) {
+      !r.f32(d.grid_max[0], "grid max") || !r.f32(d.grid_max[1], "grid max")) {
     return r.error();
   }
+  if (version >= 2) {
+    uint32_t chain = 0;
+    if (!r.f32(d.strike_speed, "strike speed") ||
+        !r.u32_in(chain, 0, kMaxStrikeChain, "strike chain length")) {
+      return r.error();
+    }
+    d.strike_chain.resize(chain);
+    for (int32_t& j : d.strike_chain) {
+      if (!r.i32(j, "strike chain joint")) return r.error();
+    }
+  }
+  if (!r.string(d.model, "model name") || !r.align()) return r.error();
   const uint64_t cells = uint64_t(grid[0]) * (dims > 1 ? grid[1] : 1);
   if (cells > kMaxGridCells) return r.fail("grid has " + std::to_string(cells) + " cells");
   if (!r.f32s(d.samples, uint64_t(samples) * 2 * q, "samples") || !r.align() ||
@@ -382,6 +429,11 @@ void describe_policy(const Pack&, const PackSection& s, const DescribeOptions& o
   append_printf(out, "%s, task %s, for latent model '%s' (fingerprint %016llx)\n", kTitle,
                 task_kind_name(d->task), d->model.c_str(),
                 static_cast<unsigned long long>(d->model_fingerprint));
+  if (!d->strike_chain.empty()) {
+    append_printf(out, "  striking joint %d (chain", int(d->strike_chain.back()));
+    for (int32_t j : d->strike_chain) append_printf(out, " %d", int(j));
+    append_printf(out, "), speed threshold %.4g m/s\n", double(d->strike_speed));
+  }
   append_printf(out, "  %d samples in (x, xdot) of latent dim %d, grid", n, q);
   for (int i = 0; i < d->task_dims; ++i) {
     append_printf(out, " %s%d over [%.4g, %.4g%s", i ? "x " : "", d->grid[size_t(i)],
@@ -412,6 +464,7 @@ void describe_policy(const Pack&, const PackSection& s, const DescribeOptions& o
 }
 
 constexpr SectionKind kKinds[] = {
+    {kSectionPolicy, 1, kTitle, validate_policy, describe_policy},
     {kSectionPolicy, kPolicySectionVersion, kTitle, validate_policy, describe_policy},
 };
 

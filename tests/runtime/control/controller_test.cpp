@@ -82,9 +82,9 @@ TEST_CASE("policy section: binds to its model, refuses another model and bad pay
     CHECK_FALSE(r.ok());
     if (!r.ok()) CHECK(r.error().message.find("PLCY") != std::string::npos);
   }
-  PackSection v2 = *s;
-  v2.version = 2;
-  CHECK_FALSE(control::decode_policy(v2).ok());
+  PackSection v3 = *s;
+  v3.version = 3;
+  CHECK_FALSE(control::decode_policy(v3).ok());
   // A NaN value is refused.
   std::vector<std::byte> bad(s->data.begin(), s->data.end());
   const float nan = std::nanf("");

@@ -35,6 +35,10 @@ struct Candidate {
   float root[3] = {};          // g_ẏ(x', x' - x): local x, local z velocity (m/s), yaw rate (rad/s)
   float pose_variance = 0.0f;  // s²(x') of the pose GP (noise-free)
   float quality = 0.0f;        // R_Q(x, x') = -c_x |x' - f_x|² / f_σx - c_y s²(x')
+  // Strike tasks only (task_features): the striking joint after the step in the heading frame of
+  // the step's start (m; the candidate's root motion applied), and its speed over the step (m/s).
+  float joint[3] = {};
+  float joint_speed = 0.0f;
 };
 
 struct ActionSet {
@@ -75,9 +79,24 @@ class ControlWorkspace {
 bool build_actions(const Policy& policy, std::span<const float> x, std::span<const float> x_prev,
                    Predictor predictor, ControlWorkspace& ws, ActionSet& out);
 
+// Task-specific features of every action of `actions` built from state x: for a strike policy the
+// striking joint's position and speed (Candidate::joint, joint_speed); nothing for heading.
+// build_actions calls it last. O(17 N (q + 7 chain)) for a strike policy.
+void task_features(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                   ActionSet& actions);
+// The striking joint's position (m) in the root's heading frame of the pose mean g_y(x), by
+// forward kinematics along PolicyDesc::strike_chain (unit joint scales). False when the policy
+// has no strike chain or on a size mismatch.
+bool strike_joint_position(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                           float* position);
+// The strike reward's speed threshold H(v): 0 below v_min/2, 1 from v_min, linear between
+// (1 everywhere when v_min <= 0).
+float strike_speed_gate(float speed, float v_min);
+
 // Task reward R of moving by `c` from task parameters theta (policy.desc().task_dims values).
 float task_reward(const Policy& policy, std::span<const float> theta, const Candidate& c);
-// θ after one step of `c` (re-expressed in the new root frame).
+// θ after one step of `c` (re-expressed in the new root frame): heading θ - ω/30; strike: the
+// target moved by the inverse of the step's root motion.
 void advance_task(const Policy& policy, std::span<const float> theta, const Candidate& c,
                   std::span<float> theta_next);
 

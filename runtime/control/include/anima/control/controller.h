@@ -1,6 +1,7 @@
 // The latent controller as a motion method (Levine et al. 2012 §5.4, Appendix A): every
 // 1/30 s it builds the 17 actions of its latent state, picks argmax R + R_Q + γ V̂ for the task
-// (a HeadingTask: the desired world heading), steps to the chosen latent point, integrates the
+// (a HeadingTask, the desired world heading, for a heading policy; a StrikeTask's target for a
+// strike policy), steps to the chosen latent point, integrates the
 // root motion of g_ẏ and outputs the pose g_y. At other frame rates the pose and root motion are
 // interpolated between the last two steps (the pose shown lags the latest step by up to one
 // step). Allocation-free and deterministic per advance; many controllers may share one Policy and
@@ -42,6 +43,8 @@ class LatentController : public MotionMethod {
 
   const ControllerStatus& controller_status() const { return status_; }
   const Policy& policy() const { return *policy_; }
+  // The actions of the last step (the chosen one is controller_status().choice.action).
+  const ActionSet& last_actions() const { return actions_; }
   // One latent step at the controller rate from task parameters theta (root frame): exposed for
   // the bake's rollouts and the evaluation. Updates the latent state and status.
   bool step(std::span<const float> theta);

@@ -24,20 +24,28 @@
 namespace anima::control {
 
 inline constexpr uint32_t kSectionPolicy = fourcc("PLCY");
-// Section versions are never reused. 1: first release.
-inline constexpr uint16_t kPolicySectionVersion = 1;
+// Section versions are never reused. 1: first release (heading task only). 2: adds the strike
+// task's fields (speed threshold, joint chain); the decoder still reads 1.
+inline constexpr uint16_t kPolicySectionVersion = 2;
 inline constexpr int kRingActions = 16;             // ring points per state (§5.3)
 inline constexpr int kMaxActions = 1 + kRingActions;  // + the dynamics mean
 inline constexpr int kMaxTaskDims = 2;
 inline constexpr int kMaxNeighbours = 32;
 inline constexpr int kMaxGridCells = 4096;
 inline constexpr int kMaxSamples = 200000;
+inline constexpr int kMaxStrikeChain = 16;  // joints from the root to the striking joint
 
 // The task a policy was computed for; decides what θ means and the reward (task.h).
 enum class TaskKind : uint32_t {
   // θ[0]: desired movement direction in the root's heading frame (rad, periodic grid over
   // [-π, π)). Reward exp(-κ |wrap(direction of root velocity - θ)|).
   kHeading = 0,
+  // Strike (§7.1): θ = the target's horizontal position in polar coordinates around the
+  // character, θ[0] distance (m, grid over [min, max]) and θ[1] angle in the root's heading frame
+  // (rad, atan2(x, z), grid over [min, max]). Reward exp(-κ d) · H(v): d the horizontal distance
+  // of the striking joint (the last of PolicyDesc::strike_chain) to the target after the step, v
+  // that joint's speed over the step and H a threshold ramping 0 -> 1 over [v_min/2, v_min].
+  kStrike = 1,
 };
 const char* task_kind_name(TaskKind kind);
 
@@ -47,7 +55,7 @@ struct PolicyParams {
   float rho = 0.9f;            // ring radius: exp(-r²/f_σx) = ρ (§5.3)
   float c_x = 0.04f;           // R_Q dynamics weight (§5.2)
   float c_y = 0.04f;           // R_Q pose-variance weight = 0.04 / μσ (stored already divided)
-  float kappa = 2.0f;          // reward sharpness κ
+  float kappa = 2.0f;          // reward sharpness κ (1/rad for heading, 1/m for strike)
   float velocity_scale = 1.0f; // ẋ multiplied by this in the (x, ẋ) distance of the estimator
   int32_t neighbours = 8;      // k of the k-nearest-neighbour value estimator
   float step_rate = 30.0f;     // controller steps per second
@@ -69,6 +77,11 @@ struct PolicyDesc {
   std::array<uint8_t, kMaxTaskDims> periodic{1, 0};
   std::vector<float> samples;  // sample_count x (2 q): x then ẋ
   std::vector<float> values;   // sample_count x cells (cells = grid[0] * grid[1], dim 0 fastest)
+  // Strike task only (PLCY v2): the joint speed threshold v_min (m/s) of the reward and the
+  // joints from the root (first) to the striking joint (last), each the parent of the next; the
+  // striking joint's position comes from the pose mean by forward kinematics along this chain.
+  float strike_speed = 0.0f;
+  std::vector<int32_t> strike_chain;
   int sample_count() const {
     return latent_dim > 0 ? static_cast<int>(samples.size()) / (2 * latent_dim) : 0;
   }
@@ -109,6 +122,11 @@ class Policy {
   // recovered from its weights at load (Ẏ = K W): the local velocity GP's targets.
   std::span<const double> velocity_targets() const { return vel_targets_; }
   const LocalOptions& local() const { return local_; }
+  // Strike tasks: the pose-vector channels forward kinematics along the strike chain reads (root
+  // height, root tilt, then per further chain joint its rotation and translation) and each one's
+  // column in the model's pose weights (-1: a constant channel, the mean only).
+  std::span<const int32_t> strike_channels() const { return strike_channels_; }
+  std::span<const int32_t> strike_columns() const { return strike_columns_; }
 
   // One anchor's local GP: `m` row indices, then m x m inverse kernel or m x 3 weights.
   struct Anchors {
@@ -128,15 +146,16 @@ class Policy {
   std::vector<double> vel_targets_;
   LocalOptions local_;
   Anchors pose_, vel_, dyn_;
+  std::vector<int32_t> strike_channels_, strike_columns_;
 };
 
-// PLCY v1 payload decoder (layout in docs/controllers.md); the bake's encoder writes exactly this.
+// PLCY v1 and v2 payload decoder (layout in policy.cpp); the bake's encoder writes v2 exactly.
 // Decoding checks sizes and values; binding to a model is Policy::create.
 Result<PolicyDesc> decode_policy(const PackSection& section);
 // The PLCY section `name` of `pack` (empty name: the first).
 Result<PolicyDesc> read_policy(const Pack& pack, std::string_view name = {});
 
-// The control module's section kinds (PLCY v1) for a SectionRegistry.
+// The control module's section kinds (PLCY v1, v2) for a SectionRegistry.
 std::span<const SectionKind> section_kinds();
 
 }  // namespace anima::control

@@ -62,6 +62,27 @@ struct EvalResult {
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
                                    const EvalOptions& options);
 
+// Strike policies (task kind strike): rollouts with a new target every [change_min, change_max]
+// seconds (EvalOptions steps, seeds, change_*, controller; the rest is unused), each target in
+// reach: the striking joint's horizontal position at its farthest frame of a random example clip,
+// moved by up to ±5 cm in x and z. Measures the accumulated task reward without R_Q and, per
+// target, the closest horizontal joint-to-target distance and whether the joint came within
+// 10 cm at no less than the policy's speed threshold (a hit).
+struct StrikeEvalResult {
+  double reward_mean = 0, reward_std = 0;  // Σ R per rollout over seeds
+  double closest_mean = 0;                 // m, mean over targets of the closest approach
+  double closest_median = 0;               // m
+  double hit_rate = 0;                     // fraction of targets hit
+  int targets = 0;
+  double variance_mean = 0;                // mean s²(x_t) / μσ
+  double seconds_per_step = 0;
+};
+// blind: the controller is never told the target (θ stays at the grid's far edge straight
+// ahead) while the same targets are scored: the chance level of the same motion.
+Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
+                                                const Skeleton& skeleton,
+                                                const EvalOptions& options, bool blind = false);
+
 // Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing).
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where);
 

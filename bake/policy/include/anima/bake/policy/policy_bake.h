@@ -18,6 +18,7 @@
 #include "anima/bake/pack_writer.h"
 #include "anima/control/control.h"
 #include "anima/core/result.h"
+#include "anima/core/skeleton.h"
 
 namespace anima::bake::policy {
 
@@ -33,6 +34,17 @@ struct PolicyProgress {
 
 struct PolicyBakeOptions {
   control::TaskKind task = control::TaskKind::kHeading;
+  // Strike task (docs/controllers.md, "Strike task"): the striking joint (--set joint=NAME) and
+  // its chain from the root, which resolve_strike_joint fills from the pack's skeleton.
+  std::string joint;
+  std::vector<int32_t> strike_chain;
+  float strike_kappa = 5.0f;           // R = exp(-strike_kappa · d), d in m
+  float strike_speed = 0.0f;           // v_min (m/s); 0: strike_speed_fraction · mean peak speed
+  float strike_speed_fraction = 0.5f;  // ... of the joint in each example clip
+  int distance_grid = 5;               // θ[0] grid: target distance (m) over [min, max]
+  float distance_min = 0.2f, distance_max = 1.0f;
+  int angle_grid = 9;                  // θ[1] grid: target angle over [-angle_range, angle_range]
+  float angle_range = 1.5707964f;      // rad; >= π: a periodic grid over [-π, π)
   control::PolicyParams params;  // params.c_y is the factor of 1/μσ here (0.04)
   // μσ of c_y = c_y / μσ: "examples" (the paper: mean s² at the example points) or "midpoints"
   // (mean s² halfway between consecutive example frames; docs/controllers.md explains why).
@@ -60,6 +72,8 @@ struct PolicyBakeOptions {
 Result<void> set_policy_option(PolicyBakeOptions& options, std::string_view key,
                                std::string_view value);
 std::string policy_option_help();
+// Fills options.strike_chain with the joints from the root to the joint named options.joint.
+Result<void> resolve_strike_joint(PolicyBakeOptions& options, const Skeleton& skeleton);
 std::vector<std::string> policy_option_keys();
 
 struct RefineStat {
@@ -75,6 +89,7 @@ struct PolicyBakeResult {
   control::PolicyDesc desc;
   double mu_sigma = 0.0;            // the μσ used (see quality_midpoints)
   double mu_sigma_examples = 0.0;   // mean s² at the example points (the model's μσ)
+  double strike_peak_speed = 0.0;   // strike task: mean over clips of the joint's peak speed (m/s)
   std::vector<RefineStat> steps;  // the initial value iteration, then each refinement step
   double seconds = 0.0;
 };
