@@ -16,7 +16,7 @@ namespace anima::test {
 TEST_CASE("default registry: lists every runtime section kind once") {
   const SectionRegistry& r = default_section_registry();
   CHECK(&r == &default_section_registry());
-  REQUIRE(r.kinds().size() == 8);
+  REQUIRE(r.kinds().size() == 9);  // PLCY twice: v1 (still read) and v2
   const std::pair<uint32_t, uint16_t> expected[] = {
       {kSectionSkeleton, kSkeletonSectionVersion},
       {kSectionClipSet, kClipSetSectionVersion},
@@ -33,7 +33,11 @@ TEST_CASE("default registry: lists every runtime section kind once") {
     CHECK(bool(k->validate));
     CHECK(bool(k->describe));
     CHECK(std::string(k->title).size() > 0);
-    CHECK(r.versions(tag) == std::vector<uint16_t>{version});
+    if (tag == control::kSectionPolicy) {
+      CHECK(r.versions(tag) == std::vector<uint16_t>{1, version});
+    } else {
+      CHECK(r.versions(tag) == std::vector<uint16_t>{version});
+    }
   }
   CHECK(r.find(fourcc("XTST")) == nullptr);
   CHECK(r.find(kSectionSkeleton, 2) == nullptr);
