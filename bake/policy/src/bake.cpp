@@ -19,10 +19,6 @@ using control::Policy;
 using control::PolicyDesc;
 using control::Predictor;
 
-float sq3(const float* a, const float* b) {
-  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
-}
-
 double now() {
   using clock = std::chrono::steady_clock;
   return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
@@ -429,16 +425,13 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
     int clips = 0;
     for (const latent::LatentClipRange& c : md.clips) {
       double peak = 0;
-      float prev[3], cur[3];
+      glm::vec3 prev(0.0f), cur(0.0f);
       for (int f = c.start; f < c.start + c.count; ++f) {
         float xf[latent::kMaxLatentDim];
         for (int i = 0; i < q; ++i) xf[i] = float(md.x[size_t(f * q + i)]);
-        control::strike_joint_position(*probe, std::span<const float>(xf, size_t(q)), ws, cur);
-        if (f > c.start) {
-          const double v = std::sqrt(double(sq3(cur, prev))) * double(d.params.step_rate);
-          peak = std::max(peak, v);
-        }
-        std::copy(cur, cur + 3, prev);
+        control::strike_joint_position(*probe, std::span<const float>(xf, size_t(q)), ws, &cur.x);
+        if (f > c.start) peak = std::max(peak, double(glm::distance(cur, prev) * d.params.step_rate));
+        prev = cur;
       }
       if (c.count > 1) {
         sum += peak;

@@ -83,11 +83,9 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
         hit = false;
         active = true;
       }
-      // θ: the target in the root's heading frame (polar).
-      const glm::vec2 d = target - glm::vec2(px, pz);
+      float theta[2];
+      control::strike_theta(target, {px, pz}, yaw, theta);
       const float c = std::cos(yaw), s = std::sin(yaw);
-      const glm::vec2 local(c * d.x - s * d.y, s * d.x + c * d.y);
-      const float theta[2] = {glm::length(local), std::atan2(local.x, local.y)};
       const float told[2] = {policy.desc().grid_max[0], 0.0f};
       const auto t0 = std::chrono::steady_clock::now();
       if (!run.step(std::span<const float>(blind ? told : theta, 2))) return make_error("evaluate: the controller failed");

@@ -316,6 +316,14 @@ bool strike_joint_position(const Policy& policy, std::span<const float> x, Contr
   return true;
 }
 
+void strike_theta(glm::vec2 target, glm::vec2 root, float yaw, float* theta) {
+  const glm::vec2 d = target - root;
+  const float c = std::cos(yaw), s = std::sin(yaw);
+  const glm::vec2 local(c * d.x - s * d.y, s * d.x + c * d.y);
+  theta[0] = glm::length(local);
+  theta[1] = std::atan2(local.x, local.y);
+}
+
 float strike_speed_gate(float speed, float v_min) {
   if (!(v_min > 0.0f)) return 1.0f;
   return std::clamp((speed - 0.5f * v_min) / (0.5f * v_min), 0.0f, 1.0f);

@@ -105,14 +105,9 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
         // The target in the root's heading frame now (polar); none: the grid's far edge ahead.
         theta[0] = desc.grid_max[0];
         if (strike && strike->has_target) {
-          const float yaw = root.yaw + turned;
-          const float c0 = std::cos(root.yaw), s0 = std::sin(root.yaw);
-          const glm::vec2 at = root.position + glm::vec2(c0 * moved.x + s0 * moved.y, -s0 * moved.x + c0 * moved.y);
-          const glm::vec2 d(strike->target.x - at.x, strike->target.z - at.y);
-          const float cy = std::cos(yaw), sy = std::sin(yaw);
-          const glm::vec2 local(cy * d.x - sy * d.y, sy * d.x + cy * d.y);
-          theta[0] = glm::length(local);
-          theta[1] = std::atan2(local.x, local.y);
+          const float c = std::cos(root.yaw), s = std::sin(root.yaw);
+          const glm::vec2 at = root.position + glm::vec2(c * moved.x + s * moved.y, -s * moved.x + c * moved.y);
+          strike_theta({strike->target.x, strike->target.z}, at, root.yaw + turned, theta);
         }
       } else if (heading) {
         theta[0] = std::remainder(heading->heading - (root.yaw + turned),

@@ -19,6 +19,7 @@
 // character), deterministic, and reads the immutable Policy and LatentModel only.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <span>
 #include <vector>
 
@@ -89,6 +90,9 @@ void task_features(const Policy& policy, std::span<const float> x, ControlWorksp
 // has no strike chain or on a size mismatch.
 bool strike_joint_position(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
                            float* position);
+// Strike θ of a ground target: (distance, angle atan2(x, z)) of `target` (world x, z) in the
+// heading frame of a root at `root` (world x, z) with world yaw `yaw`.
+void strike_theta(glm::vec2 target, glm::vec2 root, float yaw, float* theta);
 // The strike reward's speed threshold H(v): 0 below v_min/2, 1 from v_min, linear between
 // (1 everywhere when v_min <= 0).
 float strike_speed_gate(float speed, float v_min);
