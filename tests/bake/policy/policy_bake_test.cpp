@@ -159,6 +159,42 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   auto no_policy = test::run_bake("evaluate " + m, dir);
   CHECK(no_policy.status == 1);
   CHECK(no_policy.err.find("no PLCY section") != std::string::npos);
+
+  // The strike task: a striking joint is required and must exist; one-line errors, no output.
+  auto no_joint = test::run_bake("policy " + m + " -o " + out + " --task strike", dir);
+  CHECK(no_joint.status == 1);
+  CHECK(no_joint.err == "anima-bake policy: policy options: the strike task needs a striking joint (--set joint=NAME)\n");
+  auto bad_joint = test::run_bake("policy " + m + " -o " + out + " --task strike --set joint=Tail", dir);
+  CHECK(bad_joint.status == 1);
+  CHECK(bad_joint.err.find("the skeleton has no joint 'Tail'") != std::string::npos);
+  auto bad_task = test::run_bake("policy " + m + " -o " + out + " --task dance", dir);
+  CHECK(bad_task.status == 1);
+  CHECK(bad_task.err.find("expected heading or strike") != std::string::npos);
+  auto bad_grid = test::run_bake("policy " + m + " -o " + out + " --task strike --set joint=RightHand"
+                                 " --set distance_min=1 --set distance_max=0.5", dir);
+  CHECK(bad_grid.status == 1);
+  CHECK(bad_grid.err.find("distance_max > distance_min") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  // A strike policy (on the walk model: the bake does not care what the clips are), its dump
+  // and its evaluation: told and blind rows for each predictor.
+  const std::string sp = (dir / "strike.anpk").string();
+  auto strike = test::run_bake("policy " + m + " -o " + sp + " --task strike --set joint=RightHand"
+                               " --set refine_steps=0 --set distance_grid=3 --set angle_grid=3"
+                               " --report " + (dir / "s.json").string(), dir);
+  INFO(strike.err);
+  REQUIRE(strike.status == 0);
+  CHECK(strike.out.find("samples x 9 cells") != std::string::npos);
+  CHECK(test::read_text(dir / "s.json").find("\"strike_peak_speed\"") != std::string::npos);
+  auto sdump = test::run_bake("dump " + sp, dir);
+  CHECK(sdump.out.find("task strike") != std::string::npos);
+  CHECK(sdump.out.find("striking joint") != std::string::npos);
+  auto sev = test::run_bake("evaluate " + sp + " --seeds 2 --steps 60 --predictor both", dir);
+  INFO(sev.err);
+  REQUIRE(sev.status == 0);
+  for (const char* row : {"\nlocal ", "\nlocal blind ", "\nexact ", "\nexact blind "}) {
+    CHECK_MESSAGE(sev.out.find(row) != std::string::npos, row);
+  }
+  CHECK(sev.out.find("%/2 ") != std::string::npos);  // 2 s per seed, a target every 2-5 s: 1 per seed
 }
 
 TEST_CASE("evaluate with cleanup: the controller's planted toes slide less in the same rollouts") {
