@@ -9,6 +9,8 @@
 // shown pose through the constraints module's FootCleanup and prints the toe slide per contact
 // frame with and without it (same rollouts); --export writes the first seed's rollout of the first
 // predictor as glTF (cleaned with --cleanup), e.g. for ../shared/tools/motion_stats.py.
+// A strike policy (task strike) gets a new target in reach every 2-5 s instead and prints reward,
+// closest joint-to-target distance and hits, told and blind (evaluate_strike_policy).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "../../alloc_counter.h"
 #include "../../test_util.h"
 #include "anima/control/controller.h"
 #include "anima/core/pose.h"
@@ -174,7 +175,8 @@ TEST_CASE("strike task: grid weights are multilinear over the 2-D polar grid") {
   CHECK(first == doctest::Approx(0.75f));
 }
 
-TEST_CASE("strike controller: a StrikeTask's target draws the hand to it") {
+TEST_CASE("strike controller: a StrikeTask's target draws the hand to it, allocation-free") {
+  REQUIRE(test::allocation_counter_works());
   const StrikeBaked& b = strike_policy();
   auto policy = control::Policy::create(b.model, b.desc);
   REQUIRE(policy.ok());
@@ -201,9 +203,13 @@ TEST_CASE("strike controller: a StrikeTask's target draws the hand to it") {
     std::vector<glm::mat4> world(pose.size());
     float best = INFINITY;
     glm::vec3 last(0.0f);
+    long allocations = 0;
     for (int f = 0; f < 240; ++f) {
       RootDelta delta;
-      REQUIRE(run.advance(1.0f / 60.0f, task, root, pose, delta));
+      const long before = test::allocation_count();
+      const bool ok = run.advance(1.0f / 60.0f, task, root, pose, delta);
+      allocations += test::allocation_count() - before;
+      REQUIRE(ok);
       const float c = std::cos(root.yaw), s = std::sin(root.yaw);
       root.position += glm::vec2(c * delta.translation.x + s * delta.translation.y,
                                  -s * delta.translation.x + c * delta.translation.y);
@@ -218,6 +224,7 @@ TEST_CASE("strike controller: a StrikeTask's target draws the hand to it") {
         best = std::min(best, glm::length(glm::vec2(at.x - point.x, at.z - point.z)));
       }
     }
+    CHECK(allocations == 0);  // the strike path of a step allocates nothing either
     return best;
   };
   const float ahead_when_ahead = closest(ahead, ahead), ahead_when_right = closest(right, ahead);
