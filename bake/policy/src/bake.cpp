@@ -417,12 +417,12 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
   const int cells = d.cells();
   d.values.assign(size_t(examples) * size_t(cells), 0.0f);
   if (strike) {
-    // v_min: a fraction of the striking joint's peak speed in each example clip (mean over clips).
+    // v_min: a fraction of the striking joint's fastest example strike (its peak speed over all
+    // clips: a kick's toe barely moves in the punches, so a mean over clips would be too low).
     auto probe = Policy::create(model, d, "bake");
     if (!probe) return probe.error();
     control::ControlWorkspace ws(*probe);
-    double sum = 0;
-    int clips = 0;
+    double fastest = 0;
     for (const latent::LatentClipRange& c : md.clips) {
       double peak = 0;
       glm::vec3 prev(0.0f), cur(0.0f);
@@ -433,12 +433,9 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
         if (f > c.start) peak = std::max(peak, double(glm::distance(cur, prev) * d.params.step_rate));
         prev = cur;
       }
-      if (c.count > 1) {
-        sum += peak;
-        ++clips;
-      }
+      fastest = std::max(fastest, peak);
     }
-    result.strike_peak_speed = clips ? sum / clips : 0.0;
+    result.strike_peak_speed = fastest;
     d.strike_speed = o.strike_speed > 0 ? o.strike_speed
                                         : float(o.strike_speed_fraction * result.strike_peak_speed);
   }

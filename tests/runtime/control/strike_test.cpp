@@ -60,7 +60,7 @@ TEST_CASE("strike task: reward is exp(-κ d) times the speed threshold; the targ
   CHECK(b.desc.task_dims == 2);
   CHECK(b.desc.strike_chain.front() == 0);
   CHECK(b.desc.strike_chain.back() == b.skeleton.find("RightHand"));
-  CHECK(b.desc.strike_speed > 0.5f);  // half the authored punches' mean peak hand speed
+  CHECK(b.desc.strike_speed > 1.0f);  // 0.3 x the hand's peak speed in the authored punches
   auto policy = control::Policy::create(b.model, b.desc);
   REQUIRE(policy.ok());
   const float kappa = policy->params().kappa, v = policy->desc().strike_speed;

@@ -39,8 +39,8 @@ struct PolicyBakeOptions {
   std::string joint;
   std::vector<int32_t> strike_chain;
   float strike_kappa = 5.0f;           // R = exp(-strike_kappa · d), d in m
-  float strike_speed = 0.0f;           // v_min (m/s); 0: strike_speed_fraction · mean peak speed
-  float strike_speed_fraction = 0.5f;  // ... of the joint in each example clip
+  float strike_speed = 0.0f;           // v_min (m/s); 0: strike_speed_fraction · peak speed
+  float strike_speed_fraction = 0.3f;  // ... of the joint over all example clips
   int distance_grid = 5;               // θ[0] grid: target distance (m) over [min, max]
   float distance_min = 0.2f, distance_max = 1.0f;
   int angle_grid = 9;                  // θ[1] grid: target angle over [-angle_range, angle_range]
@@ -89,7 +89,7 @@ struct PolicyBakeResult {
   control::PolicyDesc desc;
   double mu_sigma = 0.0;            // the μσ used (see quality_midpoints)
   double mu_sigma_examples = 0.0;   // mean s² at the example points (the model's μσ)
-  double strike_peak_speed = 0.0;   // strike task: mean over clips of the joint's peak speed (m/s)
+  double strike_peak_speed = 0.0;   // strike task: the joint's peak speed over the examples (m/s)
   std::vector<RefineStat> steps;  // the initial value iteration, then each refinement step
   double seconds = 0.0;
 };
