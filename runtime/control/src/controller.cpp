@@ -86,6 +86,8 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
                                std::span<Transform> local_pose, RootDelta& delta) {
   const float rate = policy_->params().step_rate;
   const HeadingTask* heading = task.get<HeadingTask>();
+  const StrikeTask* strike = task.get<StrikeTask>();
+  const PolicyDesc& desc = policy_->desc();
   float remaining = dt * rate;  // in steps
   glm::vec2 moved(0.0f);
   float turned = 0.0f;
@@ -99,7 +101,15 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
     remaining -= take;
     if (phase_ >= 1.0f - 1e-6f) {
       float theta[kMaxTaskDims] = {0.0f, 0.0f};
-      if (heading) {
+      if (desc.task == TaskKind::kStrike) {
+        // The target in the root's heading frame now (polar); none: the grid's far edge ahead.
+        theta[0] = desc.grid_max[0];
+        if (strike && strike->has_target) {
+          const float c = std::cos(root.yaw), s = std::sin(root.yaw);
+          const glm::vec2 at = root.position + glm::vec2(c * moved.x + s * moved.y, -s * moved.x + c * moved.y);
+          strike_theta({strike->target.x, strike->target.z}, at, root.yaw + turned, theta);
+        }
+      } else if (heading) {
         theta[0] = std::remainder(heading->heading - (root.yaw + turned),
                                   2.0f * std::numbers::pi_v<float>);
       }
