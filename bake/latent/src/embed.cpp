@@ -154,6 +154,9 @@ const std::vector<Key>& keys() {
                  &EmbedOptions::init, &InitOptions::init_scale),
       number_key("init_jitter", "seeded initial jitter, relative to init_scale",
                  &EmbedOptions::init, &InitOptions::jitter),
+      {"init_clip_centred", "PCA initialisation with each clip's mean pose removed",
+       [](const EmbedOptions& o) { return std::string(o.init.clip_centred ? "true" : "false"); },
+       [](EmbedOptions& o, std::string_view v) { return parse_bool(v, o.init.clip_centred); }},
       {"sample_rate", "resample clips to this rate (Hz)",
        [](const EmbedOptions& o) { return num(o.dataset.sample_rate); },
        [](EmbedOptions& o, std::string_view v) {
@@ -376,6 +379,11 @@ std::string embedding_report_json(const Embedding& e) {
     << ", \"kd_softmin\": " << jnum(c.softmin) << ", \"kd_mean\": " << jnum(c.mean)
     << ", \"kd_mean_temporal_neighbors\": " << jnum(c.mean_temporal_neighbors)
     << ", \"kd_mean_between_clips\": " << jnum(c.mean_between_segments)
+    << ", \"cross_nearest_fraction\": " << jnum(c.cross_nearest_fraction)
+    << ", \"cross_gap_min_steps\": " << jnum(c.cross_gap_min)
+    << ", \"cross_gap_mean_steps\": " << jnum(c.cross_gap_mean)
+    << ", \"pose_cross_nearest_fraction\": " << jnum(c.pose_cross_nearest_fraction)
+    << ", \"pose_cross_gap_min_steps\": " << jnum(c.pose_cross_gap_min)
     << ", \"significant_eigenvalues\": " << c.significant_eigenvalues
     << ", \"eigendecomposition_seconds\": " << jnum(c.eigendecomposition_seconds) << "}"
     << ",\n  \"history\": [";

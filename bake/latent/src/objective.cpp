@@ -217,6 +217,53 @@ double Objective::evaluate(std::span<const double> params, std::span<double> gra
   return total;
 }
 
+namespace detail {
+
+void cross_segment_geometry(const Mat& D2, const std::vector<int>& seg, double& nearest_fraction,
+                            double& gap_min, double& gap_mean) {
+  nearest_fraction = gap_min = gap_mean = 0.0;
+  const int n = static_cast<int>(D2.rows());
+  double step = 0.0;
+  long long steps = 0;
+  bool several = false;
+  for (int i = 1; i < n; ++i) {
+    if (seg[static_cast<size_t>(i)] != seg[static_cast<size_t>(i - 1)]) {
+      several = true;
+      continue;
+    }
+    step += std::sqrt(std::max(D2(i, i - 1), 0.0));
+    ++steps;
+  }
+  if (!several || steps == 0 || step <= 0.0) return;
+  step /= static_cast<double>(steps);
+  double best_min = std::numeric_limits<double>::infinity(), gap_sum = 0.0;
+  int cross_nearest = 0;
+  for (int i = 0; i < n; ++i) {
+    double best_other = std::numeric_limits<double>::infinity();
+    double best_any = best_other;
+    bool any_is_other = false;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const bool other = seg[static_cast<size_t>(i)] != seg[static_cast<size_t>(j)];
+      if (!other && std::abs(i - j) <= ConnectivityStats::kNearWindow) continue;
+      const double d2 = D2(i, j);
+      if (other) best_other = std::min(best_other, d2);
+      if (d2 < best_any) {
+        best_any = d2;
+        any_is_other = other;
+      }
+    }
+    if (any_is_other) ++cross_nearest;
+    best_min = std::min(best_min, best_other);
+    gap_sum += std::sqrt(std::max(best_other, 0.0));
+  }
+  nearest_fraction = static_cast<double>(cross_nearest) / n;
+  gap_min = std::sqrt(std::max(best_min, 0.0)) / step;
+  gap_mean = gap_sum / n / step;
+}
+
+}  // namespace detail
+
 ConnectivityStats Objective::connectivity_stats(std::span<const double> params) const {
   const Impl& m = *impl_;
   const ParameterLayout& L = m.layout;
@@ -258,6 +305,18 @@ ConnectivityStats Objective::connectivity_stats(std::span<const double> params) 
   st.mean_between_segments = n_between ? sum_between / static_cast<double>(n_between) : 0.0;
   st.eigendecomposition_seconds = info.eig_seconds;
   st.significant_eigenvalues = info.significant;
+
+  // Geometry of X, and of the standardised poses for comparison.
+  detail::cross_segment_geometry(detail::squared_distances(X), seg, st.cross_nearest_fraction,
+                                 st.cross_gap_min, st.cross_gap_mean);
+  Mat Ys = m.Y;
+  for (Eigen::Index c = 0; c < Ys.cols(); ++c) {
+    const double sd = std::sqrt(Ys.col(c).squaredNorm() / static_cast<double>(n));
+    if (sd > 0.0) Ys.col(c) /= sd;
+  }
+  double unused = 0.0;
+  detail::cross_segment_geometry(detail::squared_distances(Ys), seg, st.pose_cross_nearest_fraction,
+                                 st.pose_cross_gap_min, unused);
   return st;
 }
 

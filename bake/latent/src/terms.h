@@ -37,6 +37,13 @@ bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out
 // Squared Euclidean distances between the rows of A.
 Mat squared_distances(const Mat& A);
 
+// For rows grouped into segments (seg[i]) with squared distances D2: the fraction of rows whose
+// nearest row (leaving out their own segment's rows within ±ConnectivityStats::kNearWindow)
+// belongs to another segment, and the smallest and mean distance from a row to another segment,
+// in units of the mean distance between consecutive rows of one segment. All 0 with one segment.
+void cross_segment_geometry(const Mat& D2, const std::vector<int>& seg, double& nearest_fraction,
+                            double& gap_min, double& gap_mean);
+
 // L_Y + ... for the pose GP; la = ln α, lw = ln W.
 bool pose_term(const Mat& X, const double la[3], const Mat& Y, const Vec& lw, double& value,
                Mat* gX, double* gla, Vec* glw);

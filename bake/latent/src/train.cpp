@@ -43,7 +43,13 @@ std::vector<double> initial_parameters(const Objective& objective, const InitOpt
   const Mat Y = Eigen::Map<const RowMat>(data.pose.data(), n, L.pose_dim);
   Vec sd = (Y.colwise().squaredNorm() / n).transpose().cwiseSqrt();
   for (Eigen::Index c = 0; c < sd.size(); ++c) sd(c) = sd(c) > 1e-12 ? sd(c) : 1.0;
-  const Mat Z = Y * sd.cwiseInverse().asDiagonal();
+  Mat Z = Y * sd.cwiseInverse().asDiagonal();
+  if (o.clip_centred) {
+    for (const Segment& g : data.segments) {
+      auto rows = Z.middleRows(g.start, g.count);
+      rows.rowwise() -= rows.colwise().mean();
+    }
+  }
   // PCA through the d x d covariance (d is small next to N).
   const Mat C = Z.transpose() * Z / n;
   const Eigen::SelfAdjointEigenSolver<Mat> es(C);

@@ -126,6 +126,17 @@ struct ConnectivityStats {
   double mean_between_segments = 0.0;    // over pairs from different segments (0 with one)
   double eigendecomposition_seconds = 0.0;
   int significant_eigenvalues = 0;  // eigenpairs whose exp(β λ) is above the clamp's reach
+  // Geometry of X (0 with one segment). step = mean latent distance between temporal neighbours.
+  // Fraction of frames whose nearest frame, leaving out their own segment's frames within
+  // ±kNearWindow, belongs to another segment (two fully mixed clips of equal length: ~0.5).
+  double cross_nearest_fraction = 0.0;
+  double cross_gap_min = 0.0;   // smallest distance between two segments' frames / step
+  double cross_gap_mean = 0.0;  // mean over frames of the distance to another segment / step
+  // The same two measures for the poses (channels scaled to unit standard deviation): whether a
+  // gap in X is also in the data.
+  double pose_cross_nearest_fraction = 0.0;
+  double pose_cross_gap_min = 0.0;
+  static constexpr int kNearWindow = 3;
 };
 
 class Objective {

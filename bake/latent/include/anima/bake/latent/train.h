@@ -27,6 +27,9 @@ struct InitOptions {
   uint64_t seed = 1;
   double init_scale = 1.0;  // standard deviation of the first latent dimension
   double jitter = 1e-3;     // relative to init_scale
+  // PCA of the poses with each clip's mean removed, so that the clips start on top of each other
+  // (a constant offset between clips, e.g. a mirrored copy's, does not get the first dimension).
+  bool clip_centred = false;
 };
 
 struct TrainProgress {
