@@ -204,9 +204,11 @@ Result<void> apply_embed_preset(EmbedOptions& o, std::string_view preset) {
   if (preset == "locomotion") {
     o.objective.latent_dim = 4;
     o.dataset.mirror = true;
+    o.init.clip_centred = true;  // docs/benchmarks.md, "Connectivity on a mirrored CMU walk"
   } else if (preset == "strikes") {
     o.objective.latent_dim = 5;
     o.dataset.mirror = false;
+    o.init.clip_centred = false;
   } else {
     return make_error("latent options: unknown preset '" + std::string(preset) +
                       "' (expected locomotion or strikes)");

@@ -277,4 +277,15 @@ TEST_CASE("connectivity statistics separate well-connected from far-apart segmen
   CHECK(far.mean_temporal_neighbors > far.mean_between_segments);
   CHECK(near.softmin > far.softmin);
   CHECK(near.min <= near.softmin);
+  // Geometry: interleaved circles are half a step apart and every frame's nearest frame (outside
+  // its own ±3) is on the other circle; pushed 20 radii apart, ~57 steps and none.
+  const double step = 2.0 * std::sin(3.141592653589793 / 20.0);
+  CHECK(near.cross_nearest_fraction == doctest::Approx(1.0));
+  CHECK(near.cross_gap_min == doctest::Approx(2.0 * std::sin(3.141592653589793 / 40.0) / step));
+  CHECK(near.cross_gap_mean == doctest::Approx(near.cross_gap_min));
+  CHECK(far.cross_nearest_fraction == 0.0);
+  CHECK(far.cross_gap_min == doctest::Approx((20.0 - 2.0) / step).epsilon(0.01));
+  CHECK(far.cross_gap_mean > far.cross_gap_min);
+  // Constant poses: no pose steps, so no pose gap.
+  CHECK(near.pose_cross_gap_min == 0.0);
 }

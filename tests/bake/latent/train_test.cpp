@@ -83,6 +83,44 @@ TEST_CASE("embed report names every term and the connectivity statistics") {
   CHECK(e->connectivity.min <= e->connectivity.mean);
 }
 
+TEST_CASE("clip-centred initialisation starts clips that differ by a constant offset together") {
+  // Two clips on the same circle in channels 0-1, the second shifted by 5 in channels 2-3 (as a
+  // mirrored copy's asymmetric joints are): plain PCA gives the shift the first dimension.
+  ObjectiveData d;
+  d.pose_dim = 4;
+  d.segments = {{0, 24}, {24, 24}};
+  d.frame_count = 48;
+  for (int t = 0; t < 48; ++t) {
+    const double a = 6.283185307179586 * (t % 24) / 24.0;
+    const double shift = t < 24 ? -2.5 : 2.5;
+    d.pose.insert(d.pose.end(), {std::cos(a), std::sin(a), shift, shift});
+  }
+  ObjectiveOptions oo;
+  oo.latent_dim = 2;
+  oo.velocity_term = false;
+  auto f = Objective::create(d, oo);
+  REQUIRE(f.ok());
+  auto mean_gap = [&](bool centred) {
+    InitOptions io;
+    io.clip_centred = centred;
+    const std::vector<double> p = initial_parameters(*f, io);
+    double gap2 = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      double a = 0.0, b = 0.0;
+      for (int t = 0; t < 24; ++t) a += p[static_cast<size_t>(2 * t + k)] / 24.0;
+      for (int t = 24; t < 48; ++t) b += p[static_cast<size_t>(2 * t + k)] / 24.0;
+      gap2 += (a - b) * (a - b);
+    }
+    return std::sqrt(gap2);
+  };
+  CHECK(mean_gap(false) > 1.0);   // the clips start on opposite sides
+  CHECK(mean_gap(true) < 0.01);   // the same circle, up to the jitter
+  EmbedOptions o;
+  REQUIRE(set_embed_option(o, "init_clip_centred", "true").ok());
+  CHECK(o.init.clip_centred);
+  CHECK_FALSE(set_embed_option(o, "init_clip_centred", "maybe").ok());
+}
+
 TEST_CASE("embed options by key, presets and rejection of bad values") {
   EmbedOptions o;
   CHECK(set_embed_option(o, "latent_dim", "5").ok());
@@ -104,9 +142,11 @@ TEST_CASE("embed options by key, presets and rejection of bad values") {
   CHECK(apply_embed_preset(o, "strikes").ok());
   CHECK(o.objective.latent_dim == 5);
   CHECK_FALSE(o.dataset.mirror);
+  CHECK_FALSE(o.init.clip_centred);
   CHECK(apply_embed_preset(o, "locomotion").ok());
   CHECK(o.objective.latent_dim == 4);
   CHECK(o.dataset.mirror);
+  CHECK(o.init.clip_centred);
   CHECK_FALSE(apply_embed_preset(o, "dance").ok());
   CHECK(embed_option_help().find("connectivity_weight (0.1)") != std::string::npos);
 }

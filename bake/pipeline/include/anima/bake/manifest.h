@@ -75,6 +75,7 @@ inline constexpr std::string_view kEmbedOptionKeys[] = {
     "seed",
     "init_scale",
     "init_jitter",
+    "init_clip_centred",
     "sample_rate",
     "max_frames",
     "sparse_points",
