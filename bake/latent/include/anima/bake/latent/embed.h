@@ -38,8 +38,8 @@ struct EmbedOptions {
   double channel_epsilon = 1e-6;
 };
 
-// "locomotion": latent_dim 4, mirroring on, clip-centred initialisation. "strikes": latent_dim 5, mirroring off
-// (Levine et al. 2012 §7).
+// "locomotion": latent_dim 4, mirroring on, clip-centred initialisation. "strikes": latent_dim 5,
+// mirroring off, plain PCA initialisation (Levine et al. 2012 §7).
 Result<void> apply_embed_preset(EmbedOptions& options, std::string_view preset);
 // key=value, e.g. "latent_dim" "5", "connectivity_weight" "0.1", "mirror" "true".
 Result<void> set_embed_option(EmbedOptions& options, std::string_view key, std::string_view value);
