@@ -165,6 +165,38 @@ void local_root_velocity(const Policy& policy, const float* x, const float* xd,
   for (int c = 0; c < 3; ++c) root[c] = float(acc[c]);
 }
 
+// Exact s²(x) of the pose GP from the policy's packed upper triangle of K⁻¹: the same number as
+// latent_pose_variance, at half the multiply-adds and with four independent sums.
+double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
+  const latent::LatentModelDesc& d = policy.model().desc();
+  const int n = policy.model().frame_count(), q = d.latent_dim;
+  double* k = ws.kvec_.data();
+  for (int i = 0; i < n; ++i) {
+    const double* p = d.x.data() + size_t(i * q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
+    k[i] = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
+  }
+  const double* row = policy.pose_kinv_upper().data();
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const int len = n - i;  // row i holds columns i .. n-1
+    const double* kj = k + i;
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    int j = 1;
+    for (; j + 3 < len; j += 4) {
+      a0 += row[j] * kj[j];
+      a1 += row[j + 1] * kj[j + 1];
+      a2 += row[j + 2] * kj[j + 2];
+      a3 += row[j + 3] * kj[j + 3];
+    }
+    for (; j < len; ++j) a0 += row[j] * kj[j];
+    s += k[i] * (row[0] * k[i] + 2.0 * ((a0 + a1) + (a2 + a3)));
+    row += len;
+  }
+  return std::max(0.0, d.alpha[0] - s);
+}
+
 // The sample pool nearest the scaled point (x, s ẋ) (also the ring directions' source).
 void find_pool(const Policy& policy, const float* x, const float* xd, ControlWorkspace& ws) {
   const int q = policy.latent_dim(), s = policy.sample_count();
@@ -397,21 +429,58 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
                      std::span<const float> theta, Predictor predictor, ControlWorkspace& ws) {
   const int q = policy.latent_dim();
   const float gamma = policy.params().discount;
-  Choice best;
-  best.score = -INFINITY;
+  const float cy = policy.params().c_y;
+  // Scores with the candidates' pose variances (exact, or kLocal's local GP); kLocal also keeps
+  // the optimistic score without the pose term.
+  float score[kMaxActions], optimistic[kMaxActions], reward[kMaxActions], value[kMaxActions];
   float next[kMaxTaskDims];
   for (int a = 0; a < actions.count; ++a) {
     const Candidate& c = actions.actions[a];
     float xd[latent::kMaxLatentDim];
     for (int i = 0; i < q; ++i) xd[i] = c.x[i] - x[size_t(i)];
-    const float r = task_reward(policy, theta, c);
+    reward[a] = task_reward(policy, theta, c);
     advance_task(policy, theta, c, std::span<float>(next, size_t(policy.desc().task_dims)));
-    const float v = estimate_value(policy, std::span<const float>(c.x, size_t(q)),
-                                   std::span<const float>(xd, size_t(q)),
-                                   std::span<const float>(next, size_t(policy.desc().task_dims)),
-                                   predictor, ws);
-    const float score = r + c.quality + gamma * v;
-    if (score > best.score) best = {a, score, r, v};
+    value[a] = estimate_value(policy, std::span<const float>(c.x, size_t(q)),
+                              std::span<const float>(xd, size_t(q)),
+                              std::span<const float>(next, size_t(policy.desc().task_dims)),
+                              predictor, ws);
+    score[a] = reward[a] + c.quality + gamma * value[a];
+    optimistic[a] = score[a] + cy * c.pose_variance;
+  }
+  Choice best;
+  best.score = -INFINITY;
+  if (predictor == Predictor::kExact) {
+    for (int a = 0; a < actions.count; ++a) {
+      if (score[a] > best.score) best = {a, score[a], reward[a], value[a]};
+    }
+    return best;
+  }
+  // kLocal: the local pose variance only bounds the exact one from above (a local GP conditions
+  // on fewer rows), and R_Q's c_y is large (0.04/μσ), so its errors reorder the candidates. The
+  // exact variance is evaluated lazily (branch and bound): candidates in order of their score
+  // without the pose term (an upper bound of the exact score, since s² >= 0), until no remaining
+  // candidate can beat the best exact score. The choice is then the one the exact pose variance
+  // gives, at a few O(N²) evaluations instead of 17.
+  int order[kMaxActions];
+  for (int a = 0; a < actions.count; ++a) order[a] = a;
+  std::sort(order, order + actions.count, [&](int u, int v) {
+    return optimistic[u] > optimistic[v] || (optimistic[u] == optimistic[v] && u < v);
+  });
+  // Candidates left unevaluated (at the cap) keep their local-GP score, a lower bound.
+  ws.exact_evaluations_ = 0;
+  const int cap = policy.local().exact_pose_evaluations;
+  float exact_best = -INFINITY;
+  for (int i = 0; i < actions.count && ws.exact_evaluations_ < cap; ++i) {
+    const int a = order[i];
+    if (!(optimistic[a] > exact_best)) break;
+    const Candidate& c = actions.actions[a];
+    const double pv = exact_pose_variance(policy, c.x, ws);
+    ++ws.exact_evaluations_;
+    score[a] = optimistic[a] - float(double(cy) * pv);
+    exact_best = std::max(exact_best, score[a]);
+  }
+  for (int a = 0; a < actions.count; ++a) {
+    if (score[a] > best.score) best = {a, score[a], reward[a], value[a]};
   }
   return best;
 }

@@ -230,10 +230,17 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
       }
     }
   }
+  const int frames = model.frame_count();
+  out.kinv_upper_.reserve(size_t(frames) * size_t(frames + 1) / 2);
+  for (int i = 0; i < frames; ++i) {
+    const double* row = md.pose_kinv.data() + size_t(i) * size_t(frames);
+    out.kinv_upper_.insert(out.kinv_upper_.end(), row + i, row + frames);
+  }
   // Local predictor anchors (control.h).
   if (local.pose_points < 1 || local.velocity_points < 1 || local.dynamics_points < 1 ||
       local.sample_pool < kRingActions || local.pose_points > 512 || local.velocity_points > 512 ||
-      local.dynamics_points > 512) {
+      local.dynamics_points > 512 || local.exact_pose_evaluations < 0 ||
+      local.exact_pose_evaluations > kMaxActions) {
     return policy_error(name, "local predictor sizes out of range");
   }
   out.local_ = local;

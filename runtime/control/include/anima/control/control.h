@@ -67,6 +67,7 @@ class ControlWorkspace {
   std::vector<float> fbuf_;
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
+  int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated
 };
 
 // The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples

@@ -83,11 +83,15 @@ uint64_t latent_model_fingerprint(const latent::LatentModel& model);
 // anchor: at load the policy precomputes, for every anchor, its m nearest rows and the inverse
 // kernel (pose, dynamics variance) or the weights K⁻¹ Ẏ (velocity) of that local GP; a step then
 // finds the anchor nearest the dynamics mean and evaluates every candidate in O(m²) or O(m).
+// The local pose variance only bounds the exact one from above; the candidates that can still
+// win are then re-scored with the exact pose variance, best bound first, at most
+// `exact_pose_evaluations` per step (docs/controllers.md measures the trade).
 struct LocalOptions {
-  int pose_points = 48;      // pose-variance GP
+  int pose_points = 16;      // pose-variance GP (the bound)
   int velocity_points = 32;  // root-motion GP
   int dynamics_points = 24;  // dynamics-variance GP
   int sample_pool = 48;      // value samples nearest the dynamics mean searched for kNN
+  int exact_pose_evaluations = 17;  // exact O(N²) pose variances per step (0: none)
 };
 
 class Policy {
@@ -109,6 +113,8 @@ class Policy {
   // recovered from its weights at load (Ẏ = K W): the local velocity GP's targets.
   std::span<const double> velocity_targets() const { return vel_targets_; }
   const LocalOptions& local() const { return local_; }
+  // The pose GP's K⁻¹, upper triangle packed by rows (row i: columns i .. N-1).
+  std::span<const double> pose_kinv_upper() const { return kinv_upper_; }
 
   // One anchor's local GP: `m` row indices, then m x m inverse kernel or m x 3 weights.
   struct Anchors {
@@ -125,7 +131,7 @@ class Policy {
   const latent::LatentModel* model_ = nullptr;
   int q_ = 0, samples_ = 0;
   std::vector<float> scaled_;
-  std::vector<double> vel_targets_;
+  std::vector<double> vel_targets_, kinv_upper_;
   LocalOptions local_;
   Anchors pose_, vel_, dyn_;
 };
