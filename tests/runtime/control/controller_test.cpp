@@ -6,12 +6,15 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "../../alloc_counter.h"
 #include "../../test_util.h"
 #include "anima/character/frame.h"
 #include "anima/control/controller.h"
+#include "anima/control/switcher.h"
+#include "anima/core/pose.h"
 #include "anima/core/sections.h"
 
 namespace fs = std::filesystem;
@@ -27,13 +30,15 @@ struct Baked {
   control::PolicyDesc desc;
 };
 
-// Bakes humanoid -> small walk model -> policy into `dir` and loads it.
-Baked bake_small(const fs::path& dir) {
-  const std::string h = (dir / "h.anpk").string(), m = (dir / "m.anpk").string(),
-                    p = (dir / "p.anpk").string();
-  REQUIRE(test::run_bake("author humanoid -o " + h, dir).status == 0);
-  REQUIRE(test::run_bake("embed " + h + " --clips walk,walk_turn_left_sharp,walk_turn_right_sharp "
-                         "--no-mirror --iterations 60 --quiet -o " + m, dir).status == 0);
+// Bakes humanoid -> small model of `clips` (named `model`) -> policy into `dir` and loads it.
+Baked bake_small(const fs::path& dir,
+                 const std::string& clips = "walk,walk_turn_left_sharp,walk_turn_right_sharp",
+                 const std::string& model = "m") {
+  const std::string h = (dir / "h.anpk").string(), m = (dir / (model + ".anpk")).string(),
+                    p = (dir / (model + "_p.anpk")).string();
+  if (!fs::exists(h)) REQUIRE(test::run_bake("author humanoid -o " + h, dir).status == 0);
+  REQUIRE(test::run_bake("embed " + h + " --clips " + clips +
+                         " --no-mirror --iterations 60 --quiet -o " + m, dir).status == 0);
   const auto run = test::run_bake("policy " + m + " -o " + p +
                                   " --set refine_steps=1 --set rollouts=10 --set threads=2 --quiet", dir);
   INFO(run.err);
@@ -226,4 +231,100 @@ TEST_CASE("golden PLCY v1 opens, decodes every value and binds to its model") {
   auto model = latent::read_latent_model(*pack, d->model);
   REQUIRE(model.ok());
   CHECK(control::Policy::create(*model, *d).ok());
+}
+
+namespace {
+
+// Largest joint position change (m, character frame) from pose a to pose b.
+float max_joint_jump(const Skeleton& skeleton, std::span<const Transform> a,
+                     std::span<const Transform> b, std::vector<glm::mat4>& wa,
+                     std::vector<glm::mat4>& wb) {
+  fk_matrices(skeleton, a, wa);
+  fk_matrices(skeleton, b, wb);
+  float worst = 0;
+  for (size_t j = 0; j < wa.size(); ++j) worst = std::max(worst, glm::length(glm::vec3(wa[j][3] - wb[j][3])));
+  return worst;
+}
+
+struct SwitchRun {
+  float ordinary = 0;  // largest frame-to-frame joint jump away from the switches
+  float at_switch = 0;  // largest jump over the switch frames and the two after each
+  long allocations = 0;
+  std::vector<Transform> poses;  // every frame
+};
+
+// 30 Hz: walk 60 frames, switch to run, 60 frames, back to walk, 60 frames; headings change.
+SwitchRun run_switches(const Skeleton& skeleton, std::span<const control::Policy* const> policies,
+                       const control::SwitcherParams& params) {
+  auto made = control::make_controller_switcher(skeleton, policies, params);
+  REQUIRE(made.ok());
+  control::ControllerSwitcher& sw = **made;
+  const size_t j = size_t(skeleton.joint_count());
+  std::vector<Transform> pose(j), last(j);
+  std::vector<glm::mat4> wa(j), wb(j);
+  RootState root;
+  SwitchRun out;
+  for (int f = 0; f < 180; ++f) {
+    if (f == 60) REQUIRE(sw.request(1));
+    if (f == 120) REQUIRE(sw.request(0));
+    const HeadingTask heading{f % 90 < 45 ? 0.8f : -0.8f, 2.0f};
+    RootDelta d;
+    const long before = test::allocation_count();
+    REQUIRE(sw.advance(1.0f / 30.0f, Task(heading), root, pose, d));
+    out.allocations += test::allocation_count() - before;
+    float speed = 0;
+    REQUIRE(stage_integrate_root(d, 1.0f / 30.0f, root, speed).ok());
+    if (f > 0) {
+      const float jump = max_joint_jump(skeleton, last, pose, wa, wb);
+      const bool near_switch = (f >= 60 && f < 63) || (f >= 120 && f < 123);
+      if (std::getenv("ANIMA_SWITCH_DEBUG") && ((f >= 57 && f < 68) || (f >= 117 && f < 128))) {
+        MESSAGE("frame " << f << " jump " << jump << " weight " << sw.last_switch().weight);
+      }
+      (near_switch ? out.at_switch : out.ordinary) = std::max(near_switch ? out.at_switch : out.ordinary, jump);
+    }
+    out.poses.insert(out.poses.end(), pose.begin(), pose.end());
+    last = pose;
+  }
+  CHECK(sw.last_switch().switches == 2);
+  CHECK(sw.active() == 0);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("controller switcher: walk <-> run by latent inversion, no pop, allocation-free, deterministic") {
+  const fs::path dir = test::scratch_dir("control_switcher");
+  Baked walk = bake_small(dir);
+  Baked run = bake_small(dir, "run,run_turn_left,run_turn_right", "r");
+  auto wp = control::Policy::create(walk.model, walk.desc);
+  auto rp = control::Policy::create(run.model, run.desc);
+  REQUIRE(wp.ok());
+  REQUIRE(rp.ok());
+  const control::Policy* policies[] = {&*wp, &*rp};
+  REQUIRE(test::allocation_counter_works());
+
+  control::SwitcherParams blended;
+  const SwitchRun a = run_switches(walk.skeleton, policies, blended);
+  const SwitchRun b = run_switches(walk.skeleton, policies, blended);
+  control::SwitcherParams hard;
+  hard.blend_time = 0.0f;  // inversion only: the new controller's pose from the switch frame on
+  const SwitchRun c = run_switches(walk.skeleton, policies, hard);
+  MESSAGE("largest joint jump per frame: ordinary " << a.ordinary << " m, at the switches blended "
+          << a.at_switch << " m, unblended " << c.at_switch << " m");
+  CHECK(a.allocations == 0);
+  CHECK(c.allocations == 0);
+  REQUIRE(a.poses.size() == b.poses.size());
+  CHECK(std::memcmp(a.poses.data(), b.poses.data(), a.poses.size() * sizeof(Transform)) == 0);
+  // No visible pop: the switch frames move no more than ordinary running frames do.
+  CHECK(a.at_switch <= 1.25f * a.ordinary);
+  CHECK(c.at_switch > 1.25f * c.ordinary);
+
+  // Bad input is refused.
+  CHECK_FALSE(control::make_controller_switcher(walk.skeleton, {}).ok());
+  Skeleton small = std::move(Skeleton::create({"a", "b"}, {-1, 0}, std::vector<Transform>(2)).value());
+  CHECK_FALSE(control::make_controller_switcher(small, policies).ok());
+  auto sw = control::make_controller_switcher(walk.skeleton, policies);
+  REQUIRE(sw.ok());
+  CHECK_FALSE((*sw)->request(2));
+  CHECK_FALSE((*sw)->request(-1));
 }
