@@ -328,3 +328,52 @@ TEST_CASE("controller switcher: walk <-> run by latent inversion, no pop, alloca
   CHECK_FALSE((*sw)->request(2));
   CHECK_FALSE((*sw)->request(-1));
 }
+
+TEST_CASE("local predictor: the exact predictor's choices and reward on a few seeds") {
+  const fs::path dir = test::scratch_dir("control_faithful");
+  Baked b = bake_small(dir);
+  auto policy = control::Policy::create(b.model, b.desc);
+  REQUIRE(policy.ok());
+  const int q = b.model.latent_dim();
+  const float pi = 3.14159265f;
+  // Along the exact controller's rollouts: how often the local predictor picks the same action.
+  control::ControlWorkspace ws(*policy);
+  int same = 0, states = 0;
+  double reward[2] = {0, 0};
+  for (int seed = 0; seed < 4; ++seed) {
+    for (const control::Predictor p : {control::Predictor::kExact, control::Predictor::kLocal}) {
+      control::ControllerParams cp;
+      cp.predictor = p;
+      cp.start_sample = (seed * 53) % policy->sample_count();
+      control::LatentController run(b.skeleton, *policy, cp);
+      float yaw = 0;
+      for (int step = 0; step < 240; ++step) {
+        const float target = std::sin(1.7f * float(seed) + float(step / 50)) * pi;
+        const float theta = std::remainder(target - yaw, 2 * pi);
+        const control::ControllerStatus before = run.controller_status();
+        REQUIRE(run.step(std::span<const float>(&theta, 1)));
+        const control::ControllerStatus& st = run.controller_status();
+        if (p == control::Predictor::kExact) {
+          const std::span<const float> x(before.x, size_t(q)), xp(before.x_prev, size_t(q));
+          control::ActionSet local;
+          REQUIRE(control::build_actions(*policy, x, xp, control::Predictor::kLocal, ws, local));
+          const control::Choice c = control::choose_action(*policy, x, local, std::span<const float>(&theta, 1),
+                                                           control::Predictor::kLocal, ws);
+          same += c.action == st.choice.action;
+          ++states;
+        }
+        const float err = std::fabs(std::remainder(std::atan2(st.root[0], st.root[1]) - theta, 2 * pi));
+        reward[p == control::Predictor::kLocal] += std::exp(-policy->params().kappa * err);
+        yaw += st.root[2] / 30.0f;
+      }
+    }
+  }
+  const double agree = double(same) / states;
+  MESSAGE("local picks the exact action in " << agree * 100 << " % of " << states
+          << " states; task reward exact " << reward[0] << ", local " << reward[1]);
+  // Without the exact pose variances (exact_pose_evaluations = 0, pose_points = 48, the previous
+  // design) it agreed in 92.7 % here and in ~65 % on the default walk model; now 97.4 %.
+  CHECK(agree >= 0.95);
+  CHECK(reward[1] >= 0.9 * reward[0]);
+  CHECK(reward[1] <= 1.1 * reward[0]);
+}
