@@ -32,7 +32,8 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local and the exact predictor, of <packs>/walk_policy.anpk (anima-bake policy),
+// thread, for the local predictor (default, and without its exact pose variances) and the exact
+// predictor, of <packs>/walk_policy.anpk (anima-bake policy),
 // wall time and thread CPU time (the CPU time is what other processes on a loaded machine do not
 // inflate), over characters with headings changing every 60 steps.
 //
@@ -561,10 +562,24 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   Result<latent::LatentModel> model =
       desc ? latent::read_latent_model(*pack, desc->model) : Result<latent::LatentModel>(desc.error());
   Result<Skeleton> skeleton = model ? read_skeleton(*pack, model->desc().skeleton) : Result<Skeleton>(model.error());
-  Result<control::Policy> policy =
-      skeleton ? control::Policy::create(*model, *desc) : Result<control::Policy>(skeleton.error());
-  for (const control::Predictor p : {control::Predictor::kLocal, control::Predictor::kExact}) {
-    const std::string name = std::string("walk, ") + control::predictor_name(p);
+  // The runtime default, the local predictor without its exact pose variances (the design before
+  // the branch and bound: a 48-row local GP decides), and the exact predictor, side by side.
+  control::LocalOptions previous;
+  previous.pose_points = 48;
+  previous.exact_pose_evaluations = 0;
+  struct Variant {
+    const char* name;
+    control::Predictor p;
+    control::LocalOptions local;
+  };
+  const Variant variants[] = {{"walk, local", control::Predictor::kLocal, {}},
+                              {"walk, local (local GP pose variance only)", control::Predictor::kLocal, previous},
+                              {"walk, exact", control::Predictor::kExact, {}}};
+  for (const Variant& v : variants) {
+    const control::Predictor p = v.p;
+    const std::string name = v.name;
+    Result<control::Policy> policy =
+        skeleton ? control::Policy::create(*model, *desc, "policy", v.local) : Result<control::Policy>(skeleton.error());
     if (!policy) {
       rows.push_back(absent_row("latent_control", name, policy.error().message + " (anima-bake policy build/packs/walk.anpk -o " + path + ")"));
       continue;
@@ -579,6 +594,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
       crowd.push_back(std::make_unique<control::LatentController>(*skeleton, *policy, cp));
     }
     std::vector<double> wall, cpu;
+    double exact_evaluations = 0;
     for (int r = 0; r < o.repeats; ++r) {
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
@@ -587,6 +603,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
         for (int i = 0; i < n; ++i) {
           const float theta = std::sin(0.7f * float(i) + float(s / 60)) * 3.0f;
           crowd[size_t(i)]->step(std::span<const float>(&theta, 1));
+          if (r == 0) exact_evaluations += crowd[size_t(i)]->controller_status().exact_evaluations;
         }
       }
       const auto t1 = std::chrono::steady_clock::now();
@@ -605,7 +622,9 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"samples", "samples", double(policy->sample_count()), 0},
                    {"characters", "characters", double(n), 0},
                    {"step us (wall)", "step_us_wall", 1e6 * wall[wall.size() / 2], 2},
-                   {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2}};
+                   {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2},
+                   {"exact s2 per step", "exact_pose_variances_per_step",
+                    exact_evaluations / (double(n) * double(steps)), 2}};
     rows.push_back(row);
   }
 }

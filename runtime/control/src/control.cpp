@@ -295,7 +295,9 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
       pv = latent::latent_pose_variance(model, cx, ws.latent());
     } else {
       local_root_velocity(policy, c.x, xd, ws, c.root);
-      pv = local_pose_variance(policy, c.x, ws);
+      // Uncapped, choose_action evaluates every candidate that can win exactly, so the local
+      // bound would only decide among losers: skipped (0, the optimistic bound).
+      pv = policy.local().exact_pose_evaluations >= kMaxActions ? 0.0 : local_pose_variance(policy, c.x, ws);
     }
     c.pose_variance = float(pv);
     c.quality = float(-double(p.c_x) * dev / out.dynamics_variance - double(p.c_y) * pv);
@@ -451,7 +453,7 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
   best.score = -INFINITY;
   if (predictor == Predictor::kExact) {
     for (int a = 0; a < actions.count; ++a) {
-      if (score[a] > best.score) best = {a, score[a], reward[a], value[a]};
+      if (score[a] > best.score) best = {a, score[a], reward[a], value[a], actions.actions[a].pose_variance};
     }
     return best;
   }
@@ -469,7 +471,8 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
   // Candidates left unevaluated (at the cap) keep their local-GP score, a lower bound.
   ws.exact_evaluations_ = 0;
   const int cap = policy.local().exact_pose_evaluations;
-  float exact_best = -INFINITY;
+  float exact_best = -INFINITY, exact[kMaxActions];
+  for (int a = 0; a < actions.count; ++a) exact[a] = actions.actions[a].pose_variance;
   for (int i = 0; i < actions.count && ws.exact_evaluations_ < cap; ++i) {
     const int a = order[i];
     if (!(optimistic[a] > exact_best)) break;
@@ -477,10 +480,11 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
     const double pv = exact_pose_variance(policy, c.x, ws);
     ++ws.exact_evaluations_;
     score[a] = optimistic[a] - float(double(cy) * pv);
+    exact[a] = float(pv);
     exact_best = std::max(exact_best, score[a]);
   }
   for (int a = 0; a < actions.count; ++a) {
-    if (score[a] > best.score) best = {a, score[a], reward[a], value[a]};
+    if (score[a] > best.score) best = {a, score[a], reward[a], value[a], exact[a]};
   }
   return best;
 }

@@ -70,7 +70,8 @@ bool LatentController::step(std::span<const float> theta) {
   for (size_t i = 0; i < theta.size() && i < size_t(kMaxTaskDims); ++i) status_.theta[i] = theta[i];
   status_.choice = choice;
   status_.action_count = actions_.count;
-  status_.pose_variance = c.pose_variance;
+  status_.pose_variance = choice.pose_variance;
+  status_.exact_evaluations = params_.predictor == Predictor::kLocal ? ws_.exact_evaluations_ : 0;
   ++status_.steps;
   return true;
 }

@@ -103,7 +103,9 @@ TEST_CASE("policy section: binds to its model, refuses another model and bad pay
 TEST_CASE("action set: 17 actions around the dynamics mean; local predictor follows the exact one") {
   const fs::path dir = test::scratch_dir("control_actions");
   Baked b = bake_small(dir);
-  auto policy = control::Policy::create(b.model, b.desc);
+  control::LocalOptions capped;  // capped: the local pose variance is computed (as the bound)
+  capped.exact_pose_evaluations = 2;
+  auto policy = control::Policy::create(b.model, b.desc, "policy", capped);
   REQUIRE(policy.ok());
   const int q = b.model.latent_dim();
   control::ControlWorkspace ws(*policy);

@@ -11,8 +11,12 @@
 //    with a local GP over the m training rows around the training row nearest the dynamics mean
 //    (precomputed per row at load: Policy::LocalOptions; O(m²) per candidate for a variance, O(m)
 //    for root motion), and the value estimator's k nearest neighbours among the pool of samples
-//    nearest the dynamics mean (one brute-force query per step). The dynamics mean, the chosen
-//    action's root motion and its pose are always exact.
+//    nearest the dynamics mean (one brute-force query per step). The pose variance, whose weight
+//    c_y = 0.04/μσ makes small errors reorder the candidates, is then evaluated exactly (O(N²),
+//    packed K⁻¹) by branch and bound in choose_action: best score-without-pose-term first, until
+//    no remaining candidate can beat the best exact score (at most
+//    LocalOptions::exact_pose_evaluations; uncapped the choice is the exact pose term's). The
+//    dynamics mean, the chosen action's root motion and its pose are always exact.
 // docs/controllers.md measures the reward of both side by side.
 //
 // Everything here is allocation-free once a ControlWorkspace exists (one per thread or
@@ -50,6 +54,7 @@ struct Choice {
   float score = 0.0f;   // R + R_Q + γ V̂ of the chosen action
   float reward = 0.0f;  // its task reward R (without R_Q)
   float value = 0.0f;   // its V̂ at the successor state
+  float pose_variance = 0.0f;  // its s²(x'): exact unless kLocal left it unevaluated (capped)
 };
 
 class ControlWorkspace {

@@ -30,6 +30,7 @@ struct ControllerStatus {
   float x_prev[latent::kMaxLatentDim] = {};
   float root[3] = {};                      // root velocity of the step (local x, z m/s, yaw rad/s)
   float pose_variance = 0.0f;              // s²(x_t) of the shown pose
+  int exact_evaluations = 0;               // exact pose variances the step evaluated (kLocal)
 };
 
 class LatentController : public MotionMethod {
