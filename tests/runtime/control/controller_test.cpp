@@ -6,7 +6,6 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 
 #include "../../alloc_counter.h"
@@ -279,9 +278,6 @@ SwitchRun run_switches(const Skeleton& skeleton, std::span<const control::Policy
     if (f > 0) {
       const float jump = max_joint_jump(skeleton, last, pose, wa, wb);
       const bool near_switch = (f >= 60 && f < 63) || (f >= 120 && f < 123);
-      if (std::getenv("ANIMA_SWITCH_DEBUG") && ((f >= 57 && f < 68) || (f >= 117 && f < 128))) {
-        MESSAGE("frame " << f << " jump " << jump << " weight " << sw.last_switch().weight);
-      }
       (near_switch ? out.at_switch : out.ordinary) = std::max(near_switch ? out.at_switch : out.ordinary, jump);
     }
     out.poses.insert(out.poses.end(), pose.begin(), pose.end());
