@@ -109,7 +109,9 @@ void find_anchors(const Policy& policy, const float* fx, const float* step, Cont
   const latent::LatentModelDesc& d = model.desc();
   const int q = d.latent_dim;
   double best = INFINITY;
-  for (int i = 0; i < model.frame_count(); ++i) {
+  // The pose anchor only serves the local pose bound, which is skipped when uncapped.
+  const int frames = policy.local().exact_pose_evaluations >= kMaxActions ? 0 : model.frame_count();
+  for (int i = 0; i < frames; ++i) {
     const double* p = d.x.data() + size_t(i * q);
     double a2 = 0;
     for (int c = 0; c < q; ++c) a2 += sq(double(fx[c]) - p[c]);
