@@ -99,7 +99,7 @@ TEST_CASE("policy section: binds to its model, refuses another model and bad pay
   if (r.ok()) CHECK_FALSE(control::Policy::create(b.model, *r).ok());
 }
 
-TEST_CASE("action set: 17 actions around the dynamics mean; local predictor follows the exact one") {
+TEST_CASE("action set: 17 actions around the dynamics mean, the local predictor follows the exact one") {
   const fs::path dir = test::scratch_dir("control_actions");
   Baked b = bake_small(dir);
   control::LocalOptions capped;  // capped: the local pose variance is computed (as the bound)
