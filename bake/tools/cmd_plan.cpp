@@ -27,6 +27,7 @@ struct PlanArgs {
   float speed = 1.0f;
   bool no_smooth = false;
   bool no_canned = false;
+  bool full_ik = false;
   bool spline = false;
   std::string png;
   int png_every = 10;
@@ -101,6 +102,7 @@ void run_plan(const PlanArgs& a) {
   file->params.budget_seconds = a.budget;
   file->params.smooth = !a.no_smooth;
   if (a.no_canned) file->params.canned = false;
+  if (a.full_ik) file->params.full_ik = true;
   auto result = planner::plan(file->scenario, file->params);
   if (!result) {
     fail("plan", a.scenario + ": " + result.error().message);
@@ -155,6 +157,7 @@ void register_plan(CLI::App& app) {
   cmd->add_flag("--no-smooth", args->no_smooth, "Keep the raw search path (no smoothing passes)");
   cmd->add_flag("--spline", args->spline, "Spline playback in the glb (velocity continuous between grasp events)");
   cmd->add_flag("--no-canned", args->no_canned, "The thesis's FSM effects only (no canned transition sequences)");
+  cmd->add_flag("--full-ik", args->full_ik, "Full-chain IK when the 2-link limb IK reaches no grasp (beyond the thesis)");
   cmd->add_option("--png", args->png, "Also write a side view of the plan as PNG");
   cmd->add_option("--png-every", args->png_every, "Draw every N-th pose in the PNG (default 10)")
       ->check(CLI::Range(1, 100000));

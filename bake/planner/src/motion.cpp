@@ -29,6 +29,8 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
   j["turnarounds"] = st.turnarounds;
   j["resteps"] = st.resteps;
   j["canned"] = st.canned;
+  j["reach_failures"] = st.reach_failures;
+  j["chain_reaches"] = st.chain_reaches;
   j["correction_seconds"] = st.correction_seconds;
   j["iterations"] = st.iterations;
   j["evaluations"] = st.evaluations;

@@ -75,7 +75,7 @@ void read_params(const Json& j, planner::Params& p) {
                       "max_attempts", "max_len", "max_correction_steps", "comfort_threshold",
                       "min_limb_sep", "min_hand_foot_sep", "stall_iterations", "crawl_distance",
                       "stretched", "grasp_spacing", "max_step_candidates", "step_clearance",
-                      "canned"});
+                      "canned", "full_ik", "full_ik_margin", "full_ik_iterations", "full_ik_damping"});
   f("cell", p.cell, 0.01f, 1.0f);
   f("step_cells", p.step_cells, 0.25f, 8.0f);
   i("max_neighs", p.max_neighs, 1, 1000);
@@ -94,10 +94,17 @@ void read_params(const Json& j, planner::Params& p) {
   f("grasp_spacing", p.grasp_spacing, 0.02f, 10.0f);
   i("max_step_candidates", p.max_step_candidates, 1, 100);
   f("step_clearance", p.step_clearance, 0.0f, 1.0f);
-  if (auto it = j.find("canned"); it != j.end()) {
-    if (!it->is_boolean()) bad(path + ".canned", "expected true or false");
-    p.canned = it->get<bool>();
-  }
+  auto flag = [&](const char* k, bool& v) {
+    if (auto it = j.find(k); it != j.end()) {
+      if (!it->is_boolean()) bad(path + "." + k, "expected true or false");
+      v = it->get<bool>();
+    }
+  };
+  flag("canned", p.canned);
+  flag("full_ik", p.full_ik);
+  f("full_ik_margin", p.full_ik_margin, 0.0f, 5.0f);
+  i("full_ik_iterations", p.full_ik_iterations, 1, 1000);
+  f("full_ik_damping", p.full_ik_damping, 0.0001f, 10.0f);
 }
 
 PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {

@@ -205,6 +205,60 @@ bool solve_limb_ik(const FigureModel& m, Pose& p, int limb, glm::vec2 target) {
   return true;
 }
 
+bool solve_chain_ik(const FigureModel& m, Pose& p, int root, int limb, glm::vec2 target,
+                    const std::array<int16_t, kLimbCount>& held, const glm::vec2* hold_at, int iterations,
+                    float damping) {
+  if (root < 0 || root == limb) return false;
+  const RootFrame r0 = root_frame(m, p, root);
+  // The chain's variables: the root link's world angle, the root limb's two joints, the moving
+  // limb's two joints (with both on the same girdle the root's base joint turns the trunk).
+  const int joint[4] = {middle_joint(root), base_joint(root), base_joint(limb), middle_joint(limb)};
+  std::array<float, 5> v{r0.angle, p.q[size_t(3 + joint[0])], p.q[size_t(3 + joint[1])],
+                         p.q[size_t(3 + joint[2])], p.q[size_t(3 + joint[3])]};
+  Pose work = p;
+  auto apply = [&](const std::array<float, 5>& x) {
+    for (int k = 0; k < 4; ++k) work.q[size_t(3 + joint[k])] = x[size_t(k + 1)];
+    from_root_frame(m, work, root, {r0.point, x[0]});
+    return figure_points(m, work)[size_t(limb_tip(limb))];
+  };
+  const float tol = 1e-3f * m.scale, eps = 1e-3f, max_step = 0.15f;
+  for (int it = 0; it < iterations; ++it) {
+    const glm::vec2 tip = apply(v);
+    const glm::vec2 e = target - tip;
+    if (glm::length(e) < tol) break;
+    // Numerical 2x5 Jacobian, then dq = J^T (J J^T + λ² I)^-1 e.
+    std::array<glm::vec2, 5> J;
+    for (size_t k = 0; k < 5; ++k) {
+      std::array<float, 5> x = v;
+      x[k] += eps;
+      J[k] = (apply(x) - tip) / eps;
+    }
+    float a = damping * damping, b = 0, d = damping * damping;
+    for (const glm::vec2& c : J) a += c.x * c.x, b += c.x * c.y, d += c.y * c.y;
+    const float det = a * d - b * b;
+    if (!(std::fabs(det) > 1e-12f)) return false;
+    const glm::vec2 w((d * e.x - b * e.y) / det, (a * e.y - b * e.x) / det);
+    std::array<float, 5> dq;
+    float big = 0;
+    for (size_t k = 0; k < 5; ++k) dq[k] = glm::dot(J[k], w), big = std::max(big, std::fabs(dq[k]));
+    const float scale = big > max_step ? max_step / big : 1.0f;
+    for (size_t k = 0; k < 5; ++k) v[k] += dq[k] * scale;
+    for (int k = 0; k < 4; ++k) {
+      v[size_t(k + 1)] = std::clamp(v[size_t(k + 1)], m.min[size_t(joint[k])], m.max[size_t(joint[k])]);
+    }
+  }
+  apply(v);
+  // Exact on the target within the limits, then the other held grasps back on their points.
+  if (!solve_limb_ik(m, work, limb, target)) return false;
+  for (int l = 0; l < kLimbCount; ++l) {
+    if (l == root || l == limb || held[size_t(l)] < 0) continue;
+    if (!solve_limb_ik(m, work, l, hold_at[l])) return false;
+  }
+  if (glm::length(figure_points(m, work)[size_t(limb_tip(root))] - r0.point) > 10 * tol) return false;
+  p = work;
+  return true;
+}
+
 Pose standing_pose(const FigureModel& m, glm::vec2 feet, int facing) {
   Pose p;
   p.facing = facing;

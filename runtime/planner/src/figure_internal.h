@@ -32,6 +32,13 @@ bool within_limits(const FigureModel& m, int joint, float a);
 // Analytic 2-link IK (shoulder-elbow-hand or hip-knee-foot) within joint limits; only that limb's
 // two joints change. False when out of reach or outside the limits.
 bool solve_limb_ik(const FigureModel& m, Pose& p, int limb, glm::vec2 target);
+// Full-chain IK (beyond the thesis; Params::full_ik): damped least squares over the chain from the
+// root extremity to `limb` (root link angle, the root limb's and `limb`'s joints, so the pelvis and
+// trunk move), then the 2-link IK exact on `target` and on every other held grasp (held[l] >= 0 at
+// hold_at[l]). The root extremity stays put. False when no pose within the limits is found.
+bool solve_chain_ik(const FigureModel& m, Pose& p, int root, int limb, glm::vec2 target,
+                    const std::array<int16_t, kLimbCount>& held, const glm::vec2* hold_at, int iterations,
+                    float damping);
 // Mirror image about the vertical through `about` (turn-around).
 void mirror_pose(const FigureModel& m, Pose& p, glm::vec2 about);
 

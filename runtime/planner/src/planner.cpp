@@ -78,7 +78,7 @@ class Planner {
   float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
   bool neighbour(const PlanState& cur, PlanState& out);
-  bool reach(const PlanState& st, int limb, int g, Pose& out) const;
+  bool reach(const PlanState& st, int limb, int g, Pose& out, bool chain = false) const;
   float grasp_dist(int g) const { return gdist_[size_t(g)]; }
   glm::vec2 gpos(int g) const { return grasps_[size_t(g)].at; }
   void set_root(PlanState& st, Mode m) const;
@@ -89,6 +89,7 @@ class Planner {
   struct Cand {
     int g;
     Pose pose;
+    bool chain = false;  // reached through the full-chain IK: the body moves too
   };
   template <class Filter>
   std::vector<Cand> candidates(const PlanState& st, int limb, uint8_t types, Filter f) const;
@@ -159,6 +160,7 @@ class Planner {
   Clock::time_point t0_;
   std::clock_t c0_ = 0;
   double correction_s_ = 0;
+  mutable int reach_failures_ = 0;  // counted in candidates() (const)
   bool stop_ = false;
   std::string stop_reason_;
   PlanStats stats_;
@@ -378,9 +380,18 @@ bool Planner::neighbour(const PlanState& cur, PlanState& out) {
   return false;
 }
 
-bool Planner::reach(const PlanState& st, int limb, int g, Pose& out) const {
+bool Planner::reach(const PlanState& st, int limb, int g, Pose& out, bool chain) const {
   out = st.pose;
-  if (!solve_limb_ik(m_, out, limb, gpos(g))) return false;
+  if (chain) {
+    std::array<glm::vec2, kLimbCount> at{};
+    for (int l = 0; l < kLimbCount; ++l) at[size_t(l)] = st.grasp[size_t(l)] >= 0 ? gpos(st.grasp[size_t(l)]) : glm::vec2(0.0f);
+    if (!solve_chain_ik(m_, out, st.root, limb, gpos(g), st.grasp, at.data(), P_.full_ik_iterations,
+                        P_.full_ik_damping)) {
+      return false;
+    }
+  } else if (!solve_limb_ik(m_, out, limb, gpos(g))) {
+    return false;
+  }
   PlanState t = st;
   t.pose = out;
   t.grasp[size_t(limb)] = int16_t(g);
@@ -469,14 +480,16 @@ std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, ui
   const Points pts = figure_points(m_, st.pose);
   const glm::vec2 base = pts[size_t(limb_base(limb))];
   const float r = m_.length[size_t(proximal_link(limb))] + m_.length[size_t(distal_link(limb))];
-  std::vector<std::pair<float, int>> order;
+  // Within the 2-link reach (the thesis) and, for the full-chain IK, up to full_ik_margin beyond.
+  std::vector<std::pair<float, int>> order, beyond;
   for (size_t g = 0; g < grasps_.size(); ++g) {
     if (!(mask_of(grasps_[g].type) & types)) continue;
-    if (glm::length(grasps_[g].at - base) > r) continue;
+    const float d = glm::length(grasps_[g].at - base);
+    if (d > r + P_.full_ik_margin) continue;
     bool taken = false;
     for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == int(g);
     if (taken || !f(int(g))) continue;
-    order.push_back({gdist_[g], int(g)});
+    (d <= r ? order : beyond).push_back({gdist_[g], int(g)});
   }
   std::sort(order.begin(), order.end());
   for (const auto& [dist, g] : order) {
@@ -484,6 +497,18 @@ std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, ui
     if (reach(st, limb, g, c.pose)) out.push_back(c);
     if (int(out.size()) >= P_.max_step_candidates) break;
   }
+  if (out.empty() && P_.full_ik && st.root >= 0 && st.root != limb) {
+    // Full-chain IK: the pelvis and trunk move, nearest the goal first.
+    order.insert(order.end(), beyond.begin(), beyond.end());
+    std::sort(order.begin(), order.end());
+    for (const auto& [dist, g] : order) {
+      Cand c{g, {}, true};
+      if (reach(st, limb, g, c.pose, true)) out.push_back(c);
+      if (int(out.size()) >= P_.max_step_candidates) break;
+    }
+  }
+  // A reach failure: grasps lay near (within the margin) but none could be reached.
+  if (out.empty() && !(order.empty() && beyond.empty())) ++reach_failures_;
   return out;
 }
 
@@ -499,6 +524,19 @@ void Planner::attach(std::vector<PlanState>& seg, PlanState& st, int limb, const
     PlanState mid = st;
     mid.from_walk = false;
     const glm::vec2 target = from + (to - from) * t + glm::vec2(0.0f, lift * 4 * t * (1 - t));
+    if (c.chain) {  // the body moves too: root-frame blend towards the chain IK's pose
+      const RootFrame ra = root_frame(m_, st.pose, st.root), rb = root_frame(m_, c.pose, st.root);
+      for (int j = 0; j < kJointCount; ++j) {
+        mid.pose.q[size_t(3 + j)] = st.pose.q[size_t(3 + j)] + (c.pose.q[size_t(3 + j)] - st.pose.q[size_t(3 + j)]) * t;
+      }
+      from_root_frame(m_, mid.pose, st.root, {ra.point, wrap_angle(ra.angle + angle_diff(rb.angle, ra.angle) * t)});
+      bool held = true;
+      for (int l = 0; l < kLimbCount && held; ++l) {
+        const int g = st.grasp[size_t(l)];
+        if (g >= 0 && l != st.root) held = solve_limb_ik(m_, mid.pose, l, gpos(g));
+      }
+      if (!held) continue;
+    }
     if (!solve_limb_ik(m_, mid.pose, limb, target)) {
       for (int k : {base_joint(limb), middle_joint(limb)}) {
         mid.pose.q[size_t(3 + k)] = st.pose.q[size_t(3 + k)] + (c.pose.q[size_t(3 + k)] - st.pose.q[size_t(3 + k)]) * t;
@@ -506,6 +544,7 @@ void Planner::attach(std::vector<PlanState>& seg, PlanState& st, int limb, const
     }
     if (!collides(mid, figure_points(m_, mid.pose))) seg.push_back(mid);
   }
+  stats_.chain_reaches += c.chain;
   st.pose = c.pose;
   st.grasp[size_t(limb)] = int16_t(c.g);
   st.from_walk = false;
@@ -1350,6 +1389,7 @@ Result<Plan> Planner::run() {
   stats_.success = ok;
   if (!ok) stats_.failure = stop_reason_.empty() ? "no progress" : stop_reason_;
   stats_.correction_seconds = correction_s_;
+  stats_.reach_failures = reach_failures_;
   stats_.wall_seconds = std::chrono::duration<double>(Clock::now() - t0_).count();
   if (ctl_.progress) {
     Progress pr;

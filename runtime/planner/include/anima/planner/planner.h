@@ -149,6 +149,14 @@ struct Params {
   bool budget_cpu = false;            // measure the budget in this process's CPU time (std::clock)
                                       // instead: for benchmarks on a loaded machine, one plan at a time
   bool canned = true;                 // canned sequences for walk->crawl, crawl->walk, climb->walk
+  // Full-chain IK (beyond the thesis, off = the thesis's 2-link IK only): when no grasp point the
+  // 2-link limb IK reaches passes a step's test, grasps within full_ik_margin beyond the limb's
+  // reach are tried by damped-least-squares IK over the root-to-extremity chain, which moves the
+  // pelvis and trunk and keeps the other grasps (the fix the thesis names for its Fig. 5.13).
+  bool full_ik = false;
+  float full_ik_margin = 0.6f;        // m beyond the 2-link reach from the limb's base
+  int full_ik_iterations = 30;        // DLS iterations per attempt
+  float full_ik_damping = 0.05f;      // DLS damping λ (m)
   bool smooth = true;                 // whole-body then per-limb smoothing
   int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
   uint32_t seed = 1;
@@ -203,6 +211,9 @@ struct PlanStats {
   int turnarounds = 0;
   int resteps = 0;
   int canned = 0;            // canned sequences played
+  int reach_failures = 0;    // grasp searches that reached none of the grasps within the limb's
+                             // reach + full_ik_margin (IK out of reach, limits or collision)
+  int chain_reaches = 0;     // grasps taken through the full-chain IK (Params::full_ik)
   int iterations = 0;
   long long evaluations = 0;  // distance-map / discomfort evaluations
   std::array<int, 4> mode_poses{};  // raw poses per mode
