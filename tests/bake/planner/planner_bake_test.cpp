@@ -168,6 +168,54 @@ TEST_CASE("planner canned sequences: the crawl course crouches and stands up by 
   CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"canned\": 1},")).find("params.canned") != std::string::npos);
 }
 
+TEST_CASE("planner full-chain IK: the Fig. 5.13 ledge without the extra obstacle steps down with far fewer backtracks") {
+  auto f = bake::load_planner_scenario(content("fig_5_13"));
+  REQUIRE(f);
+  CHECK(!f->params.full_ik);  // the thesis's 2-link IK unless asked
+  f->params.budget_seconds = 5.0;
+  f->params.budget_cpu = true;
+  const planner::FigureModel m = planner::thesis_figure(f->params.figure_scale);
+  int thesis_back = 0, chain_back = 0;
+  for (uint32_t seed : {3u, 4u, 5u, 6u}) {
+    f->params.seed = seed;
+    f->params.full_ik = false;
+    auto thesis = planner::plan(f->scenario, f->params);
+    REQUIRE(thesis);
+    CHECK(thesis->stats.chain_reaches == 0);
+    thesis_back += thesis->stats.backtracks;
+    f->params.full_ik = true;
+    auto chain = planner::plan(f->scenario, f->params);
+    REQUIRE(chain);
+    REQUIRE(chain->stats.success);
+    CHECK(chain->stats.chain_reaches >= 1);  // the step down is taken by the chain IK
+    chain_back += chain->stats.backtracks;
+    // Every state keeps its grasps on their points and its joints within limits; the figure ends
+    // on the floor below the ledge.
+    for (const planner::PlanState& st : chain->states) {
+      const planner::Points pts = planner::figure_points(m, st.pose);
+      for (int l = 0; l < planner::kLimbCount; ++l) {
+        const int g = st.grasp[size_t(l)];
+        if (g >= 0) CHECK(glm::length(pts[size_t(planner::limb_tip(l))] - chain->grasps[size_t(g)].at) < 2e-3f);
+      }
+      for (int j = 0; j < planner::kJointCount; ++j) {
+        CHECK(st.pose.q[size_t(3 + j)] >= m.min[size_t(j)] - 1e-3f);
+        CHECK(st.pose.q[size_t(3 + j)] <= m.max[size_t(j)] + 1e-3f);
+      }
+    }
+    const planner::PlanState& last = chain->states.back();
+    REQUIRE(last.root >= 0);
+    CHECK(chain->grasps[size_t(last.grasp[size_t(last.root)])].at.y < 1e-3f);
+  }
+  MESSAGE("backtracks, seeds 3-6: thesis " << thesis_back << ", full-chain IK " << chain_back);
+  CHECK(chain_back * 4 < thesis_back);
+  auto p = bake::parse_planner_scenario(with("\"name\": \"mini\",", "\"name\": \"mini\", \"params\": {\"full_ik\": true, \"full_ik_margin\": 0.4},"), "c.json");
+  REQUIRE(p);
+  CHECK(p->params.full_ik);
+  CHECK(p->params.full_ik_margin == doctest::Approx(0.4f));
+  CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"full_ik\": \"yes\"},")).find("params.full_ik") != std::string::npos);
+  CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"full_ik_margin\": -1},")).find("params.full_ik_margin") != std::string::npos);
+}
+
 TEST_CASE("anima-bake plan: glb with the motion and the obstacles, one JSON line of statistics") {
   const fs::path dir = test::scratch_dir("plan");
   const fs::path out = dir / "climb.glb";
