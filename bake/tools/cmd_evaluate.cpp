@@ -191,15 +191,12 @@ void run_evaluate(const EvaluateArgs& a) {
   auto opened = open_pack(a.input);
   if (!opened) return fail(kCmd, opened.error().message);
   const Pack& pack = opened->pack;
-  auto desc = control::read_policy(pack, a.policy);
-  if (!desc) return fail(kCmd, a.input + ": " + desc.error().message);
-  auto model = latent::read_latent_model(pack, desc->model);
-  if (!model) return fail(kCmd, a.input + ": " + model.error().message);
-  auto skeleton = read_skeleton(pack, model->desc().skeleton);
-  if (!skeleton) return fail(kCmd, a.input + ": " + skeleton.error().message);
-  const std::string name = pack.find(control::kSectionPolicy, a.policy)->name;
-  auto policy = control::Policy::create(*model, std::move(*desc), name);
-  if (!policy) return fail(kCmd, a.input + ": " + policy.error().message);
+  auto bound = control::read_pack_policy(pack, a.policy);
+  if (!bound) return fail(kCmd, a.input + ": " + bound.error().message);
+  const latent::LatentModel* model = bound->model.get();
+  const Skeleton* skeleton = &bound->skeleton;
+  const control::Policy* policy = bound->policy.get();
+  const std::string& name = bound->name;
   if (policy->desc().task == control::TaskKind::kStrike) {
     return run_strike_evaluate(*policy, *skeleton, name, predictors, o);
   }

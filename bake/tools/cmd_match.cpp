@@ -204,9 +204,7 @@ void run_match_rollout(const RolloutArgs& a) {
   // The method: motion matching on the pack's MTCH, or the latent controller of its PLCY.
   std::unique_ptr<anima::matching::MatchingAsset> asset;
   std::unique_ptr<anima::matching::MotionMatching> mm;
-  std::optional<latent::LatentModel> latent_model;
-  std::optional<Skeleton> latent_skeleton;
-  std::optional<control::Policy> policy;
+  std::optional<control::PackPolicy> latent;
   std::unique_ptr<control::LatentController> controller;
   MotionMethod* method = nullptr;
   const Skeleton* skeleton = nullptr;
@@ -223,18 +221,10 @@ void run_match_rollout(const RolloutArgs& a) {
     method = mm.get();
     skeleton = &asset->model.skeleton();
   } else {
-    auto desc = control::read_policy(*pack, a.database);
-    if (!desc) return fail(cmd, a.pack + ": " + desc.error().message);
-    auto model = latent::read_latent_model(*pack, desc->model);
-    if (!model) return fail(cmd, a.pack + ": " + model.error().message);
-    latent_model = std::move(*model);
-    auto skel = read_skeleton(*pack, latent_model->desc().skeleton);
-    if (!skel) return fail(cmd, a.pack + ": " + skel.error().message);
-    latent_skeleton = std::move(*skel);
-    const std::string name = pack->find(control::kSectionPolicy, a.database)->name;
-    auto made = control::Policy::create(*latent_model, std::move(*desc), name);
-    if (!made) return fail(cmd, a.pack + ": " + made.error().message);
-    policy = std::move(*made);
+    auto bound = control::read_pack_policy(*pack, a.database);
+    if (!bound) return fail(cmd, a.pack + ": " + bound.error().message);
+    latent = std::move(*bound);
+    const control::Policy* policy = latent->policy.get();
     // The start state anima-bake evaluate's first seed uses (its SplitMix64 seeded 1), unless set.
     control::ControllerParams cp;
     cp.start_sample = a.start_sample != -1
@@ -244,11 +234,11 @@ void run_match_rollout(const RolloutArgs& a) {
       return fail(cmd, "--start-sample: the policy has " + std::to_string(policy->sample_count()) +
                            " samples");
     }
-    auto c = control::make_latent_controller(*latent_skeleton, *policy, cp);
+    auto c = control::make_latent_controller(latent->skeleton, *policy, cp);
     if (!c) return fail(cmd, a.pack + ": " + c.error().message);
     controller = std::move(*c);
     method = controller.get();
-    skeleton = &*latent_skeleton;
+    skeleton = &latent->skeleton;
   }
   bake::matching::RolloutOptions o;
   o.steps = a.steps;

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "anima/core/payload.h"
+#include "anima/core/sections.h"
 #include "anima/latent/pose_vector.h"
 
 namespace anima::control {
@@ -406,6 +407,23 @@ Result<PolicyDesc> read_policy(const Pack& pack, std::string_view name) {
                       (name.empty() ? std::string() : " named '" + std::string(name) + "'"));
   }
   return decode_policy(*s);
+}
+
+Result<PackPolicy> read_pack_policy(const Pack& pack, std::string_view name) {
+  auto desc = read_policy(pack, name);
+  if (!desc) return desc.error();
+  PackPolicy out;
+  out.name = pack.find(kSectionPolicy, name)->name;
+  auto model = latent::read_latent_model(pack, desc->model);
+  if (!model) return model.error();
+  out.model = std::make_unique<latent::LatentModel>(std::move(*model));
+  auto skeleton = read_skeleton(pack, out.model->desc().skeleton);
+  if (!skeleton) return skeleton.error();
+  out.skeleton = std::move(*skeleton);
+  auto policy = Policy::create(*out.model, std::move(*desc), out.name);
+  if (!policy) return policy.error();
+  out.policy = std::make_unique<Policy>(std::move(*policy));
+  return out;
 }
 
 namespace {

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -19,6 +20,7 @@
 #include "anima/core/pack.h"
 #include "anima/core/result.h"
 #include "anima/core/section_registry.h"
+#include "anima/core/skeleton.h"
 #include "anima/latent/model.h"
 
 namespace anima::control {
@@ -160,6 +162,17 @@ class Policy {
 Result<PolicyDesc> decode_policy(const PackSection& section);
 // The PLCY section `name` of `pack` (empty name: the first).
 Result<PolicyDesc> read_policy(const Pack& pack, std::string_view name = {});
+
+// A pack's policy bound to its latent model, with the skeleton that model poses, all read from
+// the one pack (the PLCY section `name`, or the only one when empty). The model is on the heap, so
+// the policy's reference to it survives moving this.
+struct PackPolicy {
+  std::string name;  // the PLCY section's name
+  std::unique_ptr<latent::LatentModel> model;
+  Skeleton skeleton;
+  std::unique_ptr<Policy> policy;
+};
+Result<PackPolicy> read_pack_policy(const Pack& pack, std::string_view name = {});
 
 // The control module's section kinds (PLCY v1, v2) for a SectionRegistry.
 std::span<const SectionKind> section_kinds();
