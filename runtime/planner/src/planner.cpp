@@ -93,6 +93,13 @@ class Planner {
   };
   template <class Filter>
   std::vector<Cand> candidates(const PlanState& st, int limb, uint8_t types, Filter f) const;
+  // Grasps of `types` for limb `free` nearer the goal than its sibling `held`'s grasp and more
+  // than min_limb_sep from it: the next step of a gait.
+  std::vector<Cand> step_candidates(const PlanState& st, int free, int held, uint8_t types) const;
+  // Steps `free` to the first of `cands` after which (made comfortable for `mode`) the COM lies
+  // between points pa and pb in x, then releases `held`; false when none balances.
+  bool balanced_step(std::vector<PlanState>& seg, const PlanState& st, const std::vector<Cand>& cands,
+                     int free, int held, Mode mode, int pa, int pb);
   void attach(std::vector<PlanState>& seg, PlanState& st, int limb, const Cand& c);
   // The stall transitions between walking and swinging: the first of limbs a, b with a candidate
   // of `types` grasps it and becomes the root, limbs ra, rb let go, the figure enters `mode`.
@@ -512,6 +519,36 @@ std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, ui
   return out;
 }
 
+std::vector<Planner::Cand> Planner::step_candidates(const PlanState& st, int free, int held,
+                                                   uint8_t types) const {
+  const glm::vec2 at = gpos(st.grasp[size_t(held)]);
+  const float d = grasp_dist(st.grasp[size_t(held)]);
+  return candidates(st, free, types, [&](int g) {
+    return grasp_dist(g) < d && glm::length(gpos(g) - at) > P_.min_limb_sep;
+  });
+}
+
+bool Planner::balanced_step(std::vector<PlanState>& seg, const PlanState& st,
+                            const std::vector<Cand>& cands, int free, int held, Mode mode, int pa,
+                            int pb) {
+  for (const Cand& c : cands) {
+    std::vector<PlanState> trial;
+    PlanState t = st;
+    attach(trial, t, free, c);
+    get_comfy(trial, t, mode_heuristics(mode));
+    const Points tp = figure_points(m_, t.pose);
+    const float cx = figure_com(m_, tp).x;
+    if (cx >= std::min(tp[size_t(pa)].x, tp[size_t(pb)].x) && cx <= std::max(tp[size_t(pa)].x, tp[size_t(pb)].x)) {
+      detach(t, held, mode);
+      trial.push_back(t);
+      seg = std::move(trial);
+      ++stats_.regrasps;
+      return true;
+    }
+  }
+  return false;
+}
+
 // The limb travels to its new grasp along an arc (IK per frame, the rest of the body still), then
 // holds it.
 void Planner::attach(std::vector<PlanState>& seg, PlanState& st, int limb, const Cand& c) {
@@ -810,27 +847,8 @@ bool Planner::walking_edges(std::vector<PlanState>& seg, PlanState st) {
   const int ff = sibling(gf);
   bool step_failed = false;
   if (st.grasp[size_t(ff)] < 0) {
-    const glm::vec2 vg = gpos(st.grasp[size_t(gf)]);
-    const float dg = grasp_dist(st.grasp[size_t(gf)]);
-    auto cands = candidates(st, ff, kLoadM, [&](int g) {
-      return grasp_dist(g) < dg && glm::length(gpos(g) - vg) > P_.min_limb_sep;
-    });
-    for (const Cand& c : cands) {
-      std::vector<PlanState> trial;
-      PlanState t = st;
-      attach(trial, t, ff, c);
-      get_comfy(trial, t, mode_heuristics(Mode::kWalking));
-      const Points tp = figure_points(m_, t.pose);
-      const float cx = figure_com(m_, tp).x;
-      const float lo = std::min(tp[kFootAPt].x, tp[kFootBPt].x), hi = std::max(tp[kFootAPt].x, tp[kFootBPt].x);
-      if (cx >= lo && cx <= hi) {
-        detach(t, gf, Mode::kWalking);
-        trial.push_back(t);
-        seg = std::move(trial);
-        ++stats_.regrasps;
-        return true;
-      }
-    }
+    const auto cands = step_candidates(st, ff, gf, kLoadM);
+    if (balanced_step(seg, st, cands, ff, gf, Mode::kWalking, kFootAPt, kFootBPt)) return true;
     step_failed = !cands.empty();
   }
   // walking -> climbing: a hybrid hold above the head within a free hand's reach.
@@ -976,24 +994,9 @@ bool Planner::swinging_edges(std::vector<PlanState>& seg, PlanState st) {
   const float dh = grasp_dist(st.grasp[size_t(gh)]);
   const Points pts = figure_points(m_, st.pose);
   if (st.grasp[size_t(fh)] < 0) {
-    auto cands = candidates(st, fh, kPend | kHyb, [&](int g) {
-      return grasp_dist(g) < dh && glm::length(gpos(g) - vh) > P_.min_limb_sep;
-    });
-    for (const Cand& c : cands) {
-      std::vector<PlanState> trial;
-      PlanState t = st;
-      attach(trial, t, fh, c);
-      get_comfy(trial, t, mode_heuristics(Mode::kSwinging));
-      const Points tp = figure_points(m_, t.pose);
-      const float cx = figure_com(m_, tp).x;
-      const float lo = std::min(tp[kHandAPt].x, tp[kHandBPt].x), hi = std::max(tp[kHandAPt].x, tp[kHandBPt].x);
-      if (cx >= lo && cx <= hi) {
-        detach(t, gh, Mode::kSwinging);
-        trial.push_back(t);
-        seg = std::move(trial);
-        ++stats_.regrasps;
-        return true;
-      }
+    if (balanced_step(seg, st, step_candidates(st, fh, gh, kPend | kHyb), fh, gh, Mode::kSwinging,
+                      kHandAPt, kHandBPt)) {
+      return true;
     }
   }
   // swinging -> climbing: a hold for the free hand and a hybrid foothold between hip and head.
@@ -1047,11 +1050,7 @@ bool Planner::crawling_edges(std::vector<PlanState>& seg, PlanState st) {
   if (fl < 0) return false;
   const int gl = sibling(fl);
   if (st.grasp[size_t(gl)] < 0) return false;
-  const glm::vec2 vg = gpos(st.grasp[size_t(gl)]);
-  const float dg = grasp_dist(st.grasp[size_t(gl)]);
-  auto cands = candidates(st, fl, kLoadM, [&](int g) {
-    return grasp_dist(g) < dg && glm::length(gpos(g) - vg) > P_.min_limb_sep;
-  });
+  const auto cands = step_candidates(st, fl, gl, kLoadM);
   if (cands.empty()) return false;
   PlanState t = st;
   attach(seg, t, fl, cands.front());
