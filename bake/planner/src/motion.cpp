@@ -181,12 +181,7 @@ std::vector<uint32_t> triangulate_polygon(const std::vector<glm::vec2>& poly) {
   std::vector<uint32_t> out;
   std::vector<uint32_t> idx(poly.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
-  float area = 0;
-  for (size_t i = 0; i < poly.size(); ++i) {
-    const glm::vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
-    area += a.x * b.y - b.x * a.y;
-  }
-  if (area < 0) std::reverse(idx.begin(), idx.end());
+  if (planner::signed_area2(poly) < 0) std::reverse(idx.begin(), idx.end());
   auto cross = [](glm::vec2 a, glm::vec2 b, glm::vec2 c) {
     return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
   };
@@ -241,12 +236,7 @@ PlannerMesh scenario_obstacle_mesh(const planner::Scenario& s, float width) {
         else m.indices.insert(m.indices.end(), {base + tri[t], base + tri[t + 2], base + tri[t + 1]});
       }
     }
-    float area = 0;
-    for (size_t i = 0; i < poly.size(); ++i) {
-      const glm::vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
-      area += a.x * b.y - b.x * a.y;
-    }
-    const float o = area >= 0 ? 1.0f : -1.0f;
+    const float o = planner::signed_area2(poly) >= 0 ? 1.0f : -1.0f;
     for (size_t i = 0; i < poly.size(); ++i) {
       const glm::vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
       const glm::vec2 t = glm::normalize(b - a);

@@ -192,6 +192,15 @@ Result<void> validate_geometry(const Scenario& s) {
   return {};
 }
 
+float signed_area2(const std::vector<glm::vec2>& poly) {
+  float area = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const glm::vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+    area += a.x * b.y - b.x * a.y;
+  }
+  return area;
+}
+
 std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing) {
   std::vector<GraspPoint> out;
   if (!(spacing > 0)) return out;
@@ -199,12 +208,7 @@ std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing) {
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     const auto& poly = s.obstacles[i];
     // Orientation: positive area is counter-clockwise, outward normal to the right of each edge.
-    float area = 0;
-    for (size_t e = 0; e < poly.size(); ++e) {
-      const glm::vec2 a = poly[e], b = poly[(e + 1) % poly.size()];
-      area += a.x * b.y - b.x * a.y;
-    }
-    const float sign = area >= 0 ? 1.0f : -1.0f;
+    const float sign = signed_area2(poly) >= 0 ? 1.0f : -1.0f;
     for (size_t e = 0; e < poly.size(); ++e) {
       const glm::vec2 a = poly[e], b = poly[(e + 1) % poly.size()];
       const float len = glm::length(b - a);

@@ -107,6 +107,9 @@ struct Scenario {
   std::vector<glm::vec2> milestones;  // COM positions passed through in order before the goal
 };
 
+// Twice the signed area of a polygon (shoelace): positive when its vertices run counter-clockwise.
+float signed_area2(const std::vector<glm::vec2>& poly);
+
 struct Params;
 // Checks a scenario without planning: bounds, polygons (>= 3 finite vertices, simple), start and
 // goal inside the bounds, the start not inside an obstacle, the start pose collision-free, the
