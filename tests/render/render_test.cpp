@@ -5,174 +5,21 @@
 //
 // Scenes use the default content (build/packs/humanoid.anpk) when it has been baked, else the
 // built-in test rig, and say which in the test output.
-#include <doctest/doctest.h>
-#include <stb/stb_image.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <glm/glm.hpp>
-#include <map>
-#include <sstream>
-#include <string>
-#include <vector>
 
-#include "test_util.h"
+#include "render_util.h"
 
-namespace fs = std::filesystem;
-
-namespace {
-
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-void ensure_runtime_dir() {
-  // The Vulkan loader and Mesa warn on stderr when XDG_RUNTIME_DIR is unset.
-  if (std::getenv("XDG_RUNTIME_DIR")) return;
-  const fs::path d = fs::path(ANIMA_TEST_TMP) / "xdg-runtime";
-  fs::create_directories(d);
-  ::chmod(d.c_str(), 0700);
-  ::setenv("XDG_RUNTIME_DIR", d.c_str(), 1);
-}
-
-Run run_game(const std::string& args, const fs::path& dir, const std::string& env = "") {
-  ensure_runtime_dir();
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = env + (env.empty() ? "" : " ") +
-                          quote(anima::test::bin_dir() + "/anima-game") + " " + args + " >" +
-                          quote(out.string()) + " 2>" + quote(err.string());
-  const int raw = std::system(cmd.c_str());
-  Run r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-std::map<std::string, std::string> read_report(const fs::path& p) {
-  std::map<std::string, std::string> kv;
-  std::istringstream in(slurp(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-  }
-  return kv;
-}
-
-// Why no test here can start the game on a Vulkan device ("" when one can): the loader, a driver
-// or a device is missing. Probed once per process with a one-frame headless run of the built-in
-// rig; any other failure of that run is left to the tests themselves to report.
-const std::string& vulkan_missing() {
-  static const std::string why = [] {
-    const fs::path dir = fs::path(ANIMA_TEST_TMP) / "render-vulkan-probe" / std::to_string(::getpid());
-    fs::create_directories(dir);
-    const Run r = run_game("--builtin --headless --frames 1 --width 64 --height 64", dir);
-    fs::remove_all(dir);
-    if (r.status != 0 && r.err.find("no Vulkan") != std::string::npos) return r.err;
-    return std::string();
-  }();
-  return why;
-}
-
-// The content flag: the baked humanoid when present, else the built-in rig.
-std::string content_args() {
-  const fs::path pack = fs::path(ANIMA_PACKS_DIR) / "humanoid.anpk";
-  if (fs::exists(pack)) {
-    MESSAGE("content: " << pack.string());
-    return "--pack " + quote(pack.string());
-  }
-  MESSAGE("content: built-in rig (" << pack.string() << " not baked)");
-  return "--builtin";
-}
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<unsigned char> px;  // RGB
-  glm::vec3 at(int x, int y) const {
-    const unsigned char* p = &px[size_t(y * w + x) * 3];
-    return glm::vec3(p[0], p[1], p[2]) / 255.0f;
-  }
-};
-
-Image load_png(const fs::path& p) {
-  Image img;
-  int n = 0;
-  unsigned char* data = stbi_load(p.c_str(), &img.w, &img.h, &n, 3);
-  if (data) {
-    img.px.assign(data, data + size_t(img.w) * img.h * 3);
-    stbi_image_free(data);
-  }
-  return img;
-}
-
-glm::vec3 mean(const Image& img, int x0, int y0, int x1, int y1) {
-  glm::dvec3 s(0.0);
-  int n = 0;
-  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
-    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) s += glm::dvec3(img.at(x, y)), ++n;
-  }
-  return n ? glm::vec3(s / double(n)) : glm::vec3(0.0f);
-}
-
-// Fraction of pixels in the box that differ from `ref` by more than `threshold` (max channel).
-float differing(const Image& img, int x0, int y0, int x1, int y1, glm::vec3 ref, float threshold) {
-  int n = 0, hit = 0;
-  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
-    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) {
-      const glm::vec3 d = glm::abs(img.at(x, y) - ref);
-      hit += std::max(d.x, std::max(d.y, d.z)) > threshold;
-      ++n;
-    }
-  }
-  return n ? float(hit) / float(n) : 0.0f;
-}
-
-// One line, prefixed with the program name, naming `what`.
-void check_one_line_error(const Run& r, const std::string& what) {
-  CHECK(r.status == 1);
-  std::string err = r.err;
-  while (!err.empty() && err.back() == '\n') err.pop_back();
-  CHECK(err.find('\n') == std::string::npos);
-  CHECK(err.rfind("anima-game: ", 0) == 0);
-  CHECK(err.find(what) != std::string::npos);
-  MESSAGE("error line: " << err);
-}
-
-}  // namespace
+using namespace anima::render_test;
 
 TEST_CASE("a scripted headless scene shows the character at its projected root, ground and sky") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_scene");
-  const fs::path png = dir / "scene.png", report = dir / "report.txt";
-  const Run r = run_game(
-      content_args() + " --headless --no-hud --frames 120 --width 640 --height 360 --input " +
-          quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt") + " --screenshot " +
-          quote(png.string()) + " --report " + quote(report.string()),
-      dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  const auto kv = read_report(report);
+  const Shot shot = headless_shot(dir, "scene", content_args() + " --no-hud --frames 120 --input " +
+                                                    quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt"),
+                                  640, 360);
+  const auto& kv = shot.report;
+  const Image& img = shot.img;
   REQUIRE(kv.count("hero_root_px"));
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
-  REQUIRE(img.h == 360);
 
   // The script walked the hero forward, then stopped.
   CHECK(std::stof(kv.at("hero_z")) > 1.0f);
@@ -259,25 +106,10 @@ TEST_CASE("a scripted headless scene shows the character at its projected root, 
 TEST_CASE("the pack viewer renders a clip with the skeleton overlay") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_viewer");
-  const fs::path png = dir / "viewer.png", report = dir / "report.txt";
-  const Run r = run_game(
-      content_args() +
-          " --headless --viewer --no-hud --frames 20 --width 480 --height 270 --screenshot " +
-          quote(png.string()) + " --report " + quote(report.string()),
-      dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(read_report(report).at("mode") == "viewer");
-  const Image img = load_png(png);
-  REQUIRE(img.w == 480);
+  const Shot shot = headless_shot(dir, "viewer", content_args() + " --viewer --no-hud --frames 20", 480, 270);
+  CHECK(shot.report.at("mode") == "viewer");
   // The overlay's bone colour (display space, drawn over everything) appears.
-  int bone = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      bone += c.x > 0.85f && c.y > 0.7f && c.z < 0.35f;
-    }
-  }
+  const int bone = count_pixels(shot.img, [](glm::vec3 c, int, int) { return c.x > 0.85f && c.y > 0.7f && c.z < 0.35f; });
   CHECK(bone > 20);
 }
 
@@ -395,28 +227,6 @@ TEST_CASE("in a window the game shows its frames through X11 shared memory or th
 
 namespace {
 
-// "x0,y0,x1,y1" or "x,y" from a report value.
-std::vector<float> numbers(const std::string& s) {
-  std::vector<float> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(std::stof(item));
-  return out;
-}
-
-// Pixels in the box within `tol` (every channel) of the 8-bit colour `rgb`.
-int count_colour(const Image& img, int x0, int y0, int x1, int y1, glm::ivec3 rgb, int tol) {
-  int n = 0;
-  for (int y = std::max(y0, 0); y < std::min(y1, img.h); ++y) {
-    for (int x = std::max(x0, 0); x < std::min(x1, img.w); ++x) {
-      const unsigned char* p = &img.px[size_t(y * img.w + x) * 3];
-      n += std::abs(p[0] - rgb.x) <= tol && std::abs(p[1] - rgb.y) <= tol &&
-           std::abs(p[2] - rgb.z) <= tol;
-    }
-  }
-  return n;
-}
-
 // Trains a small latent model pack of `clips` of the humanoid with anima-bake embed (well under a
 // second for a few clips and 20 iterations) into dir/NAME.anpk.
 fs::path make_latent_model(const fs::path& humanoid, const fs::path& dir, const std::string& name,
@@ -454,17 +264,12 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
       make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
 
   // The hero walks (a clip the model was trained on) with the HUD on.
-  const std::string scene = " --headless --frames 60 --width 1280 --height 720 --input " +
-                            quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt");
-  const Run with =
-      run_game("--pack " + quote(humanoid.string()) + " --pack " + quote(model.string()) + scene +
-                   " --screenshot " + quote((dir / "with.png").string()) + " --report " +
-                   quote((dir / "with.txt").string()),
-               dir);
-  INFO(with.err);
-  REQUIRE(with.status == 0);
-  CHECK(with.out.find("latent model 'walk-model' for humanoid: ") != std::string::npos);
-  const auto kv = read_report(dir / "with.txt");
+  const std::string scene = " --frames 60 --input " + quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt");
+  const Shot with = headless_shot(dir, "with", "--pack " + quote(humanoid.string()) + " --pack " +
+                                                   quote(model.string()) + scene,
+                                  1280, 720);
+  CHECK(with.run.out.find("latent model 'walk-model' for humanoid: ") != std::string::npos);
+  const auto& kv = with.report;
   CHECK(kv.at("hero_clip").rfind("walk", 0) == 0);
   REQUIRE(kv.at("latent").rfind("'walk-model' for humanoid: ", 0) == 0);
   CHECK(kv.at("latent").find("2 clips") != std::string::npos);
@@ -486,8 +291,7 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
   CHECK(marker[1] >= plot[1]);
   CHECK(marker[1] <= plot[3]);
 
-  const Image img = load_png(dir / "with.png");
-  REQUIRE(img.w == 1280);
+  const Image& img = with.img;
   // Points coloured by clip: walk red, walk_turn_left_gentle blue (hud.cpp's first two colours).
   const glm::ivec3 walk(230, 90, 70), turn(70, 150, 230);
   const int walk_px = count_colour(img, x0, y0, x1, y1, walk, 12);
@@ -499,15 +303,15 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
   // The variance background: blue-grey cells (g, g, g + 20) of several levels, i.e. computed and
   // not uniform (an unfilled grid is one flat grey).
   std::vector<int> levels(256, 0);
-  int background = 0;
-  for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      const unsigned char* p = &img.px[size_t(y * img.w + x) * 3];
-      if (std::abs(p[0] - p[1]) <= 1 && std::abs(p[2] - p[0] - 20) <= 2) {
-        ++levels[p[0]], ++background;
-      }
-    }
-  }
+  const int background = count_pixels(
+      img,
+      [&](glm::vec3 c, int, int) {
+        const glm::ivec3 p(glm::round(c * 255.0f));
+        if (std::abs(p.x - p.y) > 1 || std::abs(p.z - p.x - 20) > 2) return false;
+        ++levels[size_t(p.x)];
+        return true;
+      },
+      x0, y0, x1, y1);
   int distinct = 0, lo = 255, hi = 0;
   for (int g = 0; g < 256; ++g) {
     if (levels[size_t(g)] < 50) continue;  // a level that fills at least part of one cell
@@ -527,15 +331,10 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
   CHECK(ring > 15);
 
   // Without the model pack: no panel, and the same box holds none of its colours.
-  const Run without = run_game("--pack " + quote(humanoid.string()) + scene + " --screenshot " +
-                                   quote((dir / "without.png").string()) + " --report " +
-                                   quote((dir / "without.txt").string()),
-                               dir);
-  REQUIRE(without.status == 0);
-  CHECK(read_report(dir / "without.txt").at("latent") == "none");
-  CHECK(without.out.find("latent model") == std::string::npos);
-  const Image plain = load_png(dir / "without.png");
-  REQUIRE(plain.w == 1280);
+  const Shot without = headless_shot(dir, "without", "--pack " + quote(humanoid.string()) + scene, 1280, 720);
+  CHECK(without.report.at("latent") == "none");
+  CHECK(without.run.out.find("latent model") == std::string::npos);
+  const Image& plain = without.img;
   CHECK(count_colour(plain, x0, y0, x1, y1, walk, 12) < 10);
   CHECK(count_colour(plain, x0, y0, x1, y1, turn, 12) < 10);
   CHECK(count_colour(plain, mx - 8, my - 8, mx + 9, my + 9, glm::ivec3(255), 20) < 5);
@@ -551,21 +350,12 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   // The viewer starts on clip 0 (idle, in neither model); each S tap selects the next clip:
   // 1 walk, 9 punch_forward.
   auto view = [&](int taps, const std::string& name) {
-    const fs::path script = dir / (name + ".txt");
-    {
-      std::ofstream f(script);
-      for (int i = 0; i < taps; ++i) f << 0.1 * (i + 1) << " key s tap\n";
-    }
-    const Run r = run_game("--pack " + quote(humanoid.string()) + " --pack " +
-                               quote(walk.string()) + " --pack " + quote(strike.string()) +
-                               " --headless --viewer --frames 75 --width 1280 --height 720 "
-                               "--input " +
-                               quote(script.string()) + " --report " +
-                               quote((dir / (name + "-report.txt")).string()),
-                           dir);
-    INFO(r.err);
-    REQUIRE(r.status == 0);
-    return read_report(dir / (name + "-report.txt"));
+    const fs::path script = tap_script(dir, name, std::string(size_t(taps), 's'));
+    return headless_shot(dir, name, "--pack " + quote(humanoid.string()) + " --pack " + quote(walk.string()) +
+                                         " --pack " + quote(strike.string()) + " --viewer --frames 75 --input " +
+                                         quote(script.string()),
+                         1280, 720)
+        .report;
   };
   const auto idle = view(0, "idle");
   CHECK(idle.at("mode") == "viewer");
@@ -657,30 +447,22 @@ TEST_CASE("the constraints mode shows its scenes on the walk controller's output
 TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures coloured, character drawn") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_doodle");
-  const fs::path png = dir / "doodle.png", report = dir / "report.txt";
   // 7 s of the demo sketch: walks, a leap and the start of a front flip have been drawn.
-  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 420 --width 640 " +
-                             "--height 360 --screenshot " + quote(png.string()) + " --report " +
-                             quote(report.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(read_report(report).at("mode") == "doodle");
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
+  const Shot shot = headless_shot(dir, "doodle", content_args() + " --mode doodle --no-hud --frames 420", 640, 360);
+  CHECK(shot.report.at("mode") == "doodle");
+  const Image& img = shot.img;
   // Gesture colours appear only once the recognizer has found gestures (unrecognized ink is
   // near-black): red, blue and green strokes on the sketch plane.
-  int red = 0, blue = 0, green = 0, mesh = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      red += c.x > 0.85f && c.y < 0.5f && c.z < 0.45f;
-      blue += c.z > 0.85f && c.x < 0.4f && c.y > 0.4f && c.y < 0.7f;
-      green += c.y > 0.7f && c.x < 0.35f && c.z < 0.5f;
-      mesh += c.x > 0.6f && std::fabs(c.x - c.y) < 0.08f && std::fabs(c.y - c.z) < 0.12f && y > img.h / 4 &&
-              y < img.h * 3 / 4 && c.x < 0.95f;
-    }
-  }
+  const int red = count_pixels(img, [](glm::vec3 c, int, int) { return c.x > 0.85f && c.y < 0.5f && c.z < 0.45f; });
+  const int blue =
+      count_pixels(img, [](glm::vec3 c, int, int) { return c.z > 0.85f && c.x < 0.4f && c.y > 0.4f && c.y < 0.7f; });
+  const int green = count_pixels(img, [](glm::vec3 c, int, int) { return c.y > 0.7f && c.x < 0.35f && c.z < 0.5f; });
+  const int mesh = count_pixels(
+      img,
+      [](glm::vec3 c, int, int) {
+        return c.x > 0.6f && std::fabs(c.x - c.y) < 0.08f && std::fabs(c.y - c.z) < 0.12f && c.x < 0.95f;
+      },
+      0, img.h / 4 + 1, img.w, img.h * 3 / 4);
   CAPTURE(red);
   CAPTURE(blue);
   CAPTURE(green);
@@ -693,27 +475,18 @@ TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures col
 TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground and vertical planes") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_doodle_3d");
-  const fs::path png = dir / "doodle3d.png", script = dir / "input.txt";
+  const fs::path script = dir / "input.txt";
   // Z: 3D; Space: the demo sketch, projected through the camera and processed like pen input.
   anima::test::write_text(script, "0.1 key z tap\n0.4 key space tap\n");
-  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 700 --width 640 " +
-                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
-                             quote(png.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
+  const Shot shot = headless_shot(
+      dir, "doodle3d", content_args() + " --mode doodle --no-hud --frames 700 --input " + quote(script.string()), 640,
+      360);
   // The sketch back-projected onto the vertical planes (orange) and the ground path of the
   // gestures' start and end points (blue) are drawn.
-  int orange = 0, blue = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      orange += c.x > 0.85f && c.y > 0.3f && c.y < 0.6f && c.z < 0.35f;
-      blue += c.z > 0.85f && c.x < 0.35f && c.y > 0.25f && c.y < 0.55f;
-    }
-  }
+  const int orange = count_pixels(
+      shot.img, [](glm::vec3 c, int, int) { return c.x > 0.85f && c.y > 0.3f && c.y < 0.6f && c.z < 0.35f; });
+  const int blue = count_pixels(
+      shot.img, [](glm::vec3 c, int, int) { return c.z > 0.85f && c.x < 0.35f && c.y > 0.25f && c.y < 0.55f; });
   CAPTURE(orange);
   CAPTURE(blue);
   CHECK(orange > 100);
@@ -723,28 +496,17 @@ TEST_CASE("the doodle mode in 3D maps a sketch drawn over the scene onto ground 
 TEST_CASE("the doodle mode performs with a drawn character: its strokes drawn on its armature") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_doodle_drawn");
-  const fs::path png = dir / "drawn.png", script = dir / "input.txt";
+  const fs::path script = dir / "input.txt";
   // X starts drawing a character; X again with no strokes builds the demo character's armature,
   // which then performs the demo sketch.
   anima::test::write_text(script, "0.1 key x tap\n0.3 key x tap\n");
-  const Run r = run_game(content_args() + " --headless --mode doodle --no-hud --frames 420 --width 640 " +
-                             "--height 360 --input " + quote(script.string()) + " --screenshot " +
-                             quote(png.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  const Image img = load_png(png);
-  REQUIRE(img.w == 640);
+  const Shot shot = headless_shot(
+      dir, "drawn", content_args() + " --mode doodle --no-hud --frames 420 --input " + quote(script.string()), 640, 360);
   // The annotations (cyan, a colour only the drawn character uses) and the link strokes
   // (near-white) of the drawn character are drawn.
-  int cyan = 0, white = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      cyan += c.x < 0.35f && c.y > 0.75f && c.z > 0.75f;
-      white += c.x > 0.9f && c.y > 0.9f && c.z > 0.85f && y > img.h / 3;
-    }
-  }
+  const int cyan = count_pixels(shot.img, [](glm::vec3 c, int, int) { return c.x < 0.35f && c.y > 0.75f && c.z > 0.75f; });
+  const int white = count_pixels(
+      shot.img, [](glm::vec3 c, int, int) { return c.x > 0.9f && c.y > 0.9f && c.z > 0.85f; }, 0, shot.img.h / 3 + 1);
   CAPTURE(cyan);
   CAPTURE(white);
   CHECK(cyan > 5);
@@ -754,27 +516,17 @@ TEST_CASE("the doodle mode performs with a drawn character: its strokes drawn on
 TEST_CASE("path following: the character walks the drawn path, interpreted live by segments") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_path_follow");
-  const fs::path png = dir / "path_follow.png", report = dir / "report.txt";
   // 10 s: the auto pen has drawn 12 m of S curve; the character trails it by about 3 s.
-  const Run r = run_game(content_args() + " --headless --mode path_follow --no-hud --frames 600 --width 480 " +
-                             "--height 270 --screenshot " + quote(png.string()) + " --report " +
-                             quote(report.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(read_report(report).at("mode") == "path_follow");
-  const Image img = load_png(png);
-  REQUIRE(img.w == 480);
+  const Shot shot = headless_shot(dir, "path_follow", content_args() + " --mode path_follow --no-hud --frames 600",
+                                  480, 270);
+  CHECK(shot.report.at("mode") == "path_follow");
+  const Image& img = shot.img;
   // The path's yellow trail, and the character (its blue-white tint) at the centre of the view,
   // where the camera follows it: ground and props are grey, white, red or brown there.
-  int trail = 0, body = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      trail += c.x > 0.8f && c.y > 0.6f && c.z < 0.4f;
-      if (y > img.h * 45 / 100 && std::abs(x - img.w / 2) < img.w / 5) body += c.z > c.x + 0.35f;
-    }
-  }
+  const int trail = count_pixels(img, [](glm::vec3 c, int, int) { return c.x > 0.8f && c.y > 0.6f && c.z < 0.4f; });
+  const int body = count_pixels(
+      img, [](glm::vec3 c, int, int) { return c.z > c.x + 0.35f; }, img.w / 2 - img.w / 5 + 1, img.h * 45 / 100 + 1,
+      img.w / 2 + img.w / 5, img.h);
   MESSAGE("trail " << trail << ", body " << body);
   CHECK(trail > 60);  // 26 after 1 s, 166 after 10 s
   CHECK(body > 100);  // 21 before the first segment is committed, 283 after 10 s
@@ -793,22 +545,12 @@ TEST_CASE("dance partner: a CMU salsa leader plays and the synthetic follower da
       dir);
   REQUIRE_MESSAGE(bake.status == 0, bake.err);
   auto count = [&](const std::string& packs, const std::string& name) {
-    const fs::path png = dir / (name + ".png");
-    const Run r = run_game(packs + " --headless --mode dance --no-hud --frames 200 --width 480 --height 270 "
-                                   "--screenshot " + quote(png.string()),
-                           dir);
-    INFO(r.err);
-    REQUIRE(r.status == 0);
-    const Image img = load_png(png);
-    // The two dancers' tints near the centre of the view: warm (leader) and cool (follower).
-    int warm = 0, cool = 0;
-    for (int y = img.h * 3 / 10; y < img.h * 9 / 10; ++y) {
-      for (int x = img.w / 4; x < img.w * 3 / 4; ++x) {
-        const glm::vec3 c = img.at(x, y);
-        warm += c.x > c.z + 0.3f && c.y > 0.3f;  // gold: not the red targets (little green)
-        cool += c.z > c.x + 0.35f;
-      }
-    }
+    const Image img = headless_shot(dir, name, packs + " --mode dance --no-hud --frames 200", 480, 270).img;
+    // The two dancers' tints near the centre of the view: warm (leader) and cool (follower); gold
+    // is not the red targets (little green).
+    const int x0 = img.w / 4, y0 = img.h * 3 / 10, x1 = img.w * 3 / 4, y1 = img.h * 9 / 10;
+    const int warm = count_pixels(img, [](glm::vec3 c, int, int) { return c.x > c.z + 0.3f && c.y > 0.3f; }, x0, y0, x1, y1);
+    const int cool = count_pixels(img, [](glm::vec3 c, int, int) { return c.z > c.x + 0.35f; }, x0, y0, x1, y1);
     MESSAGE(name << ": warm " << warm << ", cool " << cool);
     return std::pair<int, int>{warm, cool};
   };
@@ -872,16 +614,11 @@ TEST_CASE("free roam: the hero walks on the latent controller, HUD lines and the
   const std::string packs = "--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
                             quote(walk_policy_pack().string());
   // 2.5 s: walking since 0.2 s, veered right between 1.2 and 2.0 s.
-  const std::string scene = " --headless --frames 150 --width 1280 --height 720 --input " +
-                            quote(std::string(ANIMA_GAME_SCRIPTS) + "/free_roam.txt");
-  const Run r = run_game(packs + scene + " --screenshot " + quote((dir / "latent.png").string()) +
-                             " --report " + quote((dir / "latent.txt").string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(r.out.find("latent controller 'walk_policy' for humanoid: ") != std::string::npos);
-  CHECK(r.out.find("motion matching for humanoid: built at load from ") != std::string::npos);
-  const auto kv = read_report(dir / "latent.txt");
+  const std::string scene = " --frames 150 --input " + quote(std::string(ANIMA_GAME_SCRIPTS) + "/free_roam.txt");
+  const Shot latent = headless_shot(dir, "latent", packs + scene, 1280, 720);
+  CHECK(latent.run.out.find("latent controller 'walk_policy' for humanoid: ") != std::string::npos);
+  CHECK(latent.run.out.find("motion matching for humanoid: built at load from ") != std::string::npos);
+  const auto& kv = latent.report;
   // The default: the latent controller for hero and crowd, running now (not idle, not a strike).
   CHECK(kv.at("hero_locomotion") == "latent controller");
   CHECK(kv.at("crowd_locomotion") == "latent controller");
@@ -907,8 +644,7 @@ TEST_CASE("free roam: the hero walks on the latent controller, HUD lines and the
   CHECK(state[0] <= plot[2]);
   CHECK(state[1] >= plot[1]);
   CHECK(state[1] <= plot[3]);
-  const Image img = load_png(dir / "latent.png");
-  REQUIRE(img.w == 1280);
+  const Image& img = latent.img;
   const int x0 = int(plot[0]), y0 = int(plot[1]), x1 = int(plot[2]), y1 = int(plot[3]);
   // The state: a yellow disc of radius 5 at the reported point (nothing else in the panel is
   // that colour); the candidates: cyan squares around it.
@@ -923,18 +659,13 @@ TEST_CASE("free roam: the hero walks on the latent controller, HUD lines and the
   CHECK(cyan_px > 20);
 
   // Clip selection for the hero: no controller state on the view, the clip's ring instead.
-  const Run clips = run_game(packs + scene + " --locomotion clips --screenshot " +
-                                 quote((dir / "clips.png").string()) + " --report " +
-                                 quote((dir / "clips.txt").string()),
-                             dir);
-  REQUIRE(clips.status == 0);
-  const auto kc = read_report(dir / "clips.txt");
+  const Shot clips = headless_shot(dir, "clips", packs + scene + " --locomotion clips", 1280, 720);
+  const auto& kc = clips.report;
   CHECK(kc.at("hero_locomotion") == "clip selection");
   CHECK(kc.at("crowd_locomotion") == "clip selection");
   CHECK(kc.at("hero_running") == "clip selection");
   CHECK(kc.at("latent_state").empty());
-  const Image plain = load_png(dir / "clips.png");
-  REQUIRE(plain.w == 1280);
+  const Image& plain = clips.img;
   CHECK(count_colour(plain, x0, y0, x1, y1, yellow, 16) < 10);
   CHECK(count_colour(plain, x0, y0, x1, y1, cyan, 16) < 10);
 }
@@ -947,16 +678,12 @@ TEST_CASE("free roam: motion matching runs the hero, switched to in the HUD with
   const fs::path script = dir / "mm.txt";
   anima::test::write_text(script, "0.1 key m tap\n" + slurp(fs::path(ANIMA_GAME_SCRIPTS) /
                                                              "free_roam.txt"));
-  const Run r = run_game("--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
-                             quote(walk_policy_pack().string()) +
-                             " --headless --frames 150 --width 1280 --height 720 --crowd 3 --input " +
-                             quote(script.string()) + " --screenshot " +
-                             quote((dir / "mm.png").string()) + " --report " +
-                             quote((dir / "mm.txt").string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  const auto kv = read_report(dir / "mm.txt");
+  const Shot mm = headless_shot(dir, "mm",
+                                "--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
+                                    quote(walk_policy_pack().string()) + " --frames 150 --crowd 3 --input " +
+                                    quote(script.string()),
+                                1280, 720);
+  const auto& kv = mm.report;
   CHECK(kv.at("hero_locomotion") == "motion matching");
   CHECK(kv.at("crowd_locomotion") == "latent controller");
   CHECK(kv.at("hero_running") == "motion matching");
@@ -968,8 +695,7 @@ TEST_CASE("free roam: motion matching runs the hero, switched to in the HUD with
   CHECK(kv.at("latent_state").empty());
   // The hero is drawn at its projected root (clear of the HUD at this size): many pixels there
   // differ from the ground below it.
-  const Image img = load_png(dir / "mm.png");
-  REQUIRE(img.w == 1280);
+  const Image& img = mm.img;
   const float rx = std::stof(kv.at("hero_root_px")), ry = std::stof(kv.at("hero_root_py"));
   const float ty = std::stof(kv.at("hero_top_py"));
   REQUIRE(ry - ty > 30.0f);
