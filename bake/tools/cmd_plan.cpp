@@ -28,7 +28,7 @@ struct PlanArgs {
   bool no_smooth = false;
   bool no_canned = false;
   bool full_ik = false;
-  bool spline = false;
+  std::string playback = "spline";
   std::string png;
   int png_every = 10;
 };
@@ -124,7 +124,8 @@ void run_plan(const PlanArgs& a) {
   if (a.output.empty()) return;
   const Skeleton skeleton = content::humanoid_skeleton();
   auto clip = bake::plan_to_clip(*result, file->params, skeleton, a.speed,
-                                 file->scenario.name.empty() ? "plan" : file->scenario.name, 30.0f, a.spline);
+                                 file->scenario.name.empty() ? "plan" : file->scenario.name, 30.0f, a.playback == "spline",
+                                 &file->scenario);
   if (!clip) {
     fail("plan", clip.error().message);
     return;
@@ -155,7 +156,9 @@ void register_plan(CLI::App& app) {
   cmd->add_option("--budget", args->budget, "Planning time budget in seconds (default 10)");
   cmd->add_option("--speed", args->speed, "Playback speed of the fastest point, m/s (default 1)");
   cmd->add_flag("--no-smooth", args->no_smooth, "Keep the raw search path (no smoothing passes)");
-  cmd->add_flag("--spline", args->spline, "Spline playback in the glb (velocity continuous between grasp events)");
+  cmd->add_option("--playback", args->playback,
+                  "Playback in the glb: spline (default; C1, velocity continuous at every key) or linear (the thesis)")
+      ->check(CLI::IsMember({"linear", "spline"}));
   cmd->add_flag("--no-canned", args->no_canned, "The thesis's FSM effects only (no canned transition sequences)");
   cmd->add_flag("--full-ik", args->full_ik, "Full-chain IK when the 2-link limb IK reaches no grasp (beyond the thesis)");
   cmd->add_option("--png", args->png, "Also write a side view of the plan as PNG");

@@ -131,48 +131,39 @@ bool plan_state_to_pose(const planner::PlanState& st, const planner::FigureModel
   return true;
 }
 
-Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params,
-                          const Skeleton& sk, float speed, const std::string& name, float rate, bool spline) {
+Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params, const Skeleton& sk,
+                          float speed, const std::string& name, float rate, bool spline,
+                          const planner::Scenario* world) {
   if (plan.states.empty()) return make_error("plan has no poses");
   const planner::FigureModel m = planner::thesis_figure(params.figure_scale);
   const size_t n = size_t(sk.joint_count());
-  if (spline) {
-    const std::vector<planner::PlanState> samples = planner::sample_plan(m, plan, speed, rate, true);
-    if (samples.size() > size_t(Clip::kMaxFrames)) return make_error("plan too long for one clip");
-    std::vector<Transform> out(samples.size() * n);
-    for (size_t f = 0; f < samples.size(); ++f) {
-      if (!plan_state_to_pose(samples[f], m, sk, std::span<Transform>(out.data() + f * n, n))) {
-        return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
-      }
-    }
-    return Clip::create(name, rate, int(n), std::move(out));
+  HumanoidJoints J;
+  if (!find_joints(sk, J)) return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
+  // The pin offset of each key (its grasps), blended between keys, so that a grasp event does not
+  // make the humanoid jump.
+  std::vector<Transform> tmp(n);
+  std::vector<glm::vec3> pin(plan.states.size());
+  for (size_t k = 0; k < plan.states.size(); ++k) {
+    plan_state_to_pose(plan.states[k], m, sk, tmp);
+    const glm::vec2 pelvis = planner::figure_points(m, plan.states[k].pose)[planner::kPelvis];
+    pin[k] = tmp[size_t(J.hips)].translation - glm::vec3(0.0f, pelvis.y, pelvis.x);
   }
-  std::vector<Transform> keys(plan.states.size() * n);
-  for (size_t i = 0; i < plan.states.size(); ++i) {
-    if (!plan_state_to_pose(plan.states[i], m, sk, std::span<Transform>(keys.data() + i * n, n))) {
-      return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
-    }
-  }
+  const std::vector<planner::PlanState> samples = planner::sample_plan(m, plan, speed, rate, spline, world, params.cell);
+  if (samples.size() > size_t(Clip::kMaxFrames)) return make_error("plan too long for one clip");
   const std::vector<float> t = planner::keyframe_times(m, plan.states, speed);
-  const float duration = t.back();
-  const int frames = std::max(1, int(std::ceil(duration * rate)) + 1);
-  if (frames > Clip::kMaxFrames) return make_error("plan too long for one clip");
-  std::vector<Transform> out(size_t(frames) * n);
+  std::vector<Transform> out(samples.size() * n);
   size_t k = 0;
-  for (int f = 0; f < frames; ++f) {
-    const float time = std::min(duration, float(f) / rate);
+  for (size_t f = 0; f < samples.size(); ++f) {
+    const float time = std::min(t.back(), float(f) / rate);
     while (k + 1 < t.size() && t[k + 1] < time) ++k;
     const size_t k1 = std::min(k + 1, t.size() - 1);
     const float span = t[k1] - t[k];
     const float u = span > 0 ? std::clamp((time - t[k]) / span, 0.0f, 1.0f) : 0.0f;
-    for (size_t j = 0; j < n; ++j) {
-      const Transform& a = keys[k * n + j];
-      const Transform& b = keys[k1 * n + j];
-      Transform& o = out[size_t(f) * n + j];
-      o.translation = glm::mix(a.translation, b.translation, u);
-      o.rotation = glm::normalize(glm::slerp(a.rotation, b.rotation, u));
-      o.scale = a.scale;
-    }
+    planner::PlanState free = samples[f];
+    free.grasp = {-1, -1, -1, -1};
+    const std::span<Transform> pose(out.data() + f * n, n);
+    plan_state_to_pose(free, m, sk, pose);
+    pose[size_t(J.hips)].translation += glm::mix(pin[k], pin[k1], spline ? u * u * (3 - 2 * u) : u);
   }
   return Clip::create(name, rate, int(n), std::move(out));
 }

@@ -79,6 +79,10 @@ class WorldMap {
 };
 
 bool point_in_polygon(const std::vector<glm::vec2>& poly, glm::vec2 p);
+// Link-versus-bitmap collision: points every half cell along each link (the trunk from the
+// pelvis, other links past their proximal end) in an occupied cell, except within 1.5 cells of one
+// of the `n_held` grasped points.
+bool figure_collides(const WorldMap& w, const Points& pts, const glm::vec2* held, int n_held);
 // The geometric checks of validate() (everything but the figure and the distance map).
 Result<void> validate_geometry(const Scenario& s);
 

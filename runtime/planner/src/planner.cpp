@@ -290,29 +290,12 @@ bool Planner::start_contact(PlanState& st, int limb, uint8_t types) const {
 }
 
 bool Planner::collides(const PlanState& st, const Points& pts) const {
-  const float c = w_.cell();
-  const float exempt2 = (1.5f * c) * (1.5f * c);
   glm::vec2 held[kLimbCount];
   int n_held = 0;
   for (int l = 0; l < kLimbCount; ++l) {
     if (st.grasp[size_t(l)] >= 0) held[n_held++] = gpos(st.grasp[size_t(l)]);
   }
-  const auto& lp = link_points();
-  for (int l = 0; l < kLinkCount; ++l) {
-    const glm::vec2 a = pts[size_t(lp[size_t(l)][0])], b = pts[size_t(lp[size_t(l)][1])];
-    const int n = 1 + int(glm::length(b - a) / (0.5f * c));
-    for (int i = (l == kTrunk ? 0 : 1); i <= n; ++i) {
-      const glm::vec2 p = a + (b - a) * (float(i) / float(n));
-      if (!w_.occupied(p)) continue;
-      bool ok = false;
-      for (int h = 0; h < n_held && !ok; ++h) {
-        const glm::vec2 d = p - held[h];
-        ok = glm::dot(d, d) <= exempt2;
-      }
-      if (!ok) return true;
-    }
-  }
-  return false;
+  return figure_collides(w_, pts, held, n_held);
 }
 
 void Planner::compute_steps(int root) {
@@ -1483,122 +1466,6 @@ Result<void> validate(const Scenario& s, const Params& params) {
 Result<Plan> plan(const Scenario& s, const Params& params, const PlanControl& control) {
   Planner p(s, params, control);
   return p.run();
-}
-
-std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanState>& states, float speed) {
-  std::vector<float> t(states.size(), 0.0f);
-  for (size_t i = 1; i < states.size(); ++i) {
-    const Points a = figure_points(m, states[i - 1].pose), b = figure_points(m, states[i].pose);
-    float d = 0;
-    for (int k = 0; k < kPointCount; ++k) d = std::max(d, glm::length(b[size_t(k)] - a[size_t(k)]));
-    t[i] = t[i - 1] + std::max(d / std::max(speed, 1e-3f), 1.0f / 120.0f);
-  }
-  return t;
-}
-
-namespace {
-
-using RootVec = std::array<float, kDof>;  // root point x, y, root link angle, nine joints
-
-RootVec to_root_vec(const FigureModel& m, const Pose& p, int root) {
-  const RootFrame r = root_frame(m, p, root);
-  RootVec v{};
-  v[0] = r.point.x, v[1] = r.point.y, v[2] = r.angle;
-  for (int j = 0; j < kJointCount; ++j) v[size_t(3 + j)] = p.q[size_t(3 + j)];
-  return v;
-}
-
-bool same_stretch(const PlanState& a, const PlanState& b) {
-  return a.grasp == b.grasp && a.root == b.root && a.mode == b.mode && a.pose.facing == b.pose.facing;
-}
-
-}  // namespace
-
-std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float speed, float rate, bool spline) {
-  std::vector<PlanState> out;
-  const auto& st = plan.states;
-  if (st.empty() || !(rate > 0)) return out;
-  const std::vector<float> t = keyframe_times(m, st, speed);
-  const int frames = std::max(1, int(std::ceil(t.back() * rate)) + 1);
-  out.reserve(size_t(frames));
-  size_t k = 0;
-  for (int f = 0; f < frames; ++f) {
-    const float time = std::min(t.back(), float(f) / rate);
-    while (k + 1 < t.size() && t[k + 1] < time) ++k;
-    const size_t k1 = std::min(k + 1, t.size() - 1);
-    const float span = t[k1] - t[k];
-    const float u = span > 0 ? std::clamp((time - t[k]) / span, 0.0f, 1.0f) : 0.0f;
-    PlanState s = st[k];
-    if (k1 == k || !same_stretch(st[k], st[k1]) || st[k].root < 0) {
-      const float w = u;
-      for (int d = 0; d < kDof; ++d) s.pose.q[size_t(d)] = st[k].pose.q[size_t(d)] + (st[k1].pose.q[size_t(d)] - st[k].pose.q[size_t(d)]) * w;
-      s.pose.q[2] = wrap_angle(st[k].pose.q[2] + wrap_angle(st[k1].pose.q[2] - st[k].pose.q[2]) * w);
-      out.push_back(s);
-      continue;
-    }
-    const int root = st[k].root;
-    const RootVec a = to_root_vec(m, st[k].pose, root);
-    RootVec b = to_root_vec(m, st[k1].pose, root);
-    b[2] = a[2] + wrap_angle(b[2] - a[2]);
-    RootVec v{};
-    if (!spline) {
-      for (int d = 0; d < kDof; ++d) v[size_t(d)] = a[size_t(d)] + (b[size_t(d)] - a[size_t(d)]) * u;
-    } else {
-      // Tangents (per second), per coordinate, as in monotone piecewise-cubic (Fritsch-Carlson)
-      // interpolation: the weighted harmonic mean of the two neighbouring slopes, zero where they
-      // differ in sign or one is zero (a limb that stops decelerates over the segment before),
-      // one-sided at the stretch's ends. No overshoot past the keyframes.
-      auto tangent = [&](size_t i, const RootVec& at) {
-        RootVec m_i{};
-        const bool has_lo = i > 0 && same_stretch(st[i - 1], st[i]);
-        const bool has_hi = i + 1 < st.size() && same_stretch(st[i], st[i + 1]);
-        RootVec lo = to_root_vec(m, st[has_lo ? i - 1 : i].pose, root), hi = to_root_vec(m, st[has_hi ? i + 1 : i].pose, root);
-        lo[2] = at[2] + wrap_angle(lo[2] - at[2]);
-        hi[2] = at[2] + wrap_angle(hi[2] - at[2]);
-        const float h0 = has_lo ? t[i] - t[i - 1] : 0.0f, h1 = has_hi ? t[i + 1] - t[i] : 0.0f;
-        for (int d = 0; d < kDof; ++d) {
-          const float d0 = h0 > 0 ? (at[size_t(d)] - lo[size_t(d)]) / h0 : 0.0f;
-          const float d1 = h1 > 0 ? (hi[size_t(d)] - at[size_t(d)]) / h1 : 0.0f;
-          if (!(h0 > 0)) m_i[size_t(d)] = d1;
-          else if (!(h1 > 0)) m_i[size_t(d)] = d0;
-          else if (d0 * d1 <= 0) m_i[size_t(d)] = 0;
-          else {
-            const float w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
-            m_i[size_t(d)] = (w1 + w2) / (w1 / d0 + w2 / d1);
-          }
-        }
-        return m_i;
-      };
-      const RootVec ma = tangent(k, a), mb = tangent(k1, b);
-      const float u2 = u * u, u3 = u2 * u;
-      const float h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
-      for (int d = 0; d < kDof; ++d) {
-        v[size_t(d)] = h00 * a[size_t(d)] + h10 * span * ma[size_t(d)] + h01 * b[size_t(d)] + h11 * span * mb[size_t(d)];
-      }
-      for (int j = 0; j < kJointCount; ++j) v[size_t(3 + j)] = std::clamp(v[size_t(3 + j)], m.min[size_t(j)], m.max[size_t(j)]);
-    }
-    for (int j = 0; j < kJointCount; ++j) s.pose.q[size_t(3 + j)] = v[size_t(3 + j)];
-    from_root_frame(m, s.pose, root, RootFrame{{v[0], v[1]}, wrap_angle(v[2])});
-    for (int l = 0; l < kLimbCount; ++l) {
-      const int g = s.grasp[size_t(l)];
-      if (g >= 0 && l != root && size_t(g) < plan.grasps.size()) solve_limb_ik(m, s.pose, l, plan.grasps[size_t(g)].at);
-    }
-    out.push_back(s);
-  }
-  return out;
-}
-
-float max_velocity_jump(const FigureModel& m, const std::vector<PlanState>& samples, float rate) {
-  float worst = 0;
-  for (size_t i = 1; i + 1 < samples.size(); ++i) {
-    if (!same_stretch(samples[i - 1], samples[i]) || !same_stretch(samples[i], samples[i + 1])) continue;
-    const Points a = figure_points(m, samples[i - 1].pose), b = figure_points(m, samples[i].pose),
-                 c = figure_points(m, samples[i + 1].pose);
-    for (int p = 0; p < kPointCount; ++p) {
-      worst = std::max(worst, glm::length((c[size_t(p)] - b[size_t(p)]) - (b[size_t(p)] - a[size_t(p)])) * rate);
-    }
-  }
-  return worst;
 }
 
 }  // namespace anima::planner

@@ -233,4 +233,25 @@ std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing) {
   return out;
 }
 
+bool figure_collides(const WorldMap& w, const Points& pts, const glm::vec2* held, int n_held) {
+  const float c = w.cell();
+  const float exempt2 = (1.5f * c) * (1.5f * c);
+  const auto& lp = link_points();
+  for (int l = 0; l < kLinkCount; ++l) {
+    const glm::vec2 a = pts[size_t(lp[size_t(l)][0])], b = pts[size_t(lp[size_t(l)][1])];
+    const int n = 1 + int(glm::length(b - a) / (0.5f * c));
+    for (int i = (l == kTrunk ? 0 : 1); i <= n; ++i) {
+      const glm::vec2 p = a + (b - a) * (float(i) / float(n));
+      if (!w.occupied(p)) continue;
+      bool ok = false;
+      for (int h = 0; h < n_held && !ok; ++h) {
+        const glm::vec2 d = p - held[h];
+        ok = glm::dot(d, d) <= exempt2;
+      }
+      if (!ok) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace anima::planner

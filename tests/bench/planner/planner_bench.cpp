@@ -7,9 +7,12 @@
 // time in posture correction. --per-seed: one line per plan on stderr; --no-canned: the thesis's
 // FSM effects only (Params::canned off); --full-ik: full-chain IK on (Params::full_ik); the table
 // also gives the median raw poses, reach failures and full-chain reaches; --cpu-only: the planner's own budget is the CPU budget
-// (Params::budget_cpu), so a loaded machine does not cut plans short; --playback: a second table,
-// the median over solved plans of the largest velocity jump of any figure point between 30 Hz
-// samples (planner::max_velocity_jump), linear playback (the thesis) beside spline playback.
+// (Params::budget_cpu), so a loaded machine does not cut plans short; --playback: a second table
+// (after the first), linear playback (the thesis) beside spline playback over the solved plans
+// (planner::sample_plan with the scenario's bitmap, planner::playback_metrics): median of the
+// largest velocity jump of any figure point at 30 Hz and at 240 Hz samples (a velocity break stays
+// the same at the higher rate, a continuous velocity's jump shrinks with the step), median mean
+// jerk at 30 Hz, the largest grasp drift, colliding samples and spline segments played linearly.
 // docs/planner.md quotes its output.
 #include <time.h>
 
@@ -81,13 +84,23 @@ int main(int argc, char** argv) {
   if (cpu_budget <= 0) cpu_budget = budget;
   std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction | raw poses median | reach failures median | full-chain reaches median |\n", budget, cpu_budget);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  struct PlaybackRow {
+    std::string name;
+    const char* method;
+    std::vector<double> jump30, jump240, jerk;
+    double drift = 0;
+    int collisions = 0, samples = 0, fallbacks = 0;
+  };
+  std::vector<PlaybackRow> rows;
   for (const std::string& f : files) {
     auto file = anima::bake::load_planner_scenario(f);
     if (!file) {
       std::fprintf(stderr, "anima-planner-bench: %s\n", file.error().message.c_str());
       return 1;
     }
-    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain, jump_lin, jump_spl;
+    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain;
+    rows.push_back({file->scenario.name, "linear"});
+    rows.push_back({file->scenario.name, "spline"});
     double corr = 0, total = 0;
     int ok = 0, ok_cpu = 0, max_back = 0;
     for (int s = 0; s < seeds; ++s) {
@@ -117,8 +130,20 @@ int main(int argc, char** argv) {
       max_back = std::max(max_back, st.backtracks);
       if (playback && st.success) {
         const auto m = anima::planner::thesis_figure(p.figure_scale);
-        jump_lin.push_back(anima::planner::max_velocity_jump(m, anima::planner::sample_plan(m, *r, 1.0f, 30.0f, false), 30.0f));
-        jump_spl.push_back(anima::planner::max_velocity_jump(m, anima::planner::sample_plan(m, *r, 1.0f, 30.0f, true), 30.0f));
+        for (int method = 0; method < 2; ++method) {
+          PlaybackRow& row = rows[rows.size() - 2 + size_t(method)];
+          int fb = 0;
+          const auto s30 = anima::planner::sample_plan(m, *r, 1.0f, 30.0f, method == 1, &file->scenario, p.cell, &fb);
+          const auto s240 = anima::planner::sample_plan(m, *r, 1.0f, 240.0f, method == 1, &file->scenario, p.cell);
+          const auto q30 = anima::planner::playback_metrics(m, *r, s30, 30.0f, &file->scenario, p.cell);
+          row.jump30.push_back(q30.max_velocity_jump);
+          row.jump240.push_back(anima::planner::max_velocity_jump(m, s240, 240.0f));
+          row.jerk.push_back(q30.mean_jerk);
+          row.drift = std::max(row.drift, double(q30.grasp_drift));
+          row.collisions += q30.collisions;
+          row.samples += int(s30.size());
+          row.fallbacks += fb;
+        }
       }
       if (per_seed) {
         std::fprintf(stderr, "%s seed %u: %s cpu %.3f s wall %.3f s backtracks %d walks %d transitions %d%s%s\n",
@@ -134,12 +159,16 @@ int main(int argc, char** argv) {
                 quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
                 quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0,
                 quantile(poses, 0.5), quantile(reach_fail, 0.5), quantile(chain, 0.5));
-    if (playback) {
-      std::printf("|   %s playback (%zu solved) | max velocity jump, linear: median %.2f m/s (max %.2f) | spline: median %.2f m/s (max %.2f) |\n",
-                  file->scenario.name.c_str(), jump_lin.size(), quantile(jump_lin, 0.5), quantile(jump_lin, 1.0),
-                  quantile(jump_spl, 0.5), quantile(jump_spl, 1.0));
-    }
     std::fflush(stdout);
+  }
+  if (playback) {
+    std::printf("\n| scenario | playback | solved | max velocity jump 30 Hz (m/s) | 240 Hz (m/s) | mean jerk (m/s^3) | grasp drift max (mm) | colliding samples | linear fallback segments |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    for (const PlaybackRow& row : rows) {
+      std::printf("| %s | %s | %zu | %.2f | %.2f | %.0f | %.2f | %d/%d | %d |\n", row.name.c_str(), row.method,
+                  row.jump30.size(), quantile(row.jump30, 0.5), quantile(row.jump240, 0.5), quantile(row.jerk, 0.5),
+                  row.drift * 1e3, row.collisions, row.samples, row.fallbacks);
+    }
   }
   return 0;
 }

@@ -44,13 +44,14 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
 // The plan on a humanoid skeleton (joint names of content/humanoid: Hips, Spine, ..., LeftUpperArm,
 // RightLowerLeg): planar x -> world +Z, y -> +Y, limbs A -> Left, B -> Right; each bone points
 // along its planar link, the feet stay level, and each frame is shifted so that the humanoid's
-// root extremity (sole or hand) lies on the figure's. Keyframes are timed by
-// planner::keyframe_times at `speed` and resampled to `rate` Hz: joint rotations slerped between
-// keyframes, or, with `spline`, each frame mapped from planner::sample_plan's spline sample (velocity
-// continuous within constant-grasp stretches). No root track.
+// root extremity (sole or hand) lies on the figure's. Frames at `rate` Hz are the samples of
+// planner::sample_plan (linear: the thesis's playback; `spline`: the C1 spline playback, checked
+// against `world`'s bitmap when given); the pin offset of each key is blended between keys
+// (linearly, or by smoothstep with the spline) so grasp events do not make the humanoid jump.
+// No root track.
 Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params,
                           const Skeleton& skeleton, float speed, const std::string& name,
-                          float rate = 30.0f, bool spline = false);
+                          float rate = 30.0f, bool spline = false, const planner::Scenario* world = nullptr);
 
 // Joint-space local transforms of one planner state (same mapping as plan_to_clip); `out` has
 // skeleton.joint_count() entries. False when the skeleton lacks a humanoid joint.

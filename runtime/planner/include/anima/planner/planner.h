@@ -244,22 +244,39 @@ struct PlanControl {
 // the poses it made.
 Result<Plan> plan(const Scenario& s, const Params& params, const PlanControl& control = {});
 
+// ---------------------------------------------------------------------------------------------
+// Playback (playback.cpp)
+// ---------------------------------------------------------------------------------------------
+
 // Playback timing: seconds from each state to the next at `speed` m/s of the fastest point.
 std::vector<float> keyframe_times(const FigureModel& m, const std::vector<PlanState>& states,
                                   float speed);
 
-// Playback samples at `rate` Hz over keyframe_times(speed). Within a stretch of constant grasps,
-// root, mode and facing the root-frame coordinates (root point, root link angle, nine joints) are
-// interpolated, linearly (the thesis: G1 breaks at every keyframe) or, with `spline`, by a cubic
-// Hermite spline with monotone (Fritsch-Carlson) tangents, one-sided at the stretch's ends, so
-// velocity is continuous within each stretch and nothing overshoots (beyond the thesis); the other
-// held grasps are restored by 2-link IK. Grasp events stay discontinuous, as the thesis intends:
-// across one the canonical configuration is interpolated linearly.
+// Playback samples at `rate` Hz over keyframe_times(speed), in canonical coordinates with every
+// limb that holds the same grasp at both ends of a segment put back on it by the 2-link IK per
+// sample (the sample's `grasp` lists those limbs; released or arriving limbs are free).
+// - linear (the thesis): coordinates interpolated linearly, so velocity breaks at every key.
+// - spline (beyond the thesis): a cubic Hermite through the keys with Catmull-Rom tangents over
+//   the non-uniform key times, zero at the ends and around mirror turn-arounds; where a limb
+//   takes or releases a grasp its joints' tangents are the held side's IK rates. Velocity is
+//   continuous at every key, grasp events included (C1). Joints are clamped to their limits.
+//   With `world`, spline samples are checked against its bitmap (cell size `cell`); a segment
+//   where a sample collides or a held grasp's IK fails is played linearly instead
+//   (*fallback_segments counts them).
 std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float speed, float rate,
-                                   bool spline);
-// The largest change of velocity of any figure point between consecutive samples (m/s) within
-// the constant-grasp stretches (samples next to a grasp event are left out): the "velocity
-// break" of a sampled playback.
+                                   bool spline, const Scenario* world = nullptr, float cell = 0.07f,
+                                   int* fallback_segments = nullptr);
+
+struct PlaybackMetrics {
+  float max_velocity_jump = 0.0f;  // m/s: largest |Δv| of any figure point between samples
+  float mean_jerk = 0.0f;          // m/s³: third difference, averaged over points and samples
+  float grasp_drift = 0.0f;        // m: largest distance of a held tip from its grasp point
+  int collisions = 0;              // samples colliding with the world's bitmap (with `world`)
+};
+// Measures a sampled playback; triples across a mirror turn-around (facing change) are left out.
+PlaybackMetrics playback_metrics(const FigureModel& m, const Plan& plan, const std::vector<PlanState>& samples,
+                                 float rate, const Scenario* world = nullptr, float cell = 0.07f);
+// playback_metrics(...).max_velocity_jump: the "velocity break" of a sampled playback.
 float max_velocity_jump(const FigureModel& m, const std::vector<PlanState>& samples, float rate);
 
 }  // namespace anima::planner
