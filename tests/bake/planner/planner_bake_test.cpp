@@ -216,6 +216,36 @@ TEST_CASE("planner full-chain IK: the Fig. 5.13 ledge without the extra obstacle
   CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"full_ik_margin\": -1},")).find("params.full_ik_margin") != std::string::npos);
 }
 
+TEST_CASE("planner playback: the spline keeps grasps, adds no collisions and removes the velocity breaks on the monkey bars") {
+  for (const char* name : {"monkey_bars", "walking", "climbing"}) {
+    CAPTURE(name);
+    auto f = bake::load_planner_scenario(content(name));
+    REQUIRE(f);
+    f->params.seed = 2;
+    auto plan = planner::plan(f->scenario, f->params);
+    REQUIRE(plan);
+    REQUIRE(plan->stats.success);
+    const planner::FigureModel m = planner::thesis_figure(f->params.figure_scale);
+    planner::PlaybackMetrics q[2][2];  // [linear, spline][30 Hz, 240 Hz]
+    for (int spline = 0; spline < 2; ++spline) {
+      for (int hi = 0; hi < 2; ++hi) {
+        const float rate = hi ? 240.0f : 30.0f;
+        const auto samples = planner::sample_plan(m, *plan, 1.0f, rate, spline == 1, &f->scenario, f->params.cell);
+        q[spline][hi] = planner::playback_metrics(m, *plan, samples, rate, &f->scenario, f->params.cell);
+        CHECK(q[spline][hi].grasp_drift < 1e-3f);
+      }
+    }
+    CHECK(q[1][0].collisions <= q[0][0].collisions);
+    CHECK(q[1][0].mean_jerk < 0.9f * q[0][0].mean_jerk);
+    if (std::string(name) == "monkey_bars") {
+      // Linear: the same break at 240 Hz as at 30 Hz. Spline: velocity continuous, so the largest
+      // change between samples shrinks with the step.
+      CHECK(q[0][1].max_velocity_jump > 0.7f * q[0][0].max_velocity_jump);
+      CHECK(q[1][1].max_velocity_jump < 0.4f * q[0][1].max_velocity_jump);
+    }
+  }
+}
+
 TEST_CASE("anima-bake plan: glb with the motion and the obstacles, one JSON line of statistics") {
   const fs::path dir = test::scratch_dir("plan");
   const fs::path out = dir / "climb.glb";
@@ -279,5 +309,8 @@ TEST_CASE("anima-bake plan: bad flags and files are one-line errors") {
   r = test::run_bake("plan " + (dir / "v2.json").string() + " -o " + (dir / "x.glb").string(), dir);
   CHECK(r.status != 0);
   CHECK(r.err.find("unknown version 7") != std::string::npos);
+  r = test::run_bake("plan " + content("walking") + " --playback cubic -o " + (dir / "x.glb").string(), dir);
+  CHECK(r.status != 0);
+  CHECK(r.err.find("--playback") != std::string::npos);
   CHECK(!fs::exists(dir / "x.glb"));
 }
