@@ -195,6 +195,7 @@ int main(int argc, char** argv) {
   go.crowd = o.crowd;
   go.seed = o.seed;
   go.hero_ai = o.hero_ai || (o.benchmark > 0.0 && o.input.empty());
+  go.scenario = o.scenario;
   go.mode = o.mode;
   if (!o.locomotion.empty()) game::parse_locomotion(o.locomotion, go.hero_locomotion);
   go.crowd_locomotion = go.hero_locomotion;

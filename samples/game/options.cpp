@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "anima/bake/planner_scenario.h"
 #include "mode.h"
 
 namespace game {
@@ -49,6 +50,7 @@ const char* usage_text() {
          "                         auto picks for CPU drivers such as lavapipe\n"
          "  --dt SECONDS           fixed time step of headless runs (default 1/60)\n"
          "  --seed N               crowd seed\n"
+         "  --scenario FILE.json   a planner scenario: the climbing gym's first course\n"
          "  --gamepad-db FILE      SDL gamecontrollerdb.txt mappings\n";
   return text.c_str();
 }
@@ -140,6 +142,8 @@ anima::Result<Options> parse_options(int argc, char** argv) {
       r = num(1e-4, 0.25, o.dt);
     } else if (a == "--seed") {
       r = num(0, 4294967295.0, d), o.seed = unsigned(d);
+    } else if (a == "--scenario") {
+      r = value(o.scenario);
     } else if (a == "--gamepad-db") {
       r = value(o.gamepad_db);
     } else if (a == "--help" || a == "-h") {
@@ -153,6 +157,9 @@ anima::Result<Options> parse_options(int argc, char** argv) {
     return anima::make_error("--screenshot needs --headless");
   }
   if (o.headless && !frames_given && o.benchmark <= 0.0) o.frames = 120;
+  if (!o.scenario.empty()) {
+    if (auto f = anima::bake::load_planner_scenario(o.scenario); !f) return anima::make_error("--scenario: " + f.error().message);
+  }
   return o;
 }
 

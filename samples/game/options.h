@@ -27,6 +27,7 @@ struct Options {
   bool validate = false;
   std::string gpu;
   unsigned seed = 1;
+  std::string scenario;  // --scenario FILE.json: the climbing gym's first course
   bool hud = true;
   std::string mode;  // --mode NAME (--viewer: "viewer"); empty: the first registered mode
   bool vsync = true;

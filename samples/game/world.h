@@ -35,6 +35,7 @@ struct GameOptions {
   uint32_t seed = 1;
   bool hero_ai = false;  // the hero wanders too (benchmarks without a script)
   std::string mode;      // registered mode name; empty: the first (mode_names())
+  std::string scenario;  // --scenario: the climbing gym's first course
   // Locomotion of the hero and of the crowd (locomotion.h); an unavailable one falls back to the
   // latent controller, then clip selection.
   Locomotion hero_locomotion = Locomotion::kLatent;

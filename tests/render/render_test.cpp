@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <glm/glm.hpp>
@@ -848,6 +849,28 @@ TEST_CASE("the climbing gym shows its course, holds and the planned figure") {
   CHECK(load > 20);
   CHECK(hybrid > 10);
   CHECK(figure > 20);
+  // A held-out course from the command line, played with the spline (the default) and switched
+  // to the thesis's linear playback by X; the HUD compares their largest velocity jumps.
+  const fs::path script = dir / "x.txt", report2 = dir / "report2.txt";
+  anima::test::write_text(script, "1.2 key x tap\n");
+  const Run r2 = run_game(content_args() + " --headless --mode climbing_gym --frames 120 --dt 0.0166667 --width 480 --height 270"
+                          " --scenario " + quote(std::string(ANIMA_GAME_SCRIPTS) + "/../../../content/planner/heldout/monkey_bars_1.json") +
+                          " --input " + quote(script.string()) + " --report " + quote(report2.string()),
+                          dir);
+  INFO(r2.err);
+  REQUIRE(r2.status == 0);
+  const std::string hud = read_report(report2).at("hud_status");
+  CAPTURE(hud);
+  CHECK(hud.find("monkey_bars_1") != std::string::npos);
+  CHECK(hud.find("playback  linear") != std::string::npos);
+  const size_t at = hud.find("largest velocity jump  linear ");
+  REQUIRE(at != std::string::npos);
+  float linear = 0.0f, spline = 0.0f;
+  REQUIRE(std::sscanf(hud.c_str() + at, "largest velocity jump  linear %f m/s (spline %f", &linear, &spline) == 2);
+  CHECK(spline < 0.8f * linear);
+  const Run bad = run_game("--builtin --headless --mode climbing_gym --frames 2 --scenario " + quote((dir / "missing.json").string()), dir);
+  CHECK(bad.status != 0);
+  CHECK(bad.err.find("--scenario") != std::string::npos);
 }
 
 namespace {
