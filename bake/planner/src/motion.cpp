@@ -70,8 +70,11 @@ glm::quat about_x(float a) { return glm::angleAxis(a, glm::vec3(1, 0, 0)); }
 
 }  // namespace
 
-bool plan_state_to_pose(const planner::PlanState& st, const planner::FigureModel& m,
-                        const Skeleton& sk, std::span<Transform> out) {
+namespace {
+
+// plan_state_to_pose with the pin offset a mean over the limbs weighted by `weight`.
+bool pose_pinned(const planner::PlanState& st, const planner::FigureModel& m, const Skeleton& sk,
+                 std::span<Transform> out, const std::array<float, planner::kLimbCount>& weight) {
   HumanoidJoints J;
   if (!find_joints(sk, J) || out.size() != size_t(sk.joint_count())) return false;
   const auto rest = sk.rest_pose();
@@ -115,20 +118,29 @@ bool plan_state_to_pose(const planner::PlanState& st, const planner::FigureModel
   fk_transforms(sk, out, world);
   fk_transforms(sk, rest, rest_world);
   glm::vec3 offset(0.0f);
-  int n = 0;
+  float n = 0;
   for (int l = 0; l < planner::kLimbCount; ++l) {
-    if (st.grasp[size_t(l)] < 0) continue;
+    if (!(weight[size_t(l)] > 0)) continue;
     const int side = l & 1;
     const bool is_hand = planner::is_hand(l);
     const int joint = is_hand ? J.hand[side] : J.foot[side];
     glm::vec3 h = world[size_t(joint)].translation;
     if (!is_hand) h.y -= rest_world[size_t(joint)].translation.y;
     const glm::vec2 f = pts[size_t(planner::limb_tip(l))];
-    offset += glm::vec3(0.0f, f.y, f.x) - glm::vec3(0.0f, h.y, h.z);
-    ++n;
+    offset += weight[size_t(l)] * (glm::vec3(0.0f, f.y, f.x) - glm::vec3(0.0f, h.y, h.z));
+    n += weight[size_t(l)];
   }
-  if (n) out[size_t(J.hips)].translation += offset / float(n);
+  if (n > 0) out[size_t(J.hips)].translation += offset / n;
   return true;
+}
+
+}  // namespace
+
+bool plan_state_to_pose(const planner::PlanState& st, const planner::FigureModel& m,
+                        const Skeleton& sk, std::span<Transform> out) {
+  std::array<float, planner::kLimbCount> w{};
+  for (int l = 0; l < planner::kLimbCount; ++l) w[size_t(l)] = st.grasp[size_t(l)] >= 0 ? 1.0f : 0.0f;
+  return pose_pinned(st, m, sk, out, w);
 }
 
 Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params, const Skeleton& sk,
@@ -137,33 +149,30 @@ Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& para
   if (plan.states.empty()) return make_error("plan has no poses");
   const planner::FigureModel m = planner::thesis_figure(params.figure_scale);
   const size_t n = size_t(sk.joint_count());
-  HumanoidJoints J;
-  if (!find_joints(sk, J)) return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
-  // The pin offset of each key (its grasps), blended between keys, so that a grasp event does not
-  // make the humanoid jump.
-  std::vector<Transform> tmp(n);
-  std::vector<glm::vec3> pin(plan.states.size());
-  for (size_t k = 0; k < plan.states.size(); ++k) {
-    plan_state_to_pose(plan.states[k], m, sk, tmp);
-    const glm::vec2 pelvis = planner::figure_points(m, plan.states[k].pose)[planner::kPelvis];
-    pin[k] = tmp[size_t(J.hips)].translation - glm::vec3(0.0f, pelvis.y, pelvis.x);
-  }
   const std::vector<planner::PlanState> samples = planner::sample_plan(m, plan, speed, rate, spline, world, params.cell);
   if (samples.size() > size_t(Clip::kMaxFrames)) return make_error("plan too long for one clip");
-  const std::vector<float> t = planner::keyframe_times(m, plan.states, speed);
-  std::vector<Transform> out(samples.size() * n);
-  size_t k = 0;
-  for (size_t f = 0; f < samples.size(); ++f) {
-    const float time = std::min(t.back(), float(f) / rate);
-    while (k + 1 < t.size() && t[k + 1] < time) ++k;
-    const size_t k1 = std::min(k + 1, t.size() - 1);
-    const float span = t[k1] - t[k];
-    const float u = span > 0 ? std::clamp((time - t[k]) / span, 0.0f, 1.0f) : 0.0f;
-    planner::PlanState free = samples[f];
-    free.grasp = {-1, -1, -1, -1};
-    const std::span<Transform> pose(out.data() + f * n, n);
-    plan_state_to_pose(free, m, sk, pose);
-    pose[size_t(J.hips)].translation += glm::mix(pin[k], pin[k1], spline ? u * u * (3 - 2 * u) : u);
+  // Pin weights: 1 while a limb holds a grasp, fading to 0 (smoothstep) over kFade seconds before
+  // it takes and after it releases one, so the pin offset changes smoothly at grasp events.
+  constexpr float kFade = 0.25f;
+  const size_t count = samples.size();
+  std::vector<std::array<float, planner::kLimbCount>> w(count);
+  for (int l = 0; l < planner::kLimbCount; ++l) {
+    std::vector<float> d(count, 1e9f);
+    for (size_t f = 0; f < count; ++f) {
+      if (samples[f].grasp[size_t(l)] >= 0) d[f] = 0;
+      else if (f > 0) d[f] = d[f - 1] + 1.0f / rate;
+    }
+    for (size_t f = count; f-- > 1;) d[f - 1] = std::min(d[f - 1], d[f] + 1.0f / rate);
+    for (size_t f = 0; f < count; ++f) {
+      const float x = std::clamp(1.0f - d[f] / kFade, 0.0f, 1.0f);
+      w[f][size_t(l)] = x * x * (3 - 2 * x);
+    }
+  }
+  std::vector<Transform> out(count * n);
+  for (size_t f = 0; f < count; ++f) {
+    if (!pose_pinned(samples[f], m, sk, std::span<Transform>(out.data() + f * n, n), w[f])) {
+      return make_error("the skeleton lacks the humanoid joints (Hips, Spine, ..., RightFoot)");
+    }
   }
   return Clip::create(name, rate, int(n), std::move(out));
 }

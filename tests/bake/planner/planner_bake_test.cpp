@@ -11,6 +11,7 @@
 #include "../../test_util.h"
 #include "anima/bake/import.h"
 #include "anima/bake/planner_scenario.h"
+#include "anima/core/pose.h"
 
 using namespace anima;
 namespace fs = std::filesystem;
@@ -275,6 +276,38 @@ TEST_CASE("anima-bake plan: glb with the motion and the obstacles, one JSON line
   const std::string bytes = test::read_text(out);
   CHECK(bytes.find("\"obstacles\"") != std::string::npos);
   CHECK(bytes.find("\"grasps\"") != std::string::npos);
+}
+
+TEST_CASE("anima-bake plan: --playback picks the glb's playback, the spline's joints change velocity less") {
+  const fs::path dir = test::scratch_dir("plan-playback");
+  float worst[2] = {0, 0};
+  int frames[2] = {0, 0};
+  for (int i = 0; i < 2; ++i) {
+    const char* pb = i ? "spline" : "linear";
+    const fs::path out = dir / (std::string(pb) + ".glb");
+    const auto run = test::run_bake("plan " + content("monkey_bars") + " --seed 1 --playback " + pb + " -o " + out.string(), dir);
+    REQUIRE(run.status == 0);
+    auto asset = bake::import_gltf(out.string());
+    REQUIRE(asset);
+    REQUIRE(asset->clips.size() == 1);
+    const Clip& c = asset->clips[0];
+    const Skeleton& sk = asset->skeleton;
+    frames[i] = c.frame_count();
+    std::vector<Transform> world(size_t(sk.joint_count()));
+    std::vector<std::vector<glm::vec3>> at(size_t(c.frame_count()));
+    for (int f = 0; f < c.frame_count(); ++f) {
+      fk_transforms(sk, c.frame(f), world);
+      for (const Transform& x : world) at[size_t(f)].push_back(x.translation);
+    }
+    for (size_t f = 1; f + 1 < at.size(); ++f) {
+      for (size_t j = 0; j < at[f].size(); ++j) {
+        worst[i] = std::max(worst[i], glm::length(at[f + 1][j] - 2.0f * at[f][j] + at[f - 1][j]) * 30.0f);
+      }
+    }
+  }
+  MESSAGE("largest joint velocity jump, linear " << worst[0] << " m/s, spline " << worst[1] << " m/s");
+  CHECK(frames[0] == frames[1]);
+  CHECK(worst[1] < 0.8f * worst[0]);
 }
 
 TEST_CASE("anima-bake plan: an unsolvable scenario prints success false and writes nothing") {

@@ -46,8 +46,9 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
 // along its planar link, the feet stay level, and each frame is shifted so that the humanoid's
 // root extremity (sole or hand) lies on the figure's. Frames at `rate` Hz are the samples of
 // planner::sample_plan (linear: the thesis's playback; `spline`: the C1 spline playback, checked
-// against `world`'s bitmap when given); the pin offset of each key is blended between keys
-// (linearly, or by smoothstep with the spline) so grasp events do not make the humanoid jump.
+// against `world`'s bitmap when given); the pin offset is a mean over the limbs weighted 1 while
+// a limb holds and fading to 0 over 0.25 s around its grasp events, so they do not make the
+// humanoid jump.
 // No root track.
 Result<Clip> plan_to_clip(const planner::Plan& plan, const planner::Params& params,
                           const Skeleton& skeleton, float speed, const std::string& name,
