@@ -59,7 +59,7 @@ bool pose_at(const FigureModel& m, const Plan& plan, size_t k, const Q& q, bool 
     const Points pts = figure_points(m, s.pose);
     glm::vec2 push(0.0f);
     for (int l = 0; l < kLimbCount; ++l) {
-      if (!held(st, k, l)) continue;
+      if (!held(st, k, l) || size_t(st[k].grasp[size_t(l)]) >= plan.grasps.size()) continue;
       const glm::vec2 d = plan.grasps[size_t(st[k].grasp[size_t(l)])].at - pts[size_t(limb_base(l))];
       const float reach = m.length[size_t(proximal_link(l))] + m.length[size_t(distal_link(l))] - 1e-4f;
       const float len = glm::length(d);
@@ -185,8 +185,9 @@ std::vector<PlanState> sample_plan(const FigureModel& m, const Plan& plan, float
   std::vector<PlanState> out;
   if (fallback_segments) *fallback_segments = 0;
   const auto& st = plan.states;
-  if (st.empty() || !(rate > 0)) return out;
+  if (st.empty() || !(rate > 0) || !(speed > 0)) return out;
   const std::vector<float> t = keyframe_times(m, st, speed);
+  if (!std::isfinite(t.back() * rate) || t.back() * rate > 1e7f) return out;
   const int frames = std::max(1, int(std::ceil(t.back() * rate)) + 1);
   Spline sp;
   if (spline) sp = build_spline(m, plan, t);
