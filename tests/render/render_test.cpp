@@ -6,6 +6,7 @@
 // Scenes use the default content (build/packs/humanoid.anpk) when it has been baked, else the
 // built-in test rig, and say which in the test output.
 #include <cmath>
+#include <cstdio>
 
 #include "render_util.h"
 
@@ -563,33 +564,42 @@ TEST_CASE("dance partner: a CMU salsa leader plays and the synthetic follower da
 TEST_CASE("the climbing gym shows its course, holds and the planned figure") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_climbing_gym");
-  const fs::path png = dir / "gym.png", report = dir / "report.txt";
   // 3 s of game time: the plan (about 0.1 s of work, on a worker thread) plays from 0.5 s.
-  const Run r = run_game(content_args() +
-                             " --headless --mode climbing_gym --no-hud --frames 180 --dt 0.0166667"
-                             " --width 480 --height 270 --screenshot " +
-                             quote(png.string()) + " --report " + quote(report.string()),
-                         dir);
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(read_report(report).at("mode") == "climbing_gym");
-  const Image img = load_png(png);
-  REQUIRE(img.w == 480);
-  int load = 0, hybrid = 0, figure = 0;
-  for (int y = 0; y < img.h; ++y) {
-    for (int x = 0; x < img.w; ++x) {
-      const glm::vec3 c = img.at(x, y);
-      load += c.y > 0.7f && c.x < 0.5f && c.z < 0.5f;                  // load-bearing holds
-      hybrid += c.x > 0.85f && c.y > 0.4f && c.y < 0.8f && c.z < 0.35f;  // the wall's holds
-      figure += c.x < 0.15f && c.y < 0.15f && c.z < 0.15f;              // the planar figure
-    }
-  }
+  const Shot shot =
+      headless_shot(dir, "gym", content_args() + " --mode climbing_gym --no-hud --frames 180 --dt 0.0166667", 480, 270);
+  CHECK(shot.report.at("mode") == "climbing_gym");
+  const auto pixels = [&](auto pred) { return count_pixels(shot.img, [&](glm::vec3 c, int, int) { return pred(c); }); };
+  const int load = pixels([](glm::vec3 c) { return c.y > 0.7f && c.x < 0.5f && c.z < 0.5f; });  // load-bearing holds
+  const int hybrid =
+      pixels([](glm::vec3 c) { return c.x > 0.85f && c.y > 0.4f && c.y < 0.8f && c.z < 0.35f; });  // the wall's holds
+  const int figure = pixels([](glm::vec3 c) { return c.x < 0.15f && c.y < 0.15f && c.z < 0.15f; });  // the planar figure
   CAPTURE(load);
   CAPTURE(hybrid);
   CAPTURE(figure);
   CHECK(load > 20);
   CHECK(hybrid > 10);
   CHECK(figure > 20);
+  // A held-out course from the command line, played with the spline (the default) and switched
+  // to the thesis's linear playback by X; the HUD compares their largest velocity jumps.
+  const fs::path script = dir / "x-input.txt";
+  anima::test::write_text(script, "1.2 key x tap\n");
+  const Shot course = headless_shot(dir, "heldout",
+                                    content_args() + " --mode climbing_gym --frames 120 --dt 0.0166667 --scenario " +
+                                        quote(anima::test::source_dir() + "/content/planner/heldout/monkey_bars_1.json") +
+                                        " --input " + quote(script.string()),
+                                    480, 270);
+  const std::string hud = course.report.at("hud_status");
+  CAPTURE(hud);
+  CHECK(hud.find("monkey_bars_1") != std::string::npos);
+  CHECK(hud.find("playback  linear") != std::string::npos);
+  const size_t at = hud.find("largest velocity jump  linear ");
+  REQUIRE(at != std::string::npos);
+  float linear = 0.0f, spline = 0.0f;
+  REQUIRE(std::sscanf(hud.c_str() + at, "largest velocity jump  linear %f m/s (spline %f", &linear, &spline) == 2);
+  CHECK(spline < 0.8f * linear);
+  const Run bad = run_game("--builtin --headless --mode climbing_gym --frames 2 --scenario " + quote((dir / "missing.json").string()), dir);
+  CHECK(bad.status != 0);
+  CHECK(bad.err.find("--scenario") != std::string::npos);
 }
 
 namespace {
