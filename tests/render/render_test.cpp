@@ -579,18 +579,21 @@ TEST_CASE("the latent view follows the viewer's clip, across several latent mode
   CHECK_FALSE(on_punch.at("latent_marker").empty());
 }
 
-TEST_CASE("the constraints mode shows its scenes on the walk controller's output and the punch") {
+TEST_CASE("the constraints mode shows its scenes on the walk and punch controllers' output") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_constraints");
   // With the default content's walk_policy.anpk loaded the walking scenes run on the latent walk
-  // controller, which draws its heading as an orange arrow. Without it they play clips.
+  // controller, which draws its heading as an orange arrow; with punch_policy.anpk beside
+  // humanoid.anpk the punches run on the punch controller, which draws its strike target as an
+  // orange cross. Without them they play clips (and draw nothing orange).
   const fs::path policy = fs::path(ANIMA_PACKS_DIR) / "walk_policy.anpk";
-  const bool controller = fs::exists(policy) && content_args() != "--builtin";
+  const fs::path punch = fs::path(ANIMA_PACKS_DIR) / "punch_policy.anpk";
+  const bool controller = fs::exists(policy) && fs::exists(punch) && content_args() != "--builtin";
   const std::string content = content_args() + (controller ? " --pack " + quote(policy.string()) : "");
   if (!controller) {
     const char* ci = std::getenv("CI");
-    if (ci && std::string(ci) == "true") FAIL("the default content (walk_policy.anpk) is not baked");
-    MESSAGE("no " << policy.string() << ": the walking scenes play clips");
+    if (ci && std::string(ci) == "true") FAIL("the default content (walk_policy.anpk, punch_policy.anpk) is not baked");
+    MESSAGE("no " << policy.string() << " or " << punch.string() << ": the scenes play clips");
   }
   struct Counts {
     int magenta = 0, green = 0, orange = 0;
@@ -648,10 +651,29 @@ TEST_CASE("the constraints mode shows its scenes on the walk controller's output
   const Counts point = shot("point", "ss", 90);
   CHECK(point.magenta > 20);
   if (controller) CHECK(point.orange > 20);
-  // 5. The punch into the cylinder: its wireframe; the fist stays out (the solver's tests).
-  const Counts cylinder = shot("cylinder", "ssss", 60);
+  // 4. The punch controller punching beside the pole with its left hand on the pole: the pole,
+  // the strike target, and E (the hand free) changes the character.
+  const Counts pole = shot("pole", "sss", 90), pole_free = shot("pole_off", "ssse", 90);
+  const int gripped = changed(pole.img, pole_free.img);
+  CAPTURE(pole.orange);
+  CAPTURE(gripped);
+  CHECK(pole.magenta > 100);
+  CHECK(gripped > 60);
+  // 5. The punch controller striking at the cylinder's axis: the wireframe and the target; with
+  // E off the fist goes into the cylinder, so the character differs (the depth itself is measured
+  // in tests/runtime/constraints/punch_stage_test.cpp: 16 cm without, under 2 mm with).
+  const Counts cylinder = shot("cylinder", "ssss", 90), into = shot("cylinder_off", "sssse", 90);
+  const int pushed = changed(cylinder.img, into.img);
+  CAPTURE(cylinder.orange);
+  CAPTURE(pushed);
   CHECK(cylinder.magenta > 200);
-  CHECK(cylinder.orange < 5);  // clip playback: no controller heading drawn
+  CHECK(pushed > 60);
+  if (controller) {
+    CHECK(pole.orange > 20);
+    CHECK(cylinder.orange > 20);
+  } else {
+    CHECK(cylinder.orange < 5);  // clip playback: no controller task drawn
+  }
 }
 
 TEST_CASE("the doodle mode performs its scripted sketch: recognized gestures coloured, character drawn") {

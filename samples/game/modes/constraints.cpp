@@ -11,14 +11,19 @@
 //   5 punching a cylinder without penetrating it (Fig. 8a)
 // The walking scenes use the hero's latent walk controller (CharacterAsset::locomotion().walk:
 // walk_policy.anpk of the default content), steered to a new heading every 3 s (drawn as an
-// orange arrow on the ground); without one they play the walk clip. The HUD's "gain floor" is
-// the stage's min_gain (0: the paper's conditional gain). The punches play the punch_forward clip
-// (there is no punch controller yet). The pole, the cylinder and the target are magenta lines.
+// orange arrow on the ground); without one they play the walk clip. The punches run on the punch
+// controller (the strike policy in punch_policy.anpk beside the character's pack, read here with
+// control::read_pack_policy) with a StrikeTask aimed at the cylinder's axis, or at a point beside
+// the pole; the stage's conditional mean then comes from the strikes model. Without that pack
+// they play the punch_forward clip. The HUD's "gain floor" is the stage's min_gain (0: the
+// paper's conditional gain). The pole, the cylinder and the aim target are magenta lines, the
+// strike target an orange cross.
 #include <imgui.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -26,6 +31,8 @@
 #include "anima/character/character.h"
 #include "anima/constraints/constraint_stage.h"
 #include "anima/control/controller.h"
+#include "anima/control/policy.h"
+#include "anima/core/pack.h"
 #include "anima/core/pose.h"
 #include "hud.h"
 #include "mode.h"
@@ -39,7 +46,8 @@ namespace ac = anima::constraints;
 constexpr glm::vec4 kPropColour{1.0f, 0.1f, 0.9f, 1.0f};   // magenta: the pole, cylinder, target
 constexpr glm::vec4 kLockColour{0.1f, 1.0f, 0.2f, 1.0f};   // green: planted feet
 
-constexpr glm::vec4 kHeadingColour{1.0f, 0.45f, 0.0f, 1.0f};  // orange: the controller's heading
+// Orange: the controller's task (the walk's heading, the punch's strike target).
+constexpr glm::vec4 kHeadingColour{1.0f, 0.45f, 0.0f, 1.0f};
 
 enum Scene { kCleanup, kHips, kPoint, kPole, kCylinder, kSceneCount };
 constexpr const char* kSceneNames[kSceneCount] = {"foot-skate cleanup", "hands on hips",
@@ -71,6 +79,7 @@ class ConstraintsMode final : public GameMode {
     walk_ = std::max(m.find_clip("walk"), 0);
     punch_ = m.find_clip("punch_forward");
     if (punch_ < 0) punch_ = walk_;
+    load_punch_policy(a);
   }
 
   void enter(World& w, const GameMode*) override { start(w, scene_); }
@@ -85,7 +94,7 @@ class ConstraintsMode final : public GameMode {
     configure();
     // The controller turns by 1 rad every 3 s (from the start heading, +Z).
     heading_.heading = std::floor(time_ / 3.0f);
-    if (character_) (void)character_->update(dt, anima::Task(heading_));
+    if (character_) (void)character_->update(dt, anima::Task(heading_, strike_));
   }
 
   CameraGoal camera(World& w) override {
@@ -117,7 +126,14 @@ class ConstraintsMode final : public GameMode {
       }
       wire_cylinder(fb, t - glm::vec3(0.0f, 0.08f, 0.0f), 0.08f, 0.0f, 0.16f);
     }
-    if (controller_) {
+    if (controller_ && (scene_ == kPole || scene_ == kCylinder)) {
+      // The strike target (the cylinder's axis, or the point beside the pole) at fist height.
+      const glm::vec3 t(strike_.target.x, 1.35f, strike_.target.z);
+      for (float k : {-0.01f, 0.0f, 0.01f}) {  // a thick cross on the ground plane, and upright
+        fb.line(t - glm::vec3(0.1f, k, 0.0f), t + glm::vec3(0.1f, -k, 0.0f), kHeadingColour);
+        fb.line(t - glm::vec3(k, 0.1f, 0.0f), t + glm::vec3(-k, 0.1f, 0.0f), kHeadingColour);
+      }
+    } else if (controller_) {
       // The heading the controller is asked to walk: an arrow on the ground from the character.
       const glm::vec2 p = character_->position();
       const glm::vec3 o(p.x, 0.02f, p.y);
@@ -165,7 +181,7 @@ class ConstraintsMode final : public GameMode {
       ImGui::SliderFloat("gain floor", &stage_->min_gain, 0.0f, 0.95f, "%.2f");  // 0: the paper's
       if (controller_) {
         ImGui::Text("driven by the latent controller");
-        ImGui::Text("  %s", policy_source_.c_str());
+        ImGui::Text("  %s", (scene_ == kPole || scene_ == kCylinder ? punch_source_ : policy_source_).c_str());
         ImGui::Text("conditional gain %.3f  sigma %.2e", stage_->gain(), stage_->variance());
       } else {
         ImGui::Text("driven by clip playback");
@@ -185,8 +201,9 @@ class ConstraintsMode final : public GameMode {
     const int clip = walking ? walk_ : punch_;
     controller_ = nullptr;
     std::unique_ptr<anima::MotionMethod> method;
-    if (walking && policy_) {
-      if (auto c = anima::control::make_latent_controller(m.skeleton(), *policy_)) {
+    const anima::control::Policy* policy = walking ? policy_ : punch_policy_.policy.get();
+    if (policy) {
+      if (auto c = anima::control::make_latent_controller(m.skeleton(), *policy)) {
         controller_ = c->get();
         method = std::move(c).value();
       }
@@ -200,7 +217,16 @@ class ConstraintsMode final : public GameMode {
     }
     time_ = 0.0f;
     reframe_ = true;
-    // Props in front of the character (it faces +Z): the pole at the left hand's side, the
+    cylinder_radius_ = 0.15f;
+    if (controller_ && !walking) {
+      // The punch controller (facing +Z from the origin): the cylinder 0.55 m ahead, its axis the
+      // strike target; the pole on the left, the target beside it.
+      prop_ = scene == kCylinder ? glm::vec3(0.0f, 0.0f, 0.55f) : glm::vec3(0.3f, 0.0f, 0.4f);
+      strike_ = {anima::Action::kPunch, scene == kCylinder ? prop_ : glm::vec3(-0.1f, 0.0f, 0.6f), true};
+      configure();
+      return;
+    }
+    // Props in front of the clip's character (it faces +Z): the pole at the left hand's side, the
     // cylinder where the punching fist goes at full reach, 8 cm nearer.
     const anima::Clip& c = m.clips()[size_t(clip)];
     float reach = 0.6f;
@@ -211,10 +237,28 @@ class ConstraintsMode final : public GameMode {
       if (f == 0) left = model_[size_t(lhand_)].translation;
       if (p.z > reach || f == 0) reach = p.z, fist = p;
     }
-    cylinder_radius_ = 0.15f;
     if (scene == kCylinder) prop_ = glm::vec3(fist.x, 0.0f, fist.z + cylinder_radius_ - 0.08f);
     if (scene == kPole) prop_ = glm::vec3(left.x + 0.1f, 0.0f, left.z + 0.25f);
     configure();
+  }
+
+  // The strike policy of punch_policy.anpk beside the character's pack (the default content's
+  // punch controller), when it poses this character; else the punches play the clip.
+  void load_punch_policy(const CharacterAsset& a) {
+    if (a.source == "builtin") return;
+    const std::string path = (std::filesystem::path(a.source).parent_path() / "punch_policy.anpk").string();
+    auto bytes = anima::read_file_bytes(path);
+    if (!bytes) return;
+    auto pack = anima::Pack::open(*bytes);
+    if (!pack) return;
+    auto p = anima::control::read_pack_policy(*pack);
+    if (!p || p->policy->desc().task != anima::control::TaskKind::kStrike ||
+        p->model->desc().skeleton != a.model->name() ||
+        p->model->joint_count() != a.model->skeleton().joint_count()) {
+      return;
+    }
+    punch_policy_ = std::move(p).value();
+    punch_source_ = path + ": PLCY '" + punch_policy_.name + "'";
   }
 
   glm::vec3 target() const {
@@ -308,6 +352,9 @@ class ConstraintsMode final : public GameMode {
   std::optional<ac::ConstraintStage> stage_;
   const anima::control::Policy* policy_ = nullptr;  // the content's walk policy, or none
   std::string policy_source_;
+  anima::control::PackPolicy punch_policy_;  // the punch controller's policy, or none
+  std::string punch_source_;
+  anima::StrikeTask strike_;
   anima::control::LatentController* controller_ = nullptr;  // owned by character_
   std::unique_ptr<anima::Character> character_;
   std::vector<anima::Transform> model_;
