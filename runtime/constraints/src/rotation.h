@@ -30,12 +30,23 @@ inline glm::quat rotation_between(const glm::vec3& from, const glm::vec3& to) {
   return glm::normalize(glm::quat(1.0f + c, x.x, x.y, x.z));
 }
 
-// The rotation about unit `axis` taking `from` onto `to` (unit vectors perpendicular to it).
-inline glm::quat rotation_about(const glm::vec3& axis, const glm::vec3& from, const glm::vec3& to) {
+// The same for `from` of any non-zero length `from_len` (= |from|) onto unit `to`: the quaternion
+// (|from| + from.to, from x to) normalised, without dividing `from` first.
+inline glm::quat rotation_between(const glm::vec3& from, const glm::vec3& to, float from_len) {
   const float c = glm::dot(from, to);
-  if (c < -0.999999f) return glm::quat(0.0f, axis.x, axis.y, axis.z);
+  if (c < -0.999999f * from_len) return rotation_between(from / from_len, to);
+  const glm::vec3 x = glm::cross(from, to);
+  return glm::normalize(glm::quat(from_len + c, x.x, x.y, x.z));
+}
+
+// The rotation about unit `axis` taking the direction of `from` onto that of `to` (vectors
+// perpendicular to it, of any non-zero lengths whose product is `lengths`).
+inline glm::quat rotation_about(const glm::vec3& axis, const glm::vec3& from, const glm::vec3& to,
+                                float lengths) {
+  const float c = glm::dot(from, to);
+  if (c < -0.999999f * lengths) return glm::quat(0.0f, axis.x, axis.y, axis.z);
   const float s = glm::dot(glm::cross(from, to), axis);
-  return glm::normalize(glm::quat(1.0f + c, s * axis.x, s * axis.y, s * axis.z));
+  return glm::normalize(glm::quat(lengths + c, s * axis.x, s * axis.y, s * axis.z));
 }
 
 // Unit vector or zero.

@@ -39,20 +39,27 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   const float axis_len2 = glm::dot(in.mid_axis, in.mid_axis);
   const glm::vec3 to_target = in.target - in.start.translation;
   const float dt2 = glm::dot(to_target, to_target);
-  if (a2 < 1e-12f || b2 < 1e-12f || axis_len2 < 1e-12f || dt2 < 1e-12f) return out;
+  const float qm2 = glm::dot(in.mid.rotation, in.mid.rotation);
+  const float qs2 = glm::dot(in.start.rotation, in.start.rotation);
+  if (a2 < 1e-12f || b2 < 1e-12f || axis_len2 < 1e-12f || dt2 < 1e-12f || qm2 < 1e-12f || qs2 < 1e-12f) {
+    return out;
+  }
 
   // The hinge in model space; the lower bone split along it and across it. Rotating by phi about
   // h gives |w + R(phi) v|^2 = a^2 + b^2 + 2 (A + B cos phi + C sin phi).
-  const glm::quat q_mid = glm::normalize(in.mid.rotation);
-  const glm::vec3 axis_local = in.mid_axis / std::sqrt(axis_len2);
+  const glm::quat q_mid = in.mid.rotation * (1.0f / std::sqrt(qm2));
+  // Multiplying by reciprocals: without -ffast-math a vector divided by a scalar is three divisions.
+  const glm::vec3 axis_local = in.mid_axis * (1.0f / std::sqrt(axis_len2));
   const glm::vec3 h = q_mid * axis_local;
   const glm::vec3 v_par = glm::dot(v, h) * h;
   const glm::vec3 v_perp = v - v_par;
+  const glm::vec3 v_side = glm::cross(h, v_perp);  // v_perp turned a quarter about h
   const float A = glm::dot(w, v_par);
   const float B = glm::dot(w, v_perp);
-  const float C = glm::dot(w, glm::cross(h, v_perp));
-  const float R = std::sqrt(B * B + C * C);
-  if (R < 1e-6f * std::sqrt(a2 * b2)) return out;  // the hinge cannot change the reach
+  const float C = glm::dot(w, v_side);
+  const float R2 = B * B + C * C;
+  if (R2 < 1e-12f * a2 * b2) return out;  // the hinge cannot change the reach
+  const float R = std::sqrt(R2), inv_R = 1.0f / R;
   // Straightest at phi0 = atan2(C, B); bend = phi - phi0. Half-angle sines and cosines throughout,
   // so the only transcendental calls are one acos (for `bend`) and, when used, exp and cos.
   const float base = a2 + b2 + 2.0f * A;
@@ -70,9 +77,9 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
     d = d_soft + span * (1.0f - std::exp(-(d - d_soft) / span));
   }
   d = std::clamp(d, d_min, d_max);
-  const float cos_bend = std::clamp((d * d - base) / (2.0f * R), cos_max, cos_min);
+  const float cos_bend = std::clamp((d * d - base) * (0.5f * inv_R), cos_max, cos_min);
   // Half angles: phi0 in (-pi, pi], bend in [0, pi].
-  const float cos_phi0 = B / R;
+  const float cos_phi0 = B * inv_R;
   const float ch0 = std::sqrt(std::max(0.5f * (1.0f + cos_phi0), 0.0f));
   const float sh0 = std::copysign(std::sqrt(std::max(0.5f * (1.0f - cos_phi0), 0.0f)), C);
   const float chb = std::sqrt(std::max(0.5f * (1.0f + cos_bend), 0.0f));
@@ -80,12 +87,13 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   const float c_half = ch0 * chb - sh0 * shb;  // cos(phi / 2)
   const float s_half = sh0 * chb + ch0 * shb;  // sin(phi / 2)
 
-  const glm::quat mid_model(c_half, s_half * h.x, s_half * h.y, s_half * h.z);
-  const glm::vec3 reach = w + mid_model * v;  // start -> end after the bend
+  // start -> end after the bend: v rotated by phi about h (Rodrigues, from the half angles).
+  const float cos_phi = c_half * c_half - s_half * s_half, sin_phi = 2.0f * s_half * c_half;
+  const glm::vec3 reach = w + v_par + cos_phi * v_perp + sin_phi * v_side;
   const float reach_len2 = glm::dot(reach, reach);
-  const glm::vec3 t_hat = to_target / dt;
+  const glm::vec3 t_hat = to_target * (1.0f / dt);
   glm::quat start_model(1.0f, 0.0f, 0.0f, 0.0f);
-  if (reach_len2 > 1e-12f) start_model = rotation_between(reach / std::sqrt(reach_len2), t_hat);
+  if (reach_len2 > 1e-12f) start_model = rotation_between(reach, t_hat, std::sqrt(reach_len2));
 
   // Twist about start->target so the bend points toward the pole: the knee of a chain bending
   // about h points along t_hat x h; both it and the pole's part across t_hat are perpendicular to
@@ -94,14 +102,13 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   const glm::vec3 knee = glm::cross(t_hat, start_model * h);
   const float pole_len2 = glm::dot(pole_perp, pole_perp), knee_len2 = glm::dot(knee, knee);
   if (pole_len2 > 1e-12f && knee_len2 > 1e-12f) {
-    start_model =
-        rotation_about(t_hat, knee / std::sqrt(knee_len2), pole_perp / std::sqrt(pole_len2)) *
-        start_model;
+    start_model = rotation_about(t_hat, knee, pole_perp, std::sqrt(knee_len2 * pole_len2)) * start_model;
   }
   if (in.twist_angle != 0.0f) start_model = glm::angleAxis(in.twist_angle, t_hat) * start_model;
 
-  const glm::quat q_start = glm::normalize(in.start.rotation);
-  out.start_correction = weighted(glm::normalize(glm::conjugate(q_start) * start_model * q_start), weight);
+  const glm::quat q_start = in.start.rotation * (1.0f / std::sqrt(qs2));
+  // A product of unit quaternions: unit to rounding (apply_two_bone_ik renormalises the joint).
+  out.start_correction = weighted(glm::conjugate(q_start) * start_model * q_start, weight);
   out.mid_correction = weighted(
       glm::quat(c_half, s_half * axis_local.x, s_half * axis_local.y, s_half * axis_local.z), weight);
   out.end_position = in.start.translation + start_model * reach;
