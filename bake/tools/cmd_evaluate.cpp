@@ -1,7 +1,7 @@
 // anima-bake evaluate POLICY.anpk [--method latent,fields,graph,matching] [--policy NAME]
 //   [--predictor local|exact|both] [--character CLIPS.anpk] [--match-db MTCH.anpk]
 //   [--steps 1000] [--seeds 20] [--first-seed 0] [--tasks FILE.csv] [--speed M/S] [--curve CURVE.csv]
-//   [--plot CURVE.png] [--cleanup] [--export ROLLOUT.glb [--export-method M] [--export-seed S]]
+//   [--plot CURVE.png] [--cleanup [--stage]] [--export ROLLOUT.glb [--export-method M] [--export-seed S]]
 //   [--field-k 8] [--field-pull 0.1] [--graph-quantile 0.02] [--graph-min-jump 10]
 //   [--matching-adjust 1.5]
 // Runs every locomotion method on the same data through one harness (bake/policy evaluate.h):
@@ -49,6 +49,7 @@ struct EvaluateArgs {
   int steps = 1000, seeds = 20, first_seed = 0, export_seed = -1;
   float speed = -1.0f;
   bool cleanup = false;
+  bool stage = false;
   baselines::FieldParams field;
   baselines::GraphParams graph;
   matching::MatchingParams matching;
@@ -168,9 +169,11 @@ void run_evaluate(const EvaluateArgs& a) {
   o.steps = a.steps;
   o.seeds = a.seeds;
   o.cleanup = a.cleanup;
+  o.stage = a.stage;
   if (o.steps < 1 || o.seeds < 1 || o.steps > 10000000 || o.seeds > 100000) {
     return fail(kCmd, "--steps and --seeds must be positive");
   }
+  if (a.stage && !a.cleanup) return fail(kCmd, "--stage needs --cleanup");
   if (a.first_seed < 0 || a.first_seed > 1000000000) return fail(kCmd, "--first-seed must be >= 0");
   o.first_seed = a.first_seed;
   const int export_seed = a.export_seed < 0 ? a.first_seed : a.export_seed;
@@ -377,6 +380,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
   cmd->add_option("--plot", a->plot, "write the heading error after a change as a PNG chart");
   cmd->add_flag("--cleanup", a->cleanup, "also run the poses through FootCleanup; skate side by side");
+  cmd->add_flag("--stage", a->stage, "with --cleanup: run it as the ConstraintStage (conditional mean of the controller's model, then the cleanup)");
   cmd->add_option("--export", a->export_path, "write one rollout as glTF (.glb)");
   cmd->add_option("--export-method", a->export_method, "the method whose rollout --export writes (default: the first)");
   cmd->add_option("--export-seed", a->export_seed, "the seed whose rollout --export writes (default: --first-seed)");

@@ -10,6 +10,8 @@
 #include "anima/bake/matching/rollout.h"
 #include "anima/baselines/examples.h"
 #include "anima/character/frame.h"
+#include "anima/constraints/constraint_stage.h"
+#include "anima/control/controller.h"
 #include "anima/core/pose.h"
 #include "anima/core/random.h"
 #include "anima/latent/predict.h"
@@ -69,6 +71,14 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
     if (!made) return make_error("evaluate: cleanup: " + made.error().message);
     cleanup.emplace(std::move(*made));
   }
+  std::optional<constraints::ConstraintStage> stage;
+  if (o.cleanup && o.stage) {
+    constraints::StageOptions so;
+    so.cleanup = o.cleanup_params;
+    auto made = constraints::ConstraintStage::create(skeleton, so);
+    if (!made) return make_error("evaluate: stage: " + made.error().message);
+    stage.emplace(std::move(*made));
+  }
   std::vector<Transform> record_frames;
   std::vector<RootSample> record_track;
   // Toe slide (m, summed over contact frames) of one pose stream placed at `root`.
@@ -114,6 +124,13 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
     Slide raw{std::vector<glm::vec2>(toes.size()), std::vector<char>(toes.size(), 0)};
     Slide fixed = raw;
     if (cleanup) cleanup->reset();
+    if (stage) {
+      // The stage's conditional mean needs the latent controller (other methods: cleanup only).
+      if (!stage->set_controller(dynamic_cast<const control::LatentController*>(method->get()))) {
+        return make_error("evaluate: stage: the controller's model does not fit the skeleton");
+      }
+      stage->reset();
+    }
     RootState root;
     float yaw_unwrapped = 0;
     HeadingTask heading{0.0f, o.speed};
@@ -156,7 +173,8 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
       std::span<const Transform> out = local;
       if (cleanup) {
         cleaned = local;
-        if (cleanup->apply(dt, Task{}, root, cleaned).error != FrameError::kNone) {
+        PoseConstraint& fix = stage ? static_cast<PoseConstraint&>(*stage) : *cleanup;
+        if (fix.apply(dt, Task{}, root, cleaned).error != FrameError::kNone) {
           return make_error("evaluate: cleanup failed at step " + std::to_string(step));
         }
         slide(fixed, cleaned, root);

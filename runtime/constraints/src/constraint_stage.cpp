@@ -19,7 +19,14 @@ Result<ConstraintStage> ConstraintStage::create(const Skeleton& skeleton, const 
     auto cleanup = FootCleanup::create(skeleton, *legs, options.cleanup);
     if (!cleanup) return make_error(cleanup.error().message);
     s.cleanup_.emplace(std::move(cleanup).value());
+    for (const FootLeg& l : *legs) {
+      for (int j : {l.hip, l.knee, l.ankle, l.toe}) {
+        if (j >= 0) s.leg_joints_.push_back(j);
+      }
+    }
   }
+  s.legs_before_.resize(s.leg_joints_.size());
+  s.displayed_.resize(size_t(skeleton.joint_count()));
   return s;
 }
 
@@ -122,13 +129,23 @@ FrameStatus ConstraintStage::apply(float dt, const Task& task, const RootState& 
     steps_ = -1;
     gain_ = variance_ = 0.0;
   }
+  const bool uncarried_legs = conditional_mean && cleanup_ && cleanup_on && !carry_cleanup;
+  if (uncarried_legs) {
+    for (size_t i = 0; i < leg_joints_.size(); ++i) legs_before_[i] = local_pose[size_t(leg_joints_[i])];
+  }
   if (cleanup_ && cleanup_on) {
     if (FrameStatus s = cleanup_->apply(dt, task, root, local_pose); !s) return s;
   } else if (cleanup_) {
     cleanup_->reset();  // switched back on later, it starts without stale locks
   }
   if (count_ > 0) (void)solver_->solve(root, local_pose, std::span(slots_.data(), size_t(count_)));
-  if (conditional_mean) prior_->displayed(local_pose);
+  if (uncarried_legs) {
+    std::copy(local_pose.begin(), local_pose.end(), displayed_.begin());
+    for (size_t i = 0; i < leg_joints_.size(); ++i) displayed_[size_t(leg_joints_[i])] = legs_before_[i];
+    prior_->displayed(displayed_);
+  } else if (conditional_mean) {
+    prior_->displayed(local_pose);
+  }
   return {};
 }
 

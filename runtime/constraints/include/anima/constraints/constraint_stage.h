@@ -18,7 +18,10 @@
 // reset is noticed (its step count falls); after LatentController::set_state call reset().
 //
 // The cleanup (when the skeleton has legs) sees μ, so its contact release tests the desired
-// velocity under the conditional mean, as the paper's does. Costs per frame: the solve and the
+// velocity under the conditional mean, as the paper's does. The cleanup's own leg edits are not
+// carried (unless carry_cleanup): the cleanup re-solves the legs every frame, and carrying its
+// locked-leg angles past a release put a foot 6 cm into the floor on the default walk controller
+// (docs/constraints.md); the solver's constraints are carried on every joint. Costs per frame: the solve and the
 // cleanup, plus one O(N²) product per controller step (N training frames; the last step's terms
 // are kept as the new x_prev's, latent::PosePointTerms).
 // Allocation-free and deterministic per frame; buffers sized in create().
@@ -61,6 +64,8 @@ class ConstraintStage final : public PoseConstraint {
   // walk model that gain is erratic, 0.21 on average and a third of the steps below 0, so a
   // deviation is gone within two steps; a floor such as 0.85 makes the return last about 0.5 s.
   float min_gain = 0.0f;
+  // Carry the cleanup's leg edits in the displayed pose too (the literal form; see above).
+  bool carry_cleanup = false;
 
   std::span<Constraint> constraints() { return slots_; }
   int count() const { return count_; }
@@ -92,6 +97,8 @@ class ConstraintStage final : public PoseConstraint {
   const control::LatentController* controller_ = nullptr;
   latent::PosePointTerms at_x_, at_prev_;  // pose-GP terms of the controller's x and x_prev
   std::vector<float> default_weights_;
+  std::vector<int> leg_joints_;        // the cleanup's hips, knees, ankles and toes
+  std::vector<Transform> legs_before_, displayed_;  // the legs before the cleanup; the carried pose
   float default_root_weight_ = 0.0f;
   std::array<Constraint, PoseSolver::kMaxConstraints> slots_{};
   int count_ = 0;

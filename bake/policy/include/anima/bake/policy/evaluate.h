@@ -53,6 +53,9 @@ struct EvalOptions {
   float contact_height = 0.05f;  // m, a toe below this is planted (foot skate)
   bool cleanup = false;          // also run each pose through a FootCleanup (legs by joint names)
   constraints::FootCleanupParams cleanup_params;
+  // With cleanup: run it as the runtime's ConstraintStage instead (the conditional mean of a
+  // LatentController's own model given the pose displayed last step, then the same cleanup).
+  bool stage = false;
   bool record = false;           // keep one seed's rollout as a clip (cleaned with cleanup)
   int record_seed = 0;           // which seed (first_seed by default)
 };
