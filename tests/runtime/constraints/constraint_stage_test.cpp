@@ -152,9 +152,15 @@ TEST_CASE("constraint stage on a latent controller: hands on hips met within 1 m
 
 TEST_CASE("constraint stage on a latent controller: foot cleanup pins the toes, knees stay inside their limits") {
   const Setup& s = setup();
-  Rig a(s), free(s, false);
+  Rig a(s), free(s, false), alone(s, false);
   a.hands(false);
   const FootCleanup& cleanup = *a.stage.cleanup();
+  // A FootCleanup alone on a third controller: the stage does not carry the cleanup's own leg
+  // edits (carry_cleanup off), so with no constraint active it shows exactly the same poses.
+  const Skeleton& sk = s.character->skeleton();
+  FootCleanup plain = FootCleanup::create(sk, FootCleanup::find_legs(sk).value()).value();
+  alone.character.set_constraint(&plain);
+  float apart = 0.0f;
   REQUIRE(cleanup.leg_count() == 2);
   const auto world = [](const Rig& r, int j) {
     return glm::vec3(r.character.world_matrix() * r.character.model_matrices()[size_t(j)][3]);
@@ -172,6 +178,8 @@ TEST_CASE("constraint stage on a latent controller: foot cleanup pins the toes, 
   for (int f = 0; f < 600; ++f) {
     a.step(f, 1.0f / 60.0f);
     free.step(f, 1.0f / 60.0f);
+    alone.step(f, 1.0f / 60.0f);
+    for (int j = 0; j < sk.joint_count(); ++j) apart = std::max(apart, glm::length(world(a, j) - world(alone, j)));
     for (int leg = 0; leg < 2; ++leg) {
       const int toe = cleanup.leg(leg).toe, knee = cleanup.leg(leg).knee;
       const glm::vec3 p = world(a, toe), q = world(free, toe);
@@ -192,6 +200,8 @@ TEST_CASE("constraint stage on a latent controller: foot cleanup pins the toes, 
   const double cm = 100.0 * slide / std::max(frames, 1), raw_cm = 100.0 * raw / std::max(frames, 1);
   MESSAGE("controller walk at 60 Hz, toe slide per locked frame: " << raw_cm << " cm raw, " << cm
           << " cm with the stage (" << frames << " frames); knee bend " << least_bend << ".." << worst_bend << " rad");
+  MESSAGE("stage vs FootCleanup alone: largest joint gap " << 1000.0f * apart << " mm");
+  CHECK(apart < 1e-3f);  // the carry's pose-vector round trip rounds (0.15 mm); carry_cleanup: 343 mm
   CHECK(frames > 200);
   CHECK(cm < 0.02);   // pinned (the lock holds x and z; the goal is 0.2 cm)
   CHECK(raw_cm > 5.0 * cm);
