@@ -92,8 +92,9 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   const glm::vec3 reach = w + v_par + cos_phi * v_perp + sin_phi * v_side;
   const float reach_len2 = glm::dot(reach, reach);
   const glm::vec3 t_hat = to_target * (1.0f / dt);
+  const float reach_len = std::sqrt(reach_len2);
   glm::quat start_model(1.0f, 0.0f, 0.0f, 0.0f);
-  if (reach_len2 > 1e-12f) start_model = rotation_between(reach, t_hat, std::sqrt(reach_len2));
+  if (reach_len2 > 1e-12f) start_model = rotation_between(reach, t_hat, reach_len);
 
   // Twist about start->target so the bend points toward the pole: the knee of a chain bending
   // about h points along t_hat x h; both it and the pole's part across t_hat are perpendicular to
@@ -111,7 +112,8 @@ ANIMA_FLATTEN TwoBoneIKResult solve_two_bone_ik(const TwoBoneIKInput& in) {
   out.start_correction = weighted(glm::conjugate(q_start) * start_model * q_start, weight);
   out.mid_correction = weighted(
       glm::quat(c_half, s_half * axis_local.x, s_half * axis_local.y, s_half * axis_local.z), weight);
-  out.end_position = in.start.translation + start_model * reach;
+  // The swing takes the reach onto t_hat and the twists turn about t_hat: the end lands on it.
+  out.end_position = in.start.translation + (reach_len2 > 1e-12f ? reach_len * t_hat : reach);
   out.bend = std::acos(cos_bend);
   const glm::vec3 miss = out.end_position - in.target;
   out.reached = glm::dot(miss, miss) <= in.tolerance * in.tolerance;
