@@ -129,7 +129,7 @@ class ConstraintsMode final : public GameMode {
     if (controller_ && (scene_ == kPole || scene_ == kCylinder)) {
       // The strike target (the cylinder's axis, or the point beside the pole) at fist height.
       const glm::vec3 t(strike_.target.x, 1.35f, strike_.target.z);
-      for (float k : {-0.01f, 0.0f, 0.01f}) {  // a thick cross on the ground plane, and upright
+      for (float k : {-0.01f, 0.0f, 0.01f}) {  // a thick plus sign, upright (the x-y plane)
         fb.line(t - glm::vec3(0.1f, k, 0.0f), t + glm::vec3(0.1f, -k, 0.0f), kHeadingColour);
         fb.line(t - glm::vec3(k, 0.1f, 0.0f), t + glm::vec3(-k, 0.1f, 0.0f), kHeadingColour);
       }
