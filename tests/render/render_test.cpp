@@ -392,30 +392,18 @@ TEST_CASE("the constraints mode shows its scenes on the walk and punch controlle
   };
   // `keys`: taps 0.1 s apart ("s": next scene, "q": cleanup, "e": the scene's constraint).
   const auto shot = [&](const char* name, const std::string& keys, int frames) {
-    const fs::path png = dir / (std::string(name) + ".png"), report = dir / (std::string(name) + ".txt"),
-                   script = dir / (std::string(name) + "-input.txt");
-    std::string text;
-    for (size_t i = 0; i < keys.size(); ++i) text += std::to_string(0.1 * double(i + 1)) + " key " + keys[i] + " tap\n";
-    anima::test::write_text(script, text);
-    const Run r = run_game(content + " --headless --no-hud --mode constraints --frames " +
-                               std::to_string(frames) + " --width 480 --height 270 --input " +
-                               quote(script.string()) + " --screenshot " + quote(png.string()) +
-                               " --report " + quote(report.string()),
-                           dir);
-    INFO(r.err);
-    REQUIRE(r.status == 0);
-    CHECK(read_report(report).at("mode") == "constraints");
+    const fs::path script = tap_script(dir, name, keys);
     Counts c;
-    c.img = load_png(png);
-    REQUIRE(c.img.w == 480);
-    for (int y = 0; y < c.img.h; ++y) {
-      for (int x = 0; x < c.img.w; ++x) {
-        const glm::vec3 p = c.img.at(x, y);
-        c.magenta += p.x > 0.8f && p.y < 0.4f && p.z > 0.7f;                // props' wireframes
-        c.green += p.x < 0.4f && p.y > 0.8f && p.z < 0.45f;                 // planted feet
-        c.orange += p.x > 0.85f && p.y > 0.3f && p.y < 0.6f && p.z < 0.15f;  // controller heading
-      }
-    }
+    const Shot s = headless_shot(dir, name,
+                                 content + " --no-hud --mode constraints --frames " + std::to_string(frames) +
+                                     " --input " + quote(script.string()),
+                                 480, 270);
+    CHECK(s.report.at("mode") == "constraints");
+    c.img = s.img;
+    const auto pixels = [&](auto pred) { return count_pixels(c.img, [&](glm::vec3 p, int, int) { return pred(p); }); };
+    c.magenta = pixels([](glm::vec3 p) { return p.x > 0.8f && p.y < 0.4f && p.z > 0.7f; });  // props' wireframes
+    c.green = pixels([](glm::vec3 p) { return p.x < 0.4f && p.y > 0.8f && p.z < 0.45f; });   // planted feet
+    c.orange = pixels([](glm::vec3 p) { return p.x > 0.85f && p.y > 0.3f && p.y < 0.6f && p.z < 0.15f; });  // heading
     return c;
   };
   const auto changed = [](const Image& a, const Image& b) {
