@@ -31,6 +31,7 @@ std::string plan_stats_json(const planner::Scenario& s, const planner::Params& p
   j["canned"] = st.canned;
   j["reach_failures"] = st.reach_failures;
   j["chain_reaches"] = st.chain_reaches;
+  j["surface_grasps"] = st.surface_grasps;
   j["correction_seconds"] = st.correction_seconds;
   j["iterations"] = st.iterations;
   j["evaluations"] = st.evaluations;

@@ -75,7 +75,8 @@ void read_params(const Json& j, planner::Params& p) {
                       "max_attempts", "max_len", "max_correction_steps", "comfort_threshold",
                       "min_limb_sep", "min_hand_foot_sep", "stall_iterations", "crawl_distance",
                       "stretched", "grasp_spacing", "max_step_candidates", "step_clearance",
-                      "canned", "full_ik", "full_ik_margin", "full_ik_iterations", "full_ik_damping"});
+                      "canned", "full_ik", "full_ik_margin", "full_ik_iterations", "full_ik_damping",
+                      "surface_spacing"});
   f("cell", p.cell, 0.01f, 1.0f);
   f("step_cells", p.step_cells, 0.25f, 8.0f);
   i("max_neighs", p.max_neighs, 1, 1000);
@@ -105,6 +106,34 @@ void read_params(const Json& j, planner::Params& p) {
   f("full_ik_margin", p.full_ik_margin, 0.0f, 5.0f);
   i("full_ik_iterations", p.full_ik_iterations, 1, 1000);
   f("full_ik_damping", p.full_ik_damping, 0.0001f, 10.0f);
+  f("surface_spacing", p.surface_spacing, 0.01f, 10.0f);
+}
+
+planner::GraspType grasp_type(const Json& j, const std::string& path) {
+  const std::string t = text(j, path);
+  if (t == "pendent") return planner::GraspType::kPendent;
+  if (t == "load") return planner::GraspType::kLoad;
+  if (t == "hybrid") return planner::GraspType::kHybrid;
+  bad(path, "unknown grasp type '" + t + "' (pendent, load or hybrid)");
+}
+
+// Grasp surfaces (beyond the thesis): {"from": [x, y], "to": [x, y], "type": ...}; without a type,
+// the type its normal (left of from -> to) gives.
+void read_surfaces(const Json& j, planner::Scenario& s) {
+  if (!j.is_array()) bad("grasp_surfaces", "expected an array");
+  if (j.size() > 10000) bad("grasp_surfaces", "more than 10000 grasp surfaces");
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string p = "grasp_surfaces[" + std::to_string(i) + "]";
+    if (!j[i].is_object()) bad(p, "expected {\"from\": [x, y], \"to\": [x, y], \"type\": ...}");
+    only_keys(j[i], p, {"from", "to", "type"});
+    planner::GraspSurface g;
+    g.from = point(need(j[i], p, "from"), p + ".from");
+    g.to = point(need(j[i], p, "to"), p + ".to");
+    if (glm::length(g.to - g.from) < 0.01f) bad(p, "zero length (from and to closer than 1 cm)");
+    auto t = j[i].find("type");
+    g.type = t != j[i].end() ? grasp_type(*t, p + ".type") : planner::type_from_normal(planner::surface_normal(g));
+    s.surfaces.push_back(g);
+  }
 }
 
 PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {
@@ -113,7 +142,7 @@ PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {
   planner::Scenario& s = out.scenario;
   if (!root.is_object()) bad("$", "expected an object");
   only_keys(root, "$", {"anima_planner_scenario", "name", "comment", "bounds", "obstacles", "grasps",
-                        "start", "goal", "milestones", "params"});
+                        "grasp_surfaces", "start", "goal", "milestones", "params"});
   const Json& ver = need(root, "$", "anima_planner_scenario");
   if (!ver.is_number_integer() || ver.get<long long>() != 1) {
     bad("anima_planner_scenario", "unknown version " + ver.dump() + " (this build reads version 1)");
@@ -133,8 +162,11 @@ PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {
     for (size_t k = 0; k < obs[i].size(); ++k) poly.push_back(point(obs[i][k], p + "[" + std::to_string(k) + "]"));
     s.obstacles.push_back(std::move(poly));
   }
-  if (auto it = root.find("grasps"); it != root.end()) {
-    if (!it->is_array()) bad("grasps", "expected an array");
+  if (auto it = root.find("grasps"); it != root.end() && it->is_string()) {
+    if (it->get<std::string>() != "surfaces") bad("grasps", "expected an array of grasp points or \"surfaces\"");
+    s.edge_surfaces = true;
+  } else if (it != root.end()) {
+    if (!it->is_array()) bad("grasps", "expected an array of grasp points or \"surfaces\"");
     if (it->size() > 100000) bad("grasps", "more than 100000 grasp points");
     for (size_t i = 0; i < it->size(); ++i) {
       const std::string p = "grasps[" + std::to_string(i) + "]";
@@ -143,14 +175,11 @@ PlannerScenarioFile read(const Json& root, const planner::Params& defaults) {
       only_keys(g, p, {"at", "type"});
       planner::GraspPoint gp;
       gp.at = point(need(g, p, "at"), p + ".at");
-      const std::string t = text(need(g, p, "type"), p + ".type");
-      if (t == "pendent") gp.type = planner::GraspType::kPendent;
-      else if (t == "load") gp.type = planner::GraspType::kLoad;
-      else if (t == "hybrid") gp.type = planner::GraspType::kHybrid;
-      else bad(p + ".type", "unknown grasp type '" + t + "' (pendent, load or hybrid)");
+      gp.type = grasp_type(need(g, p, "type"), p + ".type");
       s.grasps.push_back(gp);
     }
   }
+  if (auto it = root.find("grasp_surfaces"); it != root.end()) read_surfaces(*it, s);
   const Json& st = need(root, "$", "start");
   if (!st.is_object()) bad("start", "expected an object");
   only_keys(st, "start", {"position", "facing", "mode"});

@@ -82,4 +82,20 @@ bool point_in_polygon(const std::vector<glm::vec2>& poly, glm::vec2 p);
 // The geometric checks of validate() (everything but the figure and the distance map).
 Result<void> validate_geometry(const Scenario& s);
 
+// Grasp surfaces (surfaces.cpp).
+inline constexpr float kMinSurfaceLength = 0.01f;   // m
+inline constexpr float kSurfaceTolerance = 0.05f;   // m from an obstacle's boundary
+inline constexpr float kSurfaceResolution = 0.01f;  // m: surface points are interned on this grid
+// The parameter in [0, 1] of the point of segment ab nearest p.
+float nearest_on_segment(glm::vec2 a, glm::vec2 b, glm::vec2 p);
+// Scenario::surfaces: inside the bounds, at least 1 cm long, every 5 cm within 5 cm of an
+// obstacle's boundary, the free side (surface_normal) not inside an obstacle.
+Result<void> validate_surfaces(const Scenario& s);
+// The points surface `g` offers a limb whose reach is the disk (base, radius): the ends of the
+// stretch within it, the point nearest `tip`, and points every `spacing` between the ends, as
+// sorted distinct keys (multiples of kSurfaceResolution along the surface from `from`).
+void surface_offers(const GraspSurface& g, glm::vec2 base, float radius, glm::vec2 tip, float spacing,
+                    std::vector<int>& keys);
+glm::vec2 surface_point(const GraspSurface& g, int key);
+
 }  // namespace anima::planner

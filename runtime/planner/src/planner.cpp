@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <unordered_map>
 #include <cstdio>
 
 #include "figure_internal.h"
@@ -73,7 +74,7 @@ class Planner {
   // --- evaluation -----------------------------------------------------------------------------
   bool collides(const PlanState& st, const Points& pts) const;
   // Start modes climbing and crawling: `limb` takes the nearest grasp point of `types` it reaches.
-  bool start_contact(PlanState& st, int limb, uint8_t types) const;
+  bool start_contact(PlanState& st, int limb, uint8_t types);
   float potential(const Points& pts) const { return w_.potential(figure_com(m_, pts)); }
   float discomfort(const PlanState& st, uint8_t set) const { return planner::discomfort(m_, st, set); }
   void compute_steps(int root);
@@ -92,10 +93,16 @@ class Planner {
     bool chain = false;  // reached through the full-chain IK: the body moves too
   };
   template <class Filter>
-  std::vector<Cand> candidates(const PlanState& st, int limb, uint8_t types, Filter f) const;
+  std::vector<Cand> candidates(const PlanState& st, int limb, uint8_t types, Filter f);
+  // Grasp surfaces (beyond the thesis): the indices of the points the surfaces of `types` offer
+  // `limb` within `radius` of its base (surface_offers), interned into grasps_, not held by a limb.
+  void surface_grasps(const PlanState& st, int limb, uint8_t types, float radius, std::vector<int>& out);
+  int intern(int surface, int key);
+  // Drops the interned surface points no state of path_ holds (renumbering the rest).
+  void compact_surface_grasps();
   // Grasps of `types` for limb `free` nearer the goal than its sibling `held`'s grasp and more
   // than min_limb_sep from it: the next step of a gait.
-  std::vector<Cand> step_candidates(const PlanState& st, int free, int held, uint8_t types) const;
+  std::vector<Cand> step_candidates(const PlanState& st, int free, int held, uint8_t types);
   // Steps `free` to the first of `cands` after which (made comfortable for `mode`) the COM lies
   // between points pa and pb in x, then releases `held`; false when none balances.
   bool balanced_step(std::vector<PlanState>& seg, const PlanState& st, const std::vector<Cand>& cands,
@@ -154,6 +161,10 @@ class Planner {
   Rng rng_;
   std::vector<GraspPoint> grasps_;
   std::vector<float> gdist_;
+  size_t point_count_ = 0;  // grasps_[0, point_count_): the scenario's points; after: interned surface points
+  std::vector<GraspSurface> surfaces_;
+  std::unordered_map<uint64_t, int> interned_;  // (surface << 32 | key) -> grasp index
+  std::vector<int> keys_, offered_;            // scratch
   std::array<float, kDof> step_{};
   int step_root_ = -2;
   std::array<std::array<float, kPointCount>, kPointCount> tree_dist_{};
@@ -184,7 +195,11 @@ Result<PlanState> Planner::setup() {
   if ((sc_.bounds.z - sc_.bounds.x) * (sc_.bounds.w - sc_.bounds.y) / (P_.cell * P_.cell) > 2e7f)
     return make_error("params: the bitmap would exceed 20 million cells");
   w_.build(sc_, P_.cell);
-  grasps_ = sc_.grasps.empty() ? generate_grasps(sc_, P_.grasp_spacing) : sc_.grasps;
+  if (!(P_.surface_spacing >= 0.01f) || !(P_.surface_spacing <= 10.0f))
+    return make_error("params: surface_spacing must be in [0.01, 10] m");
+  surfaces_ = scenario_surfaces(sc_);
+  grasps_ = sc_.grasps.empty() && surfaces_.empty() ? generate_grasps(sc_, P_.grasp_spacing) : sc_.grasps;
+  gdist_.assign(grasps_.size(), 0.0f);
   // Tree distances between the figure's points (upper bounds on how far a joint moves a point).
   for (auto& row : tree_dist_) row.fill(1e9f);
   for (int i = 0; i < kPointCount; ++i) tree_dist_[size_t(i)][size_t(i)] = 0;
@@ -211,9 +226,20 @@ Result<PlanState> Planner::setup() {
     const float d = glm::length(grasps_[g].at - sc_.start);
     if (d <= bd) bd = d, best = int(g);
   }
+  point_count_ = grasps_.size();
+  for (size_t k = 0; k < surfaces_.size(); ++k) {  // or the nearest fitting surface point
+    const GraspSurface& g = surfaces_[k];
+    if (!(mask_of(g.type) & (hang ? (kPend | kHyb) : (kLoadM | kHyb)))) continue;
+    const float len = glm::length(g.to - g.from);
+    const int key = int(std::lround(nearest_on_segment(g.from, g.to, sc_.start) * len / kSurfaceResolution));
+    const glm::vec2 p = surface_point(g, key);
+    if (glm::length(p - sc_.start) <= bd) bd = glm::length(p - sc_.start), best = intern(int(k), key);
+  }
   if (best < 0) {
     grasps_.push_back({sc_.start, hang ? GraspType::kPendent : GraspType::kLoad});
+    gdist_.push_back(0.0f);
     best = int(grasps_.size()) - 1;
+    point_count_ = grasps_.size();  // nothing interned yet
   }
   const int limb = hang ? kHandA : kFootA;
   st.grasp[size_t(limb)] = int16_t(best);
@@ -269,14 +295,17 @@ Result<PlanState> Planner::setup() {
   return st;
 }
 
-bool Planner::start_contact(PlanState& st, int limb, uint8_t types) const {
+bool Planner::start_contact(PlanState& st, int limb, uint8_t types) {
   const glm::vec2 tip = figure_points(m_, st.pose)[size_t(limb_tip(limb))];
   std::vector<std::pair<float, int>> order;
-  for (size_t g = 0; g < grasps_.size(); ++g) {
+  for (size_t g = 0; g < point_count_; ++g) {
     bool taken = false;
     for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == int(g);
     if (!taken && (mask_of(grasps_[g].type) & types)) order.push_back({glm::length(grasps_[g].at - tip), int(g)});
   }
+  surface_grasps(st, limb, types, m_.length[size_t(proximal_link(limb))] + m_.length[size_t(distal_link(limb))],
+                 offered_);
+  for (int g : offered_) order.push_back({glm::length(gpos(g) - tip), g});
   std::sort(order.begin(), order.end());
   for (const auto& [d, g] : order) {
     Pose p;
@@ -482,14 +511,14 @@ void Planner::get_comfy(std::vector<PlanState>& seg, PlanState& st, uint8_t set)
 
 template <class Filter>
 std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, uint8_t types,
-                                               Filter f) const {
+                                               Filter f) {
   std::vector<Cand> out;
   const Points pts = figure_points(m_, st.pose);
   const glm::vec2 base = pts[size_t(limb_base(limb))];
   const float r = m_.length[size_t(proximal_link(limb))] + m_.length[size_t(distal_link(limb))];
   // Within the 2-link reach (the thesis) and, for the full-chain IK, up to full_ik_margin beyond.
   std::vector<std::pair<float, int>> order, beyond;
-  for (size_t g = 0; g < grasps_.size(); ++g) {
+  for (size_t g = 0; g < point_count_; ++g) {
     if (!(mask_of(grasps_[g].type) & types)) continue;
     const float d = glm::length(grasps_[g].at - base);
     if (d > r + P_.full_ik_margin) continue;
@@ -497,6 +526,12 @@ std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, ui
     for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == int(g);
     if (taken || !f(int(g))) continue;
     (d <= r ? order : beyond).push_back({gdist_[g], int(g)});
+  }
+  if (!surfaces_.empty()) {
+    surface_grasps(st, limb, types, r + P_.full_ik_margin, offered_);
+    for (int g : offered_) {
+      if (f(g)) (glm::length(gpos(g) - base) <= r ? order : beyond).push_back({gdist_[size_t(g)], g});
+    }
   }
   std::sort(order.begin(), order.end());
   for (const auto& [dist, g] : order) {
@@ -520,12 +555,58 @@ std::vector<Planner::Cand> Planner::candidates(const PlanState& st, int limb, ui
 }
 
 std::vector<Planner::Cand> Planner::step_candidates(const PlanState& st, int free, int held,
-                                                   uint8_t types) const {
+                                                   uint8_t types) {
   const glm::vec2 at = gpos(st.grasp[size_t(held)]);
   const float d = grasp_dist(st.grasp[size_t(held)]);
   return candidates(st, free, types, [&](int g) {
     return grasp_dist(g) < d && glm::length(gpos(g) - at) > P_.min_limb_sep;
   });
+}
+
+void Planner::surface_grasps(const PlanState& st, int limb, uint8_t types, float radius, std::vector<int>& out) {
+  out.clear();
+  const Points pts = figure_points(m_, st.pose);
+  const glm::vec2 base = pts[size_t(limb_base(limb))], tip = pts[size_t(limb_tip(limb))];
+  for (size_t k = 0; k < surfaces_.size(); ++k) {
+    if (!(mask_of(surfaces_[k].type) & types)) continue;
+    // Shrunk by 1 mm so that the interval's ends stay within the 2-link IK's reach.
+    surface_offers(surfaces_[k], base, radius - 0.001f, tip, P_.surface_spacing, keys_);
+    for (int key : keys_) {
+      const int g = intern(int(k), key);
+      bool taken = g < 0;
+      for (int l = 0; l < kLimbCount; ++l) taken |= st.grasp[size_t(l)] == g;
+      if (!taken) out.push_back(g);
+    }
+  }
+}
+
+int Planner::intern(int surface, int key) {
+  const uint64_t id = uint64_t(uint32_t(surface)) << 32 | uint32_t(key);
+  if (auto it = interned_.find(id); it != interned_.end()) return it->second;
+  if (grasps_.size() >= size_t(INT16_MAX)) return -1;  // PlanState stores int16_t indices
+  const glm::vec2 p = surface_point(surfaces_[size_t(surface)], key);
+  grasps_.push_back({p, surfaces_[size_t(surface)].type});
+  gdist_.push_back(w_.cell_distance(p));
+  interned_.emplace(id, int(grasps_.size()) - 1);
+  return int(grasps_.size()) - 1;
+}
+
+void Planner::compact_surface_grasps() {
+  if (grasps_.size() == point_count_) return;
+  std::vector<int> remap(grasps_.size(), -1);
+  for (size_t g = 0; g < point_count_; ++g) remap[g] = int(g);
+  std::vector<GraspPoint> kept(grasps_.begin(), grasps_.begin() + std::ptrdiff_t(point_count_));
+  for (PlanState& st : path_) {
+    for (int16_t& g : st.grasp) {
+      if (g < 0) continue;
+      if (remap[size_t(g)] < 0) {
+        remap[size_t(g)] = int(kept.size());
+        kept.push_back(grasps_[size_t(g)]);
+      }
+      g = int16_t(remap[size_t(g)]);
+    }
+  }
+  grasps_ = std::move(kept);
 }
 
 bool Planner::balanced_step(std::vector<PlanState>& seg, const PlanState& st,
@@ -585,6 +666,7 @@ void Planner::attach(std::vector<PlanState>& seg, PlanState& st, int limb, const
   st.pose = c.pose;
   st.grasp[size_t(limb)] = int16_t(c.g);
   st.from_walk = false;
+  stats_.surface_grasps += size_t(c.g) >= point_count_;
   seg.push_back(st);
 }
 
@@ -1397,9 +1479,11 @@ Result<Plan> Planner::run() {
     pr.mode = path_.back().mode;
     ctl_.progress(pr);
   }
+  compact_surface_grasps();
   Plan plan;
   plan.states = std::move(path_);
   plan.grasps = grasps_;
+  plan.surfaces = surfaces_;
   plan.stats = stats_;
   return plan;
 }

@@ -159,6 +159,7 @@ Result<void> validate_geometry(const Scenario& s) {
       }
     }
   }
+  if (auto r = validate_surfaces(s); !r) return r;
   for (size_t i = 0; i < s.grasps.size(); ++i) {
     if (!finite(s.grasps[i].at) || !inside_bounds(s.grasps[i].at)) {
       return make_error("grasp " + std::to_string(i) + " " + fmt(s.grasps[i].at) +
@@ -204,7 +205,6 @@ float signed_area2(const std::vector<glm::vec2>& poly) {
 std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing) {
   std::vector<GraspPoint> out;
   if (!(spacing > 0)) return out;
-  const float k = 1.0f / std::sqrt(2.0f);
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     const auto& poly = s.obstacles[i];
     // Orientation: positive area is counter-clockwise, outward normal to the right of each edge.
@@ -215,8 +215,7 @@ std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing) {
       if (len < 1e-6f) continue;
       const glm::vec2 t = (b - a) / len;
       const glm::vec2 n = sign * glm::vec2(t.y, -t.x);
-      const float up = n.y;
-      GraspType type = up > k ? GraspType::kLoad : (up < -k ? GraspType::kPendent : GraspType::kHybrid);
+      const GraspType type = type_from_normal(n);
       const int count = std::max(1, int(std::floor(len / spacing)));
       const float gap = len / float(count);
       for (int c = 0; c < count; ++c) {

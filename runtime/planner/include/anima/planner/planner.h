@@ -94,11 +94,21 @@ struct GraspPoint {
   GraspType type = GraspType::kLoad;
 };
 
+// A grasp surface (beyond the thesis): a segment any point of which can be grasped, with the
+// type rules of a point. Its normal (the free side) lies to the LEFT of from -> to: a floor runs
+// left to right, a wall facing -x runs bottom to top, the underside of a bar right to left.
+struct GraspSurface {
+  glm::vec2 from{0.0f}, to{0.0f};
+  GraspType type = GraspType::kLoad;
+};
+
 struct Scenario {
   std::string name;
   glm::vec4 bounds{0.0f};                         // xmin, ymin, xmax, ymax
   std::vector<std::vector<glm::vec2>> obstacles;  // simple polygons
-  std::vector<GraspPoint> grasps;                 // empty: generated along obstacle surfaces
+  std::vector<GraspPoint> grasps;                 // empty (and no surfaces): generated along obstacle surfaces
+  std::vector<GraspSurface> surfaces;             // grasp surfaces (beyond the thesis)
+  bool edge_surfaces = false;                     // every obstacle edge is a surface (generate_surfaces)
   glm::vec2 start{0.0f};                          // where the feet stand (hands hang: swinging)
   int start_facing = 1;
   Mode start_mode = Mode::kWalking;                // climbing, crawling: key pose + nearest contacts
@@ -121,6 +131,19 @@ Result<void> validate(const Scenario& s, const Params& params);
 // normal N and up u = (0, 1): load u·N > 1/√2, pendent u·N < -1/√2, hybrid otherwise. Points on
 // edges that lie inside another obstacle or outside the bounds are dropped.
 std::vector<GraspPoint> generate_grasps(const Scenario& s, float spacing);
+
+// Grasp surfaces (beyond the thesis). The unit normal of a surface: its direction turned a
+// quarter counter-clockwise (the free side is to the left of from -> to).
+glm::vec2 surface_normal(const GraspSurface& g);
+// The type a normal N gives, the rule of generate_grasps: load u·N > 1/√2, pendent u·N < -1/√2,
+// hybrid otherwise (u = (0, 1)).
+GraspType type_from_normal(glm::vec2 n);
+// The continuous counterpart of generate_grasps: every obstacle edge as a surface typed by its
+// outward normal, oriented so that normal is surface_normal, with the stretches whose free side
+// lies inside another obstacle or outside the bounds cut away (probed every 2 cm).
+std::vector<GraspSurface> generate_surfaces(const Scenario& s);
+// The surfaces a plan of `s` uses: s.surfaces, then generate_surfaces(s) when s.edge_surfaces.
+std::vector<GraspSurface> scenario_surfaces(const Scenario& s);
 
 // ---------------------------------------------------------------------------------------------
 // Parameters (docs/planner.md: where each default comes from)
@@ -160,6 +183,10 @@ struct Params {
   float full_ik_margin = 0.6f;        // m beyond the 2-link reach from the limb's base
   int full_ik_iterations = 30;        // DLS iterations per attempt
   float full_ik_damping = 0.05f;      // DLS damping λ (m)
+  // Grasp surfaces (beyond the thesis): a limb is offered, on each surface of a fitting type, the
+  // point nearest its tip, the two ends of the stretch within its reach and points every
+  // surface_spacing between them (positions rounded to 1 mm along the surface).
+  float surface_spacing = 0.1f;       // m
   bool smooth = true;                 // whole-body then per-limb smoothing
   int smooth_max_tries = 4000;        // interpolation attempts per constant-grasp stretch
   uint32_t seed = 1;
@@ -217,6 +244,7 @@ struct PlanStats {
   int reach_failures = 0;    // grasp searches that reached none of the grasps within the limb's
                              // reach + full_ik_margin (IK out of reach, limits or collision)
   int chain_reaches = 0;     // grasps taken through the full-chain IK (Params::full_ik)
+  int surface_grasps = 0;    // grasps taken on a grasp surface
   int iterations = 0;
   long long evaluations = 0;  // distance-map / discomfort evaluations
   std::array<int, 4> mode_poses{};  // raw poses per mode
@@ -224,7 +252,9 @@ struct PlanStats {
 
 struct Plan {
   std::vector<PlanState> states;  // smoothed when Params::smooth
-  std::vector<GraspPoint> grasps;  // the grasp points the indices refer to
+  std::vector<GraspPoint> grasps;  // the grasp points the indices refer to (the scenario's, then
+                                   // the surface points the plan holds)
+  std::vector<GraspSurface> surfaces;  // scenario_surfaces()
   PlanStats stats;
 };
 
