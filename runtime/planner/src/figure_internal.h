@@ -97,5 +97,7 @@ Result<void> validate_surfaces(const Scenario& s);
 void surface_offers(const GraspSurface& g, glm::vec2 base, float radius, glm::vec2 tip, float spacing,
                     std::vector<int>& keys);
 glm::vec2 surface_point(const GraspSurface& g, int key);
+// The key of the grid point of `g` nearest p.
+int nearest_key(const GraspSurface& g, glm::vec2 p);
 
 }  // namespace anima::planner

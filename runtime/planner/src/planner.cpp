@@ -230,8 +230,7 @@ Result<PlanState> Planner::setup() {
   for (size_t k = 0; k < surfaces_.size(); ++k) {  // or the nearest fitting surface point
     const GraspSurface& g = surfaces_[k];
     if (!(mask_of(g.type) & (hang ? (kPend | kHyb) : (kLoadM | kHyb)))) continue;
-    const float len = glm::length(g.to - g.from);
-    const int key = int(std::lround(nearest_on_segment(g.from, g.to, sc_.start) * len / kSurfaceResolution));
+    const int key = nearest_key(g, sc_.start);
     const glm::vec2 p = surface_point(g, key);
     if (glm::length(p - sc_.start) <= bd) bd = glm::length(p - sc_.start), best = intern(int(k), key);
   }

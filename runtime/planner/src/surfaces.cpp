@@ -99,6 +99,17 @@ std::vector<GraspSurface> scenario_surfaces(const Scenario& s) {
   return out;
 }
 
+std::vector<GraspPoint> surface_grasp_points(const std::vector<GraspSurface>& surfaces, float spacing) {
+  std::vector<GraspPoint> out;
+  if (!(spacing > 0)) return out;
+  for (const GraspSurface& g : surfaces) {
+    const float len = glm::length(g.to - g.from);
+    const int count = std::max(1, int(std::floor(len / spacing)));
+    for (int c = 0; c < count; ++c) out.push_back({g.from + (g.to - g.from) * ((float(c) + 0.5f) / float(count)), g.type});
+  }
+  return out;
+}
+
 Result<void> validate_surfaces(const Scenario& s) {
   const glm::vec4 b = s.bounds;
   auto inside_bounds = [&](glm::vec2 p) { return p.x >= b.x && p.x <= b.z && p.y >= b.y && p.y <= b.w; };
@@ -154,13 +165,21 @@ void surface_offers(const GraspSurface& g, glm::vec2 base, float radius, glm::ve
   auto key = [&](float s) { return std::clamp(int(std::lround(s / kSurfaceResolution)), k0, k1); };
   keys.push_back(k0);
   keys.push_back(k1);
-  keys.push_back(key(std::clamp(glm::dot(tip - g.from, u), s0, s1)));
+  keys.push_back(std::clamp(nearest_key(g, tip), k0, k1));
   if (spacing > 0.0f) {
     for (float s = s0 + spacing; s < s1 && keys.size() < 1000; s += spacing) keys.push_back(key(s));
   }
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 }
+
+int nearest_key(const GraspSurface& g, glm::vec2 p) {
+  const float len = glm::length(g.to - g.from);
+  return std::min(int(std::lround(nearest_on_segment(g.from, g.to, p) * len / kSurfaceResolution)),
+                  int(std::floor(len / kSurfaceResolution)));
+}
+
+glm::vec2 nearest_surface_point(const GraspSurface& g, glm::vec2 p) { return surface_point(g, nearest_key(g, p)); }
 
 glm::vec2 surface_point(const GraspSurface& g, int key) {
   const float len = glm::length(g.to - g.from);

@@ -1,4 +1,4 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--cpu-only] [--playback] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--as-points] [--cpu-only] [--playback] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
 // prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
 // CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
@@ -9,7 +9,10 @@
 // also gives the median raw poses, reach failures and full-chain reaches; --cpu-only: the planner's own budget is the CPU budget
 // (Params::budget_cpu), so a loaded machine does not cut plans short; --playback: a second table,
 // the median over solved plans of the largest velocity jump of any figure point between 30 Hz
-// samples (planner::max_velocity_jump), linear playback (the thesis) beside spline playback.
+// samples (planner::max_velocity_jump), linear playback (the thesis) beside spline playback;
+// --as-points: the thesis's discrete grasps in place of a scenario's grasp surfaces (points every
+// grasp_spacing along each surface, planner::surface_grasp_points; "grasps": "surfaces" becomes
+// generated grasps); the table's last column is the median of grasps taken on a surface.
 // docs/planner.md quotes its output.
 #include <time.h>
 
@@ -47,7 +50,7 @@ int main(int argc, char** argv) {
   double cpu_budget = -1.0;
   bool per_seed = false;
   bool no_canned = false;
-  bool full_ik = false;
+  bool full_ik = false, as_points = false;
   bool cpu_only = false;
   bool playback = false;
   std::vector<std::string> files;
@@ -67,6 +70,7 @@ int main(int argc, char** argv) {
     else if (a == "--per-seed") per_seed = true;
     else if (a == "--no-canned") no_canned = true;
     else if (a == "--full-ik") full_ik = true;
+    else if (a == "--as-points") as_points = true;
     else if (a == "--cpu-only") cpu_only = true;
     else if (a == "--playback") playback = true;
     else if (!a.empty() && a[0] == '-') {
@@ -75,19 +79,26 @@ int main(int argc, char** argv) {
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--cpu-only] [--playback] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--as-points] [--cpu-only] [--playback] SCENARIO.json...\n");
     return 2;
   }
   if (cpu_budget <= 0) cpu_budget = budget;
-  std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction | raw poses median | reach failures median | full-chain reaches median |\n", budget, cpu_budget);
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction | raw poses median | reach failures median | full-chain reaches median | surface grasps median |\n", budget, cpu_budget);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& f : files) {
     auto file = anima::bake::load_planner_scenario(f);
     if (!file) {
       std::fprintf(stderr, "anima-planner-bench: %s\n", file.error().message.c_str());
       return 1;
     }
-    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain, jump_lin, jump_spl;
+    if (as_points) {
+      anima::planner::Scenario& sc = file->scenario;
+      const auto pts = anima::planner::surface_grasp_points(sc.surfaces, file->params.grasp_spacing);
+      sc.grasps.insert(sc.grasps.end(), pts.begin(), pts.end());
+      sc.surfaces.clear();
+      sc.edge_surfaces = false;
+    }
+    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain, surf, jump_lin, jump_spl;
     double corr = 0, total = 0;
     int ok = 0, ok_cpu = 0, max_back = 0;
     for (int s = 0; s < seeds; ++s) {
@@ -114,6 +125,7 @@ int main(int argc, char** argv) {
       poses.push_back(st.raw_poses);
       reach_fail.push_back(st.reach_failures);
       chain.push_back(st.chain_reaches);
+      surf.push_back(st.surface_grasps);
       max_back = std::max(max_back, st.backtracks);
       if (playback && st.success) {
         const auto m = anima::planner::thesis_figure(p.figure_scale);
@@ -129,11 +141,12 @@ int main(int argc, char** argv) {
       corr += st.correction_seconds;
       total += st.wall_seconds;
     }
-    std::printf("| %s | %d/%d | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% | %.0f | %.0f | %.0f |\n",
+    std::printf("| %s | %d/%d | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% | %.0f | %.0f | %.0f | %.0f |\n",
                 file->scenario.name.c_str(), ok, seeds, ok_cpu, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
                 quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
                 quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0,
-                quantile(poses, 0.5), quantile(reach_fail, 0.5), quantile(chain, 0.5));
+                quantile(poses, 0.5), quantile(reach_fail, 0.5), quantile(chain, 0.5),
+                quantile(surf, 0.5));
     if (playback) {
       std::printf("|   %s playback (%zu solved) | max velocity jump, linear: median %.2f m/s (max %.2f) | spline: median %.2f m/s (max %.2f) |\n",
                   file->scenario.name.c_str(), jump_lin.size(), quantile(jump_lin, 0.5), quantile(jump_lin, 1.0),

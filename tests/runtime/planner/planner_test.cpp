@@ -363,3 +363,153 @@ TEST_CASE("planner: playback samples keep their grasps, linear and spline, and s
     CHECK(max_velocity_jump(m, samples, 30.0f) < 4.0f);
   }
 }
+
+// --- grasp surfaces (beyond the thesis) ------------------------------------------------------
+
+namespace {
+
+// The flat walk with its floor points replaced by one load surface.
+Scenario surface_walk(float length) {
+  Scenario s = flat_walk(length);
+  s.grasps.clear();
+  s.surfaces.push_back({{-0.3f, 0.0f}, {length + 0.3f, 0.0f}, GraspType::kLoad});
+  return s;
+}
+
+// Every grasp a plan holds lies on one of `surfaces` (1 mm), with its type, on the 1 cm grid.
+void check_on_surfaces(const Plan& plan, const std::vector<GraspSurface>& surfaces) {
+  for (const GraspPoint& g : plan.grasps) {
+    bool on = false;
+    for (const GraspSurface& f : surfaces) {
+      const glm::vec2 q = nearest_surface_point(f, g.at);
+      on |= glm::length(q - g.at) < 1e-3f && f.type == g.type;
+    }
+    CHECK_MESSAGE(on, "grasp " << g.at.x << ", " << g.at.y << " lies on no surface of its type");
+  }
+}
+
+}  // namespace
+
+TEST_CASE("planner grasp surfaces: nearest point, normal, type, edges and the discrete counterpart") {
+  const GraspSurface floor{{0.0f, 0.0f}, {2.0f, 0.0f}, GraspType::kLoad};
+  CHECK(nearest_surface_point(floor, {0.734f, 0.5f}).x == doctest::Approx(0.73f));  // 1 cm grid
+  CHECK(nearest_surface_point(floor, {0.734f, 0.5f}).y == doctest::Approx(0.0f));
+  CHECK(nearest_surface_point(floor, {-1.0f, 1.0f}).x == doctest::Approx(0.0f));    // clamped to the ends
+  CHECK(nearest_surface_point(floor, {5.0f, -1.0f}).x == doctest::Approx(2.0f));
+  const GraspSurface slant{{1.0f, 1.0f}, {2.0f, 2.0f}, GraspType::kHybrid};
+  const glm::vec2 q = nearest_surface_point(slant, {2.0f, 1.0f});  // the foot of the perpendicular
+  CHECK(glm::length(q - glm::vec2(1.5f, 1.5f)) < 0.01f);
+  // The normal lies to the left of from -> to and types as generate_grasps does.
+  CHECK(surface_normal(floor).y == doctest::Approx(1.0f));
+  CHECK(type_from_normal(surface_normal(floor)) == GraspType::kLoad);
+  CHECK(type_from_normal(surface_normal({{2.0f, 2.5f}, {0.0f, 2.5f}})) == GraspType::kPendent);  // a bar's underside
+  CHECK(surface_normal({{2.5f, 0.0f}, {2.5f, 2.0f}}).x == doctest::Approx(-1.0f));              // a wall facing -x
+  CHECK(type_from_normal(surface_normal({{2.5f, 0.0f}, {2.5f, 2.0f}})) == GraspType::kHybrid);
+  // Edges as surfaces: a block on the floor cuts the floor's top, its top is load, its sides
+  // hybrid; edges whose free side is buried or outside the bounds are dropped.
+  Scenario s = flat_walk(3.0f);
+  s.grasps.clear();
+  s.obstacles.push_back(box(1.0f, 0.0f, 1.5f, 0.4f));
+  int load = 0, hybrid = 0, pendent = 0;
+  float floor_len = 0;
+  for (const GraspSurface& g : generate_surfaces(s)) {
+    const glm::vec2 mid = 0.5f * (g.from + g.to);
+    CHECK(!inside_any(s, mid + 0.02f * surface_normal(g)));  // the free side is free
+    load += g.type == GraspType::kLoad, hybrid += g.type == GraspType::kHybrid, pendent += g.type == GraspType::kPendent;
+    if (g.type == GraspType::kLoad && std::fabs(mid.y) < 1e-4f) {
+      floor_len += glm::length(g.to - g.from);
+      CHECK((mid.x < 1.0f || mid.x > 1.5f));
+    }
+  }
+  CHECK(load == 3);    // the floor left and right of the block, the block's top
+  CHECK(hybrid == 2);   // the block's sides
+  CHECK(pendent == 0);  // the slab's ends and underside lie on the bounds, the block's bottom is buried
+  CHECK(floor_len == doctest::Approx(4.0f - 0.5f).epsilon(0.02));
+  // Points every spacing along a surface, as the thesis would hand-place them.
+  const auto pts = surface_grasp_points({floor}, 0.25f);
+  REQUIRE(pts.size() == 8);
+  CHECK(pts[0].at.x == doctest::Approx(0.125f));
+  CHECK(pts[7].at.x == doctest::Approx(1.875f));
+}
+
+TEST_CASE("planner grasp surfaces: a surface-only walk plans, holds points on its surface and repeats per seed") {
+  const Scenario s = surface_walk(3.0f);
+  for (uint32_t seed : {1u, 2u}) {
+    const Params p = quick(seed);
+    auto r = plan(s, p);
+    REQUIRE(r);
+    REQUIRE(r->stats.success);
+    check_plan(s, p, *r);
+    check_on_surfaces(*r, s.surfaces);
+    CHECK(r->stats.surface_grasps >= 6);
+    CHECK(r->surfaces.size() == 1);
+    // Only held points are kept, and some lie off the 0.25 m grid the thesis file would use.
+    std::set<int> held;
+    for (const PlanState& st : r->states)
+      for (int g : st.grasp) if (g >= 0) held.insert(g);
+    CHECK(held.size() == r->grasps.size());
+    int off_grid = 0;
+    for (const GraspPoint& g : r->grasps) off_grid += std::fabs(g.at.x / 0.25f - std::round(g.at.x / 0.25f)) > 0.05f;
+    CHECK(off_grid > 0);
+    auto again = plan(s, p);
+    REQUIRE(again);
+    REQUIRE(again->states.size() == r->states.size());
+    for (size_t i = 0; i < r->states.size(); ++i) {
+      CHECK(again->states[i].pose.q == r->states[i].pose.q);
+      CHECK(again->states[i].grasp == r->states[i].grasp);
+    }
+    REQUIRE(again->grasps.size() == r->grasps.size());
+    for (size_t g = 0; g < r->grasps.size(); ++g) CHECK(again->grasps[g].at == r->grasps[g].at);
+  }
+}
+
+TEST_CASE("planner grasp surfaces: swinging along one continuous bar, and every edge a surface") {
+  Scenario bar = bars(1);
+  bar.bounds.z = 4.0f;
+  bar.obstacles = {box(-1.0f, -0.3f, 4.0f, 0.0f), box(-0.03f, 2.57f, 3.3f, 2.63f)};
+  bar.grasps.clear();
+  bar.surfaces.push_back({{3.3f, 2.57f}, {-0.03f, 2.57f}, GraspType::kPendent});
+  bar.start = {0.013f, 2.57f};
+  bar.goal = {2.6f, 1.5f};
+  const Params p = quick(3);
+  auto r = plan(bar, p);
+  REQUIRE(r);
+  REQUIRE(r->stats.success);
+  check_plan(bar, p, *r);
+  check_on_surfaces(*r, bar.surfaces);
+  // The start hand takes the surface point nearest the start (1 cm grid from x = -0.03).
+  const int g0 = r->states.front().grasp[kHandA];
+  REQUIRE(g0 >= 0);
+  CHECK(r->grasps[size_t(g0)].at.x == doctest::Approx(0.01f));
+  for (const PlanState& st : r->states) CHECK(st.mode == Mode::kSwinging);
+  CHECK(r->stats.regrasps >= 4);
+
+  Scenario edges = flat_walk(3.0f);
+  edges.grasps.clear();
+  edges.edge_surfaces = true;
+  auto e = plan(edges, quick(1));
+  REQUIRE(e);
+  REQUIRE(e->stats.success);
+  check_plan(edges, quick(1), *e);
+  check_on_surfaces(*e, generate_surfaces(edges));
+  CHECK(e->stats.surface_grasps > 0);
+}
+
+TEST_CASE("planner grasp surfaces: bad surfaces are refused with a one-line reason") {
+  const Params p;
+  auto msg = [&](const GraspSurface& g) {
+    Scenario s = surface_walk(3.0f);
+    s.surfaces.push_back(g);
+    auto r = validate(s, p);
+    REQUIRE(!r);
+    CHECK(r.error().message.find('\n') == std::string::npos);
+    CHECK(r.error().message.rfind("grasp surface 1: ", 0) == 0);
+    return r.error().message;
+  };
+  CHECK(msg({{1.0f, 0.0f}, {1.005f, 0.0f}}).find("zero length") != std::string::npos);
+  CHECK(msg({{1.0f, 0.0f}, {9.0f, 0.0f}}).find("not inside the bounds") != std::string::npos);
+  CHECK(msg({{1.0f, 0.0f}, {1.0f, std::nanf("")}}).find("not inside the bounds") != std::string::npos);
+  CHECK(msg({{0.5f, 1.0f}, {1.5f, 1.0f}}).find("m from every obstacle") != std::string::npos);  // in the air
+  CHECK(msg({{1.5f, 0.0f}, {0.5f, 0.0f}}).find("inside obstacle 0 (swap from and to?)") != std::string::npos);
+  CHECK(validate(surface_walk(3.0f), p).ok());
+}

@@ -144,6 +144,12 @@ GraspType type_from_normal(glm::vec2 n);
 std::vector<GraspSurface> generate_surfaces(const Scenario& s);
 // The surfaces a plan of `s` uses: s.surfaces, then generate_surfaces(s) when s.edge_surfaces.
 std::vector<GraspSurface> scenario_surfaces(const Scenario& s);
+// The thesis's discrete counterpart of surfaces: on each, floor(length / spacing) points (at least
+// one) of its type, centred in equal gaps as generate_grasps places them.
+// The point of `g` nearest p, on the 1 cm grid that surface points lie on (from g.from along g):
+// the rule by which a surface offers a limb the point nearest its tip, and takes a start contact.
+glm::vec2 nearest_surface_point(const GraspSurface& g, glm::vec2 p);
+std::vector<GraspPoint> surface_grasp_points(const std::vector<GraspSurface>& surfaces, float spacing);
 
 // ---------------------------------------------------------------------------------------------
 // Parameters (docs/planner.md: where each default comes from)
