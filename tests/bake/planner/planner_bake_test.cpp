@@ -281,3 +281,51 @@ TEST_CASE("anima-bake plan: bad flags and files are one-line errors") {
   CHECK(r.err.find("unknown version 7") != std::string::npos);
   CHECK(!fs::exists(dir / "x.glb"));
 }
+
+TEST_CASE("planner scenario: grasp surfaces parse, type from their normal, and bad ones get one line") {
+  auto r = bake::parse_planner_scenario(
+      with("\"start\"", "\"grasp_surfaces\": [{\"from\": [-0.3, 0.0], \"to\": [3.3, 0.0]},"
+                        " {\"from\": [3.0, -0.3], \"to\": [1.0, -0.3], \"type\": \"hybrid\"}], \"start\""),
+      "s.json");
+  REQUIRE(r);
+  REQUIRE(r->scenario.surfaces.size() == 2);
+  CHECK(r->scenario.surfaces[0].type == planner::GraspType::kLoad);  // its normal points up
+  CHECK(r->scenario.surfaces[1].type == planner::GraspType::kHybrid);  // given, not from the normal
+  CHECK(r->scenario.grasps.empty());
+  CHECK(!r->scenario.edge_surfaces);
+  auto e = bake::parse_planner_scenario(with("\"start\"", "\"grasps\": \"surfaces\", \"start\""), "e.json");
+  REQUIRE(e);
+  CHECK(e->scenario.edge_surfaces);
+  auto surf = [&](const std::string& list) { return error_of(with("\"start\"", "\"grasp_surfaces\": " + list + ", \"start\"")); };
+  CHECK(surf(R"([{"from": [1, 0], "to": [1, 0.001]}])").find("grasp_surfaces[0]: zero length") != std::string::npos);
+  CHECK(surf(R"([{"from": [1, 0], "to": [2, 0], "type": "sticky"}])").find("grasp_surfaces[0].type: unknown grasp type 'sticky'") != std::string::npos);
+  CHECK(surf(R"([{"from": [1, 0], "to": [2, 0], "normal": [0, 1]}])").find("grasp_surfaces[0].normal: unknown key") != std::string::npos);
+  CHECK(surf(R"([{"from": [1, 0]}])").find("grasp_surfaces[0]: missing \"to\"") != std::string::npos);
+  CHECK(surf(R"([{"from": [1, 1], "to": [2, 1]}])").find("grasp surface 0: [1, 1] is 1.00 m from every obstacle") != std::string::npos);
+  CHECK(surf(R"([{"from": [2, 0], "to": [1, 0]}])").find("grasp surface 0: its free side") != std::string::npos);
+  CHECK(surf("{}").find("grasp_surfaces: expected an array") != std::string::npos);
+  CHECK(error_of(with("\"start\"", "\"grasps\": \"everywhere\", \"start\"")).find("grasps: expected an array of grasp points or \"surfaces\"") != std::string::npos);
+  CHECK(error_of(with("\"name\": \"mini\",", "\"params\": {\"surface_spacing\": 0},")).find("params.surface_spacing") != std::string::npos);
+}
+
+TEST_CASE("planner scenario: the shipped grasp-surface variants load, and the quick ones plan") {
+  for (const char* name : {"walking_surfaces", "monkey_bars_surfaces", "climbing_surfaces", "climbing_edge_surfaces",
+                           "crawling_surfaces", "complex_surfaces"}) {
+    INFO(name);
+    auto f = bake::load_planner_scenario(content(name));
+    REQUIRE(f);
+    CHECK(f->scenario.grasps.empty());  // surfaces only
+    CHECK((!f->scenario.surfaces.empty() || f->scenario.edge_surfaces));
+  }
+  for (const char* name : {"monkey_bars_surfaces", "climbing_surfaces"}) {
+    INFO(name);
+    auto f = bake::load_planner_scenario(content(name));
+    REQUIRE(f);
+    f->params.seed = 2;
+    auto r = planner::plan(f->scenario, f->params);
+    REQUIRE(r);
+    CHECK(r->stats.success);
+    CHECK(r->stats.surface_grasps > 0);
+    CHECK(r->stats.mode_transitions >= (std::string(name) == "climbing_surfaces" ? 2 : 0));
+  }
+}
