@@ -39,7 +39,8 @@ constexpr float kThinkSeconds = 0.5f;
 // about the origin), which the camera then has behind it.
 constexpr float kPlaneX = 30.0f;
 constexpr float kSpeed = 1.0f;  // m/s of the fastest point during playback
-const char* const kCourses[] = {"climbing", "walking", "monkey_bars", "crawling", "complex"};
+const char* const kCourses[] = {"climbing", "walking", "monkey_bars", "crawling", "complex",
+                                "monkey_bars_surfaces"};  // grasp surfaces: one continuous bar
 
 // A plan request running on its own thread.
 struct Job {
@@ -153,14 +154,21 @@ class ClimbingGymMode final : public GameMode {
         fb.line(P(a, 0.4f), P(a, -0.4f), wall);
       }
     }
+    auto type_colour = [](ap::GraspType t) {
+      return t == ap::GraspType::kLoad ? glm::vec4(0.2f, 0.9f, 0.2f, 1.0f)
+             : t == ap::GraspType::kPendent ? glm::vec4(0.3f, 0.4f, 1.0f, 1.0f)
+                                            : glm::vec4(1.0f, 0.6f, 0.1f, 1.0f);
+    };
     const auto& grasps = plan_ ? plan_->grasps : grasps_shown_;
     for (const ap::GraspPoint& g : grasps) {
-      const glm::vec4 c = g.type == ap::GraspType::kLoad ? glm::vec4(0.2f, 0.9f, 0.2f, 1.0f)
-                          : g.type == ap::GraspType::kPendent ? glm::vec4(0.3f, 0.4f, 1.0f, 1.0f)
-                                                              : glm::vec4(1.0f, 0.6f, 0.1f, 1.0f);
+      const glm::vec4 c = type_colour(g.type);
       const float r = 0.04f;
       fb.line(P(g.at + glm::vec2(-r, -r), 0.42f), P(g.at + glm::vec2(r, r), 0.42f), c);
       fb.line(P(g.at + glm::vec2(-r, r), 0.42f), P(g.at + glm::vec2(r, -r), 0.42f), c);
+    }
+    for (const ap::GraspSurface& g : plan_ ? plan_->surfaces : ap::scenario_surfaces(s)) {  // grasp surfaces: lines
+      const glm::vec4 c = type_colour(g.type);
+      fb.line(P(g.from, 0.42f), P(g.to, 0.42f), c);
     }
     const glm::vec4 goal_c(1.0f, 0.2f, 1.0f, 1.0f);
     for (int i = 0; i < 16; ++i) {
@@ -272,7 +280,7 @@ class ClimbingGymMode final : public GameMode {
   void request(World& w, const ap::Scenario& s) {
     job_.reset();
     shown_ = s;
-    grasps_shown_ = s.grasps.empty() ? ap::generate_grasps(s, courses_[size_t(course_)].params.grasp_spacing) : s.grasps;
+    grasps_shown_ = s.grasps.empty() && ap::scenario_surfaces(s).empty() ? ap::generate_grasps(s, courses_[size_t(course_)].params.grasp_spacing) : s.grasps;
     auto job = std::make_unique<Job>();
     job->scenario = s;
     job->params = courses_[size_t(course_)].params;
