@@ -1,4 +1,4 @@
-// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--cpu-only] [--playback] SCENARIO.json...
+// anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--as-points] [--cpu-only] [--playback] SCENARIO.json...
 // Plans every scenario with seeds S..S+N-1, one after another on this thread (one core), and
 // prints a Markdown table: success rate within the (wall-clock) budget, success rate within a
 // CPU-time budget (a plan that succeeded using at most that much of this thread's CPU time; on a
@@ -12,7 +12,10 @@
 // (planner::sample_plan with the scenario's bitmap, planner::playback_metrics): median of the
 // largest velocity jump of any figure point at 30 Hz and at 240 Hz samples (a velocity break stays
 // the same at the higher rate, a continuous velocity's jump shrinks with the step), median mean
-// jerk at 30 Hz, the largest grasp drift, colliding samples and spline segments played linearly.
+// jerk at 30 Hz, the largest grasp drift, colliding samples and spline segments played linearly;
+// --as-points: the thesis's discrete grasps in place of a scenario's grasp surfaces (points every
+// grasp_spacing along each surface, planner::surface_grasp_points; "grasps": "surfaces" becomes
+// generated grasps); the first table's last column is the median of grasps taken on a surface.
 // docs/planner.md quotes its output.
 #include <time.h>
 
@@ -50,7 +53,7 @@ int main(int argc, char** argv) {
   double cpu_budget = -1.0;
   bool per_seed = false;
   bool no_canned = false;
-  bool full_ik = false;
+  bool full_ik = false, as_points = false;
   bool cpu_only = false;
   bool playback = false;
   std::vector<std::string> files;
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
     else if (a == "--per-seed") per_seed = true;
     else if (a == "--no-canned") no_canned = true;
     else if (a == "--full-ik") full_ik = true;
+    else if (a == "--as-points") as_points = true;
     else if (a == "--cpu-only") cpu_only = true;
     else if (a == "--playback") playback = true;
     else if (!a.empty() && a[0] == '-') {
@@ -78,12 +82,12 @@ int main(int argc, char** argv) {
     } else files.push_back(a);
   }
   if (files.empty() || seeds < 1 || !(budget > 0)) {
-    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--cpu-only] [--playback] SCENARIO.json...\n");
+    std::fprintf(stderr, "usage: anima-planner-bench [--seeds N] [--first-seed S] [--budget SECONDS] [--cpu-budget SECONDS] [--per-seed] [--no-canned] [--full-ik] [--as-points] [--cpu-only] [--playback] SCENARIO.json...\n");
     return 2;
   }
   if (cpu_budget <= 0) cpu_budget = budget;
-  std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction | raw poses median | reach failures median | full-chain reaches median |\n", budget, cpu_budget);
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| scenario | success (wall <= %g s) | success (CPU <= %g s) | wall median (ms) | wall IQR (ms) | CPU median (ms) | CPU IQR (ms) | backtracks median (max) | random walks median | in correction | raw poses median | reach failures median | full-chain reaches median | surface grasps median |\n", budget, cpu_budget);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct PlaybackRow {
     std::string name;
     const char* method;
@@ -98,7 +102,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "anima-planner-bench: %s\n", file.error().message.c_str());
       return 1;
     }
-    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain;
+    if (as_points) {
+      anima::planner::Scenario& sc = file->scenario;
+      const auto pts = anima::planner::surface_grasp_points(sc.surfaces, file->params.grasp_spacing);
+      sc.grasps.insert(sc.grasps.end(), pts.begin(), pts.end());
+      sc.surfaces.clear();
+      sc.edge_surfaces = false;
+    }
+    std::vector<double> wall, cpu, back, walks, poses, reach_fail, chain, surf;
     rows.push_back({file->scenario.name, "linear"});
     rows.push_back({file->scenario.name, "spline"});
     double corr = 0, total = 0;
@@ -127,6 +138,7 @@ int main(int argc, char** argv) {
       poses.push_back(st.raw_poses);
       reach_fail.push_back(st.reach_failures);
       chain.push_back(st.chain_reaches);
+      surf.push_back(st.surface_grasps);
       max_back = std::max(max_back, st.backtracks);
       if (playback && st.success) {
         const auto m = anima::planner::thesis_figure(p.figure_scale);
@@ -154,11 +166,12 @@ int main(int argc, char** argv) {
       corr += st.correction_seconds;
       total += st.wall_seconds;
     }
-    std::printf("| %s | %d/%d | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% | %.0f | %.0f | %.0f |\n",
+    std::printf("| %s | %d/%d | %d/%d | %.1f | %.1f-%.1f | %.1f | %.1f-%.1f | %.0f (%d) | %.0f | %.0f %% | %.0f | %.0f | %.0f | %.0f |\n",
                 file->scenario.name.c_str(), ok, seeds, ok_cpu, seeds, quantile(wall, 0.5), quantile(wall, 0.25),
                 quantile(wall, 0.75), quantile(cpu, 0.5), quantile(cpu, 0.25), quantile(cpu, 0.75),
                 quantile(back, 0.5), max_back, quantile(walks, 0.5), total > 0 ? 100 * corr / total : 0.0,
-                quantile(poses, 0.5), quantile(reach_fail, 0.5), quantile(chain, 0.5));
+                quantile(poses, 0.5), quantile(reach_fail, 0.5), quantile(chain, 0.5),
+                quantile(surf, 0.5));
     std::fflush(stdout);
   }
   if (playback) {
