@@ -122,12 +122,8 @@ void run_match_db(const MatchDbArgs& a) {
       chosen.push_back(clips[static_cast<size_t>(i)]);
     }
   } else {
-    for (int r = 0; r < static_cast<int>(ClipRole::kCount); ++r) {
-      const std::string role = role_name(static_cast<ClipRole>(r));
-      const int i = model->clip_for(static_cast<ClipRole>(r));
-      if (i >= 0 && (role == "idle" || role.rfind("walk", 0) == 0 || role.rfind("run", 0) == 0)) {
-        chosen.push_back(clips[static_cast<size_t>(i)]);
-      }
+    for (const int i : bake::matching::default_match_clips(*model)) {
+      chosen.push_back(clips[static_cast<size_t>(i)]);
     }
     if (chosen.empty()) {
       return fail(cmd,

@@ -119,13 +119,13 @@ anima::Result<void> load_pack(const std::string& path, Content& content) {
 
 namespace {
 
-// The heading policies of a model pack that fit `a`'s character, bound to their models.
+// The policies (heading and strike) of a model pack that fit `a`'s character, bound to their
+// models.
 anima::Result<void> add_controllers(const std::string& path, const anima::Pack& pack,
                                     CharacterAsset& a, bool& used) {
   for (const anima::PackSection* s : pack.find_all(anima::control::kSectionPolicy)) {
     auto desc = anima::control::decode_policy(*s);
     if (!desc) return anima::make_error(path + ": " + desc.error().message);
-    if (desc->task != anima::control::TaskKind::kHeading) continue;
     auto model = anima::latent::read_latent_model(pack, desc->model);
     if (!model) return anima::make_error(path + ": " + model.error().message);
     if (model->desc().skeleton != a.model->name() ||
@@ -149,19 +149,6 @@ anima::Result<void> add_controllers(const std::string& path, const anima::Pack& 
   return {};
 }
 
-// The clips `anima-bake match-db` indexes by default: those bound to idle, walk* and run*.
-std::vector<anima::Clip> matching_clips(const anima::CharacterModel& m) {
-  std::vector<anima::Clip> out;
-  for (int r = 0; r < int(anima::ClipRole::kCount); ++r) {
-    const std::string_view role = anima::role_name(anima::ClipRole(r));
-    const int c = m.clip_for(anima::ClipRole(r));
-    if (c >= 0 && (role == "idle" || role.starts_with("walk") || role.starts_with("run"))) {
-      out.push_back(m.clips()[size_t(c)]);
-    }
-  }
-  return out;
-}
-
 void attach_matching(Content& content, CharacterAsset& a, std::vector<std::string>* notes) {
   const std::string who = a.model->name() + " (" + a.source + ")";
   for (auto& [source, db] : content.match_databases) {
@@ -172,7 +159,10 @@ void attach_matching(Content& content, CharacterAsset& a, std::vector<std::strin
     a.matching_source = source;
     return;
   }
-  const std::vector<anima::Clip> clips = matching_clips(*a.model);
+  std::vector<anima::Clip> clips;
+  for (const int c : anima::bake::matching::default_match_clips(*a.model)) {
+    clips.push_back(a.model->clips()[size_t(c)]);
+  }
   std::string why;
   if (clips.empty()) {
     why = "no idle, walk or run roles";
@@ -244,7 +234,13 @@ LocomotionAssets CharacterAsset::locomotion() const {
   const anima::control::Policy* first = nullptr;
   for (const Controller& c : controllers) {
     const std::string_view n = c.name;
-    if (n.starts_with("run")) {
+    if (c.policy->desc().task == anima::control::TaskKind::kStrike) {
+      if (n.starts_with("kick")) {
+        if (!l.kick) l.kick = c.policy.get();
+      } else if (!l.punch) {
+        l.punch = c.policy.get();
+      }
+    } else if (n.starts_with("run")) {
       if (!l.run) l.run = c.policy.get();
     } else {
       if (!first) first = c.policy.get();

@@ -9,9 +9,9 @@
 // one line "PATH: <reader message>". Loading happens once at start-up.
 //
 // Locomotion (locomotion.h): a model pack's PLCY sections (`anima-bake policy`, e.g. the default
-// content's walk_policy.anpk) become latent controllers of the character their model fits; an
-// MTCH section in any loaded pack (`anima-bake match-db`) becomes its motion-matching database,
-// and a character with idle/walk/run roles but no MTCH section gets one built at load from those
+// content's walk_policy.anpk, run_policy, punch_policy, kick_policy) become latent controllers
+// of the character their model fits; an MTCH section in any loaded pack (`anima-bake match-db`)
+// becomes its motion-matching database, and a character with idle/walk/run roles but no MTCH section gets one built at load from those
 // clips (the clips `anima-bake match-db` indexes by default). What is missing is reported in one
 // line each by finish_content and leaves that method unavailable (clip selection always is).
 #pragma once
@@ -41,7 +41,7 @@ struct CharacterAsset {
   // trained on the clip on show (`latent_shown`, kept while the clip is in none of them).
   std::vector<std::unique_ptr<LatentView>> latents;
   int latent_shown = 0;
-  // Latent controllers (heading policies) bound to their models, by PLCY section name.
+  // Latent controllers (heading and strike policies) bound to their models, by PLCY section name.
   struct Controller {
     std::string name, source;  // PLCY section, pack path
     std::unique_ptr<anima::latent::LatentModel> model;
@@ -52,7 +52,8 @@ struct CharacterAsset {
   std::unique_ptr<anima::matching::MatchDatabase> matching;
   std::string matching_source;  // "PATH: MTCH 'name'" or "built at load from N clips"
   // The pieces the locomotion methods use: the walk and run policies (by name: the heading
-  // policy named "walk..." or the first, "run..."), the matching database.
+  // policy named "walk..." or the first, "run..."), the punch and kick policies (strike
+  // policies: "kick..." the kick, the first other one the punch), the matching database.
   LocomotionAssets locomotion() const;
   // Levels of detail: the mesh, and clustered copies (kLodCells) for characters further away
   // than kLodDistances (metres for a 1.8 m character; scaled by its height).

@@ -202,6 +202,9 @@ void Hud::latent_panel(World& world) {
     return;
   }
   panel_background(true);
+  if (!subject.caption.empty()) {
+    ImGui::Text("%.*s", int(subject.caption.size()), subject.caption.data());
+  }
   ImGui::TextDisabled("%s", lv.description().c_str());
   if (a.latents.size() > 1) {
     ImGui::TextDisabled(controller ? "model %d of %zu (the running controller's)"

@@ -7,6 +7,7 @@ namespace game {
 namespace {
 
 constexpr float kIdleSpeed = 0.2f;  // m/s: below this the latent walk gives way to idle
+constexpr float kStrikeLimit = 2.5f;  // s: a strike controller that has not landed gives up
 
 bool striking(const anima::MotionMethod& m) {
   const std::string_view s = m.status().state;
@@ -59,15 +60,21 @@ anima::Result<std::unique_ptr<SwitchedLocomotion>> SwitchedLocomotion::create(
   std::unique_ptr<SwitchedLocomotion> s(new SwitchedLocomotion(model));
   s->assets_ = assets;
   s->clips_ = anima::make_clip_selection(model);
-  if (assets.walk) {
-    auto c = anima::control::make_latent_controller(model.skeleton(), *assets.walk);
+  // One switcher over every loaded policy: walk first (its reset state), then run, punch, kick.
+  std::vector<const anima::control::Policy*> policies;
+  auto add = [&](const anima::control::Policy* p, int& index) {
+    if (p) index = int(policies.size()), policies.push_back(p);
+  };
+  add(assets.walk, s->walk_);
+  add(assets.run, s->run_);
+  add(assets.punch, s->punch_);
+  add(assets.kick, s->kick_);
+  if (s->walk_ >= 0) {
+    auto c = anima::control::make_controller_switcher(model.skeleton(), policies);
     if (!c) return c.error();
-    s->walk_ = std::move(c).value();
-  }
-  if (assets.run) {
-    auto c = anima::control::make_latent_controller(model.skeleton(), *assets.run);
-    if (!c) return c.error();
-    s->run_ = std::move(c).value();
+    s->latent_ = std::move(c).value();
+  } else {
+    s->run_ = s->punch_ = s->kick_ = -1;  // the latent method needs the walk policy
   }
   if (assets.matching) {
     auto m = anima::matching::make_motion_matching(model, *assets.matching);
@@ -85,13 +92,18 @@ anima::Result<std::unique_ptr<SwitchedLocomotion>> SwitchedLocomotion::create(
 }
 
 void SwitchedLocomotion::reset() {
-  for (anima::MotionMethod* m : {clips_.get(), static_cast<anima::MotionMethod*>(walk_.get()),
-                                 static_cast<anima::MotionMethod*>(run_.get()),
+  for (anima::MotionMethod* m : {clips_.get(), static_cast<anima::MotionMethod*>(latent_.get()),
                                  static_cast<anima::MotionMethod*>(matching_.get())}) {
     if (m) m->reset();
   }
   active_ = clips_.get();
   inert_.reset();
+  strike_ = {};
+  strike_left_ = strike_time_ = 0.0f;
+}
+
+void SwitchedLocomotion::finish_strike(float follow_through) {
+  strike_left_ = std::min(strike_left_, std::max(follow_through, 0.0f));
 }
 
 bool SwitchedLocomotion::select(Locomotion l) {
@@ -107,45 +119,68 @@ void SwitchedLocomotion::set_inertialize(bool on) {
 }
 
 const anima::control::LatentController* SwitchedLocomotion::active_controller() const {
-  if (active_ == walk_.get()) return walk_.get();
-  if (active_ == run_.get()) return run_.get();
-  return nullptr;
+  return latent_ && active_ == latent_.get() ? &latent_->controller(latent_->active()) : nullptr;
 }
 
-anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task) const {
-  if (selected_ == Locomotion::kClips) return clips_.get();
-  // Strikes and jumps: clip selection, until the action's clip has played.
-  const anima::StrikeTask* strike = task.get<anima::StrikeTask>();
-  if ((active_ == clips_.get() && striking(*clips_)) ||
-      (strike && strike->action != anima::Action::kNone)) {
+anima::MethodStatus SwitchedLocomotion::status() const {
+  if (!latent_ || active_ != latent_.get()) return active_->status();
+  anima::MethodStatus s;  // no clip: the switcher's clip field is a controller index
+  s.state = strike_left_ > 0.0f ? anima::action_name(strike_.action) : "latent";
+  s.clip_time = strike_left_ > 0.0f ? strike_time_ : 0.0f;
+  return s;
+}
+
+anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task, int& controller) {
+  controller = -1;
+  if (selected_ == Locomotion::kClips) {
+    strike_left_ = 0.0f;
     return clips_.get();
   }
+  // A strike controller plays until its time is up.
+  if (strike_left_ > 0.0f) {
+    controller = strike_controller(strike_.action);
+    return latent_.get();
+  }
+  const anima::StrikeTask* strike = task.get<anima::StrikeTask>();
+  const bool clip_busy = active_ == clips_.get() && striking(*clips_);
+  if (!clip_busy && strike && strike->has_target && selected_ == Locomotion::kLatent &&
+      strike_controller(strike->action) >= 0) {
+    strike_ = *strike;
+    strike_left_ = kStrikeLimit;
+    strike_time_ = 0.0f;
+    controller = strike_controller(strike->action);
+    return latent_.get();
+  }
+  // Other strikes and jumps: clip selection, until the action's clip has played.
+  if (clip_busy || (strike && strike->action != anima::Action::kNone)) return clips_.get();
   if (selected_ == Locomotion::kMatching) return matching_.get();
   const anima::HeadingTask* h = task.get<anima::HeadingTask>();
   const float speed = h ? h->speed : 0.0f;
   if (!(speed >= kIdleSpeed)) return clips_.get();
-  if (speed >= run_speed_) return run_ ? run_.get() : clips_.get();
-  return walk_.get();
+  if (speed >= run_speed_ && run_ < 0) return clips_.get();
+  controller = speed >= run_speed_ ? run_ : walk_;
+  return latent_.get();
 }
 
-void SwitchedLocomotion::start(anima::MotionMethod* next) {
-  anima::control::LatentController* controller =
-      next == walk_.get() ? walk_.get() : next == run_.get() ? run_.get() : nullptr;
+void SwitchedLocomotion::start(anima::MotionMethod* next, int index) {
   const anima::MethodStatus from = active_->status();
   next->reset();
-  if (controller && from.clip >= 0) {
+  if (next == latent_.get()) {
+    latent_->activate(index);
+    anima::control::LatentController& controller = latent_->controller(index);
     // Start on the training frame of the clip on show when the model was trained on it.
-    const anima::latent::LatentModel& lm = controller->policy().model();
-    const std::string_view clip = model_->clips()[size_t(from.clip)].name();
+    const anima::latent::LatentModel& lm = controller.policy().model();
+    const std::string_view clip =
+        from.clip >= 0 ? model_->clips()[size_t(from.clip)].name() : std::string_view();
     for (const anima::latent::LatentClipRange& r : lm.desc().clips) {
-      if (r.mirrored || r.name != clip || r.count < 2) continue;
+      if (clip.empty() || r.mirrored || r.name != clip || r.count < 2) continue;
       const int f = std::clamp(int(from.clip_time * lm.desc().sample_rate + 0.5f), 1, r.count - 1);
       const int q = lm.latent_dim();
       float x[anima::latent::kMaxLatentDim], xp[anima::latent::kMaxLatentDim];
       const auto a = lm.latent_point(r.start + f), b = lm.latent_point(r.start + f - 1);
       for (int c = 0; c < q; ++c) x[c] = float(a[size_t(c)]), xp[c] = float(b[size_t(c)]);
-      controller->set_state(std::span<const float>(x, size_t(q)),
-                            std::span<const float>(xp, size_t(q)));
+      controller.set_state(std::span<const float>(x, size_t(q)),
+                           std::span<const float>(xp, size_t(q)));
       break;
     }
   }
@@ -155,18 +190,27 @@ void SwitchedLocomotion::start(anima::MotionMethod* next) {
 
 bool SwitchedLocomotion::advance(float dt, const anima::Task& task, const anima::RootState& root,
                                  std::span<anima::Transform> local_pose, anima::RootDelta& delta) {
-  anima::MotionMethod* next = choose(task);
+  int controller = -1;
+  anima::MotionMethod* next = choose(task, controller);
+  // While a strike controller plays it reads the strike latched at the press (its target).
+  anima::Task t = task;
+  if (strike_left_ > 0.0f) t.set(strike_);
   const bool changed = next != active_;
   if (changed) {
-    start(next);
+    start(next, controller);
     if (inertialize_) {
       anima::RootDelta unused;
-      if (!active_->advance(0.0f, task, root, previous_, unused)) return false;
+      if (!active_->advance(0.0f, t, root, previous_, unused)) return false;
     }
+  } else if (next == latent_.get() && controller != latent_->active()) {
+    // Walk <-> run, locomotion <-> strike: latent inversion plus blending (switcher.h).
+    latent_->request(controller);
+    ++switches_;
   }
-  if (!active_->advance(dt, task, root, local_pose, delta)) return false;
+  if (!active_->advance(dt, t, root, local_pose, delta)) return false;
   if (changed && inertialize_) inert_.transition(local_pose, previous_, dt);
   inert_.apply(dt, local_pose);
+  if (strike_left_ > 0.0f) strike_left_ -= dt, strike_time_ += dt;
   return true;
 }
 

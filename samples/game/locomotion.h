@@ -1,19 +1,25 @@
 // Locomotion: the free-roam characters' motion method, one object per agent, that runs one of
 // three locomotion methods the player can switch between at any time (docs/game.md, "Locomotion
 // methods"):
-//   - the latent controllers (anima::control::LatentController, Levine et al. 2012 §5): the walk
-//     policy steers walking; running uses the run policy when the packs have one, else the run
-//     clips; standing uses the idle clip (the walk model has one speed and no idle);
+//   - the latent controllers (Levine et al. 2012 §5), all in one anima::control::ControllerSwitcher
+//     (walk, run, punch, kick, whichever policies are loaded): the walk policy steers walking, the
+//     run policy running (else the run clips); a punch or kick with a target (the nearest prop)
+//     plays the punch or kick strike controller aimed at the target (StrikeTask, re-expressed in
+//     the root frame at every step) until the caller reports the hit (finish_strike) or 2.5 s
+//     have passed, then locomotion resumes;
+//     a switch between two of them is the switcher's latent inversion plus blending (§6.3);
+//     standing uses the idle clip (the walk model has one speed and no idle), and a strike
+//     without a target, or one with no strike policy loaded, and jumps use the clips;
 //   - motion matching (anima::matching::MotionMatching): idle, walk and run from one database;
+//     strikes and jumps from the clips;
 //   - clip selection (anima::make_clip_selection): the clips chosen by role.
-// Strikes and jumps always play through clip selection (it reads the StrikeTask, target
-// included); the strike controllers are not in the default content yet.
 //
 // Which of the methods runs changes between frames (the player's choice, or the task: standing,
-// running, striking). At a change the new method starts where the character is: a latent
-// controller starts on the training frame of the clip and time on show when the model was
-// trained on it (a lookup, not an inversion), else at its policy's first sample; the jump to the
-// new method's pose is inertialized (anima::Inertializer) unless switched off.
+// running, striking). A change between two latent controllers goes through the switcher; any
+// other change of method starts the new method where the character is: a latent controller
+// starts on the training frame of the clip and time on show when the model was trained on it (a
+// lookup, not an inversion), else at its policy's first sample; the jump to the new method's pose
+// is inertialized (anima::Inertializer) unless switched off.
 //
 // Allocation-free after construction; deterministic; every method is made once per agent.
 #pragma once
@@ -26,6 +32,7 @@
 #include "anima/character/inertialize.h"
 #include "anima/character/method.h"
 #include "anima/control/controller.h"
+#include "anima/control/switcher.h"
 #include "anima/matching/motion_matching.h"
 
 namespace game {
@@ -44,6 +51,8 @@ float role_speed(const anima::CharacterModel& m, anima::ClipRole role, float fal
 struct LocomotionAssets {
   const anima::control::Policy* walk = nullptr;
   const anima::control::Policy* run = nullptr;
+  const anima::control::Policy* punch = nullptr;  // strike policies (TaskKind::kStrike)
+  const anima::control::Policy* kick = nullptr;
   const anima::matching::MatchDatabase* matching = nullptr;
   bool available(Locomotion l) const;
 };
@@ -59,8 +68,8 @@ class SwitchedLocomotion final : public anima::MotionMethod {
   bool advance(float dt, const anima::Task& task, const anima::RootState& root,
                std::span<anima::Transform> local_pose, anima::RootDelta& delta) override;
   // The running method's status (clip selection's clip for idle, strikes and clips; the motion
-  // matching's clip).
-  anima::MethodStatus status() const override { return active_->status(); }
+  // matching's clip); a strike controller reports state "punch" or "kick".
+  anima::MethodStatus status() const override;
 
   Locomotion selected() const { return selected_; }
   // Takes effect at the next advance; an unavailable method is refused (returns false).
@@ -69,10 +78,19 @@ class SwitchedLocomotion final : public anima::MotionMethod {
   void set_inertialize(bool on);
   bool inertialize() const { return inertialize_; }
 
-  // The method running now, and what it is: a latent controller (walk or run), motion matching
-  // or clip selection.
+  // The method running now, and what it is: the latent controllers' switcher, motion matching
+  // or clip selection; the latent controller running now (walk, run, punch or kick), if any.
   const anima::MotionMethod& active() const { return *active_; }
   const anima::control::LatentController* active_controller() const;
+  const anima::control::ControllerSwitcher* switcher() const { return latent_.get(); }
+  // A strike controller's strike in flight: its action (kNone: none), the target (world) and the
+  // seconds it has played.
+  anima::Action strike_action() const { return strike_left_ > 0.0f ? strike_.action : anima::Action::kNone; }
+  const anima::StrikeTask& strike() const { return strike_; }
+  float strike_time() const { return strike_time_; }
+  // The strike has landed: the strike controller plays at most `follow_through` s more, then
+  // locomotion resumes. Without this call it plays 2.5 s (a miss gives up).
+  void finish_strike(float follow_through);
   const anima::matching::MotionMatching* matching() const { return matching_.get(); }
   int switches() const { return switches_; }
   // Largest offset the inertializer is still blending out (m), 0 when settled.
@@ -80,20 +98,27 @@ class SwitchedLocomotion final : public anima::MotionMethod {
 
  private:
   SwitchedLocomotion(const anima::CharacterModel& model) : model_(&model) {}
-  anima::MotionMethod* choose(const anima::Task& task) const;
-  void start(anima::MotionMethod* next);
+  // The method for this frame's task, and for the switcher the controller index it should run.
+  anima::MotionMethod* choose(const anima::Task& task, int& controller);
+  void start(anima::MotionMethod* next, int controller);
+  int strike_controller(anima::Action a) const {
+    return a == anima::Action::kPunch ? punch_ : a == anima::Action::kKick ? kick_ : -1;
+  }
 
   const anima::CharacterModel* model_;
   LocomotionAssets assets_;
   Locomotion selected_ = Locomotion::kClips;
   bool inertialize_ = true;
   std::unique_ptr<anima::MotionMethod> clips_;
-  std::unique_ptr<anima::control::LatentController> walk_, run_;
+  std::unique_ptr<anima::control::ControllerSwitcher> latent_;
+  int walk_ = -1, run_ = -1, punch_ = -1, kick_ = -1;  // latent_ controller indices
   std::unique_ptr<anima::matching::MotionMatching> matching_;
   anima::MotionMethod* active_ = nullptr;
   anima::Inertializer inert_;
   std::vector<anima::Transform> previous_;  // the new method's pose at dt = 0 at a change
   float run_speed_ = 2.5f;  // m/s: at or above, the run controller (or the run clips)
+  anima::StrikeTask strike_;       // the strike in flight (latched from the press)
+  float strike_left_ = 0.0f, strike_time_ = 0.0f;
   int switches_ = 0;
 };
 

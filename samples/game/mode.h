@@ -53,6 +53,8 @@ struct LatentSubject {
   std::span<const glm::vec2> candidates;
   int chosen = -1;
   std::span<const glm::vec2> trail;
+  // A line shown over the plot (the mode's storage), e.g. the controller and its task; empty: none.
+  std::string_view caption;
 };
 
 class GameMode {

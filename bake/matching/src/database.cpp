@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 #include "anima/bake/payload_writer.h"
 #include "anima/core/pose.h"
@@ -236,6 +237,16 @@ Result<void> add_match_database(PackWriter& writer, std::string name, const Matc
   return writer.add_section(anima::matching::kSectionMatchDatabase,
                             anima::matching::kMatchDatabaseSectionVersion, std::move(name),
                             encode_match_database(d));
+}
+
+std::vector<int> default_match_clips(const CharacterModel& model) {
+  std::vector<int> out;
+  for (int r = 0; r < static_cast<int>(ClipRole::kCount); ++r) {
+    const std::string_view role = role_name(static_cast<ClipRole>(r));
+    const int c = model.clip_for(static_cast<ClipRole>(r));
+    if (c >= 0 && (role == "idle" || role.starts_with("walk") || role.starts_with("run"))) out.push_back(c);
+  }
+  return out;
 }
 
 }  // namespace anima::bake::matching

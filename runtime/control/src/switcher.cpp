@@ -43,6 +43,15 @@ bool ControllerSwitcher::request(int index) {
   return true;
 }
 
+bool ControllerSwitcher::activate(int index) {
+  if (index < 0 || index >= count()) return false;
+  active_ = index;
+  pending_ = -1;
+  blending_ = false;
+  info_.weight = 0.0f;
+  return true;
+}
+
 MethodStatus ControllerSwitcher::status() const {
   MethodStatus s;
   s.state = "latent";

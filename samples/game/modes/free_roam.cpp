@@ -2,8 +2,13 @@
 // props and a wandering crowd; punches and kicks aim at the nearest strikeable prop (the
 // StrikeTask's target) and rock it. The hero and the crowd each run one locomotion method
 // (locomotion.h: latent controllers by default, motion matching, clip selection), switched with
-// M and N or in the HUD; I toggles the inertialization of the switches. The latent view shows a
-// running controller's state, its last step's candidates and a trail.
+// M and N or in the HUD; I toggles the inertialization of the switches. On the latent
+// controllers a punch or kick at a prop plays the punch or kick strike controller (the crowd
+// strikes props it passes too); a strike lands when the striking joint (the policy's hand or
+// foot) reaches the prop, a clip's strike 40 % into the clip. The HUD and the latent view show
+// the running controller (walk, run, punch, kick), its task (heading, or the strike's target),
+// the chosen action, the latent state and the last switch; the latent view also its last step's
+// candidates and a trail.
 // Steering, the wander AI, strikes and collisions are the runtime API's callers here
 // (anima::Steering in, Character position, yaw and status out); World::step_agents updates.
 #include <imgui.h>
@@ -11,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <string_view>
 
 #include "hud.h"
@@ -43,6 +49,7 @@ class FreeRoamMode final : public GameMode {
     for (Agent& a : agents) update_strikes(w, a);
     resolve_collisions(w);
     record_trail(w);
+    update_caption(w);
   }
 
   CameraGoal camera(World& w) override {
@@ -122,12 +129,21 @@ class FreeRoamMode final : public GameMode {
       s.candidates = std::span<const glm::vec2>(candidates_.data(), size_t(candidate_count_));
       s.chosen = c->controller_status().choice.action;
       s.trail = std::span<const glm::vec2>(trail_.data(), size_t(trail_count_));
+      s.caption = std::string_view(caption_.data());
     }
     return s;
   }
 
  private:
   static constexpr float kStrikeRange = 3.0f;  // m, strikes aim at props this close
+  // A striking joint lands on a prop within its collision radius plus this (m, horizontal; for a
+  // target disc also within kDiscReach of its centre's height).
+  static constexpr float kJointReach = 0.12f;
+  static constexpr float kDiscReach = 0.35f;
+  static constexpr float kFollowThrough = 0.35f;  // s the strike controller plays after a hit
+  // The crowd strikes a prop it passes within this (m) with this chance per frame.
+  static constexpr float kCrowdStrikeRange = 1.1f;
+  static constexpr float kCrowdStrikeChance = 0.02f;
 
   static const anima::control::LatentController* hero_controller(const World& w) {
     const Agent& h = w.hero();
@@ -161,9 +177,10 @@ class FreeRoamMode final : public GameMode {
   void record_trail(const World& w) {
     const anima::control::LatentController* c = hero_controller(w);
     if (!c) {
-      trail_count_ = 0, last_steps_ = -1, candidate_count_ = 0;
+      trail_count_ = 0, last_steps_ = -1, candidate_count_ = 0, trail_policy_ = nullptr;
       return;
     }
+    if (&c->policy() != trail_policy_) trail_count_ = 0, last_steps_ = -1, trail_policy_ = &c->policy();
     const anima::control::ControllerStatus& cs = c->controller_status();
     if (cs.steps == last_steps_ && trail_count_ > 0) return;
     last_steps_ = cs.steps;
@@ -210,12 +227,30 @@ class FreeRoamMode final : public GameMode {
     if (const anima::control::LatentController* c = h.locomotion->active_controller()) {
       const anima::control::ControllerStatus& cs = c->controller_status();
       ImGui::Text("running  latent controller '%s', step %d", controller_name(w, *c), cs.steps);
-      ImGui::Text("task  heading %+.0f deg (theta %+.0f deg in the root frame)  speed %.2f m/s",
-                  glm::degrees(h.steering.heading), glm::degrees(cs.theta[0]), h.steering.speed);
+      if (c->policy().desc().task == anima::control::TaskKind::kStrike) {
+        const anima::Action act = h.locomotion->strike_action();
+        ImGui::Text("task  %s at %s: %.2f m, %+.0f deg in the root frame  (%.2f s in)",
+                    anima::action_name(act), strike_target_name(w, h), cs.theta[0],
+                    glm::degrees(cs.theta[1]), h.locomotion->strike_time());
+        ImGui::Text("striking joint %s  %.2f m from the target at closest", strike_joint_name(h, *c),
+                    hero_reach_);
+      } else {
+        ImGui::Text("task  heading %+.0f deg (theta %+.0f deg in the root frame)  speed %.2f m/s",
+                    glm::degrees(h.steering.heading), glm::degrees(cs.theta[0]), h.steering.speed);
+      }
       ImGui::Text("action  %d of %d  score %.2f  (reward %.2f, value %.2f)", cs.choice.action,
                   cs.action_count, cs.choice.score, cs.choice.reward, cs.choice.value);
       ImGui::Text("latent  (%+.2f, %+.2f)  pose variance %.2g", cs.x[0], cs.x[1],
                   cs.pose_variance);
+      const anima::control::ControllerSwitcher& sw = *h.locomotion->switcher();
+      const anima::control::SwitchInfo& si = sw.last_switch();
+      if (si.switches > 0) {
+        ImGui::Text("switch  %s -> %s  (inversion from frame %d, %d iterations)  blend %.0f%%",
+                    controller_name(w, sw.controller(si.from)), controller_name(w, sw.controller(si.to)),
+                    si.start_frame, si.iterations, 100.0f * si.weight);
+      } else {
+        ImGui::TextDisabled("switch  none yet between controllers");
+      }
     } else if (const anima::matching::MotionMatching* m = h.locomotion->matching();
                m && &h.locomotion->active() == m) {
       ImGui::Text("running  motion matching, entry %d", m->current_entry());
@@ -227,8 +262,11 @@ class FreeRoamMode final : public GameMode {
       // Why clip selection runs when another method was chosen.
       const std::string_view state = h.locomotion->status().state;
       const char* why = w.locomotion(0) == Locomotion::kClips ? ""
-                        : state == "punch" || state == "kick" || state == "jump"
-                            ? " (strikes and jumps are clips)"
+                        : state == "jump" ? " (jumps are clips)"
+                        : state == "punch" || state == "kick"
+                            ? (w.locomotion(0) == Locomotion::kLatent
+                                   ? " (a strike without a target, or no strike policy: clips)"
+                                   : " (strikes are clips)")
                         : state == "run" ? " (no run policy loaded: the run clips)"
                         : state == "idle" && w.locomotion(0) == Locomotion::kLatent
                             ? " (standing: the walk model has no idle)"
@@ -327,6 +365,15 @@ class FreeRoamMode final : public GameMode {
         if (glm::length(dir) > 1e-4f) s.heading = std::atan2(dir.x, dir.y);
         s.speed = a.running ? role_speed(m, anima::ClipRole::kRun, 3.5f)
                             : role_speed(m, anima::ClipRole::kWalk, 1.4f);
+        // Now and then a punch or kick at a prop within reach (the wandering hero too).
+        const int p = nearest_strikeable(w, pos, kCrowdStrikeRange);
+        if (p >= 0 && random01(a.rng) < kCrowdStrikeChance) {
+          s.action = random01(a.rng) < 0.5f ? anima::Action::kPunch : anima::Action::kKick;
+          s.has_target = true;
+          s.target = w.props()[size_t(p)].strike_point;
+          a.strike_prop = p;
+          a.strike_landed = false;
+        }
       }
     }
     a.steering = s;
@@ -334,20 +381,64 @@ class FreeRoamMode final : public GameMode {
 
   void update_strikes(World& w, Agent& a) {
     const AgentStatus st = w.status(a);
-    const bool striking =
-        std::string_view(st.state) == "punch" || std::string_view(st.state) == "kick";
-    if (!striking || a.strike_prop < 0 || a.strike_landed || st.clip < 0) return;
-    const float duration = a.character.model().stats(st.clip).duration;
-    if (st.clip_time < 0.4f * duration) return;
-    a.strike_landed = true;
+    const std::string_view state(st.state);
+    const bool striking = state == "punch" || state == "kick";
+    if (&a == &w.hero() && !striking) hero_reach_ = 1e9f;
+    if (!striking || a.strike_prop < 0 || a.strike_landed) return;
     Prop& p = w.props()[size_t(a.strike_prop)];
+    const anima::control::LatentController* c =
+        a.locomotion ? a.locomotion->active_controller() : nullptr;
+    if (c && c->policy().desc().task == anima::control::TaskKind::kStrike) {
+      // A strike controller: lands when its striking joint reaches the prop.
+      const int j = c->policy().desc().strike_chain.back();
+      const glm::vec3 at(a.character.world_matrix() * a.character.model_matrices()[size_t(j)][3]);
+      const float d = glm::length(ground(at) - ground(p.strike_point));
+      const float dy = at.y - p.strike_point.y;
+      if (&a == &w.hero()) hero_reach_ = std::min(hero_reach_, d);
+      const bool height_ok = p.kind == Prop::kTarget ? std::abs(dy) <= kDiscReach : dy <= 0.6f;
+      if (d > p.collision_radius + kJointReach || !height_ok) return;
+      a.locomotion->finish_strike(kFollowThrough);
+    } else {
+      // A clip: lands 40 % into it, when the prop is within reach.
+      if (st.clip < 0) return;
+      const float duration = a.character.model().stats(st.clip).duration;
+      if (st.clip_time < 0.4f * duration) return;
+      a.strike_landed = true;
+      const float reach = 1.25f + p.collision_radius;
+      if (glm::length(ground(p.strike_point) - st.position) > reach) return;  // swung at the air
+    }
+    a.strike_landed = true;
     const glm::vec2 to = ground(p.strike_point) - st.position;
-    const float reach = 1.25f + p.collision_radius;
-    if (glm::length(to) > reach) return;  // swung at the air
     const glm::vec2 dir = glm::length(to) > 1e-4f ? glm::normalize(to) : glm::vec2(0.0f, 1.0f);
-    p.tilt_velocity += dir * (std::string_view(st.state) == "kick" ? 1.6f : 1.0f);
+    p.tilt_velocity += dir * (state == "kick" ? 1.6f : 1.0f);
     p.flash = 1.0f;
     p.hits++;
+  }
+
+  // The latent view's line: the running controller, and when striking its action and target.
+  void update_caption(const World& w) {
+    caption_[0] = '\0';
+    const anima::control::LatentController* c = hero_controller(w);
+    if (!c) return;
+    const Agent& h = w.hero();
+    if (c->policy().desc().task == anima::control::TaskKind::kStrike) {
+      const anima::control::ControllerStatus& cs = c->controller_status();
+      std::snprintf(caption_.data(), caption_.size(), "%s: %s at %s, %.2f m %+.0f deg, action %d",
+                    controller_name(w, *c), anima::action_name(h.locomotion->strike_action()),
+                    strike_target_name(w, h), cs.theta[0], glm::degrees(cs.theta[1]),
+                    cs.choice.action);
+    } else {
+      std::snprintf(caption_.data(), caption_.size(), "%s: heading, action %d", controller_name(w, *c),
+                    c->controller_status().choice.action);
+    }
+  }
+
+  static const char* strike_target_name(const World& w, const Agent& a) {
+    return a.strike_prop >= 0 ? w.props()[size_t(a.strike_prop)].name.c_str() : "no target";
+  }
+  static const char* strike_joint_name(const Agent& a, const anima::control::LatentController& c) {
+    const int j = c.policy().desc().strike_chain.back();
+    return a.character.model().skeleton().names()[size_t(j)].c_str();
   }
 
   void resolve_collisions(World& w) {
@@ -381,6 +472,9 @@ class FreeRoamMode final : public GameMode {
   int trail_count_ = 0, last_steps_ = -1;
   std::array<glm::vec2, anima::control::kMaxActions> candidates_{};
   int candidate_count_ = 0;
+  const anima::control::Policy* trail_policy_ = nullptr;  // the controller the trail is of
+  float hero_reach_ = 1e9f;  // closest the hero's striking joint came to its target (m)
+  std::array<char, 128> caption_{};
 };
 
 }  // namespace

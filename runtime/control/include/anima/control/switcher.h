@@ -61,6 +61,11 @@ class ControllerSwitcher : public MotionMethod {
   // Switch to controller `index` at the next advance (a no-op when it is already active);
   // false when out of range.
   bool request(int index);
+  // Makes controller `index` active now, with no switch: no inversion, no blend, no pending
+  // request; the controller keeps its state. For a caller that starts the switcher from another
+  // method's pose (and sets the controller's state or smooths that jump itself); false when out
+  // of range.
+  bool activate(int index);
   LatentController& controller(int index) { return *controllers_[size_t(index)]; }
   const LatentController& controller(int index) const { return *controllers_[size_t(index)]; }
   const SwitchInfo& last_switch() const { return info_; }

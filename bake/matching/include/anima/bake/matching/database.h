@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "anima/bake/pack_writer.h"
+#include "anima/character/character_model.h"
 #include "anima/core/clip.h"
 #include "anima/core/result.h"
 #include "anima/core/skeleton.h"
@@ -42,6 +43,11 @@ struct MatchBuildOptions {
 Result<anima::matching::MatchDatabaseDesc> build_match_database(
     const Skeleton& skeleton, const std::string& skeleton_name, const std::string& clip_set,
     std::span<const Clip> clips, const MatchBuildOptions& options = {});
+
+// The clips `anima-bake match-db` indexes by default (and the game builds a database from when no
+// MTCH section is loaded): those bound to the idle, walk* and run* roles, as model clip indices in
+// role order; empty when the model binds none of them.
+std::vector<int> default_match_clips(const CharacterModel& model);
 
 std::vector<std::byte> encode_match_database(const anima::matching::MatchDatabaseDesc& desc);
 // Adds MTCH section `name`; refuses what MatchDatabase::create refuses and strings the payload
