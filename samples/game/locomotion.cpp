@@ -122,6 +122,11 @@ const anima::control::LatentController* SwitchedLocomotion::active_controller() 
   return latent_ && active_ == latent_.get() ? &latent_->controller(latent_->active()) : nullptr;
 }
 
+const anima::MotionMethod& SwitchedLocomotion::active() const {
+  if (const anima::control::LatentController* c = active_controller()) return *c;
+  return *active_;
+}
+
 anima::MethodStatus SwitchedLocomotion::status() const {
   if (!latent_ || active_ != latent_.get()) return active_->status();
   anima::MethodStatus s;  // no clip: the switcher's clip field is a controller index

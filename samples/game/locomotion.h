@@ -78,9 +78,9 @@ class SwitchedLocomotion final : public anima::MotionMethod {
   void set_inertialize(bool on);
   bool inertialize() const { return inertialize_; }
 
-  // The method running now, and what it is: the latent controllers' switcher, motion matching
-  // or clip selection; the latent controller running now (walk, run, punch or kick), if any.
-  const anima::MotionMethod& active() const { return *active_; }
+  // The method running now, and what it is: the latent controller running now (walk, run, punch
+  // or kick; inside the switcher), motion matching or clip selection.
+  const anima::MotionMethod& active() const;
   const anima::control::LatentController* active_controller() const;
   const anima::control::ControllerSwitcher* switcher() const { return latent_.get(); }
   // A strike controller's strike in flight: its action (kNone: none), the target (world) and the

@@ -1,10 +1,12 @@
 // The free-roam locomotion switcher (samples/game/locomotion.cpp) on the default content: the
 // method the player picks runs, a latent controller takes over walking from the clip on show,
-// and a change of method is inertialized (no pose jump) unless switched off.
+// and a change of method is inertialized (no pose jump) unless switched off; walk -> punch ->
+// walk goes through the ControllerSwitcher (latent inversion plus blending) without a pop.
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "anima/bake/matching/database.h"
 #include "anima/character/character.h"
@@ -24,6 +26,8 @@ struct Content {
   anima::latent::LatentModel latent;
   std::unique_ptr<anima::control::Policy> policy;
   anima::matching::MatchDatabase db;
+  std::vector<std::byte> punch_bytes;
+  std::optional<anima::control::PackPolicy> punch;  // punch_policy.anpk when baked
 };
 
 // The baked humanoid and walk policy; null (and why) when the content build has not run.
@@ -68,6 +72,16 @@ std::unique_ptr<Content> load(std::string& why) {
   auto db = anima::matching::MatchDatabase::create(std::move(*dd));
   REQUIRE(db);
   c->db = std::move(*db);
+  if (const fs::path pp = dir / "punch_policy.anpk"; fs::exists(pp)) {
+    auto bytes = anima::read_file_bytes(pp.string());
+    REQUIRE(bytes);
+    c->punch_bytes = std::move(*bytes);
+    auto pack = anima::Pack::open(c->punch_bytes);
+    REQUIRE(pack);
+    auto punch = anima::control::read_pack_policy(*pack);
+    REQUIRE(punch);
+    c->punch = std::move(*punch);
+  }
   return c;
 }
 
@@ -136,4 +150,61 @@ TEST_CASE("free-roam locomotion: the chosen method runs, and method switches are
   REQUIRE(m);
   CHECK((*m)->selected() == game::Locomotion::kClips);
   CHECK_FALSE((*m)->select(game::Locomotion::kMatching));
+}
+
+TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a pop") {
+  std::string why;
+  const auto c = load(why);
+  if (!c) ANIMA_SKIP(why);
+  if (!c->punch) ANIMA_SKIP("needs punch_policy.anpk (anima-bake build content)");
+  game::LocomotionAssets assets;
+  assets.walk = c->policy.get();
+  assets.punch = c->punch->policy.get();
+  auto method = game::SwitchedLocomotion::create(c->model, assets, game::Locomotion::kLatent);
+  REQUIRE(method);
+  game::SwitchedLocomotion* loco = method->get();
+  anima::Character ch(c->model, std::move(*method));
+  // Walk 2 s at 60 Hz; punch at a target 0.6 m ahead at 1.25 m (frame 120); after 1 s of the
+  // strike controller report the hit (finish_strike), so the walk resumes at frame 181.
+  std::vector<glm::vec3> last(size_t(c->model.skeleton().joint_count()));
+  float walking = 0.0f, striking = 0.0f, to_punch = 0.0f, to_walk = 0.0f;
+  std::string during, after;
+  for (int f = 0; f < 300; ++f) {
+    anima::Steering s;
+    s.speed = 1.3f;
+    s.heading = ch.yaw();
+    if (f == 120) {
+      const glm::vec2 ahead = ch.position() + 0.6f * glm::vec2(std::sin(ch.yaw()), std::cos(ch.yaw()));
+      s.action = anima::Action::kPunch;
+      s.has_target = true;
+      s.target = glm::vec3(ahead.x, 1.25f, ahead.y);
+    }
+    if (f == 180) loco->finish_strike(0.0f);
+    REQUIRE(ch.update(1.0f / 60.0f, s));
+    float jump = 0.0f;
+    for (size_t j = 0; j < last.size(); ++j) {
+      const glm::vec3 p(ch.model_matrices()[j][3]);
+      if (f > 0) jump = std::max(jump, glm::length(p - last[j]));
+      last[j] = p;
+    }
+    if (f == 150) during = loco->active().name(), during += std::string(" ") + loco->status().state;
+    if (f == 250) after = loco->active().name(), after += std::string(" ") + loco->status().state;
+    if (f >= 60 && f < 120) walking = std::max(walking, jump);
+    if (f >= 130 && f < 180) striking = std::max(striking, jump);
+    if (f >= 120 && f < 123) to_punch = std::max(to_punch, jump);
+    if (f >= 181 && f < 184) to_walk = std::max(to_walk, jump);
+  }
+  // Both switches went through the switcher (latent inversion), not a method change.
+  const anima::control::ControllerSwitcher& sw = *loco->switcher();
+  CHECK(sw.last_switch().switches == 2);
+  CHECK(sw.last_switch().from == 1);  // punch (walk is controller 0)
+  CHECK(sw.last_switch().to == 0);
+  CHECK(during == "latent controller punch");
+  CHECK(after == "latent controller latent");
+  MESSAGE("largest joint move per frame (m): walking " << walking << ", striking " << striking
+                                                       << ", walk->punch switch frames " << to_punch
+                                                       << ", punch->walk switch frames " << to_walk);
+  const float ordinary = std::max(walking, striking);
+  CHECK(to_punch <= 1.25f * ordinary);
+  CHECK(to_walk <= 1.25f * ordinary);
 }

@@ -1,0 +1,106 @@
+// Free roam's strike controllers (samples/game/locomotion.h, modes/free_roam.cpp): a scripted
+// headless run on the default content in which the hero walks to a target disc, stops and
+// punches it. On the latent controllers the punch plays punch_policy (not the punch clips),
+// aimed at the disc, and lands only when the right hand reaches it; the HUD names the strike
+// controller, its task and the striking joint, and the latent view shows the strikes model.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "png_test_util.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+std::map<std::string, std::string> read_report(const fs::path& p) {
+  std::map<std::string, std::string> kv;
+  std::istringstream in(anima::test::read_text(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
+}
+
+// Runs anima-game on the default packs with `script`; returns its exit status (stderr in `err`).
+int run_strike_scene(const fs::path& dir, const std::string& script, int frames, std::string& err) {
+  const fs::path e = dir / "stderr.txt";
+  const std::string cmd = quote(anima::test::bin_dir() + "/anima-game") + " --packs " +
+                          quote(ANIMA_PACKS_DIR) + " --headless --width 1280 --height 720" +
+                          " --frames " + std::to_string(frames) + " --input " + quote(script) +
+                          " --screenshot " + quote((dir / "strike.png").string()) + " --report " +
+                          quote((dir / "strike.txt").string()) + " >" +
+                          quote((dir / "stdout.txt").string()) + " 2>" + quote(e.string());
+  const int raw = std::system(cmd.c_str());
+  err = fs::exists(e) ? anima::test::read_text(e) : "";
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("free roam: the hero punches the target with the punch strike controller") {
+  const fs::path packs = ANIMA_PACKS_DIR;
+  for (const char* p : {"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"}) {
+    if (!fs::exists(packs / p)) ANIMA_SKIP("needs " + (packs / p).string() + " (anima-bake build content)");
+  }
+  const fs::path dir = anima::test::scratch_dir("render_gstrike");
+  // Walks from 0.2 s to 3.4 s towards the disc ahead on the left, stops, punches at 3.8 s; the
+  // screenshot at 4.17 s (frame 250) is mid-strike.
+  std::string err;
+  const int status =
+      run_strike_scene(dir, std::string(ANIMA_GAME_SCRIPTS) + "/strike.txt", 250, err);
+  INFO(err);
+  if (status != 0 && err.find("no Vulkan") != std::string::npos) ANIMA_SKIP(err);
+  REQUIRE(status == 0);
+  const auto kv = read_report(dir / "strike.txt");
+  CHECK(kv.at("hero_locomotion") == "latent controller");
+  CHECK(kv.at("hero_running") == "latent controller");  // a controller, not the punch clips
+  CHECK(kv.at("hero_state") == "punch");
+  CHECK(kv.at("hero_clip").empty());
+  // The strike landed: the right hand came within reach of the disc (a clip punch would land
+  // by time, but the clips are not running; without the strike the disc is not hit).
+  CHECK(std::stoi(kv.at("prop_hits")) == 1);
+  const std::string hud = kv.at("hud_status");
+  CAPTURE(hud);
+  CHECK(hud.find("running  latent controller 'punch_policy', step ") != std::string::npos);
+  CHECK(hud.find("task  punch at target: ") != std::string::npos);
+  CHECK(hud.find("striking joint RightHand  ") != std::string::npos);
+  CHECK(hud.find(" of 17  score ") != std::string::npos);
+  // The closest the hand came to the disc's centre (horizontal, m), as the HUD prints it.
+  const size_t at = hud.find("striking joint RightHand  ");
+  REQUIRE(at != std::string::npos);
+  const float reach = std::stof(hud.substr(at + std::string("striking joint RightHand  ").size()));
+  MESSAGE("right hand closest to the disc centre: " << reach << " m");
+  CHECK(reach < 0.12f + 0.12f);  // the disc's radius for collisions plus the joint reach
+  // The latent view shows the strikes model (the punch controller's) with its state.
+  CHECK(kv.at("latent").rfind("'strikes' for humanoid: ", 0) == 0);
+  CHECK(kv.at("latent_candidates") == "17");
+  CHECK_FALSE(kv.at("latent_state").empty());
+  // The screenshot shows the hero where the report says it stands.
+  const anima::test::PngImage img = anima::test::load_png_file(dir / "strike.png");
+  REQUIRE(img.width == 1280);
+  const int rx = int(std::stof(kv.at("hero_root_px"))), ry = int(std::stof(kv.at("hero_root_py")));
+  const int ty = int(std::stof(kv.at("hero_top_py")));
+  REQUIRE(ry - ty > 60);
+  // The body between root and head differs from the sky and ground beside it: count pixels of
+  // the hero's column that are not the floor grey / sky blue of a column 130 px to the right (clear of the HUD
+  // windows at this size).
+  int differ = 0, total = 0;
+  for (int y = ty; y < ry; y += 2) {
+    for (int x = rx - 15; x <= rx + 15; x += 3) {
+      ++total;
+      if (!anima::test::near_colour(img.at(x, y), img.at(x + 130, y), 24)) ++differ;
+    }
+  }
+  CHECK(differ > total / 3);
+}
