@@ -1,12 +1,14 @@
 #include "world.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <ctime>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "../embed/worker_pool.h"  // anima-embed's stand-in for a host job system
 #include "anima/core/pose.h"
 #include "geometry.h"
 
@@ -107,6 +109,11 @@ World::World(Content& content, const GameOptions& options)
     agents_.push_back(std::move(a));
   }
   camera_.yaw = agents_[0].character.yaw();
+  update_status_.resize(agents_.size());
+  // Smaller crowds update on this thread (WorkerPool would run them here anyway).
+  constexpr int kParallelCrowd = 32;
+  const int cores = int(std::min(std::thread::hardware_concurrency(), 8u));
+  if (options.crowd >= kParallelCrowd && cores > 1) pool_ = std::make_unique<embed::WorkerPool>(cores);
 
   modes_.reserve(mode_count());
   for (size_t i = 0; i < mode_count(); ++i) modes_.push_back(make_mode(i));
@@ -201,24 +208,38 @@ void World::set_inertialize(bool on) {
   }
 }
 
+int World::crowd_threads() const { return pool_ ? pool_->threads() : 1; }
+
 void World::step_agents(float dt) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto t_crowd = t0;
-  double cpu_crowd = 0.0;
-  for (Agent& a : agents_) {
-    if (&a == &agents_[0] + 1) t_crowd = std::chrono::steady_clock::now(), cpu_crowd = thread_cpu_ms();
-    const anima::FrameStatus st = a.character.update(dt, a.steering);
+  update_status_[0] = agents_[0].character.update(dt, agents_[0].steering);
+  const auto t_crowd = std::chrono::steady_clock::now();
+  // The crowd: each range on one thread, its CPU time summed over the threads.
+  std::atomic<int64_t> cpu_ns{0};
+  auto body = [&](size_t begin, size_t end) {
+    const double c0 = thread_cpu_ms();
+    for (size_t i = begin + 1; i < end + 1; ++i) {
+      update_status_[i] = agents_[i].character.update(dt, agents_[i].steering);
+    }
+    cpu_ns.fetch_add(int64_t((thread_cpu_ms() - c0) * 1e6), std::memory_order_relaxed);
+  };
+  const size_t crowd = agents_.size() - 1;
+  if (pool_) {
+    (*pool_)(crowd, [&](size_t begin, size_t end) { body(begin, end); });
+  } else {
+    body(0, crowd);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  for (const anima::FrameStatus& st : update_status_) {
     if (!st && !update_error_reported_) {  // the character keeps its last good pose
       std::fprintf(stderr, "anima-game: character update failed in %s (%s): %s\n", st.stage,
                    anima::frame_error_name(st.error), st.what);
       update_error_reported_ = true;
     }
   }
-  const auto t1 = std::chrono::steady_clock::now();
   runtime_ms_ += std::chrono::duration<float, std::milli>(t1 - t0).count();
-  crowd_ms_ = agents_.size() > 1 ? std::chrono::duration<float, std::milli>(t1 - t_crowd).count()
-                                 : 0.0f;
-  crowd_cpu_ms_ = agents_.size() > 1 ? float(thread_cpu_ms() - cpu_crowd) : 0.0f;
+  crowd_ms_ = crowd > 0 ? std::chrono::duration<float, std::milli>(t1 - t_crowd).count() : 0.0f;
+  crowd_cpu_ms_ = crowd > 0 ? float(double(cpu_ns.load()) * 1e-6) : 0.0f;
 }
 
 AgentStatus World::status(const Agent& a) const {

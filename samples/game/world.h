@@ -27,6 +27,10 @@
 #include "mode.h"
 #include "renderer.h"
 
+namespace embed {
+class WorkerPool;  // samples/embed/worker_pool.h
+}
+
 namespace game {
 
 struct GameOptions {
@@ -182,7 +186,10 @@ class World {
   const Agent& hero() const { return agents_[0]; }
   std::span<Agent> agents() { return agents_; }
   std::span<const Agent> agents() const { return agents_; }
-  // The runtime update of every agent with its steering (timed into runtime_ms).
+  // The runtime update of every agent with its steering (timed into runtime_ms): the hero, then
+  // the crowd in parallel over a worker pool (one thread per core, at most 8, for 32 or more
+  // characters; the results do not depend on the split: each character's update reads only its
+  // own state and the shared, immutable content).
   void step_agents(float dt);
   // The locomotion method of the hero (group 0) or the crowd (group 1): every agent of the group
   // switches at its next update. An unavailable method is refused (false).
@@ -193,7 +200,8 @@ class World {
   bool inertialize() const { return inertialize_; }
   // Time of the last step_agents over the crowd only (ms), for the HUD and benchmarks.
   float crowd_ms() const { return crowd_ms_; }
-  float crowd_cpu_ms() const { return crowd_cpu_ms_; }  // the same, CPU time of the thread
+  float crowd_cpu_ms() const { return crowd_cpu_ms_; }  // the same, CPU time of all its threads
+  int crowd_threads() const;  // threads the crowd update runs on
   AgentStatus status(const Agent& a) const;
   std::span<Prop> props() { return props_; }
   std::span<const Prop> props() const { return props_; }
@@ -225,6 +233,8 @@ class World {
   bool update_error_reported_ = false;
   int dropped_ = 0;
   std::vector<Agent> agents_;
+  std::vector<anima::FrameStatus> update_status_;  // per agent, of the last step_agents
+  std::unique_ptr<embed::WorkerPool> pool_;        // the crowd update's threads (null: serial)
   std::vector<Prop> props_;
   uint32_t ground_mesh_ = 0;
   OrbitCamera camera_;

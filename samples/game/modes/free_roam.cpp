@@ -275,7 +275,8 @@ class FreeRoamMode final : public GameMode {
       ImGui::Text("task  heading %+.0f deg  speed %.2f m/s", glm::degrees(h.steering.heading),
                   h.steering.speed);
     }
-    ImGui::Text("crowd update %.2f ms (%zu characters)", w.crowd_ms(), w.agents().size() - 1);
+    ImGui::Text("crowd update %.2f ms (%zu characters, %d threads)", w.crowd_ms(), w.agents().size() - 1,
+                w.crowd_threads());
   }
 
   int nearest_strikeable(const World& w, const glm::vec2& from, float max_distance) const {
