@@ -135,7 +135,16 @@ anima::MethodStatus SwitchedLocomotion::status() const {
   return s;
 }
 
-anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task, int& controller) {
+bool SwitchedLocomotion::in_reach(int index, const anima::StrikeTask& strike,
+                                   const anima::RootState& root) const {
+  const anima::control::PolicyDesc& d = latent_->controller(index).policy().desc();
+  float theta[2];
+  anima::control::strike_theta({strike.target.x, strike.target.z}, root.position, root.yaw, theta);
+  return theta[0] <= d.grid_max[0] && theta[1] >= d.grid_min[1] && theta[1] <= d.grid_max[1];
+}
+
+anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task, const anima::RootState& root,
+                                                int& controller) {
   controller = -1;
   if (selected_ == Locomotion::kClips) {
     strike_left_ = 0.0f;
@@ -149,7 +158,8 @@ anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task, int& co
   const anima::StrikeTask* strike = task.get<anima::StrikeTask>();
   const bool clip_busy = active_ == clips_.get() && striking(*clips_);
   if (!clip_busy && strike && strike->has_target && selected_ == Locomotion::kLatent &&
-      strike_controller(strike->action) >= 0) {
+      strike_controller(strike->action) >= 0 &&
+      in_reach(strike_controller(strike->action), *strike, root)) {
     strike_ = *strike;
     strike_left_ = kStrikeLimit;
     strike_time_ = 0.0f;
@@ -196,7 +206,7 @@ void SwitchedLocomotion::start(anima::MotionMethod* next, int index) {
 bool SwitchedLocomotion::advance(float dt, const anima::Task& task, const anima::RootState& root,
                                  std::span<anima::Transform> local_pose, anima::RootDelta& delta) {
   int controller = -1;
-  anima::MotionMethod* next = choose(task, controller);
+  anima::MotionMethod* next = choose(task, root, controller);
   // While a strike controller plays it reads the strike latched at the press (its target).
   anima::Task t = task;
   if (strike_left_ > 0.0f) t.set(strike_);

@@ -4,12 +4,13 @@
 //   - the latent controllers (Levine et al. 2012 §5), all in one anima::control::ControllerSwitcher
 //     (walk, run, punch, kick, whichever policies are loaded): the walk policy steers walking, the
 //     run policy running (else the run clips); a punch or kick with a target (the nearest prop)
+//     inside the strike policy's task grid (within reach: 1 m, ±90° on the default content)
 //     plays the punch or kick strike controller aimed at the target (StrikeTask, re-expressed in
 //     the root frame at every step) until the caller reports the hit (finish_strike) or 2.5 s
 //     have passed, then locomotion resumes;
 //     a switch between two of them is the switcher's latent inversion plus blending (§6.3);
-//     standing uses the idle clip (the walk model has one speed and no idle), and a strike
-//     without a target, or one with no strike policy loaded, and jumps use the clips;
+//     standing uses the idle clip (the walk model has one speed and no idle); a strike without a
+//     target in reach or without its strike policy, and jumps, use the clips;
 //   - motion matching (anima::matching::MotionMatching): idle, walk and run from one database;
 //     strikes and jumps from the clips;
 //   - clip selection (anima::make_clip_selection): the clips chosen by role.
@@ -99,7 +100,11 @@ class SwitchedLocomotion final : public anima::MotionMethod {
  private:
   SwitchedLocomotion(const anima::CharacterModel& model) : model_(&model) {}
   // The method for this frame's task, and for the switcher the controller index it should run.
-  anima::MotionMethod* choose(const anima::Task& task, int& controller);
+  anima::MotionMethod* choose(const anima::Task& task, const anima::RootState& root, int& controller);
+  // The strike's target lies inside strike controller `index`'s task grid (distance up to the
+  // grid's far edge, angle within its range): the strikes barely move the root, so a target
+  // beyond reach is left to the clips, which turn towards it.
+  bool in_reach(int index, const anima::StrikeTask& strike, const anima::RootState& root) const;
   void start(anima::MotionMethod* next, int controller);
   int strike_controller(anima::Action a) const {
     return a == anima::Action::kPunch ? punch_ : a == anima::Action::kKick ? kick_ : -1;

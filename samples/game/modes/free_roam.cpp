@@ -265,7 +265,7 @@ class FreeRoamMode final : public GameMode {
                         : state == "jump" ? " (jumps are clips)"
                         : state == "punch" || state == "kick"
                             ? (w.locomotion(0) == Locomotion::kLatent
-                                   ? " (a strike without a target, or no strike policy: clips)"
+                                   ? " (a strike out of reach or without its strike policy: clips)"
                                    : " (strikes are clips)")
                         : state == "run" ? " (no run policy loaded: the run clips)"
                         : state == "idle" && w.locomotion(0) == Locomotion::kLatent
