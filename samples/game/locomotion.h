@@ -84,10 +84,8 @@ class SwitchedLocomotion final : public anima::MotionMethod {
   const anima::MotionMethod& active() const;
   const anima::control::LatentController* active_controller() const;
   const anima::control::ControllerSwitcher* switcher() const { return latent_.get(); }
-  // A strike controller's strike in flight: its action (kNone: none), the target (world) and the
-  // seconds it has played.
+  // A strike controller's strike in flight: its action (kNone: none) and the seconds it has played.
   anima::Action strike_action() const { return strike_left_ > 0.0f ? strike_.action : anima::Action::kNone; }
-  const anima::StrikeTask& strike() const { return strike_; }
   float strike_time() const { return strike_time_; }
   // The strike has landed: the strike controller plays at most `follow_through` s more, then
   // locomotion resumes. Without this call it plays 2.5 s (a miss gives up).
