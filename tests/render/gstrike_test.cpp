@@ -3,66 +3,24 @@
 // punches it. On the latent controllers the punch plays punch_policy (not the punch clips),
 // aimed at the disc, and lands only when the right hand reaches it; the HUD names the strike
 // controller, its task and the striking joint, and the latent view shows the strikes model.
-#include <doctest/doctest.h>
-#include <sys/wait.h>
+#include "render_util.h"
 
-#include <cstdlib>
-#include <filesystem>
-#include <map>
-#include <sstream>
-#include <string>
-
-#include "png_test_util.h"
-#include "test_util.h"
-
-namespace fs = std::filesystem;
-
-namespace {
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-std::map<std::string, std::string> read_report(const fs::path& p) {
-  std::map<std::string, std::string> kv;
-  std::istringstream in(anima::test::read_text(p));
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-  }
-  return kv;
-}
-
-// Runs anima-game on the default packs with `script`; returns its exit status (stderr in `err`).
-int run_strike_scene(const fs::path& dir, const std::string& script, int frames, std::string& err) {
-  const fs::path e = dir / "stderr.txt";
-  const std::string cmd = quote(anima::test::bin_dir() + "/anima-game") + " --packs " +
-                          quote(ANIMA_PACKS_DIR) + " --headless --width 1280 --height 720" +
-                          " --frames " + std::to_string(frames) + " --input " + quote(script) +
-                          " --screenshot " + quote((dir / "strike.png").string()) + " --report " +
-                          quote((dir / "strike.txt").string()) + " >" +
-                          quote((dir / "stdout.txt").string()) + " 2>" + quote(e.string());
-  const int raw = std::system(cmd.c_str());
-  err = fs::exists(e) ? anima::test::read_text(e) : "";
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-}  // namespace
+using namespace anima::render_test;
 
 TEST_CASE("free roam: the hero punches the target with the punch strike controller") {
   const fs::path packs = ANIMA_PACKS_DIR;
   for (const char* p : {"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"}) {
     if (!fs::exists(packs / p)) ANIMA_SKIP("needs " + (packs / p).string() + " (anima-bake build content)");
   }
+  if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_gstrike");
   // Walks from 0.2 s to 3.4 s towards the disc ahead on the left, stops, punches at 3.8 s; the
   // screenshot at 4.17 s (frame 250) is mid-strike.
-  std::string err;
-  const int status =
-      run_strike_scene(dir, std::string(ANIMA_GAME_SCRIPTS) + "/strike.txt", 250, err);
-  INFO(err);
-  if (status != 0 && err.find("no Vulkan") != std::string::npos) ANIMA_SKIP(err);
-  REQUIRE(status == 0);
-  const auto kv = read_report(dir / "strike.txt");
+  const Shot shot = headless_shot(dir, "strike",
+                                  "--packs " + quote(ANIMA_PACKS_DIR) + " --frames 250 --input " +
+                                      quote(std::string(ANIMA_GAME_SCRIPTS) + "/strike.txt"),
+                                  1280, 720);
+  const auto& kv = shot.report;
   CHECK(kv.at("hero_locomotion") == "latent controller");
   CHECK(kv.at("hero_running") == "latent controller");  // a controller, not the punch clips
   CHECK(kv.at("hero_state") == "punch");
@@ -87,8 +45,7 @@ TEST_CASE("free roam: the hero punches the target with the punch strike controll
   CHECK(kv.at("latent_candidates") == "17");
   CHECK_FALSE(kv.at("latent_state").empty());
   // The screenshot shows the hero where the report says it stands.
-  const anima::test::PngImage img = anima::test::load_png_file(dir / "strike.png");
-  REQUIRE(img.width == 1280);
+  const Image& img = shot.img;
   const int rx = int(std::stof(kv.at("hero_root_px"))), ry = int(std::stof(kv.at("hero_root_py")));
   const int ty = int(std::stof(kv.at("hero_top_py")));
   REQUIRE(ry - ty > 60);
@@ -99,7 +56,8 @@ TEST_CASE("free roam: the hero punches the target with the punch strike controll
   for (int y = ty; y < ry; y += 2) {
     for (int x = rx - 15; x <= rx + 15; x += 3) {
       ++total;
-      if (!anima::test::near_colour(img.at(x, y), img.at(x + 130, y), 24)) ++differ;
+      const glm::vec3 d = glm::abs(img.at(x, y) - img.at(x + 130, y)) * 255.0f;
+      if (std::max(d.x, std::max(d.y, d.z)) > 24.0f) ++differ;
     }
   }
   CHECK(differ > total / 3);

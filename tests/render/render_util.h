@@ -4,7 +4,6 @@
 #pragma once
 
 #include <doctest/doctest.h>
-#include <stb/stb_image.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "png_test_util.h"
 #include "test_util.h"
 
 namespace anima::render_test {
@@ -120,15 +120,10 @@ struct Image {
   }
 };
 
+// Decodes a PNG (REQUIREs that it decodes).
 inline Image load_png(const fs::path& p) {
-  Image img;
-  int n = 0;
-  unsigned char* data = stbi_load(p.c_str(), &img.w, &img.h, &n, 3);
-  if (data) {
-    img.px.assign(data, data + size_t(img.w) * img.h * 3);
-    stbi_image_free(data);
-  }
-  return img;
+  anima::test::PngImage png = anima::test::load_png_file(p);
+  return Image{png.width, png.height, std::move(png.rgb)};
 }
 
 // Pixels in the box [x0, x1) × [y0, y1) (clipped to the image; the whole image by default) for
