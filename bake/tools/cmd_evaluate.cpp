@@ -16,8 +16,11 @@
 // and the mean time to reach, pose-GP variance / μσ (latent only), toe slide per contact frame
 // and the step cost. --curve / --plot write the mean heading error after a change per step as
 // CSV / PNG; --export writes one method's rollout of one seed as glTF (cleaned with --cleanup).
-// A strike policy (task strike) gets a new target in reach every 2-5 s instead and prints reward,
-// closest joint-to-target distance and hits, told and blind (evaluate_strike_policy).
+// A strike policy (task strike) gets a new target in reach every 2-5 s instead, or FILE.csv's
+// targets ("t,target_x,target_z" rows in seconds and world metres; the rollout starts at the
+// origin facing +Z), and prints reward, closest joint-to-target distance and hits, told and blind
+// (evaluate_strike_policy); --export writes the told rollout of --export-method (latent-local or
+// latent-exact) and --export-seed.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -123,27 +126,45 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-// Strike policies: reward, closest joint-to-target distance and hits (evaluate_strike_policy).
-void run_strike_evaluate(const control::Policy& policy, const Skeleton& skeleton,
-                         const std::string& name, const std::vector<control::Predictor>& predictors,
-                         bake::policy::EvalOptions o) {
-  std::printf("strike policy '%s' on model '%s': %d seeds x %d steps, a target in reach every "
-              "2-5 s (blind: the same targets, never told)\n%-10s %22s %20s %10s %16s %12s\n",
-              name.c_str(), policy.desc().model.c_str(), o.seeds, o.steps, "predictor",
+// Strike policies: reward, closest joint-to-target distance and hits, told and blind
+// (evaluate_strike_policy); --export writes the told rollout of one predictor and seed.
+void run_strike_evaluate(const control::Policy& policy, const Skeleton& skeleton, const std::string& name,
+                         const std::vector<control::Predictor>& predictors, bake::policy::EvalOptions o,
+                         const EvaluateArgs& a, int export_seed) {
+  if (a.cleanup || !a.curve.empty() || !a.plot.empty() || (!a.methods.empty() && a.methods != "latent")) {
+    return fail(kCmd, "a strike policy is evaluated by the latent controller only (no --method other than latent, "
+                      "--curve, --plot or --cleanup)");
+  }
+  std::string export_method = a.export_method.empty() ? std::string("latent-") + control::predictor_name(predictors[0])
+                                                      : a.export_method;
+  if (!a.export_path.empty() &&
+      std::none_of(predictors.begin(), predictors.end(), [&](control::Predictor p) {
+        return export_method == std::string("latent-") + control::predictor_name(p);
+      })) {
+    return fail(kCmd, "--export-method '" + export_method + "' is not among the evaluated methods");
+  }
+  std::printf("strike policy '%s' on model '%s': seeds %d..%d x %d steps, %s (blind: the same targets, "
+              "never told)\n%-18s %22s %20s %10s %16s %12s\n",
+              name.c_str(), policy.desc().model.c_str(), o.first_seed, o.first_seed + o.seeds - 1, o.steps,
+              o.strike_script.empty() ? "a target in reach every 2-5 s" : a.tasks.c_str(), "method",
               "task reward (mean±std)", "closest (m, mean/med)", "hits", "pose var / μσ", "step (µs)");
   for (int run = 0; run < 2 * int(predictors.size()); ++run) {
     const control::Predictor p = predictors[size_t(run / 2)];
     const bool blind = run % 2 == 1;  // the same targets, never told: chance level
+    const std::string method = std::string("latent-") + control::predictor_name(p);
     o.controller.predictor = p;
+    o.record = !a.export_path.empty() && !blind && method == export_method;
+    o.record_seed = export_seed;
     auto r = bake::policy::evaluate_strike_policy(policy, skeleton, o, blind);
-    if (!r) {
-      fail("evaluate", r.error().message);
-      return;
+    if (!r) return fail(kCmd, r.error().message);
+    std::printf("%-18s %12.1f ± %-7.1f %10.3f / %-7.3f %5.0f%%/%-4d %16.3g %12.1f\n",
+                (method + (blind ? " blind" : "")).c_str(), r->reward_mean, r->reward_std, r->closest_mean,
+                r->closest_median, 100.0 * r->hit_rate, r->targets, r->variance_mean, r->seconds_per_step * 1e6);
+    if (r->rollout.frame_count() > 0) {
+      if (auto e = bake::export_gltf(a.export_path, skeleton, {r->rollout}, nullptr); !e) {
+        return fail(kCmd, e.error().message);
+      }
     }
-    std::printf("%-10s %12.1f ± %-7.1f %10.3f / %-7.3f %5.0f%%/%-4d %16.3g %12.1f\n",
-                (std::string(control::predictor_name(p)) + (blind ? " blind" : "")).c_str(), r->reward_mean, r->reward_std, r->closest_mean,
-                r->closest_median, 100.0 * r->hit_rate, r->targets, r->variance_mean,
-                r->seconds_per_step * 1e6);
   }
 }
 
@@ -181,12 +202,11 @@ void run_evaluate(const EvaluateArgs& a) {
     return fail(kCmd, "--matching-adjust must be in [0, 10] rad/s");
   }
   if (a.speed != -1.0f && !(a.speed >= 0.0f && a.speed < 100.0f)) return fail(kCmd, "--speed must be in [0, 100) m/s");
+  std::string tasks_text;
   if (!a.tasks.empty()) {
     auto bytes = read_file_bytes(a.tasks);
     if (!bytes) return fail(kCmd, bytes.error().message);
-    auto script = bp::parse_task_script(std::string(reinterpret_cast<const char*>(bytes->data()), bytes->size()), a.tasks);
-    if (!script) return fail(kCmd, script.error().message);
-    o.script = std::move(*script);
+    tasks_text.assign(reinterpret_cast<const char*>(bytes->data()), bytes->size());
   }
   auto opened = open_pack(a.input);
   if (!opened) return fail(kCmd, opened.error().message);
@@ -198,7 +218,17 @@ void run_evaluate(const EvaluateArgs& a) {
   const control::Policy* policy = bound->policy.get();
   const std::string& name = bound->name;
   if (policy->desc().task == control::TaskKind::kStrike) {
-    return run_strike_evaluate(*policy, *skeleton, name, predictors, o);
+    if (!a.tasks.empty()) {
+      auto script = bp::parse_strike_script(tasks_text, a.tasks);
+      if (!script) return fail(kCmd, script.error().message);
+      o.strike_script = std::move(*script);
+    }
+    return run_strike_evaluate(*policy, *skeleton, name, predictors, o, a, export_seed);
+  }
+  if (!a.tasks.empty()) {
+    auto script = bp::parse_task_script(tasks_text, a.tasks);
+    if (!script) return fail(kCmd, script.error().message);
+    o.script = std::move(*script);
   }
   o.kappa = policy->params().kappa;
   o.rate = policy->params().step_rate;
@@ -372,7 +402,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--steps", a->steps, "steps per rollout (30 Hz)");
   cmd->add_option("--seeds", a->seeds, "rollouts (seeds)");
   cmd->add_option("--first-seed", a->first_seed, "first seed (e.g. hold out the seeds used for tuning)");
-  cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows");
+  cmd->add_option("--tasks", a->tasks, "CSV task script: header, then t,heading rows (strike policies: t,target_x,target_z)");
   cmd->add_option("--speed", a->speed, "HeadingTask speed in m/s (default: the example frames' median ground speed)");
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
   cmd->add_option("--plot", a->plot, "write the heading error after a change as a PNG chart");

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <optional>
 
@@ -31,6 +32,35 @@ Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const
   if (!parsed) return parsed.error();
   std::vector<TaskChange> out;
   for (const matching::HeadingChange& c : *parsed) out.push_back({c.t, c.heading});
+  return out;
+}
+
+Result<std::vector<StrikeChange>> parse_strike_script(const std::string& text, const std::string& where) {
+  std::vector<StrikeChange> out;
+  size_t at = 0;
+  for (int number = 1; at <= text.size(); ++number) {
+    size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (number == 1 || line.find_first_not_of(" \t") == std::string::npos) continue;  // header
+    float v[3];
+    const char* p = line.c_str();
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      char* stop = nullptr;
+      v[k] = std::strtof(p, &stop);
+      ok = stop != p && std::isfinite(v[k]) && *stop == (k < 2 ? ',' : '\0');
+      p = stop + 1;
+    }
+    if (!ok) return make_error(where + ":" + std::to_string(number) + ": expected 't,target_x,target_z' (seconds, world metres)");
+    if (v[0] < 0.0f || (!out.empty() && v[0] <= out.back().t)) {
+      return make_error(where + ":" + std::to_string(number) + ": times must start at >= 0 and increase");
+    }
+    out.push_back({v[0], {v[1], v[2]}});
+  }
+  if (out.empty()) return make_error(where + ": no 't,target_x,target_z' rows after the header");
   return out;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "anima/bake/policy/evaluate.h"
+#include "anima/character/frame.h"
+#include "anima/core/pose.h"
 #include "anima/core/random.h"
 #include "anima/latent/predict.h"
 
@@ -15,11 +17,8 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
   if (policy.desc().task != control::TaskKind::kStrike) {
     return make_error("evaluate: policy is not a strike policy");
   }
-  if (o.steps < 1 || o.seeds < 1 || !(o.change_min > 0) || o.change_max < o.change_min) {
-    return make_error("evaluate: steps and seeds must be >= 1 and 0 < change_min <= change_max");
-  }
-  if (auto made = control::make_latent_controller(skeleton, policy, o.controller); !made) {
-    return made.error();
+  if (o.steps < 1 || o.seeds < 1 || o.first_seed < 0 || !(o.change_min > 0) || o.change_max < o.change_min) {
+    return make_error("evaluate: steps and seeds must be >= 1, first_seed >= 0 and 0 < change_min <= change_max");
   }
   const latent::LatentModel& model = policy.model();
   const latent::LatentModelDesc& md = model.desc();
@@ -54,12 +53,23 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
   int hits = 0;
   double var_sum = 0, step_seconds = 0;
   long long steps = 0;
-  for (int seed = 0; seed < o.seeds; ++seed) {
+  const int joints = skeleton.joint_count();
+  std::vector<Transform> local(static_cast<size_t>(joints));
+  std::vector<Transform> record_frames;
+  std::vector<RootSample> record_track;
+  for (int seed = o.first_seed; seed < o.first_seed + o.seeds; ++seed) {
     SplitMix64 rng{uint64_t(seed) * 7919u + 1};
     control::ControllerParams cp = o.controller;
     cp.start_sample = int(rng.next() % uint64_t(policy.sample_count()));
-    control::LatentController run(skeleton, policy, cp);
-    float px = 0, pz = 0, yaw = 0, next_change = 0;
+    auto made = control::make_latent_controller(skeleton, policy, cp);
+    if (!made) return made.error();
+    control::LatentController& run = **made;
+    // Told: a strike request at the target; blind: the same request without one.
+    StrikeTask strike{Action::kPunch, glm::vec3(0.0f), !blind};
+    const Task task(strike);
+    RootState root;
+    float yaw_unwrapped = 0, next_change = 0;
+    size_t script_at = 0;
     glm::vec2 target(0.0f);
     float best = INFINITY;
     bool hit = false, active = false;
@@ -69,43 +79,70 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
       closest.push_back(double(best));
       hits += hit ? 1 : 0;
     };
+    auto new_target = [&](glm::vec2 at) {
+      close_target();
+      target = at;
+      strike.target = {at.x, 0.0f, at.y};
+      best = INFINITY;
+      hit = false;
+      active = true;
+    };
     for (int step = 0; step < o.steps; ++step) {
       const float t = float(step) / rate;
-      if (t >= next_change) {
-        close_target();
+      if (!o.strike_script.empty()) {
+        while (script_at < o.strike_script.size() && o.strike_script[script_at].t <= t) {
+          new_target(o.strike_script[script_at++].target);
+        }
+      } else if (t >= next_change) {
         // A reach point in the character's frame now, jittered, placed in the world.
         const glm::vec2 r = reach[size_t(rng.next() % uint64_t(reach.size()))] +
                             glm::vec2(float(rng.uniform()) * 0.1f - 0.05f, float(rng.uniform()) * 0.1f - 0.05f);
-        const float c = std::cos(yaw), s = std::sin(yaw);
-        target = {px + c * r.x + s * r.y, pz - s * r.x + c * r.y};
+        const float c = std::cos(root.yaw), s = std::sin(root.yaw);
+        new_target({root.position.x + c * r.x + s * r.y, root.position.y - s * r.x + c * r.y});
         next_change = t + o.change_min + float(rng.uniform()) * (o.change_max - o.change_min);
-        best = INFINITY;
-        hit = false;
-        active = true;
       }
-      float theta[2];
-      control::strike_theta(target, {px, pz}, yaw, theta);
-      const float c = std::cos(yaw), s = std::sin(yaw);
-      const float told[2] = {policy.desc().grid_max[0], 0.0f};
+      RootDelta delta;
       const auto t0 = std::chrono::steady_clock::now();
-      if (!run.step(std::span<const float>(blind ? told : theta, 2))) return make_error("evaluate: the controller failed");
+      const FrameStatus fs = stage_advance(run, 1.0f / rate, task, root, local, delta);
       step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ++steps;
+      if (fs.error != FrameError::kNone) {
+        return make_error("evaluate: step " + std::to_string(step) + ": " + fs.what);
+      }
+      // The advance applied the previous step's root motion, then stepped from there: the new
+      // step's starting frame is the root integrated now.
+      const RootState before = root;
+      float speed = 0.0f;
+      (void)stage_integrate_root(delta, 1.0f / rate, root, speed);
+      yaw_unwrapped += wrap_angle(root.yaw - before.yaw);
       const control::ControllerStatus& st = run.controller_status();
       // The chosen action's joint in the step's starting frame; its reward for the real target.
+      float theta[2];
+      control::strike_theta(target, root.position, root.yaw, theta);
       const control::Candidate& ch = run.last_actions().actions[st.choice.action];
-      reward += double(control::task_reward(policy, theta, ch));
-      const glm::vec2 joint(px + c * ch.joint[0] + s * ch.joint[2], pz - s * ch.joint[0] + c * ch.joint[2]);
+      if (active) reward += double(control::task_reward(policy, theta, ch));
+      const float c = std::cos(root.yaw), s = std::sin(root.yaw);
+      const glm::vec2 joint(root.position.x + c * ch.joint[0] + s * ch.joint[2],
+                            root.position.y - s * ch.joint[0] + c * ch.joint[2]);
       const float dist = glm::length(joint - target);
-      best = std::min(best, dist);
-      if (dist < kHitDistance && ch.joint_speed >= v_min) hit = true;
-      px += (c * st.root[0] + s * st.root[1]) / rate;
-      pz += (-s * st.root[0] + c * st.root[1]) / rate;
-      yaw = std::remainder(yaw + st.root[2] / rate, 6.2831853f);
+      if (active) {
+        best = std::min(best, dist);
+        if (dist < kHitDistance && ch.joint_speed >= v_min) hit = true;
+      }
       var_sum += latent::latent_pose_variance(model, std::span<const float>(st.x, size_t(q)), lws) / md.mu_sigma;
+      if (o.record && seed == o.record_seed) {
+        record_frames.insert(record_frames.end(), local.begin(), local.end());
+        record_track.push_back(RootSample{root.position, yaw_unwrapped});
+      }
     }
     close_target();
     rewards.push_back(reward);
+  }
+  if (o.record && !record_track.empty()) {
+    auto clip = Clip::create(blind ? "latent-strike-blind" : "latent-strike", rate, joints,
+                             std::move(record_frames), std::move(record_track));
+    if (!clip) return make_error("evaluate: rollout clip: " + clip.error().message);
+    res.rollout = std::move(*clip);
   }
   const double n = double(rewards.size());
   for (double r : rewards) res.reward_mean += r / n;

@@ -103,9 +103,11 @@ bool LatentController::advance(float dt, const Task& task, const RootState& root
     if (phase_ >= 1.0f - 1e-6f) {
       float theta[kMaxTaskDims] = {0.0f, 0.0f};
       if (desc.task == TaskKind::kStrike) {
-        // The target in the root's heading frame now (polar); none: the grid's far edge ahead.
+        // The target in the root's heading frame now (polar) while a punch or kick is asked for
+        // at a target (the policy is the strike kind); otherwise the grid's far edge ahead.
         theta[0] = desc.grid_max[0];
-        if (strike && strike->has_target) {
+        if (strike && strike->has_target &&
+            (strike->action == Action::kPunch || strike->action == Action::kKick)) {
           const float c = std::cos(root.yaw), s = std::sin(root.yaw);
           const glm::vec2 at = root.position + glm::vec2(c * moved.x + s * moved.y, -s * moved.x + c * moved.y);
           strike_theta({strike->target.x, strike->target.z}, at, root.yaw + turned, theta);

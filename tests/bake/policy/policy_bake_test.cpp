@@ -191,10 +191,72 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   auto sev = test::run_bake("evaluate " + sp + " --seeds 2 --steps 60 --predictor both", dir);
   INFO(sev.err);
   REQUIRE(sev.status == 0);
-  for (const char* row : {"\nlocal ", "\nlocal blind ", "\nexact ", "\nexact blind "}) {
+  for (const char* row : {"\nlatent-local ", "\nlatent-local blind ", "\nlatent-exact ", "\nlatent-exact blind "}) {
     CHECK_MESSAGE(sev.out.find(row) != std::string::npos, row);
   }
   CHECK(sev.out.find("%/2 ") != std::string::npos);  // 2 s per seed, a target every 2-5 s: 1 per seed
+  // A strike script (world targets, the same for every seed) and the told rollout as glTF.
+  test::write_text(dir / "targets.csv", "t,target_x,target_z\n0,0,0.5\n1,-0.2,0.4\n1.5,0.1,0.6\n");
+  const std::string sglb = (dir / "strike.glb").string();
+  auto scripted = test::run_bake("evaluate " + sp + " --seeds 2 --first-seed 100 --steps 60 --predictor both --tasks " +
+                                     (dir / "targets.csv").string() + " --export " + sglb + " --export-method latent-exact", dir);
+  INFO(scripted.err);
+  REQUIRE(scripted.status == 0);
+  CHECK(scripted.out.find("seeds 100..101 x 60 steps, " + (dir / "targets.csv").string()) != std::string::npos);
+  CHECK(scripted.out.find("%/6 ") != std::string::npos);  // 3 scripted targets in 2 s, 2 seeds
+  CHECK(test::read_text(dir / "strike.glb").rfind("glTF", 0) == 0);
+  // Bad strike scripts and flags: one line, exit 1, nothing written.
+  const std::string none_glb = (dir / "none.glb").string();
+  const std::pair<std::string, std::string> bad_scripts[] = {
+      {"t,target_x,target_z\n0,0.5\n", "bad_strike.csv:2: expected 't,target_x,target_z'"},
+      {"t,target_x,target_z\n0,0,nan\n", "bad_strike.csv:2: expected 't,target_x,target_z'"},
+      {"t,target_x,target_z\n1,0,0.5\n1,0,0.4\n", "bad_strike.csv:3: times must start at >= 0 and increase"},
+      {"t,target_x,target_z\n", "bad_strike.csv: no 't,target_x,target_z' rows"}};
+  for (const auto& [text, message] : bad_scripts) {
+    test::write_text(dir / "bad_strike.csv", text);
+    auto bad = test::run_bake("evaluate " + sp + " --tasks " + (dir / "bad_strike.csv").string() + " --export " + none_glb, dir);
+    CHECK(bad.status == 1);
+    CHECK_MESSAGE(bad.err.find(message) != std::string::npos, bad.err);
+    CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  }
+  for (const std::string& flags : {std::string("--method fields"), std::string("--curve c2.csv"), "--export " + none_glb + " --export-method graph"}) {
+    auto bad = test::run_bake("evaluate " + sp + " --seeds 1 --steps 30 " + flags, dir);
+    CHECK_MESSAGE(bad.status == 1, flags);
+    CHECK(bad.err.rfind("anima-bake evaluate: ", 0) == 0);
+    CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  }
+  CHECK_FALSE(fs::exists(none_glb));
+  CHECK_FALSE(fs::exists(dir / "c2.csv"));
+
+  // The library: a script's targets are scored in the world frame; the rollout is recorded.
+  auto sbytes = read_file_bytes(sp).value();
+  auto spack = Pack::open(sbytes).value();
+  auto bound = control::read_pack_policy(spack, "").value();
+  bp::EvalOptions o;
+  o.steps = 90;
+  o.seeds = 2;
+  o.first_seed = 100;
+  o.strike_script = bp::parse_strike_script("t,target_x,target_z\n0,0,0.5\n2,-0.3,0.3\n", "s.csv").value();
+  o.record = true;
+  o.record_seed = 101;
+  auto told = bp::evaluate_strike_policy(*bound.policy, bound.skeleton, o).value();
+  CHECK(told.targets == 4);  // two scripted targets per seed
+  REQUIRE(told.rollout.frame_count() == 90);
+  CHECK(glm::length(told.rollout.root_track()[0].position) < 0.1f);  // starts at the origin
+  // The same script, but every target 10 m further: out of reach in 3 s (this policy walks; the
+  // model's clips are walks), so never hit, and scored against the script's own targets.
+  o.strike_script = bp::parse_strike_script("t,target_x,target_z\n0,0,10.5\n2,-0.3,10.3\n", "far.csv").value();
+  auto far = bp::evaluate_strike_policy(*bound.policy, bound.skeleton, o).value();
+  CHECK(far.hit_rate == 0.0);
+  CHECK(far.closest_mean > told.closest_mean + 4.0);
+  CHECK(far.reward_mean < told.reward_mean);
+  // seeds 100..101 are not seeds 0..1: the start samples differ
+  o.first_seed = 0;
+  o.record_seed = 1;
+  o.strike_script = bp::parse_strike_script("t,target_x,target_z\n0,0,0.5\n2,-0.3,0.3\n", "s.csv").value();
+  auto other = bp::evaluate_strike_policy(*bound.policy, bound.skeleton, o).value();
+  CHECK(other.rollout.frame_count() == 90);
+  CHECK(other.closest_mean != told.closest_mean);
 }
 
 TEST_CASE("evaluate with cleanup: the controller's planted toes slide less in the same rollouts") {

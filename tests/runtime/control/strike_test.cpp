@@ -237,4 +237,19 @@ TEST_CASE("strike controller: a StrikeTask's target draws the hand to it, alloca
   CHECK(right_when_right < 0.15f);
   CHECK(ahead_when_ahead < ahead_when_right);
   CHECK(ahead_when_ahead + right_when_right + 0.15f < ahead_when_right + right_when_ahead);
+
+  // StrikeTask::action: the target is struck only while a punch or kick is asked for; with no
+  // action (or a jump) the controller keeps its guard (the grid's far edge straight ahead).
+  for (const Action action : {Action::kNone, Action::kJump, Action::kPunch, Action::kKick}) {
+    auto made = control::make_latent_controller(b.skeleton, *policy);
+    REQUIRE(made.ok());
+    StrikeTask strike{action, ahead, true};
+    std::vector<Transform> pose(size_t(b.skeleton.joint_count()));
+    RootDelta delta;
+    REQUIRE((*made)->advance(1.0f / 30.0f, Task(strike), start, pose, delta));
+    const float* theta = (*made)->controller_status().theta;
+    const bool strikes = action == Action::kPunch || action == Action::kKick;
+    CHECK_MESSAGE(theta[0] == doctest::Approx(strikes ? 0.60f : policy->desc().grid_max[0]).epsilon(0.02),
+                  action_name(action));
+  }
 }

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <limits>
 #include <memory>
 #include <span>
@@ -37,6 +38,13 @@ struct TaskChange {
   float heading = 0.0f;  // world heading (rad)
 };
 
+// A strike target from a script: from time t (seconds) on, strike at (x, z) (world metres; the
+// rollout starts at the origin facing +Z).
+struct StrikeChange {
+  float t = 0.0f;
+  glm::vec2 target{0.0f};
+};
+
 struct EvalOptions {
   int steps = 1000;
   int seeds = 20;
@@ -44,6 +52,7 @@ struct EvalOptions {
   float change_min = 2.0f;  // s, random task changes every [change_min, change_max] seconds
   float change_max = 5.0f;
   std::vector<TaskChange> script;  // non-empty: replaces the random changes (every seed)
+  std::vector<StrikeChange> strike_script;  // strike policies: non-empty replaces the random targets
   control::ControllerParams controller;  // evaluate_policy only
   float rate = 30.0f;       // steps per second
   float kappa = 2.0f;       // reward sharpness (evaluate_policy: the policy's)
@@ -125,10 +134,13 @@ class LatentSubject final : public EvalSubject {
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
                                    const EvalOptions& options);
 
-// Strike policies (task kind strike): rollouts with a new target every [change_min, change_max]
-// seconds (EvalOptions steps, seeds, change_*, controller; the rest is unused), each target in
-// reach: the striking joint's horizontal position at its farthest frame of a random example clip,
-// moved by up to ±5 cm in x and z. Measures the accumulated task reward without R_Q and, per
+// Strike policies (task kind strike): rollouts of the LatentController driven as a MotionMethod
+// by a StrikeTask (a punch request at the target) through the frame stages, with a new target
+// every [change_min, change_max] seconds (EvalOptions steps, seeds, first_seed, change_*,
+// controller, record, record_seed; the rest is unused), each target in reach: the striking
+// joint's horizontal position at its farthest frame of a random example clip, moved by up to
+// ±5 cm in x and z, placed in the character's frame at the change; or strike_script's targets
+// (world frame, the same for every seed). Measures the accumulated task reward without R_Q and, per
 // target, the closest horizontal joint-to-target distance and whether the joint came within
 // 10 cm at no less than the policy's speed threshold (a hit).
 struct StrikeEvalResult {
@@ -139,9 +151,10 @@ struct StrikeEvalResult {
   int targets = 0;
   double variance_mean = 0;                // mean s²(x_t) / μσ
   double seconds_per_step = 0;
+  Clip rollout;  // with record: seed record_seed's shown poses and root track
 };
-// blind: the controller is never told the target (θ stays at the grid's far edge straight
-// ahead) while the same targets are scored: the chance level of the same motion.
+// blind: the controller is never told the target (a StrikeTask without a target: θ stays at the
+// grid's far edge straight ahead) while the same targets are scored: the chance level of the same motion.
 Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
                                                 const Skeleton& skeleton,
                                                 const EvalOptions& options, bool blind = false);
@@ -149,5 +162,8 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
 // Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing);
 // the heading-script format of anima/bake/matching/rollout.h, parsed by it.
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where);
+// Parses a strike script: a header line, then "t,target_x,target_z" rows (seconds, world metres,
+// t increasing from >= 0); errors name `where` and the line.
+Result<std::vector<StrikeChange>> parse_strike_script(const std::string& text, const std::string& where);
 
 }  // namespace anima::bake::policy
