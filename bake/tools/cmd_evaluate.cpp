@@ -12,7 +12,7 @@
 // --steps steps at 30 Hz per seed with the same desired heading changes for every method (random
 // every 2-5 s, or FILE.csv: a header line, then "t,heading" rows in seconds and world radians),
 // and one table prints accumulated task reward without R_Q (mean ± std over seeds, from the
-// root track), the latent controller's own reward (a cross-check), changes reached within 10°
+// root track), the latent controller's own reward (a cross-check) and own R_Q (Σ of its quality term: R + R_Q is what it maximises), changes reached within 10°
 // and the mean time to reach, pose-GP variance / μσ (latent only), toe slide per contact frame
 // and the step cost. --curve / --plot write the mean heading error after a change per step as
 // CSV / PNG; --export writes one method's rollout of one seed as glTF (cleaned with --cleanup).
@@ -346,16 +346,17 @@ void run_evaluate(const EvaluateArgs& a) {
     if (!r) return fail(kCmd, r.error().message);
     results.push_back(std::move(*r));
   }
-  std::printf("%-13s %22s %11s %9s %10s %14s %12s", "method", "task reward (mean±std)", "own reward",
+  std::printf("%-13s %22s %11s %10s %9s %10s %14s %12s", "method", "task reward (mean±std)", "own reward", "own R_Q",
               "≤10° hit", "t→10° (s)", "pose var / μσ", "slide cm/fr");
   if (a.cleanup) std::printf(" %18s", "cleaned (cm/frame)");
   std::printf(" %10s\n", "step (µs)");
   for (const bp::EvalResult& r : results) {
-    char own[32] = "-", var[32] = "n/a";
+    char own[32] = "-", own_q[32] = "-", var[32] = "n/a";
     if (std::isfinite(r.own_reward_mean)) std::snprintf(own, sizeof own, "%.1f", r.own_reward_mean);
+    if (std::isfinite(r.own_quality_mean)) std::snprintf(own_q, sizeof own_q, "%.1f", r.own_quality_mean);
     if (std::isfinite(r.variance_mean)) std::snprintf(var, sizeof var, "%.3g", r.variance_mean);
-    std::printf("%-13s %12.1f ± %-7.1f %11s %8.0f%% %10.2f %14s %12.3f", r.name.c_str(), r.reward_mean,
-                r.reward_std, own, 100.0 * r.reached_fraction, r.reach_seconds_mean, var, r.skate_cm_mean);
+    std::printf("%-13s %12.1f ± %-7.1f %11s %10s %8.0f%% %10.2f %14s %12.3f", r.name.c_str(), r.reward_mean,
+                r.reward_std, own, own_q, 100.0 * r.reached_fraction, r.reach_seconds_mean, var, r.skate_cm_mean);
     if (a.cleanup) std::printf(" %18.3f", r.skate_cm_cleaned_mean);
     std::printf(" %10.1f\n", r.seconds_per_step * 1e6);
   }

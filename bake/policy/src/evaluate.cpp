@@ -165,6 +165,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
         return make_error("evaluate: " + res.name + ": step " + std::to_string(step) + ": " + st.what);
       }
       r.own_reward += subject.own_reward(**method);
+      r.own_quality += subject.own_quality(**method);
       var_sum += subject.pose_variance(**method);
       const RootState before = root;
       float speed = 0.0f;
@@ -214,6 +215,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
   for (const EvalRollout& r : res.rollouts) {
     res.reward_mean += r.reward / n;
     res.own_reward_mean += r.own_reward / n;
+    res.own_quality_mean += r.own_quality / n;
     res.variance_mean += r.mean_variance / n;
     changes += r.changes;
     reached += r.reached;
@@ -249,7 +251,7 @@ Result<std::unique_ptr<MotionMethod>> LatentSubject::make(int seed) const {
   cp.start_sample = int(rng.next() % uint64_t(policy_->sample_count()));
   auto made = control::make_latent_controller(*skeleton_, *policy_, cp);
   if (!made) return made.error();
-  last_steps_ = 0;
+  last_steps_ = last_quality_steps_ = 0;
   return std::unique_ptr<MotionMethod>(std::move(*made));
 }
 
@@ -267,6 +269,14 @@ double LatentSubject::own_reward(const MotionMethod& method) const {
   last_steps_ = st.steps;
   const float err = anima::baselines::heading_error({st.root[0], st.root[1]}, st.theta[0]);
   return std::exp(-policy_->params().kappa * err);
+}
+
+double LatentSubject::own_quality(const MotionMethod& method) const {
+  const auto& st = static_cast<const control::LatentController&>(method).controller_status();
+  if (st.steps == last_quality_steps_) return 0.0;
+  last_quality_steps_ = st.steps;
+  // score = R + R_Q + γ V̂(successor)
+  return double(st.choice.score) - double(st.choice.reward) - double(policy_->params().discount) * st.choice.value;
 }
 
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,

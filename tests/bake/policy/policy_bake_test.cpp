@@ -297,6 +297,12 @@ TEST_CASE("evaluate with cleanup: the controller's planted toes slide less in th
   CHECK(cleaned->rollout.frame_count() == o.steps);
   CHECK(cleaned->rollout.has_root_motion());
   CHECK(plain->rollout.frame_count() == 0);
+  // The controller's own quality term: R_Q = -c_x |x' - f_x|^2 / f_σx - c_y s^2 <= 0 per step,
+  // and not zero (the chosen poses have some variance).
+  for (const auto& r : plain->rollouts) {
+    CHECK(std::isfinite(r.own_quality));
+    CHECK(r.own_quality < 0.0);
+  }
 }
 
 TEST_CASE("policy step: the manifest accepts exactly the keys of anima-bake policy --set") {

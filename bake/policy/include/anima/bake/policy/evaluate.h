@@ -79,11 +79,15 @@ class EvalSubject {
   // The method's own task reward for its steps during the advance just made (the latent
   // controller's internal reward, for cross-checking the root-track reward); NaN: none.
   virtual double own_reward(const MotionMethod&) const { return std::numeric_limits<double>::quiet_NaN(); }
+  // The method's own quality term R_Q for its steps during the advance just made (the latent
+  // controller's: the objective it maximises is R + R_Q); NaN: none.
+  virtual double own_quality(const MotionMethod&) const { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 struct EvalRollout {
   double reward = 0.0;          // Σ R over the steps (task reward only, no R_Q), from the root track
   double own_reward = 0.0;      // Σ of EvalSubject::own_reward (NaN when the method has none)
+  double own_quality = 0.0;     // Σ of EvalSubject::own_quality (NaN when the method has none)
   double mean_variance = 0.0;   // mean pose variance / μσ along the rollout (NaN: not latent)
   // Horizontal toe displacement per contact frame (a toe below contact_height in this and the
   // previous frame) in cm, the pose placed at the root it is shown at (Character's order: root
@@ -97,7 +101,7 @@ struct EvalRollout {
 struct EvalResult {
   std::string name;
   std::vector<EvalRollout> rollouts;
-  double reward_mean = 0, reward_std = 0, own_reward_mean = 0, variance_mean = 0;
+  double reward_mean = 0, reward_std = 0, own_reward_mean = 0, own_quality_mean = 0, variance_mean = 0;
   double skate_cm_mean = 0, skate_cm_cleaned_mean = 0;  // over all contact frames of all seeds
   double reach_seconds_mean = 0, reached_fraction = 0;  // over all changes of all seeds
   Clip rollout;  // with record: seed record_seed's shown poses and root track
@@ -121,13 +125,14 @@ class LatentSubject final : public EvalSubject {
   Result<std::unique_ptr<MotionMethod>> make(int seed) const override;
   double pose_variance(const MotionMethod& method) const override;
   double own_reward(const MotionMethod& method) const override;
+  double own_quality(const MotionMethod& method) const override;
 
  private:
   const control::Policy* policy_;
   const Skeleton* skeleton_;
   control::ControllerParams params_;
   mutable latent::LatentWorkspace lws_;
-  mutable int last_steps_ = 0;
+  mutable int last_steps_ = 0, last_quality_steps_ = 0;
 };
 
 // evaluate_method on a LatentSubject with options.controller (kappa and rate from the policy).
