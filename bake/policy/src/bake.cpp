@@ -9,6 +9,7 @@
 
 #include "anima/bake/policy/policy_bake.h"
 #include "anima/core/random.h"
+#include "anima/latent/predict.h"
 
 namespace anima::bake::policy {
 namespace {
@@ -470,6 +471,13 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
     st.samples = d.sample_count();
     st.sweeps = std::min(sw, o.max_sweeps);
     st.residual = res;
+    auto mean_value = [&](int from, int to) {
+      double sum = 0;
+      for (size_t i = size_t(from) * size_t(cells); i < size_t(to) * size_t(cells); ++i) sum += d.values[i];
+      return to > from ? sum / (double(to - from) * cells) : 0.0;
+    };
+    st.example_value = mean_value(0, examples);
+    if (step > 0) st.previous_added_value = mean_value(d.sample_count() - result.steps.back().added, d.sample_count());
     report("sweep");
     if (step < o.refine_steps) {
       auto solved = Policy::create(model, d, "bake");
@@ -482,9 +490,21 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
           cluster(v, q, want, o, o.seed + 77 * uint64_t(step), threads, &st.mean_bellman_error);
       const int added = int(centres.size()) / (2 * q);
       control::ControlWorkspace ws(*solved);
+      latent::LatentWorkspace lws(model);
       std::vector<float> values(size_t(added) * size_t(cells));
+      double speed = 0;
+      for (int e = 0; e < examples; ++e) {
+        double n2 = 0;
+        for (int i = 0; i < q; ++i) n2 += double(d.samples[size_t(e * 2 * q + q + i)]) * d.samples[size_t(e * 2 * q + q + i)];
+        speed += std::sqrt(n2) / examples;
+      }
       for (int c = 0; c < added; ++c) {
         const float* s = &centres[size_t(c * 2 * q)];
+        double n2 = 0;
+        for (int i = 0; i < q; ++i) n2 += double(s[q + i]) * s[q + i];
+        st.added_speed += std::sqrt(n2) / speed / added;
+        st.added_variance += latent::latent_pose_variance(model, std::span<const float>(s, size_t(q)), lws) /
+                             result.mu_sigma / added;
         for (int g = 0; g < cells; ++g) {
           float theta[2];
           cell_theta(d, g, theta);
@@ -493,6 +513,7 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
               std::span<const float>(theta, size_t(d.task_dims)), Predictor::kExact, ws);
         }
       }
+      for (float v : values) st.added_estimate += double(v) / double(std::max<size_t>(1, values.size()));
       d.samples.insert(d.samples.end(), centres.begin(), centres.end());
       d.values.insert(d.values.end(), values.begin(), values.end());
       st.added = added;

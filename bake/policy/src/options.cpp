@@ -210,7 +210,7 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
            k.show(o) + "\"";
     first = false;
   }
-  char b[256];
+  char b[512];
   out += "\n  },";
   if (o.task == control::TaskKind::kStrike) {
     std::snprintf(b, sizeof b, "\n  \"task\": \"strike\",\n  \"strike_chain_joints\": %d,\n  \"strike_peak_speed\": %.6g,\n  \"strike_speed\": %.6g,",
@@ -224,8 +224,11 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
     const RefineStat& s = r.steps[i];
     std::snprintf(b, sizeof b,
                   "%s\n    {\"samples\": %d, \"sweeps\": %d, \"residual\": %.6g, "
-                  "\"mean_bellman_error\": %.6g, \"added\": %d, \"seconds\": %.3f}",
-                  i ? "," : "", s.samples, s.sweeps, s.residual, s.mean_bellman_error, s.added, s.seconds);
+                  "\"mean_bellman_error\": %.6g, \"added\": %d, \"seconds\": %.3f, \"example_value\": %.6g, "
+                  "\"previous_added_value\": %.6g, \"added_estimate\": %.6g, \"added_variance\": %.6g, "
+                  "\"added_speed\": %.6g}",
+                  i ? "," : "", s.samples, s.sweeps, s.residual, s.mean_bellman_error, s.added, s.seconds,
+                  s.example_value, s.previous_added_value, s.added_estimate, s.added_variance, s.added_speed);
     out += b;
   }
   out += "\n  ]\n}\n";

@@ -83,6 +83,11 @@ struct RefineStat {
   double mean_bellman_error = 0.0;  // over the rollout states that chose this step's new samples
   int added = 0;
   double seconds = 0.0;             // wall time of this step (transitions + sweeps + refinement)
+  // Diagnostics (docs/controllers.md "Refinement"): the mean V̂ over the example samples' cells
+  // after this step's sweeps; of the samples the previous step added, after these sweeps; and of
+  // this step's new samples: their k-NN estimate when added, s²(x)/μσ and |ẋ| / mean example |ẋ|.
+  double example_value = 0.0, previous_added_value = 0.0;
+  double added_estimate = 0.0, added_variance = 0.0, added_speed = 0.0;
 };
 
 struct PolicyBakeResult {
