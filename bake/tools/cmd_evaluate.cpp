@@ -13,8 +13,8 @@
 // every 2-5 s, or FILE.csv: a header line, then "t,heading" rows in seconds and world radians),
 // and one table prints accumulated task reward without R_Q (mean ± std over seeds, from the
 // root track), the latent controller's own reward (a cross-check) and own R_Q (Σ of its quality
-// term: R + R_Q is what it maximises), changes reached within 10° and the mean time to reach, pose-GP variance / μσ (latent only), toe slide per contact frame
-// and the step cost. --curve / --plot write the mean heading error after a change per step as
+// term: R + R_Q is what it maximises), changes reached within 10° and the mean time to reach,
+// pose-GP variance / μσ (latent only), toe slide per contact frame and the step cost. --curve / --plot write the mean heading error after a change per step as
 // CSV / PNG; --export writes one method's rollout of one seed as glTF (cleaned with --cleanup).
 // A strike policy (task strike) gets a new target in reach every 2-5 s instead, or FILE.csv's
 // targets ("t,target_x,target_z" rows in seconds and world metres; the rollout starts at the
