@@ -486,11 +486,19 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
       const Visited v = rollouts(*solved, o, o.seed + uint64_t(step), threads);
       report("clustering");
       const int want = std::max(1, int(std::lround(o.new_samples * examples)));
-      const std::vector<float> centres =
+      std::vector<float> centres =
           cluster(v, q, want, o, o.seed + 77 * uint64_t(step), threads, &st.mean_bellman_error);
+      latent::LatentWorkspace lws(model);
+      if (o.refine_max_variance > 0) {  // keep only centres near enough the data
+        std::vector<float> kept;
+        for (size_t c = 0; c < centres.size(); c += size_t(2 * q)) {
+          const double var = latent::latent_pose_variance(model, std::span<const float>(&centres[c], size_t(q)), lws);
+          if (var / result.mu_sigma <= o.refine_max_variance) kept.insert(kept.end(), &centres[c], &centres[c] + 2 * q);
+        }
+        centres.swap(kept);
+      }
       const int added = int(centres.size()) / (2 * q);
       control::ControlWorkspace ws(*solved);
-      latent::LatentWorkspace lws(model);
       std::vector<float> values(size_t(added) * size_t(cells));
       double speed = 0;
       for (int e = 0; e < examples; ++e) {

@@ -75,6 +75,7 @@ const std::vector<Key>& keys() {
       REAL(new_samples, 0.0, 100.0, "new samples per step as a fraction of the examples (paper 0.5)"),
       INT(em_iterations, 1, 1000, "EM iterations of the refinement clustering"),
       REAL(em_width, 1e-9, 1e6, "cluster variance = this · mean |ẋ|² of its members (paper 1/16)"),
+      REAL(refine_max_variance, 0, 1e12, "refinement: drop new samples whose s²/μσ exceeds this (0: keep all, the paper)"),
       INT(threads, 0, 256, "worker threads (0: every core)"),
       INT(seed, 0, 9007199254740991LL, "seed of the rollouts and the clustering"),
       Key{"joint", "strike: the striking joint's name (a hand for punches, a foot for kicks)",

@@ -62,6 +62,7 @@ struct PolicyBakeOptions {
   double new_samples = 0.5;      // per refinement step, this fraction of the example count
   int em_iterations = 10;
   double em_width = 1.0 / 16.0;  // cluster variance = this · mean |ẋ|² of its members
+  double refine_max_variance = 0.0;  // drop new samples with s²(x)/μσ above this; 0: keep all
   control::Predictor rollout_predictor = control::Predictor::kLocal;
   int threads = 0;               // 0: hardware concurrency
   uint64_t seed = 1;
