@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <optional>
 
@@ -33,6 +34,35 @@ Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const
   if (!parsed) return parsed.error();
   std::vector<TaskChange> out;
   for (const matching::HeadingChange& c : *parsed) out.push_back({c.t, c.heading});
+  return out;
+}
+
+Result<std::vector<StrikeChange>> parse_strike_script(const std::string& text, const std::string& where) {
+  std::vector<StrikeChange> out;
+  size_t at = 0;
+  for (int number = 1; at <= text.size(); ++number) {
+    size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (number == 1 || line.find_first_not_of(" \t") == std::string::npos) continue;  // header
+    float v[3];
+    const char* p = line.c_str();
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      char* stop = nullptr;
+      v[k] = std::strtof(p, &stop);
+      ok = stop != p && std::isfinite(v[k]) && *stop == (k < 2 ? ',' : '\0');
+      p = stop + 1;
+    }
+    if (!ok) return make_error(where + ":" + std::to_string(number) + ": expected 't,target_x,target_z' (seconds, world metres)");
+    if (v[0] < 0.0f || (!out.empty() && v[0] <= out.back().t)) {
+      return make_error(where + ":" + std::to_string(number) + ": times must start at >= 0 and increase");
+    }
+    out.push_back({v[0], {v[1], v[2]}});
+  }
+  if (out.empty()) return make_error(where + ": no 't,target_x,target_z' rows after the header");
   return out;
 }
 
@@ -152,6 +182,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
         return make_error("evaluate: " + res.name + ": step " + std::to_string(step) + ": " + st.what);
       }
       r.own_reward += subject.own_reward(**method);
+      r.own_quality += subject.own_quality(**method);
       var_sum += subject.pose_variance(**method);
       const RootState before = root;
       float speed = 0.0f;
@@ -202,6 +233,7 @@ Result<EvalResult> evaluate_method(const EvalSubject& subject, const Skeleton& s
   for (const EvalRollout& r : res.rollouts) {
     res.reward_mean += r.reward / n;
     res.own_reward_mean += r.own_reward / n;
+    res.own_quality_mean += r.own_quality / n;
     res.variance_mean += r.mean_variance / n;
     changes += r.changes;
     reached += r.reached;
@@ -237,7 +269,7 @@ Result<std::unique_ptr<MotionMethod>> LatentSubject::make(int seed) const {
   cp.start_sample = int(rng.next() % uint64_t(policy_->sample_count()));
   auto made = control::make_latent_controller(*skeleton_, *policy_, cp);
   if (!made) return made.error();
-  last_steps_ = 0;
+  last_steps_ = last_quality_steps_ = 0;
   return std::unique_ptr<MotionMethod>(std::move(*made));
 }
 
@@ -255,6 +287,14 @@ double LatentSubject::own_reward(const MotionMethod& method) const {
   last_steps_ = st.steps;
   const float err = anima::baselines::heading_error({st.root[0], st.root[1]}, st.theta[0]);
   return std::exp(-policy_->params().kappa * err);
+}
+
+double LatentSubject::own_quality(const MotionMethod& method) const {
+  const auto& st = static_cast<const control::LatentController&>(method).controller_status();
+  if (st.steps == last_quality_steps_) return 0.0;
+  last_quality_steps_ = st.steps;
+  // score = R + R_Q + γ V̂(successor)
+  return double(st.choice.score) - double(st.choice.reward) - double(policy_->params().discount) * st.choice.value;
 }
 
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,

@@ -75,6 +75,7 @@ const std::vector<Key>& keys() {
       REAL(new_samples, 0.0, 100.0, "new samples per step as a fraction of the examples (paper 0.5)"),
       INT(em_iterations, 1, 1000, "EM iterations of the refinement clustering"),
       REAL(em_width, 1e-9, 1e6, "cluster variance = this · mean |ẋ|² of its members (paper 1/16)"),
+      REAL(refine_max_variance, 0, 1e12, "refinement: drop new samples whose s²/μσ exceeds this (0: keep all, the paper)"),
       INT(threads, 0, 256, "worker threads (0: every core)"),
       INT(seed, 0, 9007199254740991LL, "seed of the rollouts and the clustering"),
       Key{"joint", "strike: the striking joint's name (a hand for punches, a foot for kicks)",
@@ -210,7 +211,7 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
            k.show(o) + "\"";
     first = false;
   }
-  char b[256];
+  char b[512];
   out += "\n  },";
   if (o.task == control::TaskKind::kStrike) {
     std::snprintf(b, sizeof b, "\n  \"task\": \"strike\",\n  \"strike_chain_joints\": %d,\n  \"strike_peak_speed\": %.6g,\n  \"strike_speed\": %.6g,",
@@ -224,8 +225,11 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
     const RefineStat& s = r.steps[i];
     std::snprintf(b, sizeof b,
                   "%s\n    {\"samples\": %d, \"sweeps\": %d, \"residual\": %.6g, "
-                  "\"mean_bellman_error\": %.6g, \"added\": %d, \"seconds\": %.3f}",
-                  i ? "," : "", s.samples, s.sweeps, s.residual, s.mean_bellman_error, s.added, s.seconds);
+                  "\"mean_bellman_error\": %.6g, \"added\": %d, \"seconds\": %.3f, \"example_value\": %.6g, "
+                  "\"previous_added_value\": %.6g, \"added_estimate\": %.6g, \"added_variance\": %.6g, "
+                  "\"added_speed\": %.6g}",
+                  i ? "," : "", s.samples, s.sweeps, s.residual, s.mean_bellman_error, s.added, s.seconds,
+                  s.example_value, s.previous_added_value, s.added_estimate, s.added_variance, s.added_speed);
     out += b;
   }
   out += "\n  ]\n}\n";

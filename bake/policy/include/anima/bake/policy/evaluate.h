@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <limits>
 #include <memory>
 #include <span>
@@ -37,6 +38,13 @@ struct TaskChange {
   float heading = 0.0f;  // world heading (rad)
 };
 
+// A strike target from a script: from time t (seconds) on, strike at (x, z) (world metres; the
+// rollout starts at the origin facing +Z).
+struct StrikeChange {
+  float t = 0.0f;
+  glm::vec2 target{0.0f};
+};
+
 struct EvalOptions {
   int steps = 1000;
   int seeds = 20;
@@ -44,6 +52,7 @@ struct EvalOptions {
   float change_min = 2.0f;  // s, random task changes every [change_min, change_max] seconds
   float change_max = 5.0f;
   std::vector<TaskChange> script;  // non-empty: replaces the random changes (every seed)
+  std::vector<StrikeChange> strike_script;  // strike policies: non-empty replaces the random targets
   control::ControllerParams controller;  // evaluate_policy only
   float rate = 30.0f;       // steps per second
   float kappa = 2.0f;       // reward sharpness (evaluate_policy: the policy's)
@@ -73,11 +82,15 @@ class EvalSubject {
   // The method's own task reward for its steps during the advance just made (the latent
   // controller's internal reward, for cross-checking the root-track reward); NaN: none.
   virtual double own_reward(const MotionMethod&) const { return std::numeric_limits<double>::quiet_NaN(); }
+  // The method's own quality term R_Q for its steps during the advance just made (the latent
+  // controller's: the objective it maximises is R + R_Q); NaN: none.
+  virtual double own_quality(const MotionMethod&) const { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 struct EvalRollout {
   double reward = 0.0;          // Σ R over the steps (task reward only, no R_Q), from the root track
   double own_reward = 0.0;      // Σ of EvalSubject::own_reward (NaN when the method has none)
+  double own_quality = 0.0;     // Σ of EvalSubject::own_quality (NaN when the method has none)
   double mean_variance = 0.0;   // mean pose variance / μσ along the rollout (NaN: not latent)
   // Horizontal toe displacement per contact frame (a toe below contact_height in this and the
   // previous frame) in cm, the pose placed at the root it is shown at (Character's order: root
@@ -91,7 +104,7 @@ struct EvalRollout {
 struct EvalResult {
   std::string name;
   std::vector<EvalRollout> rollouts;
-  double reward_mean = 0, reward_std = 0, own_reward_mean = 0, variance_mean = 0;
+  double reward_mean = 0, reward_std = 0, own_reward_mean = 0, own_quality_mean = 0, variance_mean = 0;
   double skate_cm_mean = 0, skate_cm_cleaned_mean = 0;  // over all contact frames of all seeds
   double reach_seconds_mean = 0, reached_fraction = 0;  // over all changes of all seeds
   Clip rollout;  // with record: seed record_seed's shown poses and root track
@@ -115,23 +128,27 @@ class LatentSubject final : public EvalSubject {
   Result<std::unique_ptr<MotionMethod>> make(int seed) const override;
   double pose_variance(const MotionMethod& method) const override;
   double own_reward(const MotionMethod& method) const override;
+  double own_quality(const MotionMethod& method) const override;
 
  private:
   const control::Policy* policy_;
   const Skeleton* skeleton_;
   control::ControllerParams params_;
   mutable latent::LatentWorkspace lws_;
-  mutable int last_steps_ = 0;
+  mutable int last_steps_ = 0, last_quality_steps_ = 0;
 };
 
 // evaluate_method on a LatentSubject with options.controller (kappa and rate from the policy).
 Result<EvalResult> evaluate_policy(const control::Policy& policy, const Skeleton& skeleton,
                                    const EvalOptions& options);
 
-// Strike policies (task kind strike): rollouts with a new target every [change_min, change_max]
-// seconds (EvalOptions steps, seeds, change_*, controller; the rest is unused), each target in
-// reach: the striking joint's horizontal position at its farthest frame of a random example clip,
-// moved by up to ±5 cm in x and z. Measures the accumulated task reward without R_Q and, per
+// Strike policies (task kind strike): rollouts of the LatentController driven as a MotionMethod
+// by a StrikeTask (a punch request at the target) through the frame stages, with a new target
+// every [change_min, change_max] seconds (EvalOptions steps, seeds, first_seed, change_*,
+// controller, record, record_seed; the rest is unused), each target in reach: the striking
+// joint's horizontal position at its farthest frame of a random example clip, moved by up to
+// ±5 cm in x and z, placed in the character's frame at the change; or strike_script's targets
+// (world frame, the same for every seed). Measures the accumulated task reward without R_Q and, per
 // target, the closest horizontal joint-to-target distance and whether the joint came within
 // 10 cm at no less than the policy's speed threshold (a hit).
 struct StrikeEvalResult {
@@ -142,9 +159,10 @@ struct StrikeEvalResult {
   int targets = 0;
   double variance_mean = 0;                // mean s²(x_t) / μσ
   double seconds_per_step = 0;
+  Clip rollout;  // with record: seed record_seed's shown poses and root track
 };
-// blind: the controller is never told the target (θ stays at the grid's far edge straight
-// ahead) while the same targets are scored: the chance level of the same motion.
+// blind: the controller is never told the target (a StrikeTask without a target: θ stays at the
+// grid's far edge straight ahead) while the same targets are scored: the chance level of the same motion.
 Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
                                                 const Skeleton& skeleton,
                                                 const EvalOptions& options, bool blind = false);
@@ -152,5 +170,8 @@ Result<StrikeEvalResult> evaluate_strike_policy(const control::Policy& policy,
 // Parses a task script: a header line, then "t,heading" rows (seconds, radians, t increasing);
 // the heading-script format of anima/bake/matching/rollout.h, parsed by it.
 Result<std::vector<TaskChange>> parse_task_script(const std::string& text, const std::string& where);
+// Parses a strike script: a header line, then "t,target_x,target_z" rows (seconds, world metres,
+// t increasing from >= 0); errors name `where` and the line.
+Result<std::vector<StrikeChange>> parse_strike_script(const std::string& text, const std::string& where);
 
 }  // namespace anima::bake::policy

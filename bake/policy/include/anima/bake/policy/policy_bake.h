@@ -62,6 +62,7 @@ struct PolicyBakeOptions {
   double new_samples = 0.5;      // per refinement step, this fraction of the example count
   int em_iterations = 10;
   double em_width = 1.0 / 16.0;  // cluster variance = this · mean |ẋ|² of its members
+  double refine_max_variance = 0.0;  // drop new samples with s²(x)/μσ above this; 0: keep all
   control::Predictor rollout_predictor = control::Predictor::kLocal;
   int threads = 0;               // 0: hardware concurrency
   uint64_t seed = 1;
@@ -83,6 +84,11 @@ struct RefineStat {
   double mean_bellman_error = 0.0;  // over the rollout states that chose this step's new samples
   int added = 0;
   double seconds = 0.0;             // wall time of this step (transitions + sweeps + refinement)
+  // Diagnostics (docs/controllers.md "Refinement"): the mean V̂ over the example samples' cells
+  // after this step's sweeps; of the samples the previous step added, after these sweeps; and of
+  // this step's new samples: their k-NN estimate when added, s²(x)/μσ and |ẋ| / mean example |ẋ|.
+  double example_value = 0.0, previous_added_value = 0.0;
+  double added_estimate = 0.0, added_variance = 0.0, added_speed = 0.0;
 };
 
 struct PolicyBakeResult {
