@@ -5,6 +5,7 @@
 #include <LBFGS.h>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <exception>
 #include <limits>
 #include <random>
@@ -197,6 +198,7 @@ Result<TrainResult> train(const Objective& objective, std::vector<double> params
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
 #endif
+  const std::clock_t cpu0 = std::clock();
   Functor f{objective, options, Clock::now()};
   f.history.push_back(v0);
   f.best = -v0;
@@ -237,6 +239,7 @@ Result<TrainResult> train(const Objective& objective, std::vector<double> params
   result.iterations = f.iterations;
   result.evaluations = f.evaluations + 1;
   result.seconds = f.elapsed();
+  result.cpu_seconds = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   result.history = std::move(f.history);
   objective.evaluate(result.params, {}, kTermAll, &result.final_terms);
   return result;

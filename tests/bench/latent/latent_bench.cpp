@@ -166,11 +166,12 @@ void report_run(const char* label, const Skeleton& skeleton, const std::string& 
   const Reconstruction rec = reconstruction(*e);
   std::printf(
       "%s: frames %d q %d | iterations %d evaluations %d | wall %.1f s cpu %.1f s | "
-      "%.3f s/eval wall, eig %.3f s | stop: %s | log posterior %.6g -> %.6g | K_d min %.3g "
+      "%.3f s/eval wall %.3f cpu, eig %.3f s | stop: %s | log posterior %.6g -> %.6g | K_d min %.3g "
       "softmin %.3g mean %.3g neighbours %.3g between clips %.3g | reconstruction (channel "
       "std) at frames %.2g, at midpoints %.3f vs half-step %.3f\n",
       label, e->dataset.frame_count, e->objective.latent_dim, e->train.iterations,
       e->train.evaluations, wall, cpu, e->train.seconds / std::max(1, e->train.evaluations),
+      e->train.cpu_seconds / std::max(1, e->train.evaluations),
       c.eigendecomposition_seconds, e->train.stop_reason.c_str(), e->train.initial_terms.total(),
       e->train.final_terms.total(), c.min, c.softmin, c.mean, c.mean_temporal_neighbors,
       c.mean_between_segments, rec.at_points, rec.at_midpoints, rec.half_step);

@@ -55,7 +55,8 @@ struct TrainResult {
   TermValues final_terms;
   int iterations = 0;
   int evaluations = 0;
-  double seconds = 0.0;
+  double seconds = 0.0;      // wall time of the optimisation (initial and final evaluation excluded)
+  double cpu_seconds = 0.0;  // process CPU time over the same span (every thread)
   std::string stop_reason;
   std::vector<double> history;  // objective after each accepted iteration (history[0]: start)
 };
