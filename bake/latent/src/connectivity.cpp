@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <vector>
 
 #include "terms.h"
@@ -39,24 +40,48 @@ namespace {
 // tridiagonalisation and back-transformation: about 2.5x faster than Eigen's implicit QR at
 // N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or if dstemr
 // fails, Eigen's SelfAdjointEigenSolver.
-bool symmetric_eigen(const Mat& H, Vec& lam, Mat& U) {
+// dsyevd's workspace (2N² + 6N + 1 doubles, 50 MB at N = 1,773): above glibc's largest mmap
+// threshold, so a fresh allocation every evaluation would fault its pages in again. One kept
+// buffer serves the calls that find it free; a concurrent call allocates its own.
+struct EigenWork {
+  std::mutex mutex;
+  std::vector<double> work;
+  std::vector<int> iwork;
+};
+EigenWork& eigen_work() {
+  static EigenWork w;
+  return w;
+}
+
+// H is overwritten (by U when the LAPACK path succeeds).
+bool symmetric_eigen(Mat& H, Vec& lam, Mat& U) {
 #if defined(ANIMA_HAVE_OPENBLAS)
   {
     const int n = static_cast<int>(H.rows());
-    U = H;
+    const Mat H0 = H;  // for the Eigen fallback below, should dsyevd fail
     lam.resize(n);
     int info = 0, lwork = -1, liwork = -1, iwq = 0;
     double wq = 0.0;
-    dsyevd_("V", "L", &n, U.data(), &n, lam.data(), &wq, &lwork, &iwq, &liwork, &info);
+    dsyevd_("V", "L", &n, H.data(), &n, lam.data(), &wq, &lwork, &iwq, &liwork, &info);
     if (info == 0) {
       lwork = static_cast<int>(wq);
       liwork = iwq;
-      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
-      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-      dsyevd_("V", "L", &n, U.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
+      EigenWork& shared = eigen_work();
+      std::unique_lock<std::mutex> lock(shared.mutex, std::try_to_lock);
+      std::vector<double> own_work;
+      std::vector<int> own_iwork;
+      std::vector<double>& work = lock.owns_lock() ? shared.work : own_work;
+      std::vector<int>& iwork = lock.owns_lock() ? shared.iwork : own_iwork;
+      if (work.size() < static_cast<size_t>(std::max(1, lwork))) work.resize(size_t(std::max(1, lwork)));
+      if (iwork.size() < static_cast<size_t>(std::max(1, liwork))) iwork.resize(size_t(std::max(1, liwork)));
+      dsyevd_("V", "L", &n, H.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
               &info);
     }
-    if (info == 0 && lam.allFinite() && U.allFinite()) return true;
+    if (info == 0 && lam.allFinite() && H.allFinite()) {
+      U = std::move(H);
+      return true;
+    }
+    H = H0;
   }
 #elif defined(ANIMA_HAVE_LAPACK)
   {
@@ -134,8 +159,7 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
   const Vec T = Wm.rowwise().sum();
   if (!(T.minCoeff() > 0.0) || !T.allFinite()) return false;
   const Vec S = T.cwiseSqrt().cwiseInverse();
-  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S; H = P - I
-  const Mat P = H;
+  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
   H.diagonal().array() -= 1.0;
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -154,30 +178,38 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
     info->eig_seconds = std::chrono::duration<double>(t1 - t0).count();
   }
   if (k == 0) return false;
-  const Mat Uk = U.rightCols(k);
-  Vec ek(k);
-  for (Eigen::Index i = 0; i < k; ++i) ek(i) = std::exp(beta * lam(first + i));
-  const Mat Kd = Uk * ek.asDiagonal() * Uk.transpose();
-  if (!Kd.allFinite()) return false;
+  const auto Uk = U.rightCols(k);
+  // K_d = B Bᵀ with B = U_k e^{βΛ_k/2}: a symmetric rank-k update (dsyrk), lower triangle only;
+  // A = w_c / K_d is symmetric too and is kept in its lower triangle.
+  Mat B = Uk;
+  for (Eigen::Index i = 0; i < k; ++i) B.col(i) *= std::exp(0.5 * beta * lam(first + i));
+  Mat Kd = Mat::Zero(n, n);
+  Kd.selfadjointView<Eigen::Lower>().rankUpdate(B);
+  B.resize(0, 0);
 
-  const double clamp = o.kd_clamp;
+  const double clamp = o.kd_clamp, log_clamp = std::log(clamp);
   Mat A(n, n);
   double sum_log = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+    double column = 0.0;
+    for (Eigen::Index i = j; i < n; ++i) {
       const double v = Kd(i, j);
+      double l = log_clamp;
       if (v > clamp) {
-        sum_log += std::log(v);
+        l = std::log(v);
         A(i, j) = wc / v;
       } else {
-        sum_log += std::log(clamp);
         A(i, j) = 0.0;
       }
+      column += i == j ? l : 2.0 * l;
     }
+    if (!std::isfinite(column)) return false;
+    sum_log += column;
   }
   value = wc * sum_log;
-  if (info) info->kd = Kd;
+  if (info) info->kd = Kd.selfadjointView<Eigen::Lower>();
   if (!gX) return true;
+  Kd.resize(0, 0);
 
   // Rows of Q for the significant eigenpairs, all columns.
   Mat Qk(k, n);
@@ -186,23 +218,32 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
       Qk(i, j) = beta * exp_divided_difference(beta * lam(first + i), beta * lam(j));
     }
   }
-  Mat Ck = (Uk.transpose() * A) * U;  // A symmetric: (A Uk)ᵀ U
+  // C = (U_kᵀ A U) ∘ Q_k (k x N; A symmetric: U_kᵀ A = (A U_k)ᵀ, dsymm). dΦ/dH = M =
+  // U_k C Uᵀ + (U_k C Uᵀ)ᵀ - U_k C_kk U_kᵀ (the k x k block counted once); C_kk is symmetric,
+  // so M = F + Fᵀ with F = U_k G, G = C Uᵀ - ½ C_kk U_kᵀ: one N x N product fewer.
+  const Mat AUk = A.selfadjointView<Eigen::Lower>() * Uk;
+  A.resize(0, 0);
+  Mat Ck = AUk.transpose() * U;
   Ck = Ck.cwiseProduct(Qk);
-  const Mat F = Uk * (Ck * U.transpose());
+  Mat G = Ck * U.transpose();
+  G.noalias() -= 0.5 * (Ck.rightCols(k) * Uk.transpose());
+  const Mat F = Uk * G;
+  G.resize(0, 0);
   Mat M = F + F.transpose();
-  M.noalias() -= Uk * (Ck.rightCols(k) * Uk.transpose());
 
-  // dΦ/dW_kl = S_k M_kl S_l + c_k, c_k = -(1/T_k) Σ_l M_kl P_kl; both orientations of an edge.
-  const Vec c = -(M.cwiseProduct(P).rowwise().sum()).cwiseQuotient(T);
-  Mat Ew = 2.0 * (S.asDiagonal() * M * S.asDiagonal());
-  Ew.colwise() += c;
-  Ew.rowwise() += c.transpose();
-  // dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l).
-  Mat Fm = Ew.cwiseProduct(Wm).cwiseQuotient(D2) * p;
-  Fm.diagonal().setZero();
-  const Vec rows = Fm.rowwise().sum();
+  // dΦ/dW_kl = S_k M_kl S_l + c_k with c_k = -(1/T_k) Σ_l M_kl P_kl = -(S_k/T_k) Σ_l M_kl W_kl S_l;
+  // both orientations of an edge; dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l). M becomes the
+  // per-pair force matrix in place.
+  const Vec c = -S.cwiseQuotient(T).cwiseProduct(M.cwiseProduct(Wm) * S);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      M(i, j) = i == j ? 0.0
+                       : (2.0 * S(i) * M(i, j) * S(j) + c(i) + c(j)) * Wm(i, j) / D2(i, j) * p;
+    }
+  }
+  const Vec rows = M.rowwise().sum();
   gX->noalias() -= rows.asDiagonal() * X;
-  gX->noalias() += Fm * X;
+  gX->noalias() += M * X;
   return true;
 }
 
