@@ -13,16 +13,23 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
-#include <mutex>
+#include <limits>
 #include <vector>
 
 #include "terms.h"
 
 #if defined(ANIMA_HAVE_OPENBLAS)
-extern "C" void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
-                        double* w, double* work, const int* lwork, int* iwork, const int* liwork,
-                        int* info);
-#elif defined(ANIMA_HAVE_LAPACK)
+extern "C" {
+void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
+             double* w, double* work, const int* lwork, int* iwork, const int* liwork, int* info);
+void dsytrd_(const char* uplo, const int* n, double* a, const int* lda, double* d, double* e,
+             double* tau, double* work, const int* lwork, int* info);
+void dormtr_(const char* side, const char* uplo, const char* trans, const int* m, const int* n,
+             const double* a, const int* lda, const double* tau, double* c, const int* ldc,
+             double* work, const int* lwork, int* info);
+}
+#endif
+#if defined(ANIMA_HAVE_LAPACK)
 extern "C" void dstemr_(const char* jobz, const char* range, const int* n, double* d, double* e,
                         const double* vl, const double* vu, const int* il, const int* iu, int* m,
                         double* w, double* z, const int* ldz, const int* nzc, int* isuppz,
@@ -34,28 +41,124 @@ namespace anima::bake::latent::detail {
 
 namespace {
 
-// Eigenvalues (ascending) and eigenvectors of the symmetric H. With OpenBLAS, LAPACK's dsyevd
-// (blocked tridiagonalisation, divide and conquer, blocked back-transformation). Otherwise, with
-// reference LAPACK (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between Eigen's Householder
-// tridiagonalisation and back-transformation: about 2.5x faster than Eigen's implicit QR at
-// N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or if dstemr
-// fails, Eigen's SelfAdjointEigenSolver.
-// dsyevd's workspace (2N² + 6N + 1 doubles, 50 MB at N = 1,773): above glibc's largest mmap
-// threshold, so a fresh allocation every evaluation would fault its pages in again. One kept
-// buffer serves the calls that find it free; a concurrent call allocates its own.
-struct EigenWork {
-  std::mutex mutex;
-  std::vector<double> work;
-  std::vector<int> iwork;
+// The eigensystem H = U Λ Uᵀ (λ ascending), U either explicit or, with OpenBLAS, implicit as
+// U = Q Z: Q the Householder reflectors of LAPACK's tridiagonalisation (dsytrd, kept in the
+// lower triangle of `reflectors` with `tau`), Z the tridiagonal problem's eigenvectors by MRRR
+// (dstemr, O(N²)). The gradient needs U only in products with N x k blocks (k the significant
+// eigenpairs), so Q is applied to those blocks (dormtr, O(N² k)) instead of forming U: that
+// saves dsyevd's back-transformation (2N³) and its divide and conquer.
+struct Eigensystem {
+  Vec lam;
+  Mat U;  // explicit
+  Mat Z, reflectors;
+  Vec tau;
+  bool implicit = false;
 };
-EigenWork& eigen_work() {
-  static EigenWork w;
-  return w;
+
+// Tridiagonal eigenvectors by MRRR (reference LAPACK or OpenBLAS's LAPACK); false on failure.
+bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z) {
+#if defined(ANIMA_HAVE_LAPACK)
+  const int n = static_cast<int>(d.size());
+  int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
+  const double vl = 0.0, vu = 0.0;
+  lam.resize(n);
+  Z.resize(n, n);
+  std::vector<int> isuppz(static_cast<size_t>(2 * n));
+  double wq = 0.0;
+  int iwq = 0;
+  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+          &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
+  if (info != 0) return false;
+  lwork = static_cast<int>(wq);
+  liwork = iwq;
+  std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+  std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
+  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+          &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork, &info);
+  return info == 0 && m == n && lam.allFinite() && Z.allFinite();
+#else
+  (void)d, (void)e, (void)lam, (void)Z;
+  return false;
+#endif
 }
 
-// H is overwritten (by U when the LAPACK path succeeds).
-bool symmetric_eigen(Mat& H, Vec& lam, Mat& U) {
 #if defined(ANIMA_HAVE_OPENBLAS)
+// C <- Q C or Qᵀ C for the reflectors of dsytrd.
+bool apply_q(const Eigensystem& es, Mat& C, bool transpose) {
+  const int n = static_cast<int>(es.reflectors.rows()), cols = static_cast<int>(C.cols());
+  if (cols == 0) return true;
+  int info = 0, lwork = -1;
+  double wq = 0.0;
+  const char* t = transpose ? "T" : "N";
+  dormtr_("L", "L", t, &n, &cols, es.reflectors.data(), &n, es.tau.data(), C.data(), &n, &wq,
+          &lwork, &info);
+  if (info != 0) return false;
+  lwork = std::max(1, static_cast<int>(wq));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dormtr_("L", "L", t, &n, &cols, es.reflectors.data(), &n, es.tau.data(), C.data(), &n,
+          work.data(), &lwork, &info);
+  return info == 0;
+}
+#endif
+
+// U B and Uᵀ B.
+Mat times_u(const Eigensystem& es, const Mat& B) {
+  if (!es.implicit) return es.U * B;
+  Mat C = es.Z * B;
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, C, false)) C.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return C;
+}
+Mat times_ut(const Eigensystem& es, Mat B) {
+  if (!es.implicit) return es.U.transpose() * B;
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, B, true)) B.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return es.Z.transpose() * B;
+}
+// The last k columns of U.
+Mat last_columns(const Eigensystem& es, Eigen::Index k) {
+  if (!es.implicit) return es.U.rightCols(k);
+  Mat C = es.Z.rightCols(k);
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, C, false)) C.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return C;
+}
+
+// Eigenvalues (ascending) and eigenvectors of the symmetric H (overwritten). With OpenBLAS the
+// implicit form above, else (dstemr failing) LAPACK's dsyevd. Otherwise, with reference LAPACK
+// (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between
+// Eigen's Householder tridiagonalisation and back-transformation: about 2.5x faster than Eigen's
+// implicit QR at N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or
+// if dstemr fails, Eigen's SelfAdjointEigenSolver.
+bool symmetric_eigen(Mat& H, Eigensystem& es) {
+  Vec& lam = es.lam;
+  Mat& U = es.U;
+  es.implicit = false;
+#if defined(ANIMA_HAVE_OPENBLAS)
+  {
+    const int n = static_cast<int>(H.rows());
+    const Mat H0 = H;  // for dsyevd, should the implicit form fail
+    Vec d(n), e = Vec::Zero(n);
+    es.tau = Vec::Zero(std::max(1, n - 1));
+    int info = 0, lwork = -1;
+    double wq = 0.0;
+    dsytrd_("L", &n, H.data(), &n, d.data(), e.data(), es.tau.data(), &wq, &lwork, &info);
+    if (info == 0) {
+      lwork = std::max(1, static_cast<int>(wq));
+      std::vector<double> work(static_cast<size_t>(lwork));
+      dsytrd_("L", &n, H.data(), &n, d.data(), e.data(), es.tau.data(), work.data(), &lwork,
+              &info);
+    }
+    if (info == 0 && tridiagonal_eigen(d, e, lam, es.Z)) {
+      es.reflectors = std::move(H);
+      es.implicit = true;
+      return true;
+    }
+    H = H0;
+  }
   {
     const int n = static_cast<int>(H.rows());
     const Mat H0 = H;  // for the Eigen fallback below, should dsyevd fail
@@ -66,14 +169,8 @@ bool symmetric_eigen(Mat& H, Vec& lam, Mat& U) {
     if (info == 0) {
       lwork = static_cast<int>(wq);
       liwork = iwq;
-      EigenWork& shared = eigen_work();
-      std::unique_lock<std::mutex> lock(shared.mutex, std::try_to_lock);
-      std::vector<double> own_work;
-      std::vector<int> own_iwork;
-      std::vector<double>& work = lock.owns_lock() ? shared.work : own_work;
-      std::vector<int>& iwork = lock.owns_lock() ? shared.iwork : own_iwork;
-      if (work.size() < static_cast<size_t>(std::max(1, lwork))) work.resize(size_t(std::max(1, lwork)));
-      if (iwork.size() < static_cast<size_t>(std::max(1, liwork))) iwork.resize(size_t(std::max(1, liwork)));
+      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
       dsyevd_("V", "L", &n, H.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
               &info);
     }
@@ -85,39 +182,20 @@ bool symmetric_eigen(Mat& H, Vec& lam, Mat& U) {
   }
 #elif defined(ANIMA_HAVE_LAPACK)
   {
-    const int n = static_cast<int>(H.rows());
     const Eigen::Tridiagonalization<Mat> tri(H);
-    Vec d = tri.diagonal();
-    Vec e = Vec::Zero(n);
-    if (n > 1) e.head(n - 1) = tri.subDiagonal();
-    int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
-    const double vl = 0.0, vu = 0.0;
-    lam.resize(n);
-    Mat Z(n, n);
-    std::vector<int> isuppz(static_cast<size_t>(2 * n));
-    double wq = 0.0;
-    int iwq = 0;
-    dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
-            &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
-    if (info == 0) {
-      lwork = static_cast<int>(wq);
-      liwork = iwq;
-      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
-      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-      dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(),
-              &n, &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork,
-              &info);
-    }
-    if (info == 0 && m == n && lam.allFinite()) {
+    Vec e = Vec::Zero(H.rows());
+    if (H.rows() > 1) e.head(H.rows() - 1) = tri.subDiagonal();
+    Mat Z;
+    if (tridiagonal_eigen(tri.diagonal(), e, lam, Z)) {
       U = tri.matrixQ() * Z;
       return U.allFinite();
     }
   }
 #endif
-  const Eigen::SelfAdjointEigenSolver<Mat> es(H);
-  if (es.info() != Eigen::Success) return false;
-  lam = es.eigenvalues();
-  U = es.eigenvectors();
+  const Eigen::SelfAdjointEigenSolver<Mat> solver(H);
+  if (solver.info() != Eigen::Success) return false;
+  lam = solver.eigenvalues();
+  U = solver.eigenvectors();
   return true;
 }
 
@@ -163,9 +241,9 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
   H.diagonal().array() -= 1.0;
 
   const auto t0 = std::chrono::steady_clock::now();
-  Vec lam;  // ascending
-  Mat U;
-  if (!symmetric_eigen(H, lam, U)) return false;
+  Eigensystem es;
+  if (!symmetric_eigen(H, es)) return false;
+  const Vec& lam = es.lam;  // ascending
   const auto t1 = std::chrono::steady_clock::now();
 
   // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry.
@@ -178,7 +256,8 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
     info->eig_seconds = std::chrono::duration<double>(t1 - t0).count();
   }
   if (k == 0) return false;
-  const auto Uk = U.rightCols(k);
+  const Mat Uk = last_columns(es, k);
+  if (!Uk.allFinite()) return false;
   // K_d = B Bᵀ with B = U_k e^{βΛ_k/2}: a symmetric rank-k update (dsyrk), lower triangle only;
   // A = w_c / K_d is symmetric too and is kept in its lower triangle.
   Mat B = Uk;
@@ -223,12 +302,13 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
   // so M = F + Fᵀ with F = U_k G, G = C Uᵀ - ½ C_kk U_kᵀ: one N x N product fewer.
   const Mat AUk = A.selfadjointView<Eigen::Lower>() * Uk;
   A.resize(0, 0);
-  Mat Ck = AUk.transpose() * U;
+  Mat Ck = times_ut(es, AUk).transpose();
   Ck = Ck.cwiseProduct(Qk);
-  Mat G = Ck * U.transpose();
-  G.noalias() -= 0.5 * (Ck.rightCols(k) * Uk.transpose());
-  const Mat F = Uk * G;
-  G.resize(0, 0);
+  Mat Gt = times_u(es, Ck.transpose());  // Gᵀ
+  Gt.noalias() -= 0.5 * (Uk * Ck.rightCols(k).transpose());
+  es = Eigensystem{};
+  const Mat F = Uk * Gt.transpose();
+  Gt.resize(0, 0);
   Mat M = F + F.transpose();
 
   // dΦ/dW_kl = S_k M_kl S_l + c_k with c_k = -(1/T_k) Σ_l M_kl P_kl = -(S_k/T_k) Σ_l M_kl W_kl S_l;
