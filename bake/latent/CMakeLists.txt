@@ -2,7 +2,8 @@ anima_add_module(anima_bake_latent EXPORT_NAME bake_latent
   PUBLIC_DEPS anima_bake_pack anima_bake_preview anima_latent PRIVATE_DEPS Eigen3::Eigen)
 # Training speed (docs/benchmarks.md#training-at-the-papers-scale). With OpenBLAS (Debian:
 # libopenblas-dev) the N x N work goes to its optimised, CPU-dispatched kernels: the connectivity
-# prior's eigendecomposition to LAPACK dsyevd, the GP terms' Cholesky factorisations and inverses
+# prior's eigendecomposition to LAPACK dsytrd + dstemr with the eigenvectors kept implicit (dsyevd
+# as the fallback), the GP terms' Cholesky factorisations and inverses
 # to dpotrf / dpotrs / dpotri, and every large Eigen product to dgemm / dsyrk (EIGEN_USE_BLAS, set
 # for this library's sources only; its public headers do not include Eigen). OpenBLAS is linked
 # by its own name, so the system's libblas.so.3 / liblapack.so.3 alternatives do not matter.

@@ -8,7 +8,7 @@
 // Eigenpairs whose e^{βλ} is far below the clamp contribute nothing to K_d, and their mutual Q is
 // below β e^{βλ_max of the pair}, so only the rows of Q belonging to the k significant eigenpairs
 // are formed: the products cost O(N² k) instead of O(N³); the eigendecomposition stays O(N³)
-// (see symmetric_eigen for the solver).
+// (see symmetric_eigen for the solver; with OpenBLAS only its tridiagonalisation is O(N³)).
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <chrono>
