@@ -55,9 +55,9 @@ struct Eigensystem {
   bool implicit = false;
 };
 
+#if defined(ANIMA_HAVE_LAPACK)
 // Tridiagonal eigenvectors by MRRR (reference LAPACK or OpenBLAS's LAPACK); false on failure.
 bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z) {
-#if defined(ANIMA_HAVE_LAPACK)
   const int n = static_cast<int>(d.size());
   int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
   const double vl = 0.0, vu = 0.0;
@@ -76,11 +76,8 @@ bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z) {
   dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
           &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork, &info);
   return info == 0 && m == n && lam.allFinite() && Z.allFinite();
-#else
-  (void)d, (void)e, (void)lam, (void)Z;
-  return false;
-#endif
 }
+#endif
 
 #if defined(ANIMA_HAVE_OPENBLAS)
 // C <- Q C or Qᵀ C for the reflectors of dsytrd.
