@@ -8,20 +8,28 @@
 // Eigenpairs whose e^{βλ} is far below the clamp contribute nothing to K_d, and their mutual Q is
 // below β e^{βλ_max of the pair}, so only the rows of Q belonging to the k significant eigenpairs
 // are formed: the products cost O(N² k) instead of O(N³); the eigendecomposition stays O(N³)
-// (see symmetric_eigen for the solver).
+// (see symmetric_eigen for the solver; with OpenBLAS only its tridiagonalisation is O(N³)).
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "terms.h"
 
 #if defined(ANIMA_HAVE_OPENBLAS)
-extern "C" void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
-                        double* w, double* work, const int* lwork, int* iwork, const int* liwork,
-                        int* info);
-#elif defined(ANIMA_HAVE_LAPACK)
+extern "C" {
+void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda,
+             double* w, double* work, const int* lwork, int* iwork, const int* liwork, int* info);
+void dsytrd_(const char* uplo, const int* n, double* a, const int* lda, double* d, double* e,
+             double* tau, double* work, const int* lwork, int* info);
+void dormtr_(const char* side, const char* uplo, const char* trans, const int* m, const int* n,
+             const double* a, const int* lda, const double* tau, double* c, const int* ldc,
+             double* work, const int* lwork, int* info);
+}
+#endif
+#if defined(ANIMA_HAVE_LAPACK)
 extern "C" void dstemr_(const char* jobz, const char* range, const int* n, double* d, double* e,
                         const double* vl, const double* vu, const int* il, const int* iu, int* m,
                         double* w, double* z, const int* ldz, const int* nzc, int* isuppz,
@@ -33,66 +41,158 @@ namespace anima::bake::latent::detail {
 
 namespace {
 
-// Eigenvalues (ascending) and eigenvectors of the symmetric H. With OpenBLAS, LAPACK's dsyevd
-// (blocked tridiagonalisation, divide and conquer, blocked back-transformation). Otherwise, with
-// reference LAPACK (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between Eigen's Householder
-// tridiagonalisation and back-transformation: about 2.5x faster than Eigen's implicit QR at
-// N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or if dstemr
-// fails, Eigen's SelfAdjointEigenSolver.
-bool symmetric_eigen(const Mat& H, Vec& lam, Mat& U) {
+// The eigensystem H = U Λ Uᵀ (λ ascending), U either explicit or, with OpenBLAS, implicit as
+// U = Q Z: Q the Householder reflectors of LAPACK's tridiagonalisation (dsytrd, kept in the
+// lower triangle of `reflectors` with `tau`), Z the tridiagonal problem's eigenvectors by MRRR
+// (dstemr, O(N²)). The gradient needs U only in products with N x k blocks (k the significant
+// eigenpairs), so Q is applied to those blocks (dormtr, O(N² k)) instead of forming U: that
+// saves dsyevd's back-transformation (2N³) and its divide and conquer.
+struct Eigensystem {
+  Vec lam;
+  Mat U;  // explicit
+  Mat Z, reflectors;
+  Vec tau;
+  bool implicit = false;
+};
+
+#if defined(ANIMA_HAVE_LAPACK)
+// Tridiagonal eigenvectors by MRRR (reference LAPACK or OpenBLAS's LAPACK); false on failure.
+bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z) {
+  const int n = static_cast<int>(d.size());
+  int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
+  const double vl = 0.0, vu = 0.0;
+  lam.resize(n);
+  Z.resize(n, n);
+  std::vector<int> isuppz(static_cast<size_t>(2 * n));
+  double wq = 0.0;
+  int iwq = 0;
+  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+          &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
+  if (info != 0) return false;
+  lwork = static_cast<int>(wq);
+  liwork = iwq;
+  std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+  std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
+  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+          &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork, &info);
+  return info == 0 && m == n && lam.allFinite() && Z.allFinite();
+}
+#endif
+
+#if defined(ANIMA_HAVE_OPENBLAS)
+// C <- Q C or Qᵀ C for the reflectors of dsytrd.
+bool apply_q(const Eigensystem& es, Mat& C, bool transpose) {
+  const int n = static_cast<int>(es.reflectors.rows()), cols = static_cast<int>(C.cols());
+  if (cols == 0) return true;
+  int info = 0, lwork = -1;
+  double wq = 0.0;
+  const char* t = transpose ? "T" : "N";
+  dormtr_("L", "L", t, &n, &cols, es.reflectors.data(), &n, es.tau.data(), C.data(), &n, &wq,
+          &lwork, &info);
+  if (info != 0) return false;
+  lwork = std::max(1, static_cast<int>(wq));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dormtr_("L", "L", t, &n, &cols, es.reflectors.data(), &n, es.tau.data(), C.data(), &n,
+          work.data(), &lwork, &info);
+  return info == 0;
+}
+#endif
+
+// U B and Uᵀ B.
+Mat times_u(const Eigensystem& es, const Mat& B) {
+  if (!es.implicit) return es.U * B;
+  Mat C = es.Z * B;
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, C, false)) C.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return C;
+}
+Mat times_ut(const Eigensystem& es, Mat B) {
+  if (!es.implicit) return es.U.transpose() * B;
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, B, true)) B.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return es.Z.transpose() * B;
+}
+// The last k columns of U.
+Mat last_columns(const Eigensystem& es, Eigen::Index k) {
+  if (!es.implicit) return es.U.rightCols(k);
+  Mat C = es.Z.rightCols(k);
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (!apply_q(es, C, false)) C.setConstant(std::numeric_limits<double>::quiet_NaN());
+#endif
+  return C;
+}
+
+// Eigenvalues (ascending) and eigenvectors of the symmetric H (overwritten). With OpenBLAS the
+// implicit form above, else (dstemr failing) LAPACK's dsyevd. Otherwise, with reference LAPACK
+// (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between
+// Eigen's Householder tridiagonalisation and back-transformation: about 2.5x faster than Eigen's
+// implicit QR at N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or
+// if dstemr fails, Eigen's SelfAdjointEigenSolver.
+bool symmetric_eigen(Mat& H, Eigensystem& es) {
+  Vec& lam = es.lam;
+  Mat& U = es.U;
+  es.implicit = false;
 #if defined(ANIMA_HAVE_OPENBLAS)
   {
     const int n = static_cast<int>(H.rows());
-    U = H;
+    const Mat H0 = H;  // for dsyevd, should the implicit form fail
+    Vec d(n), e = Vec::Zero(n);
+    es.tau = Vec::Zero(std::max(1, n - 1));
+    int info = 0, lwork = -1;
+    double wq = 0.0;
+    dsytrd_("L", &n, H.data(), &n, d.data(), e.data(), es.tau.data(), &wq, &lwork, &info);
+    if (info == 0) {
+      lwork = std::max(1, static_cast<int>(wq));
+      std::vector<double> work(static_cast<size_t>(lwork));
+      dsytrd_("L", &n, H.data(), &n, d.data(), e.data(), es.tau.data(), work.data(), &lwork,
+              &info);
+    }
+    if (info == 0 && tridiagonal_eigen(d, e, lam, es.Z)) {
+      es.reflectors = std::move(H);
+      es.implicit = true;
+      return true;
+    }
+    H = H0;
+  }
+  {
+    const int n = static_cast<int>(H.rows());
+    const Mat H0 = H;  // for the Eigen fallback below, should dsyevd fail
     lam.resize(n);
     int info = 0, lwork = -1, liwork = -1, iwq = 0;
     double wq = 0.0;
-    dsyevd_("V", "L", &n, U.data(), &n, lam.data(), &wq, &lwork, &iwq, &liwork, &info);
+    dsyevd_("V", "L", &n, H.data(), &n, lam.data(), &wq, &lwork, &iwq, &liwork, &info);
     if (info == 0) {
       lwork = static_cast<int>(wq);
       liwork = iwq;
       std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
       std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-      dsyevd_("V", "L", &n, U.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
+      dsyevd_("V", "L", &n, H.data(), &n, lam.data(), work.data(), &lwork, iwork.data(), &liwork,
               &info);
     }
-    if (info == 0 && lam.allFinite() && U.allFinite()) return true;
+    if (info == 0 && lam.allFinite() && H.allFinite()) {
+      U = std::move(H);
+      return true;
+    }
+    H = H0;
   }
 #elif defined(ANIMA_HAVE_LAPACK)
   {
-    const int n = static_cast<int>(H.rows());
     const Eigen::Tridiagonalization<Mat> tri(H);
-    Vec d = tri.diagonal();
-    Vec e = Vec::Zero(n);
-    if (n > 1) e.head(n - 1) = tri.subDiagonal();
-    int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
-    const double vl = 0.0, vu = 0.0;
-    lam.resize(n);
-    Mat Z(n, n);
-    std::vector<int> isuppz(static_cast<size_t>(2 * n));
-    double wq = 0.0;
-    int iwq = 0;
-    dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
-            &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
-    if (info == 0) {
-      lwork = static_cast<int>(wq);
-      liwork = iwq;
-      std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
-      std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-      dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(),
-              &n, &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork,
-              &info);
-    }
-    if (info == 0 && m == n && lam.allFinite()) {
+    Vec e = Vec::Zero(H.rows());
+    if (H.rows() > 1) e.head(H.rows() - 1) = tri.subDiagonal();
+    Mat Z;
+    if (tridiagonal_eigen(tri.diagonal(), e, lam, Z)) {
       U = tri.matrixQ() * Z;
       return U.allFinite();
     }
   }
 #endif
-  const Eigen::SelfAdjointEigenSolver<Mat> es(H);
-  if (es.info() != Eigen::Success) return false;
-  lam = es.eigenvalues();
-  U = es.eigenvectors();
+  const Eigen::SelfAdjointEigenSolver<Mat> solver(H);
+  if (solver.info() != Eigen::Success) return false;
+  lam = solver.eigenvalues();
+  U = solver.eigenvectors();
   return true;
 }
 
@@ -134,14 +234,13 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
   const Vec T = Wm.rowwise().sum();
   if (!(T.minCoeff() > 0.0) || !T.allFinite()) return false;
   const Vec S = T.cwiseSqrt().cwiseInverse();
-  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S; H = P - I
-  const Mat P = H;
+  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
   H.diagonal().array() -= 1.0;
 
   const auto t0 = std::chrono::steady_clock::now();
-  Vec lam;  // ascending
-  Mat U;
-  if (!symmetric_eigen(H, lam, U)) return false;
+  Eigensystem es;
+  if (!symmetric_eigen(H, es)) return false;
+  const Vec& lam = es.lam;  // ascending
   const auto t1 = std::chrono::steady_clock::now();
 
   // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry.
@@ -154,30 +253,39 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
     info->eig_seconds = std::chrono::duration<double>(t1 - t0).count();
   }
   if (k == 0) return false;
-  const Mat Uk = U.rightCols(k);
-  Vec ek(k);
-  for (Eigen::Index i = 0; i < k; ++i) ek(i) = std::exp(beta * lam(first + i));
-  const Mat Kd = Uk * ek.asDiagonal() * Uk.transpose();
-  if (!Kd.allFinite()) return false;
+  const Mat Uk = last_columns(es, k);
+  if (!Uk.allFinite()) return false;
+  // K_d = B Bᵀ with B = U_k e^{βΛ_k/2}: a symmetric rank-k update (dsyrk), lower triangle only;
+  // A = w_c / K_d is symmetric too and is kept in its lower triangle.
+  Mat B = Uk;
+  for (Eigen::Index i = 0; i < k; ++i) B.col(i) *= std::exp(0.5 * beta * lam(first + i));
+  Mat Kd = Mat::Zero(n, n);
+  Kd.selfadjointView<Eigen::Lower>().rankUpdate(B);
+  B.resize(0, 0);
 
-  const double clamp = o.kd_clamp;
+  const double clamp = o.kd_clamp, log_clamp = std::log(clamp);
   Mat A(n, n);
   double sum_log = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+    double column = 0.0;
+    for (Eigen::Index i = j; i < n; ++i) {
       const double v = Kd(i, j);
+      double l = log_clamp;
       if (v > clamp) {
-        sum_log += std::log(v);
+        l = std::log(v);
         A(i, j) = wc / v;
       } else {
-        sum_log += std::log(clamp);
         A(i, j) = 0.0;
       }
+      column += i == j ? l : 2.0 * l;
     }
+    if (!std::isfinite(column)) return false;
+    sum_log += column;
   }
   value = wc * sum_log;
-  if (info) info->kd = Kd;
+  if (info) info->kd = Kd.selfadjointView<Eigen::Lower>();
   if (!gX) return true;
+  Kd.resize(0, 0);
 
   // Rows of Q for the significant eigenpairs, all columns.
   Mat Qk(k, n);
@@ -186,23 +294,33 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
       Qk(i, j) = beta * exp_divided_difference(beta * lam(first + i), beta * lam(j));
     }
   }
-  Mat Ck = (Uk.transpose() * A) * U;  // A symmetric: (A Uk)ᵀ U
+  // C = (U_kᵀ A U) ∘ Q_k (k x N; A symmetric: U_kᵀ A = (A U_k)ᵀ, dsymm). dΦ/dH = M =
+  // U_k C Uᵀ + (U_k C Uᵀ)ᵀ - U_k C_kk U_kᵀ (the k x k block counted once); C_kk is symmetric,
+  // so M = F + Fᵀ with F = U_k G, G = C Uᵀ - ½ C_kk U_kᵀ: one N x N product fewer.
+  const Mat AUk = A.selfadjointView<Eigen::Lower>() * Uk;
+  A.resize(0, 0);
+  Mat Ck = times_ut(es, AUk).transpose();
   Ck = Ck.cwiseProduct(Qk);
-  const Mat F = Uk * (Ck * U.transpose());
+  Mat Gt = times_u(es, Ck.transpose());  // Gᵀ
+  Gt.noalias() -= 0.5 * (Uk * Ck.rightCols(k).transpose());
+  es = Eigensystem{};
+  const Mat F = Uk * Gt.transpose();
+  Gt.resize(0, 0);
   Mat M = F + F.transpose();
-  M.noalias() -= Uk * (Ck.rightCols(k) * Uk.transpose());
 
-  // dΦ/dW_kl = S_k M_kl S_l + c_k, c_k = -(1/T_k) Σ_l M_kl P_kl; both orientations of an edge.
-  const Vec c = -(M.cwiseProduct(P).rowwise().sum()).cwiseQuotient(T);
-  Mat Ew = 2.0 * (S.asDiagonal() * M * S.asDiagonal());
-  Ew.colwise() += c;
-  Ew.rowwise() += c.transpose();
-  // dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l).
-  Mat Fm = Ew.cwiseProduct(Wm).cwiseQuotient(D2) * p;
-  Fm.diagonal().setZero();
-  const Vec rows = Fm.rowwise().sum();
+  // dΦ/dW_kl = S_k M_kl S_l + c_k with c_k = -(1/T_k) Σ_l M_kl P_kl = -(S_k/T_k) Σ_l M_kl W_kl S_l;
+  // both orientations of an edge; dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l). M becomes the
+  // per-pair force matrix in place.
+  const Vec c = -S.cwiseQuotient(T).cwiseProduct(M.cwiseProduct(Wm) * S);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      M(i, j) = i == j ? 0.0
+                       : (2.0 * S(i) * M(i, j) * S(j) + c(i) + c(j)) * Wm(i, j) / D2(i, j) * p;
+    }
+  }
+  const Vec rows = M.rowwise().sum();
   gX->noalias() -= rows.asDiagonal() * X;
-  gX->noalias() += Fm * X;
+  gX->noalias() += M * X;
   return true;
 }
 
