@@ -3,6 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
+//               [--policy NAME=PATH]...
 //               [--suite sample_fk|character_update|batch_update|constraints|latent_control]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
@@ -33,10 +34,11 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local predictor (default, and without its exact pose variances) and the exact
-// predictor, of <packs>/walk_policy.anpk (anima-bake policy),
-// wall time and thread CPU time (the CPU time is what other processes on a loaded machine do not
-// inflate), over characters with headings changing every 60 steps.
+// thread, for the local predictor (default, and the unfaithful local-GP-only design before it) and the exact predictor, of <packs>/walk_policy.anpk
+// (row "walk-...") and of every --policy NAME=PATH pack (rows "NAME-..."; e.g. a model with 4x the
+// frames), wall time and thread CPU time (the CPU time is what other processes on a loaded
+// machine do not inflate), over characters with headings changing every 60 steps. --only takes
+// these row names.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -206,6 +208,7 @@ struct Options {
   std::string motiondata_dir;
   std::vector<std::pair<std::string, std::string>> packs;  // row -> path overrides / additions
   std::vector<std::string> only;
+  std::vector<std::pair<std::string, std::string>> policies;  // latent_control: name -> policy pack
   std::vector<std::string> suites;  // empty: all
 };
 
@@ -557,29 +560,33 @@ void suite_character_update(const Options& o, std::vector<Row>& rows) {
 }
 
 void suite_latent_control(const Options& o, std::vector<Row>& rows) {
-  const std::string path = o.packs_dir + "/walk_policy.anpk";
+  std::vector<std::pair<std::string, std::string>> packs = {{"walk", o.packs_dir + "/walk_policy.anpk"}};
+  packs.insert(packs.end(), o.policies.begin(), o.policies.end());
+  // Per pack: the runtime default (branch and bound on the exact pose variance), the design before
+  // the branch and bound (a 48-row local GP decides the pose term alone: not faithful,
+  // docs/controllers.md), and the exact predictor, side by side.
+  control::LocalOptions previous;
+  previous.pose_points = 48;
+  previous.exact_pose_evaluations = 0;
+  struct Variant {
+    const char* suffix;
+    control::Predictor p;
+    control::LocalOptions local;
+  };
+  const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
+                              {"-localgp", control::Predictor::kLocal, previous},
+                              {"-exact", control::Predictor::kExact, {}}};
+  for (const auto& [pack_name, path] : packs) {
   auto buffer = PackBuffer::read_file(path);
   Result<Pack> pack = buffer ? buffer->open() : Result<Pack>(buffer.error());
   Result<control::PolicyDesc> desc = pack ? control::read_policy(*pack) : Result<control::PolicyDesc>(pack.error());
   Result<latent::LatentModel> model =
       desc ? latent::read_latent_model(*pack, desc->model) : Result<latent::LatentModel>(desc.error());
   Result<Skeleton> skeleton = model ? read_skeleton(*pack, model->desc().skeleton) : Result<Skeleton>(model.error());
-  // The runtime default, the local predictor without its exact pose variances (the design before
-  // the branch and bound: a 48-row local GP decides), and the exact predictor, side by side.
-  control::LocalOptions previous;
-  previous.pose_points = 48;
-  previous.exact_pose_evaluations = 0;
-  struct Variant {
-    const char* name;
-    control::Predictor p;
-    control::LocalOptions local;
-  };
-  const Variant variants[] = {{"walk, local", control::Predictor::kLocal, {}},
-                              {"walk, local (local GP pose variance only)", control::Predictor::kLocal, previous},
-                              {"walk, exact", control::Predictor::kExact, {}}};
   for (const Variant& v : variants) {
+    const std::string name = pack_name + v.suffix;
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), name) == o.only.end()) continue;
     const control::Predictor p = v.p;
-    const std::string name = v.name;
     Result<control::Policy> policy =
         skeleton ? control::Policy::create(*model, *desc, "policy", v.local) : Result<control::Policy>(skeleton.error());
     if (!policy) {
@@ -628,6 +635,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"exact s2 per step", "exact_pose_variances_per_step",
                     exact_evaluations / (double(n) * double(steps)), 2}};
     rows.push_back(row);
+  }
   }
 }
 
@@ -957,6 +965,13 @@ int main(int argc, char** argv) {
         return fail("bad value '" + v + "' for --pack (expected ROW=PATH)");
       }
       o.packs.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+    } else if (arg == "--policy") {
+      if (!value(v)) return fail("missing value after " + arg);
+      const size_t eq = v.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == v.size()) {
+        return fail("bad value '" + v + "' for --policy (expected NAME=PATH)");
+      }
+      o.policies.emplace_back(v.substr(0, eq), v.substr(eq + 1));
     } else if (arg == "--only") {
       if (!value(v)) return fail("missing value after " + arg);
       size_t at = 0;
@@ -980,6 +995,7 @@ int main(int argc, char** argv) {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
+          "                   [--policy NAME=PATH]...\n"
           "                   [--suite sample_fk|character_update|batch_update|constraints|\n"
           "                            latent_control]...\n");
       return 0;

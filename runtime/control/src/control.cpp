@@ -2,7 +2,10 @@
 #include "anima/control/control.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <glm/gtc/quaternion.hpp>
 
@@ -37,6 +40,81 @@ float wrap_angle(float a) { return std::remainder(a, 2.0f * kPi); }
 
 double sq(double v) { return v * v; }
 
+// exp(x) for x <= 0 (arguments below -708 give exp(-708)), within about 1 ulp of std::exp, with
+// no calls and no branches so that a loop over it vectorises: the kernel vectors' exponentials
+// were a fifth of a step with std::exp. x = n ln2 + r, |r| <= ln2 / 2, exp(r) by its Taylor
+// series to r^13 (truncation below 1e-17), 2^n from the exponent bits.
+inline double exp_nonpositive(double x) {
+  x = x < -708.0 ? -708.0 : x;
+  constexpr double kShift = 6755399441055744.0;  // 1.5 · 2^52: t's low mantissa bits hold n
+  const double t = x * 1.4426950408889634 + kShift;
+  const double n = t - kShift;
+  const double r = (x - n * 0.6931471805598903) - n * 5.497923018708371e-14;
+  double p = 1.0 / 6227020800.0;
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const int64_t e = std::bit_cast<int64_t>(t) - std::bit_cast<int64_t>(kShift);
+  return p * std::bit_cast<double>((e + 1023) << 52);
+}
+
+// v[i] = scale · exp(v[i]) for arguments <= 0 (a vectorised loop).
+void scaled_exp(double* v, int n, double scale) {
+  for (int i = 0; i < n; ++i) v[i] = scale * exp_nonpositive(v[i]);
+}
+
+// kᵀ A k for the symmetric n x n matrix A packed as its upper triangle by rows: per row i,
+// k_i (A_ii k_i + 2 Σ_{j>i} A_ij k_j) with the sum in four lanes (lane l takes columns
+// i + 1 + l + 4m, the tail goes to lane 0, then (0 + 1) + (2 + 3)). Every instruction set does
+// the same sums in the same order, so the AVX2 build below (no fused multiply-adds) gives
+// bit-identical results to the generic one.
+typedef double Lanes __attribute__((vector_size(32)));
+__attribute__((always_inline)) inline double packed_quadratic_body(const double* row, int n,
+                                                                    const double* k) {
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const int len = n - i;  // row i holds columns i .. n-1
+    const double* kj = k + i;
+    Lanes acc = {0, 0, 0, 0};
+    int j = 1;
+    for (; j + 3 < len; j += 4) {
+      Lanes a, v;
+      std::memcpy(&a, row + j, sizeof a);
+      std::memcpy(&v, kj + j, sizeof v);
+      acc += a * v;
+    }
+    for (; j < len; ++j) acc[0] += row[j] * kj[j];
+    s += k[i] * (row[0] * k[i] + 2.0 * ((acc[0] + acc[1]) + (acc[2] + acc[3])));
+    row += len;
+  }
+  return s;
+}
+double packed_quadratic_generic(const double* row, int n, const double* k) {
+  return packed_quadratic_body(row, n, k);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) double packed_quadratic_avx2(const double* row, int n, const double* k) {
+  return packed_quadratic_body(row, n, k);
+}
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#endif
+double packed_quadratic(const double* row, int n, const double* k) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2) return packed_quadratic_avx2(row, n, k);
+#endif
+  return packed_quadratic_generic(row, n, k);
+}
+
 // kᵀ A k for the symmetric m x m matrix A (row-major).
 double quadratic(const double* a, int m, const double* k) {
   double s = 0;
@@ -47,21 +125,6 @@ double quadratic(const double* a, int m, const double* k) {
     s += k[i] * acc;
   }
   return s;
-}
-
-// Velocity kernel between (x, ẋ) and velocity row r.
-double velocity_kernel(const latent::LatentModel& model, const float* x, const float* xd, int r) {
-  const latent::LatentModelDesc& d = model.desc();
-  const int q = d.latent_dim;
-  const double* p = model.velocity_positions().data() + size_t(r * q);
-  const double* s = model.velocity_steps().data() + size_t(r * q);
-  double a2 = 0, v2 = 0, lin = 0;
-  for (int c = 0; c < q; ++c) {
-    a2 += sq(double(x[c]) - p[c]);
-    v2 += sq(double(xd[c]) - s[c]);
-    lin += double(xd[c]) * s[c];
-  }
-  return d.beta[0] * lin * std::exp(-0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2);
 }
 
 // Exact dynamics mean f_x; variance by the local GP of the dynamics row nearest u.
@@ -89,7 +152,10 @@ double local_dynamics(const Policy& policy, const float* x, const float* xp, Con
       best = d2;
       nearest = r;
     }
-    k[r] = d.gamma[0] * std::exp(-0.5 * d.gamma[1] * d2);
+    k[r] = -0.5 * d.gamma[1] * d2;
+  }
+  scaled_exp(k, rows, d.gamma[0]);
+  for (int r = 0; r < rows; ++r) {
     const double* w = d.dynamics_weights.data() + size_t(r * q);
     for (int c = 0; c < q; ++c) acc[c] += k[r] * w[c];
   }
@@ -157,47 +223,50 @@ double local_pose_variance(const Policy& policy, const float* x, const ControlWo
 void local_root_velocity(const Policy& policy, const float* x, const float* xd,
                          const ControlWorkspace& ws, float* root) {
   const Policy::Anchors& an = policy.velocity_anchors();
-  const int m = an.m;
+  const latent::LatentModel& model = policy.model();
+  const latent::LatentModelDesc& d = model.desc();
+  const int m = an.m, q = d.latent_dim;
   const int32_t* sel = an.rows.data() + size_t(ws.velocity_anchor_) * size_t(m);
   const double* w = an.data.data() + size_t(ws.velocity_anchor_) * size_t(m) * 3;
+  // The velocity kernel β0 (ẋ·ẋ_r) exp(-β1/2 |x - x_r|² - β2/2 |ẋ - ẋ_r|²) of each local row,
+  // its exponentials in one vectorised pass.
+  double arg[kMaxLocal], lin[kMaxLocal];
+  for (int i = 0; i < m; ++i) {
+    const double* p = model.velocity_positions().data() + size_t(sel[i] * q);
+    const double* st = model.velocity_steps().data() + size_t(sel[i] * q);
+    double a2 = 0, v2 = 0, l = 0;
+    for (int c = 0; c < q; ++c) {
+      a2 += sq(double(x[c]) - p[c]);
+      v2 += sq(double(xd[c]) - st[c]);
+      l += double(xd[c]) * st[c];
+    }
+    arg[i] = -0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2;
+    lin[i] = l;
+  }
+  scaled_exp(arg, m, d.beta[0]);
   double acc[3] = {};
   for (int i = 0; i < m; ++i) {
-    const double k = velocity_kernel(policy.model(), x, xd, sel[i]);
+    const double k = lin[i] * arg[i];
     for (int c = 0; c < 3; ++c) acc[c] += k * w[i * 3 + c];
   }
   for (int c = 0; c < 3; ++c) root[c] = float(acc[c]);
 }
 
 // Exact s²(x) of the pose GP from the policy's packed upper triangle of K⁻¹: the same number as
-// latent_pose_variance, at half the multiply-adds and with four independent sums.
+// latent_pose_variance, at half the multiply-adds and with four independent sums per row.
 double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
   const latent::LatentModelDesc& d = policy.model().desc();
   const int n = policy.model().frame_count(), q = d.latent_dim;
   double* k = ws.kvec_.data();
+  const double h = -0.5 * d.alpha[1];
   for (int i = 0; i < n; ++i) {
     const double* p = d.x.data() + size_t(i * q);
     double a2 = 0;
     for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
-    k[i] = d.alpha[0] * std::exp(-0.5 * d.alpha[1] * a2);
+    k[i] = h * a2;
   }
-  const double* row = policy.pose_kinv_upper().data();
-  double s = 0;
-  for (int i = 0; i < n; ++i) {
-    const int len = n - i;  // row i holds columns i .. n-1
-    const double* kj = k + i;
-    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-    int j = 1;
-    for (; j + 3 < len; j += 4) {
-      a0 += row[j] * kj[j];
-      a1 += row[j + 1] * kj[j + 1];
-      a2 += row[j + 2] * kj[j + 2];
-      a3 += row[j + 3] * kj[j + 3];
-    }
-    for (; j < len; ++j) a0 += row[j] * kj[j];
-    s += k[i] * (row[0] * k[i] + 2.0 * ((a0 + a1) + (a2 + a3)));
-    row += len;
-  }
-  return std::max(0.0, d.alpha[0] - s);
+  scaled_exp(k, n, d.alpha[0]);
+  return std::max(0.0, d.alpha[0] - packed_quadratic(policy.pose_kinv_upper().data(), n, k));
 }
 
 // The sample pool nearest the scaled point (x, s ẋ) (also the ring directions' source).
