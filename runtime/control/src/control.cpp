@@ -106,7 +106,8 @@ double packed_quadratic_generic(const double* row, int n, const double* k) {
 __attribute__((target("avx2"))) double packed_quadratic_avx2(const double* row, int n, const double* k) {
   return packed_quadratic_body(row, n, k);
 }
-const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+// A static initialiser may run before libgcc's own CPU probe: __builtin_cpu_init first.
+const bool kHasAvx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
 #endif
 double packed_quadratic(const double* row, int n, const double* k) {
 #if defined(__x86_64__) && defined(__GNUC__)
