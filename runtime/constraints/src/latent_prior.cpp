@@ -76,12 +76,21 @@ bool LatentPrior::carry(double gain, double variance, std::span<Transform> pose,
   const int n = skeleton_->joint_count();
   if (static_cast<int>(pose.size()) != n || !std::isfinite(gain) || !(variance >= 0.0)) return false;
   latent::pose_to_vector(pose, reference_, y_prev_);  // this frame's stream pose
+  const glm::vec3 stream_root = pose[0].translation;
+  const float stream_yaw = quat_heading(pose[0].rotation);
   if (carrying_) {
     const float g = static_cast<float>(gain);
     for (size_t c = 0; c < y_.size(); ++c) y_[c] = y_prev_[c] + g * (shown_prev_[c] - stream_prev_[c]);
     write_pose(pose);
+    // The root's horizontal place and yaw are not in the pose vector: their deviation decays by
+    // the same gain (uncarried, a constraint that moved the root would snap back on release).
+    pose[0].translation.x += g * shown_root_shift_.x;
+    pose[0].translation.z += g * shown_root_shift_.y;
+    pose[0].rotation = glm::normalize(quat_from_yaw(g * shown_yaw_shift_) * pose[0].rotation);
   }
   std::copy(y_prev_.begin(), y_prev_.end(), stream_prev_.begin());
+  stream_root_ = glm::vec2(stream_root.x, stream_root.z);
+  stream_yaw_ = stream_yaw;
   set_weights(variance, solver);
   return true;
 }
@@ -89,6 +98,8 @@ bool LatentPrior::carry(double gain, double variance, std::span<Transform> pose,
 void LatentPrior::displayed(std::span<const Transform> pose) {
   if (static_cast<int>(pose.size()) != skeleton_->joint_count()) return;
   latent::pose_to_vector(pose, reference_, shown_prev_);
+  shown_root_shift_ = glm::vec2(pose[0].translation.x, pose[0].translation.z) - stream_root_;
+  shown_yaw_shift_ = std::remainder(quat_heading(pose[0].rotation) - stream_yaw_, 6.28318531f);
   carrying_ = true;
 }
 

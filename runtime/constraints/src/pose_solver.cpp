@@ -394,12 +394,17 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
     const glm::vec3 dt = mu_[0].translation - pose[0].translation;
     offset_[3 * n_] = dt.x, offset_[3 * n_ + 1] = dt.y, offset_[3 * n_ + 2] = dt.z;
 
+    // A row released last iteration re-enters when the iterate violates it again.
+    released_.fill(false);
     int rows = build_rows(constraints, it == 0, false);
     // Past the fixed count, only while the iterate (measured by build_rows) misses a constraint
-    // and the smallest miss so far shrank by a tenth within the last three iterations (an
-    // unreachable target stops three iterations after `iterations`).
+    // and either the smallest miss so far shrank by a tenth within the last three iterations (an
+    // unreachable target stops three iterations after `iterations`) or an earlier iterate met
+    // every constraint (the last step pushed a point that was not in the active set into a
+    // shape: an arm sliding along a post on the walk controller, docs/constraints.md).
     if (worst_error_ < 0.9f * best_error) best_error = worst_error_, since_best = 0;
-    if (it >= iterations && (worst_error_ <= params_.tolerance || since_best >= kPatience)) break;
+    const bool stalled = since_best >= kPatience && best_error > params_.tolerance;
+    if (it >= iterations && (worst_error_ <= params_.tolerance || stalled)) break;
     ++since_best;
     ++iterations_used_;
     // Active set: solve, release inequality rows whose multiplier pulls inward, solve again.
@@ -415,6 +420,7 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
         // the limb in) leaves the set.
         if (row_inequality_[r] > 0 && lambda_[r] * row_sign_[r] < 0.0) {
           released_[row_inequality_[r] - 1] = true;
+          active_[row_inequality_[r] - 1] = false;
           dropped = true;
         }
       }

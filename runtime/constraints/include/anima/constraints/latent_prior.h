@@ -39,7 +39,8 @@ class LatentPrior {
   // The same conditional mean in deviation form, for a pose stream that already follows g_y
   // between latent points (a LatentController's output, ConstraintStage): `pose` holds the
   // stream's pose on entry and μ = pose + gain (previous displayed - previous stream pose) on
-  // return, in pose-vector space (the root keeps its horizontal place and yaw). `gain` is the
+  // return, in pose-vector space; the root's horizontal place and yaw, which the pose vector
+  // leaves out, carry their deviation by the same gain. `gain` is the
   // deviation's decay over this frame (latent_pose_covariance's Σ12/Σ22, raised to the fraction of
   // a latent step the frame covers), `variance` σ sets the solver's weights. The first frame
   // after forget() carries nothing. Call displayed() with the pose shown after the solve.
@@ -58,6 +59,8 @@ class LatentPrior {
   latent::LatentWorkspace ws_;
   std::vector<float> reference_, y_prev_, y_;
   std::vector<float> stream_prev_, shown_prev_;  // carry(): last frame's stream and shown poses
+  glm::vec2 stream_root_{0.0f}, shown_root_shift_{0.0f};  // the root's horizontal place (x, z)
+  float stream_yaw_ = 0.0f, shown_yaw_shift_ = 0.0f;      // and yaw, shown less stream
   bool carrying_ = false;
   std::vector<float> w2_;  // per joint: mean W² of its quaternion channels (0: constant)
   float root_w2_ = 0.0f;

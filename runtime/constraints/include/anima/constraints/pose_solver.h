@@ -11,7 +11,8 @@
 // the iterate to μ: a k x k solve for k constraint rows, so a handful of constraints on any
 // skeleton costs little. Inequalities (non-penetration, joint limits) use an active set: a row
 // joins when the iterate (or the predicted step) violates it, approximated as an equality onto
-// the boundary (the paper's non-penetration), and leaves when its multiplier pulls inward.
+// the boundary (the paper's non-penetration), and leaves when its multiplier pulls inward (for
+// that iteration: a left row joins again when a later iterate violates it).
 //
 // Kinds:
 //   kPosition        a point on a joint (offset in the joint's frame) at a target (hands on hips,
@@ -74,8 +75,9 @@ struct Constraint {
 struct SolverParams {
   int iterations = 6;               // Gauss-Newton iterations (1 = the linearised solve only)
   // Adaptive: past `iterations`, iterate on while a constraint is off by more than `tolerance`
-  // and the smallest worst miss so far shrank by 10% within the last 3 iterations, up to this
-  // many in all (large aim turns; docs/constraints.md). Set it to `iterations` for a fixed count.
+  // and the smallest worst miss so far shrank by 10% within the last 3 iterations or an earlier
+  // iterate was within tolerance, up to this many in all (large aim turns, active-set changes;
+  // docs/constraints.md). Set it to `iterations` for a fixed count.
   int max_iterations = 16;
   float damping = 1e-6f;            // ε relative to the mean diagonal of J W⁻¹ Jᵀ
   float max_step = 1.0f;            // rad per joint per iteration
