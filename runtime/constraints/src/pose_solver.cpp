@@ -376,7 +376,6 @@ ANIMA_FLATTEN bool PoseSolver::solve(const RootState& root, std::span<Transform>
   const auto parents = skeleton_->parents();
   const int iterations = std::clamp(params_.iterations, 1, 16);
   const int max_iterations = std::clamp(params_.max_iterations, iterations, 32);
-  released_.fill(false);
   active_.fill(false);
   iterations_used_ = 0;
   constexpr int kPatience = 2;  // iterations without a 10% better worst miss before giving up

@@ -9,7 +9,8 @@
 //                 release step against the controller's own (min_gain 0.85; the paper's gain
 //                 is reported)
 //   plane         a tilted floor 6 cm up, under both feet (ankle to toe, 2 cm thick)
-//   capsule       a post in the heading frame where the right hand swings (forearm, 3 cm thick)
+//   capsule       a post in the heading frame where the right hand swings (forearm, 3 cm thick),
+//                 and four posts standing in the world where the free walk's hand passed
 //   joint limit   both knees limited to 0.7 rad of bend (the controller bends them to 1.2)
 // Without the default packs the cases are skipped (a failure under CI=true, like the render
 // tests). docs/constraints.md has the measured numbers.
@@ -290,6 +291,39 @@ TEST_CASE("walk controller through the constraint stage: a post the right arm sw
   CHECK(f.worst > 0.03f);  // the swing goes through the post every stride
   CHECK(f.frames > 60);
   CHECK(h.worst < 1e-3f);
+  // Posts standing in the world where the free walk's hand passed at four frames, 2 cm further
+  // out from the hips: the character walks past each of them once.
+  std::vector<Shape> posts;
+  for (int at : {60, 120, 180, 240}) {
+    const glm::vec3 p = free[size_t(at)].world[size_t(hand)], hips = free[size_t(at)].world[0];
+    const glm::vec3 out = glm::normalize(glm::vec3(p.x - hips.x, 0.0f, p.z - hips.z));
+    Shape w = post;
+    w.a = glm::vec3(p.x, 0.3f, p.z) + 0.02f * out;
+    w.b = glm::vec3(w.a.x, 1.6f, w.a.z);
+    posts.push_back(w);
+  }
+  const Run past = walk(*s, [&](ConstraintStage& st, int) {
+    for (size_t k = 0; k < posts.size(); ++k) {
+      Constraint& c = st.constraints()[k];
+      c = Constraint{};
+      c.kind = ConstraintKind::kNonPenetration;
+      c.joint = forearm;
+      c.child = hand;
+      c.samples = 4;
+      c.radius = kRadius;
+      c.shape = posts[k];
+    }
+    st.set_count(int(posts.size()));
+  });
+  for (size_t k = 0; k < posts.size(); ++k) {
+    const Depth fw = penetration(free, forearm, hand, 4, kRadius, posts[k], false);
+    const Depth hw = penetration(past, forearm, hand, 4, kRadius, posts[k], false);
+    MESSAGE("world post " << k << ": deepest forearm " << 100.0f * fw.worst << " cm in " << fw.frames << " frames free, "
+            << 100.0f * hw.worst << " cm in " << hw.frames << " frames with the constraint");
+    CHECK(fw.worst > 0.03f);
+    CHECK(hw.worst < 1e-3f);
+  }
+  check_pose(*s, past, free);
 }
 
 TEST_CASE("walk controller through the constraint stage: a tightened knee limit is respected on every frame") {
