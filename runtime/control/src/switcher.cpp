@@ -61,6 +61,37 @@ MethodStatus ControllerSwitcher::status() const {
   return s;
 }
 
+int ControllerSwitcher::strike_entry(int index, const Task& task, const RootState& root, float* theta) {
+  const Policy& policy = controllers_[size_t(index)]->policy();
+  const StrikeTask* strike = task.get<StrikeTask>();
+  if (!params_.strike_entry || policy.desc().task != TaskKind::kStrike || !strike || !strike->has_target ||
+      (strike->action != Action::kPunch && strike->action != Action::kKick)) {
+    return -1;
+  }
+  // θ as the controller's first step will see it: the target in the root frame, polar.
+  strike_theta({strike->target.x, strike->target.z}, root.position, root.yaw, theta);
+  const std::span<const float> th(theta, size_t(policy.desc().task_dims));
+  const latent::LatentModelDesc& d = policy.model().desc();
+  const int q = d.latent_dim;
+  int best = -1;
+  float best_value = 0.0f;
+  for (const latent::LatentClipRange& c : d.clips) {
+    for (int f = c.start + 1; f < c.start + c.count; ++f) {  // f - 1 -> f is an example step
+      float x[latent::kMaxLatentDim], xd[latent::kMaxLatentDim];
+      for (int k = 0; k < q; ++k) {
+        x[k] = float(d.x[size_t(f * q + k)]);
+        xd[k] = x[k] - float(d.x[size_t((f - 1) * q + k)]);
+      }
+      // kExact: over every sample; it leaves the workspace alone.
+      const float v = estimate_value(policy, std::span<const float>(x, size_t(q)),
+                                     std::span<const float>(xd, size_t(q)), th, Predictor::kExact,
+                                     value_ws_);
+      if (best < 0 || v > best_value) best = f, best_value = v;
+    }
+  }
+  return best;
+}
+
 bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& root,
                                    std::span<Transform> local_pose, RootDelta& delta) {
   const int to = pending_;
@@ -72,24 +103,42 @@ bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& 
   latent::LatentWorkspace& ws = workspaces_[size_t(to)];
   const int q = model.latent_dim();
   latent::pose_to_vector(local_pose, references_[size_t(to)], y_);
-  // 2. Latent inversion; x_prev from the start frame's example step.
-  float x[latent::kMaxLatentDim], xp[latent::kMaxLatentDim];
-  latent::InversionOptions io;
-  io.max_iterations = params_.inversion_iterations;
-  const latent::InversionResult inv = latent::latent_invert(model, y_, ws, std::span<float>(x, size_t(q)), io);
-  if (!inv.ok || inv.start_frame < 0) return false;
+  // Where the root stands after this frame's motion (the new controller's first step starts here).
+  const float cy = std::cos(root.yaw), sy = std::sin(root.yaw);
+  const RootState after{root.position + glm::vec2(cy * delta.translation.x + sy * delta.translation.y,
+                                                  -sy * delta.translation.x + cy * delta.translation.y),
+                        root.yaw + delta.yaw};
   const latent::LatentModelDesc& d = model.desc();
-  int f = inv.start_frame, g = f - 1;  // the step g -> f of the start frame's clip
-  for (const latent::LatentClipRange& c : d.clips) {
-    if (f >= c.start && f < c.start + c.count) {
-      if (f == c.start) {
-        g = f;
-        f = std::min(f + 1, c.start + c.count - 1);
-      }
-      break;
+  float x[latent::kMaxLatentDim], xp[latent::kMaxLatentDim];
+  float theta[kMaxTaskDims];
+  const int entry = strike_entry(to, task, after, theta);
+  latent::InversionResult inv;
+  if (entry >= 0) {
+    // 2'. Strike entry: the example frame that serves the target best; y - g_y(x) is blended out.
+    inv.ok = true;
+    inv.start_frame = entry;
+    for (int c = 0; c < q; ++c) {
+      x[c] = float(d.x[size_t(entry * q + c)]);
+      xp[c] = float(d.x[size_t((entry - 1) * q + c)]);
     }
+  } else {
+    // 2. Latent inversion; x_prev from the start frame's example step.
+    latent::InversionOptions io;
+    io.max_iterations = params_.inversion_iterations;
+    inv = latent::latent_invert(model, y_, ws, std::span<float>(x, size_t(q)), io);
+    if (!inv.ok || inv.start_frame < 0) return false;
+    int f = inv.start_frame, g = f - 1;  // the step g -> f of the start frame's clip
+    for (const latent::LatentClipRange& c : d.clips) {
+      if (f >= c.start && f < c.start + c.count) {
+        if (f == c.start) {
+          g = f;
+          f = std::min(f + 1, c.start + c.count - 1);
+        }
+        break;
+      }
+    }
+    for (int c = 0; c < q; ++c) xp[c] = x[c] - float(d.x[size_t(f * q + c)] - d.x[size_t(g * q + c)]);
   }
-  for (int c = 0; c < q; ++c) xp[c] = x[c] - float(d.x[size_t(f * q + c)] - d.x[size_t(g * q + c)]);
   // 3. The new controller's state; the switch frame shows y.
   if (!next.set_state(std::span<const float>(x, size_t(q)), std::span<const float>(xp, size_t(q)))) {
     return false;
@@ -98,7 +147,6 @@ bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& 
   for (size_t i = 0; i < offset_.size(); ++i) offset_[i] = y_[i] - mean_t_[i];
   // The controller shows its poses one step late; one step now makes the next frame show the
   // step after x instead of x again (no frozen frame). Its pose and root motion are not shown.
-  const RootState after{root.position, root.yaw + delta.yaw};
   RootDelta unused;
   if (!next.advance(1.0f / next.policy().params().step_rate, task, after, scratch_, unused)) return false;
   info_.switches++;
@@ -107,6 +155,7 @@ bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& 
   info_.start_frame = inv.start_frame;
   info_.iterations = inv.iterations;
   info_.objective = inv.objective;
+  info_.strike_entry = entry >= 0;
   info_.elapsed = 0.0f;
   info_.weight = params_.blend_time > 0.0f ? 1.0f : 0.0f;
   blending_ = params_.blend_time > 0.0f;

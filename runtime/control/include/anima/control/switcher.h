@@ -33,6 +33,11 @@ struct SwitcherParams {
   int inversion_iterations = 8;   // BFGS steps of the latent inversion
   bool conditional_gain = false;  // also decay the offset by the conditional mean's gain (off:
                                   // ~0 on the default models, see above)
+  // Entering a strike controller (TaskKind::kStrike) with a punch or kick target: start on the
+  // example frame of highest value V̂(x, ẋ, θ) for that target instead of inverting the shown
+  // pose (the inversion of a walking pose lands on the strike model's kick recovery, far from a
+  // strike that lands); the pose difference y - g_y(x) is blended out as after an inversion.
+  bool strike_entry = true;
   ControllerParams controller;    // for every controller (start_sample is per policy's samples)
 };
 
@@ -43,6 +48,7 @@ struct SwitchInfo {
   int start_frame = -1;       // the new model's example frame the inversion started from
   int iterations = 0;         // BFGS iterations it took
   double objective = 0.0;     // inversion objective at the answer
+  bool strike_entry = false;  // started on the strike entry frame (no inversion; SwitcherParams)
   float elapsed = 0.0f;       // s since the switch
   float weight = 0.0f;        // fade weight of the offset now (0 once the blend is over)
 };
@@ -78,6 +84,9 @@ class ControllerSwitcher : public MotionMethod {
   bool do_switch(float dt, const Task& task, const RootState& root, std::span<Transform> local_pose,
                  RootDelta& delta);
   void update_gain(int index);
+  // The strike entry frame for controller `index` (SwitcherParams::strike_entry) and θ, or -1
+  // when it does not apply.
+  int strike_entry(int index, const Task& task, const RootState& root, float* theta);
 
   const Skeleton* skeleton_;
   SwitcherParams params_;
@@ -90,6 +99,7 @@ class ControllerSwitcher : public MotionMethod {
   int blend_steps_ = 0;  // the new controller's step count when the offset was last updated
   std::vector<float> offset_, y_, mean_t_, mean_p_, probe_, mu_;
   std::vector<Transform> scratch_;
+  ControlWorkspace value_ws_;  // estimate_value's argument (kExact does not use it)
 };
 
 // Refuses an empty list, a null policy, or a policy whose model has another joint count than the
