@@ -167,7 +167,9 @@ TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a 
   // Walk 2 s at 60 Hz; punch at a target 0.6 m ahead at 1.25 m (frame 120); after 1 s of the
   // strike controller report the hit (finish_strike), so the walk resumes at frame 181.
   std::vector<glm::vec3> last(size_t(c->model.skeleton().joint_count()));
-  float walking = 0.0f, striking = 0.0f, to_punch = 0.0f, to_walk = 0.0f;
+  float walking = 0.0f, striking = 0.0f, to_punch = 0.0f, to_walk = 0.0f, reach_time = -1.0f;
+  const int hand = c->punch->policy->desc().strike_chain.back();
+  glm::vec3 target(0.0f);
   std::string during, after;
   for (int f = 0; f < 300; ++f) {
     anima::Steering s;
@@ -177,7 +179,7 @@ TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a 
       const glm::vec2 ahead = ch.position() + 0.6f * glm::vec2(std::sin(ch.yaw()), std::cos(ch.yaw()));
       s.action = anima::Action::kPunch;
       s.has_target = true;
-      s.target = glm::vec3(ahead.x, 1.25f, ahead.y);
+      s.target = target = glm::vec3(ahead.x, 1.25f, ahead.y);
     }
     if (f == 180) loco->finish_strike(0.0f);
     REQUIRE(ch.update(1.0f / 60.0f, s));
@@ -190,8 +192,17 @@ TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a 
     if (f == 150) during = loco->active().name(), during += std::string(" ") + loco->status().state;
     if (f == 250) after = loco->active().name(), after += std::string(" ") + loco->status().state;
     if (f >= 60 && f < 120) walking = std::max(walking, jump);
-    if (f >= 130 && f < 180) striking = std::max(striking, jump);
-    if (f >= 120 && f < 123) to_punch = std::max(to_punch, jump);
+    // The switch frames: the whole blend (0.4 s) after walk -> punch.
+    if (f >= 145 && f < 180) striking = std::max(striking, jump);
+    if (f >= 120 && f < 145) to_punch = std::max(to_punch, jump);
+    // The hand's distance to the target from the press on (the strike entry, switcher.h).
+    if (f >= 120 && f < 180) {
+      const glm::vec3 h(ch.model_matrices()[size_t(hand)][3]);
+      const float c = std::cos(ch.yaw()), sn = std::sin(ch.yaw());
+      const glm::vec3 w(ch.position().x + c * h.x + sn * h.z, h.y, ch.position().y - sn * h.x + c * h.z);
+      const float d = glm::length(w - target);
+      if (reach_time < 0.0f && d <= 0.25f) reach_time = float(f - 119) / 60.0f;
+    }
     if (f >= 181 && f < 184) to_walk = std::max(to_walk, jump);
   }
   // Both switches went through the switcher (latent inversion), not a method change.
@@ -204,6 +215,11 @@ TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a 
   MESSAGE("largest joint move per frame (m): walking " << walking << ", striking " << striking
                                                        << ", walk->punch switch frames " << to_punch
                                                        << ", punch->walk switch frames " << to_walk);
+  // A punch pressed while walking lands as fast as from standing (0.23 s; the inversion of the
+  // walking pose took 0.75-1.25 s, tests/runtime/control/strikewalk_test.cpp).
+  MESSAGE("the hand within 0.25 m of the target " << reach_time << " s after the press");
+  CHECK(reach_time > 0.0f);
+  CHECK(reach_time <= 0.4f);
   const float ordinary = std::max(walking, striking);
   CHECK(to_punch <= 1.25f * ordinary);
   CHECK(to_walk <= 1.25f * ordinary);

@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <vector>
 
+#include "../../alloc_counter.h"
 #include "../../test_util.h"
 #include "anima/character/character.h"
 #include "anima/control/switcher.h"
@@ -76,6 +76,9 @@ struct StrikeRun {
   float distance = 0.0f;      // mean latent distance from the strike model's data, same steps
   float root_speed = 0.0f;    // m/s, mean over the first 0.5 s after the switch
   float start_distance = 0.0f;  // latent distance right after the switch
+  float horizontal = 1e9f;      // m, closest horizontal distance (the game's hit rule)
+  control::SwitchInfo info;     // the switch (after walking)
+  long switch_allocations = -1;  // heap allocations of the switch frame
 };
 
 // walk_frames of walking at 1.3 m/s at 60 Hz (0: none, the strike controller starts from its
@@ -108,21 +111,19 @@ StrikeRun strike_after(const Content& c, int walk_frames, int strike, glm::vec3 
   const glm::vec2 p0 = ch.position();
   int steps_seen = 0, last_steps = -1;
   for (int f = 0; f < int(seconds / dt); ++f) {
+    const long before = test::allocation_count();
     REQUIRE(ch.update(dt, task));
+    if (f == 0) r.switch_allocations = test::allocation_count() - before, r.info = sw->last_switch();
     const glm::vec3 pm(ch.model_matrices()[size_t(joint)][3]);
     const glm::vec3 w(ch.position().x + pm.x * std::cos(ch.yaw()) + pm.z * std::sin(ch.yaw()), pm.y,
                       ch.position().y - pm.x * std::sin(ch.yaw()) + pm.z * std::cos(ch.yaw()));
     const float d = glm::length(w - target);
     r.closest = std::min(r.closest, d);
+    r.horizontal = std::min(r.horizontal, glm::length(glm::vec2(w.x - target.x, w.z - target.z)));
     if (r.reach_time < 0.0f && d <= reach) r.reach_time = float(f + 1) * dt;
     if (f == 29) r.root_speed = glm::length(ch.position() - p0) / 0.5f;
     const control::ControllerStatus& st = sw->controller(strike).controller_status();
     if (f == 0) r.start_distance = data_distance(m, std::span<const float>(st.x, size_t(m.latent_dim())));
-    if (std::getenv("STRIKEWALK_TRACE") && st.steps != last_steps) {
-      int nf = -1; double bd = 1e30; const int q = m.latent_dim();
-      for (int g = 0; g < m.frame_count(); ++g) { double e2 = 0; for (int k = 0; k < q; ++k) { const double e = st.x[k] - m.desc().x[size_t(g * q + k)]; e2 += e * e; } if (e2 < bd) bd = e2, nf = g; }
-      MESSAGE("f " << f << " step " << st.steps << " d " << d << " hand " << w.x << "," << w.y << "," << w.z << " target " << target.x << "," << target.y << "," << target.z << " nearest " << nf << " at " << std::sqrt(bd) << " action " << st.choice.action << " theta " << st.theta[0] << "," << st.theta[1] << " start " << sw->last_switch().start_frame << " w " << sw->last_switch().weight);
-    }
     if (st.steps != last_steps && steps_seen < 10) {
       last_steps = st.steps;
       ++steps_seen;
@@ -135,24 +136,39 @@ StrikeRun strike_after(const Content& c, int walk_frames, int strike, glm::vec3 
 
 }  // namespace
 
-TEST_CASE("controller switcher: a punch switched to from walking lands about as fast as from standing") {
+// The game's strike render test's target: 0.62 m away, 11 degrees to the right, 1.25 m up.
+const glm::vec3 kTarget(0.62f * std::sin(-0.19f), 1.25f, 0.62f * std::cos(-0.19f));
+
+TEST_CASE("controller switcher: a punch switched to from walking lands as fast as from standing") {
   std::string why;
   const Content* c = content(why);
   if (!c) ANIMA_SKIP(why);
-  // The target of the game's strike render test: 0.62 m away, 11 degrees to the right, 1.25 m up.
-  const glm::vec3 local(0.62f * std::sin(-0.19f), 1.25f, 0.62f * std::cos(-0.19f));
-  const StrikeRun standing = strike_after(*c, 0, 1, local, 0.25f);
+  REQUIRE(test::allocation_counter_works());
+  const StrikeRun standing = strike_after(*c, 0, 1, kTarget, 0.25f);
   MESSAGE("punch from standing: reach " << standing.reach_time << " s, closest " << standing.closest
-                                        << " m, variance " << standing.variance << ", data distance "
-                                        << standing.distance << " (start " << standing.start_distance
-                                        << "), root " << standing.root_speed << " m/s");
-  for (int it : {0, 1})
-  for (int walk : {60, 75, 90, 105, 120}) {
-    const StrikeRun r = strike_after(*c, walk, 1, local, 0.25f, 2.5f, it == 1);
-    MESSAGE("strike entry " << it);
-    MESSAGE("punch after " << walk << " walk frames: reach " << r.reach_time << " s, closest " << r.closest
-                           << " m, variance " << r.variance << ", data distance " << r.distance << " (start "
-                           << r.start_distance << "), root " << r.root_speed << " m/s");
+                                        << " m, pose variance " << standing.variance << ", data distance "
+                                        << standing.distance << ", root " << standing.root_speed << " m/s");
+  REQUIRE(standing.reach_time > 0.0f);
+  // Walking for 1, 1.5 and 2 s ends at different phases of the stride.
+  for (int walk : {60, 90, 120}) {
+    const StrikeRun inverted = strike_after(*c, walk, 1, kTarget, 0.25f, 2.5f, false);
+    const StrikeRun r = strike_after(*c, walk, 1, kTarget, 0.25f);
+    for (const auto& [name, run] : {std::pair{std::string("latent inversion"), &inverted}, std::pair{std::string("strike entry"), &r}}) {
+      MESSAGE("punch after " << walk << " walk frames, " << name << " (frame " << run->info.start_frame
+                             << "): reach " << run->reach_time << " s, closest " << run->closest
+                             << " m, pose variance " << run->variance << ", data distance " << run->distance
+                             << " (first step " << run->start_distance << "), root " << run->root_speed << " m/s");
+    }
+    CHECK(r.info.switches == 1);
+    CHECK(r.info.strike_entry);
+    CHECK_FALSE(inverted.info.strike_entry);
+    CHECK(r.switch_allocations == 0);
+    // The inversion of the walking pose took 0.75-1.25 s; from standing it takes 0.23 s.
+    CHECK(r.reach_time > 0.0f);
+    CHECK(r.reach_time <= std::max(0.4f, standing.reach_time + 0.1f));
+    CHECK(r.closest <= standing.closest + 0.05f);
+    // The switch does not carry the walk's speed into the strike.
+    CHECK(r.root_speed < 0.2f);
   }
 }
 
@@ -160,15 +176,21 @@ TEST_CASE("controller switcher: a kick switched to from walking") {
   std::string why;
   const Content* c = content(why);
   if (!c) ANIMA_SKIP(why);
-  const glm::vec3 local(0.62f * std::sin(-0.19f), 1.25f, 0.62f * std::cos(-0.19f));
-  const StrikeRun standing = strike_after(*c, 0, 2, local, 0.25f);
-  MESSAGE("kick from standing: reach " << standing.reach_time << " s, closest " << standing.closest
-                                       << " m, variance " << standing.variance << ", data distance "
-                                       << standing.distance << ", root " << standing.root_speed << " m/s");
-  for (int walk : {60, 90, 120}) {
-    const StrikeRun r = strike_after(*c, walk, 2, local, 0.25f);
-    MESSAGE("kick after " << walk << " walk frames: reach " << r.reach_time << " s, closest " << r.closest
-                          << " m, variance " << r.variance << ", data distance " << r.distance << " (start "
-                          << r.start_distance << "), root " << r.root_speed << " m/s");
+  // 1.25 m up (the game's disc) and 0.6 m up.
+  for (const float height : {1.25f, 0.6f}) {
+    const glm::vec3 target(kTarget.x, height, kTarget.z);
+    const StrikeRun standing = strike_after(*c, 0, 2, target, 0.25f);
+    MESSAGE("kick at " << height << " m from standing: reach " << standing.reach_time << " s, closest "
+                       << standing.closest << " m (horizontal " << standing.horizontal << " m)");
+    for (int walk : {60, 90, 120}) {
+      const StrikeRun r = strike_after(*c, walk, 2, target, 0.25f);
+      MESSAGE("kick at " << height << " m after " << walk << " walk frames (frame " << r.info.start_frame
+                         << "): reach " << r.reach_time << " s, closest " << r.closest << " m (horizontal "
+                         << r.horizontal << " m), pose variance " << r.variance << ", data distance "
+                         << r.distance);
+      CHECK(r.info.strike_entry);
+      // No worse than from standing: the entry is the kick model's best frame for the target.
+      CHECK(r.closest <= standing.closest + 0.05f);
+    }
   }
 }
