@@ -177,10 +177,13 @@ anima::MotionMethod* SwitchedLocomotion::choose(const anima::Task& task, const a
   return latent_.get();
 }
 
-void SwitchedLocomotion::start(anima::MotionMethod* next, int index) {
+void SwitchedLocomotion::start(anima::MotionMethod* next, int index, const anima::Task& task,
+                               const anima::RootState& root) {
   const anima::MethodStatus from = active_->status();
   next->reset();
-  if (next == latent_.get()) {
+  if (next == latent_.get() && (index == punch_ || index == kick_)) {
+    latent_->activate(index, task, root);  // the strike entry frame for the target
+  } else if (next == latent_.get()) {
     latent_->activate(index);
     anima::control::LatentController& controller = latent_->controller(index);
     // Start on the training frame of the clip on show when the model was trained on it.
@@ -212,7 +215,7 @@ bool SwitchedLocomotion::advance(float dt, const anima::Task& task, const anima:
   if (strike_left_ > 0.0f) t.set(strike_);
   const bool changed = next != active_;
   if (changed) {
-    start(next, controller);
+    start(next, controller, t, root);
     if (inertialize_) {
       anima::RootDelta unused;
       if (!active_->advance(0.0f, t, root, previous_, unused)) return false;

@@ -17,9 +17,10 @@
 //
 // Which of the methods runs changes between frames (the player's choice, or the task: standing,
 // running, striking). A change between two latent controllers goes through the switcher; any
-// other change of method starts the new method where the character is: a latent controller
-// starts on the training frame of the clip and time on show when the model was trained on it (a
-// lookup, not an inversion), else at its policy's first sample; the jump to the new method's pose
+// other change of method starts the new method where the character is: a strike controller
+// starts on the switcher's strike entry frame for its target (switcher.h), another latent
+// controller on the training frame of the clip and time on show when the model was trained on it
+// (a lookup, not an inversion), else at its policy's first sample; the jump to the new method's pose
 // is inertialized (anima::Inertializer) unless switched off.
 //
 // Allocation-free after construction; deterministic; every method is made once per agent.
@@ -103,7 +104,9 @@ class SwitchedLocomotion final : public anima::MotionMethod {
   // grid's far edge, angle within its range): the strikes barely move the root, so a target
   // beyond reach is left to the clips, which turn towards it.
   bool in_reach(int index, const anima::StrikeTask& strike, const anima::RootState& root) const;
-  void start(anima::MotionMethod* next, int controller);
+  // A strike controller starts on the switcher's strike entry frame for the task's target.
+  void start(anima::MotionMethod* next, int controller, const anima::Task& task,
+             const anima::RootState& root);
   int strike_controller(anima::Action a) const {
     return a == anima::Action::kPunch ? punch_ : a == anima::Action::kKick ? kick_ : -1;
   }

@@ -9,6 +9,18 @@
 #include "anima/latent/predict.h"
 
 namespace anima::control {
+namespace {
+
+// x = example frame f's latent point, xp = frame f - 1's.
+void example_step(const latent::LatentModelDesc& d, int f, float* x, float* xp) {
+  const int q = d.latent_dim;
+  for (int c = 0; c < q; ++c) {
+    x[c] = float(d.x[size_t(f * q + c)]);
+    xp[c] = float(d.x[size_t((f - 1) * q + c)]);
+  }
+}
+
+}  // namespace
 
 ControllerSwitcher::ControllerSwitcher(const Skeleton& skeleton,
                                        std::span<const Policy* const> policies,
@@ -50,6 +62,19 @@ bool ControllerSwitcher::activate(int index) {
   blending_ = false;
   info_.weight = 0.0f;
   return true;
+}
+
+bool ControllerSwitcher::activate(int index, const Task& task, const RootState& root) {
+  if (!activate(index)) return false;
+  float theta[kMaxTaskDims];
+  const int f = strike_entry(index, task, root, theta);
+  if (f < 0) return true;
+  const latent::LatentModelDesc& d = controllers_[size_t(index)]->policy().model().desc();
+  const int q = d.latent_dim;
+  float x[latent::kMaxLatentDim], xp[latent::kMaxLatentDim];
+  example_step(d, f, x, xp);
+  return controllers_[size_t(index)]->set_state(std::span<const float>(x, size_t(q)),
+                                                std::span<const float>(xp, size_t(q)));
 }
 
 MethodStatus ControllerSwitcher::status() const {
@@ -117,10 +142,7 @@ bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& 
     // 2'. Strike entry: the example frame that serves the target best; y - g_y(x) is blended out.
     inv.ok = true;
     inv.start_frame = entry;
-    for (int c = 0; c < q; ++c) {
-      x[c] = float(d.x[size_t(entry * q + c)]);
-      xp[c] = float(d.x[size_t((entry - 1) * q + c)]);
-    }
+    example_step(d, entry, x, xp);
   } else {
     // 2. Latent inversion; x_prev from the start frame's example step.
     latent::InversionOptions io;

@@ -5,6 +5,11 @@
 //   2. inverts y into the new model's latent space (latent_invert: the closest example frame, then
 //      a few BFGS steps on |W (y - g_y(x))|² / (2 s²) + d/2 ln s²), and takes x_prev = x minus
 //      that example frame's latent step, so the new controller continues along its data;
+//      except into a strike controller with a punch or kick target (SwitcherParams::strike_entry):
+//      there x, x_prev are the example step f-1 -> f of highest value V̂(x, ẋ, θ) for the target
+//      (a walking pose inverts onto the strike model's kick recovery, from which a punch took
+//      0.75-1.25 s to land instead of 0.23 s; docs/controllers.md), and the offset below carries
+//      the whole pose difference;
 //   3. sets the new controller's state (LatentController::set_state), steps it once (it shows
 //      its poses one step late; without this the next frame would repeat x), and shows y on the
 //      switch frame, so the shown pose does not jump;
@@ -72,6 +77,10 @@ class ControllerSwitcher : public MotionMethod {
   // method's pose (and sets the controller's state or smooths that jump itself); false when out
   // of range.
   bool activate(int index);
+  // activate(index), and where the strike entry applies (SwitcherParams::strike_entry: a strike
+  // controller, a punch or kick target in `task`) also sets the controller's state to the entry
+  // frame for the target, with the root at `root`. Returns false when out of range.
+  bool activate(int index, const Task& task, const RootState& root);
   LatentController& controller(int index) { return *controllers_[size_t(index)]; }
   const LatentController& controller(int index) const { return *controllers_[size_t(index)]; }
   const SwitchInfo& last_switch() const { return info_; }
