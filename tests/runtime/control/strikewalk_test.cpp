@@ -89,7 +89,7 @@ StrikeRun strike_after(const Content& c, int walk_frames, int strike, glm::vec3 
   const control::Policy* list[] = {c.policies[0].policy.get(), c.policies[1].policy.get(),
                                    c.policies[2].policy.get()};
   control::SwitcherParams sp;
-  sp.strike_entry = entry;
+  if (!entry) sp.strike_entry = false;  // else the default
   auto made = control::make_controller_switcher(c.model.skeleton(), list, sp);
   REQUIRE(made);
   control::ControllerSwitcher* sw = made->get();
