@@ -66,8 +66,7 @@ bool ControllerSwitcher::activate(int index) {
 
 bool ControllerSwitcher::activate(int index, const Task& task, const RootState& root) {
   if (!activate(index)) return false;
-  float theta[kMaxTaskDims];
-  const int f = strike_entry(index, task, root, theta);
+  const int f = strike_entry(index, task, root);
   if (f < 0) return true;
   const latent::LatentModelDesc& d = controllers_[size_t(index)]->policy().model().desc();
   const int q = d.latent_dim;
@@ -86,7 +85,7 @@ MethodStatus ControllerSwitcher::status() const {
   return s;
 }
 
-int ControllerSwitcher::strike_entry(int index, const Task& task, const RootState& root, float* theta) {
+int ControllerSwitcher::strike_entry(int index, const Task& task, const RootState& root) {
   const Policy& policy = controllers_[size_t(index)]->policy();
   const StrikeTask* strike = task.get<StrikeTask>();
   if (!params_.strike_entry || policy.desc().task != TaskKind::kStrike || !strike || !strike->has_target ||
@@ -94,6 +93,7 @@ int ControllerSwitcher::strike_entry(int index, const Task& task, const RootStat
     return -1;
   }
   // θ as the controller's first step will see it: the target in the root frame, polar.
+  float theta[kMaxTaskDims];
   strike_theta({strike->target.x, strike->target.z}, root.position, root.yaw, theta);
   const std::span<const float> th(theta, size_t(policy.desc().task_dims));
   const latent::LatentModelDesc& d = policy.model().desc();
@@ -135,8 +135,7 @@ bool ControllerSwitcher::do_switch(float dt, const Task& task, const RootState& 
                         root.yaw + delta.yaw};
   const latent::LatentModelDesc& d = model.desc();
   float x[latent::kMaxLatentDim], xp[latent::kMaxLatentDim];
-  float theta[kMaxTaskDims];
-  const int entry = strike_entry(to, task, after, theta);
+  const int entry = strike_entry(to, task, after);
   latent::InversionResult inv;
   if (entry >= 0) {
     // 2'. Strike entry: the example frame that serves the target best; y - g_y(x) is blended out.

@@ -50,7 +50,8 @@ struct SwitcherParams {
 struct SwitchInfo {
   int switches = 0;           // since reset
   int from = -1, to = -1;     // controller indices
-  int start_frame = -1;       // the new model's example frame the inversion started from
+  int start_frame = -1;       // the new model's example frame the inversion started from (or the
+                              // strike entry frame)
   int iterations = 0;         // BFGS iterations it took
   double objective = 0.0;     // inversion objective at the answer
   bool strike_entry = false;  // started on the strike entry frame (no inversion; SwitcherParams)
@@ -93,9 +94,9 @@ class ControllerSwitcher : public MotionMethod {
   bool do_switch(float dt, const Task& task, const RootState& root, std::span<Transform> local_pose,
                  RootDelta& delta);
   void update_gain(int index);
-  // The strike entry frame for controller `index` (SwitcherParams::strike_entry) and θ, or -1
-  // when it does not apply.
-  int strike_entry(int index, const Task& task, const RootState& root, float* theta);
+  // The strike entry frame for controller `index` with the root at `root`
+  // (SwitcherParams::strike_entry), or -1 when it does not apply.
+  int strike_entry(int index, const Task& task, const RootState& root);
 
   const Skeleton* skeleton_;
   SwitcherParams params_;
