@@ -38,7 +38,8 @@ TEST_CASE("controller switcher: activate starts a controller with no switch, inv
   std::vector<Transform> pose(joints);
   RootDelta delta;
   StrikeTask strike{Action::kPunch, glm::vec3(0.1f, 1.25f, 0.55f), true};
-  const Task task(HeadingTask{0.0f, 1.3f}, strike);
+  const HeadingTask heading{0.0f, 1.3f};
+  const Task task(heading, strike);
 
   CHECK_FALSE(sw.activate(-1));
   CHECK_FALSE(sw.activate(2));

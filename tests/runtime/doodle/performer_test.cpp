@@ -300,11 +300,12 @@ TEST_CASE("doodle: a host that hands a new, shorter sketch starts the performanc
   auto method = make_doodle_performer(model.skeleton(), {}, err);
   DoodlePerformer* perf = method.get();
   Character c(model, std::move(method));
-  for (int f = 0; f < 120; ++f) REQUIRE(c.update(1.0f / 60.0f, Task(SketchTask{a, true})).ok());
+  const SketchTask sketch_a{a, true}, sketch_b{b, true};
+  for (int f = 0; f < 120; ++f) REQUIRE(c.update(1.0f / 60.0f, Task(sketch_a)).ok());
   CHECK(perf->recognizer().gestures().size() == 4);  // walk, walk, stand (feet together), jump
   bool hopped = false;
   for (int f = 0; f < 240; ++f) {
-    REQUIRE(c.update(1.0f / 60.0f, Task(SketchTask{b, true})).ok());
+    REQUIRE(c.update(1.0f / 60.0f, Task(sketch_b)).ok());
     if (perf->current() >= 0 && perf->recognizer().gestures()[size_t(perf->current())].motion == Motion::kHop)
       hopped = true;
   }

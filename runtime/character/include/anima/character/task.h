@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <span>
+#include <type_traits>
 
 namespace anima {
 
@@ -71,13 +72,20 @@ class Task {
   static constexpr size_t kMaxParts = 8;
 
   Task() = default;
+  // A Task holds its parts by address, so they must be named objects that outlive it: passing a
+  // temporary (`Task t(HeadingTask{...})`) would leave a dangling pointer and does not compile.
   template <class... Parts>
-  explicit Task(const Parts&... parts) {
+    requires(sizeof...(Parts) > 0 && (!std::is_same_v<std::remove_cvref_t<Parts>, Task> && ...))
+  explicit Task(Parts&&... parts) {
+    static_assert((std::is_lvalue_reference_v<Parts> && ...),
+                  "anima::Task holds its parts by address: pass named objects that outlive it");
     (set(parts), ...);
   }
 
   // Adds or replaces the part of this type. Returns false (and changes nothing) when kMaxParts
-  // other parts are already set.
+  // other parts are already set. The part is held by address (no temporaries).
+  template <class T>
+  bool set(const T&&) = delete;
   template <class T>
   bool set(const T& part) {
     const void* id = type_id<T>();
