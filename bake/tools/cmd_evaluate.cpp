@@ -1,5 +1,5 @@
 // anima-bake evaluate POLICY.anpk [--method latent,fields,graph,matching] [--policy NAME]
-//   [--predictor local|exact|both] [--character CLIPS.anpk] [--match-db MTCH.anpk]
+//   [--predictor local|sparse|exact|both|all] [--character CLIPS.anpk] [--match-db MTCH.anpk]
 //   [--steps 1000] [--seeds 20] [--first-seed 0] [--tasks FILE.csv] [--speed M/S] [--curve CURVE.csv]
 //   [--plot CURVE.png] [--cleanup [--stage]] [--export ROLLOUT.glb [--export-method M] [--export-seed S]]
 //   [--field-k 8] [--field-pull 0.1] [--graph-quantile 0.02] [--graph-min-jump 10]
@@ -175,8 +175,10 @@ void run_evaluate(const EvaluateArgs& a) {
   if (a.input.empty()) return fail(kCmd, "expected POLICY.anpk (see anima-bake evaluate --help)");
   std::vector<control::Predictor> predictors;
   if (a.predictor == "local" || a.predictor == "both") predictors.push_back(control::Predictor::kLocal);
-  if (a.predictor == "exact" || a.predictor == "both") predictors.push_back(control::Predictor::kExact);
-  if (predictors.empty()) return fail(kCmd, "--predictor must be local, exact or both");
+  if (a.predictor == "sparse" || a.predictor == "all") predictors.push_back(control::Predictor::kSparse);
+  if (a.predictor == "exact" || a.predictor == "both" || a.predictor == "all") predictors.push_back(control::Predictor::kExact);
+  if (a.predictor == "all") predictors.insert(predictors.begin(), control::Predictor::kLocal);
+  if (predictors.empty()) return fail(kCmd, "--predictor must be local, sparse, exact, both (local, exact) or all");
   std::vector<std::string> methods = split(a.methods);
   const bool explicit_methods = !methods.empty();
   for (const std::string& m : methods) {
@@ -400,7 +402,7 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("policy_pack", a->input, "pack with a PLCY policy and its LATM model and SKEL skeleton");
   cmd->add_option("--method", a->methods, "comma-separated: latent, fields, graph, matching (default: all available)");
   cmd->add_option("--policy", a->policy, "PLCY section name (default: the first)");
-  cmd->add_option("--predictor", a->predictor, "latent controller: local, exact or both (side by side)");
+  cmd->add_option("--predictor", a->predictor, "latent controller: local, sparse, exact, both (local and exact) or all (side by side)");
   cmd->add_option("--character", a->character, "pack with the latent model's clips (default: the policy pack)");
   cmd->add_option("--match-db", a->match_db, "pack with an MTCH section (and its SKEL/CLIP/ROLE) for matching");
   cmd->add_option("--steps", a->steps, "steps per rollout (30 Hz)");

@@ -573,7 +573,12 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     control::Predictor p;
     control::LocalOptions local;
   };
+  // "-sparse": the branch and bound's pose variance over the rows near the step only (control.h).
+  control::LocalOptions sparse;
+  if (const char* e = std::getenv("SPARSE_CUTOFF")) sparse.sparse_cutoff = std::atof(e);
+  if (const char* e = std::getenv("SPARSE_ROWS")) sparse.sparse_rows = std::atoi(e);
   const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
+                              {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
                               {"-exact", control::Predictor::kExact, {}}};
   for (const auto& [pack_name, path] : packs) {
@@ -593,7 +598,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
       rows.push_back(absent_row("latent_control", name, policy.error().message + " (anima-bake policy build/packs/walk.anpk -o " + path + ")"));
       continue;
     }
-    const int n = p == control::Predictor::kLocal ? std::max(1, std::min(o.characters, 200)) : 4;
+    const int n = p != control::Predictor::kExact ? std::max(1, std::min(o.characters, 200)) : 4;
     const int steps = std::max(60, o.frames);
     control::ControllerParams cp;
     cp.predictor = p;
@@ -623,6 +628,31 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     }
     std::sort(wall.begin(), wall.end());
     std::sort(cpu.begin(), cpu.end());
+    // Faithfulness, untimed: along the first (up to) 8 characters' rollouts, how often the
+    // exact predictor picks the same action from the same state, and the mean sparse rows |S|.
+    double agree = 0, sparse_rows = 0;
+    int states = 0;
+    if (p != control::Predictor::kExact) {
+      control::ControlWorkspace ews(*policy);
+      control::ActionSet exact_actions;
+      for (int i = 0; i < std::min(n, 8); ++i) {
+        cp.start_sample = (i * 37) % policy->sample_count();
+        control::LatentController run(*skeleton, *policy, cp);
+        const int q = policy->latent_dim();
+        for (int s = 0; s < steps; ++s) {
+          const float theta = std::sin(0.7f * float(i) + float(s / 60)) * 3.0f;
+          const control::ControllerStatus before = run.controller_status();
+          run.step(std::span<const float>(&theta, 1));
+          const std::span<const float> x(before.x, size_t(q)), xp(before.x_prev, size_t(q));
+          control::build_actions(*policy, x, xp, control::Predictor::kExact, ews, exact_actions);
+          const control::Choice c = control::choose_action(*policy, x, exact_actions, std::span<const float>(&theta, 1),
+                                                           control::Predictor::kExact, ews);
+          agree += c.action == run.controller_status().choice.action;
+          sparse_rows += run.controller_status().sparse_rows;
+          ++states;
+        }
+      }
+    }
     Row row;
     row.group = "latent_control";
     row.name = name;
@@ -633,7 +663,9 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"step us (wall)", "step_us_wall", 1e6 * wall[wall.size() / 2], 2},
                    {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2},
                    {"exact s2 per step", "exact_pose_variances_per_step",
-                    exact_evaluations / (double(n) * double(steps)), 2}};
+                    exact_evaluations / (double(n) * double(steps)), 2},
+                   {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1},
+                   {"rows |S|", "sparse_rows_per_step", states ? sparse_rows / states : 0.0, 1}};
     rows.push_back(row);
   }
   }

@@ -261,7 +261,8 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (local.pose_points < 1 || local.velocity_points < 1 || local.dynamics_points < 1 ||
       local.sample_pool < kRingActions || local.pose_points > 512 || local.velocity_points > 512 ||
       local.dynamics_points > 512 || local.exact_pose_evaluations < 0 ||
-      local.exact_pose_evaluations > kMaxActions) {
+      local.exact_pose_evaluations > kMaxActions || !(local.sparse_cutoff > 0.0 && local.sparse_cutoff < 1.0) ||
+      local.sparse_rows < 1 || local.sparse_rows > 4096) {
     return policy_error(name, "local predictor sizes out of range");
   }
   out.local_ = local;

@@ -3,7 +3,7 @@
 // of a latent state, their root motion and quality term R_Q, the task reward, the value estimate
 // V̂(x, ẋ, θ) and the greedy choice argmax_a R + R_Q + γ V̂.
 //
-// Two predictors:
+// Three predictors:
 //  - kExact evaluates the model's GPs over all their training rows (f_σx, g_σy and g_ẏ of every
 //    candidate O(N²) / O(M)) and the value estimator over every sample: the paper's evaluation,
 //    ~2 ms per step at N = 335. The bake uses it for the transitions.
@@ -17,6 +17,11 @@
 //    no remaining candidate can beat the best exact score (at most
 //    LocalOptions::exact_pose_evaluations; uncapped the choice is the exact pose term's). The
 //    dynamics mean, the chosen action's root motion and its pose are always exact.
+//  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the same
+//    formula over the training rows whose kernel value can exceed LocalOptions::sparse_cutoff · α0
+//    for some candidate of the step: s²(x) ≈ α0 - k_Sᵀ (K⁻¹)_SS k_S with the sub-block of the
+//    exact K⁻¹ (not a local GP's inverse), gathered once per step. O(N q) to find S, O(|S|²) per
+//    candidate; a step whose S exceeds LocalOptions::sparse_rows uses the exact variance.
 // docs/controllers.md measures the reward of both side by side.
 //
 // Everything here is allocation-free once a ControlWorkspace exists (one per thread or
@@ -32,7 +37,7 @@
 
 namespace anima::control {
 
-enum class Predictor { kExact, kLocal };
+enum class Predictor { kExact, kLocal, kSparse };
 const char* predictor_name(Predictor p);
 
 struct Candidate {
@@ -78,6 +83,12 @@ class ControlWorkspace {
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
   int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated
+  // kSparse: the step's rows S (sparse_count_ of them; -1: too many, exact), and (K⁻¹)_SS packed
+  // by rows, gathered at the step's first evaluation (sparse_gathered_).
+  std::vector<int32_t> sparse_rows_;
+  std::vector<double> sparse_kinv_;
+  int sparse_count_ = 0;
+  bool sparse_gathered_ = false;
 };
 
 // The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples

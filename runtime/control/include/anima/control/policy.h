@@ -107,6 +107,10 @@ struct LocalOptions {
   int dynamics_points = 24;  // dynamics-variance GP
   int sample_pool = 48;      // value samples nearest the dynamics mean searched for kNN
   int exact_pose_evaluations = 17;  // exact O(N²) pose variances per step (0: none)
+  // Predictor::kSparse: rows whose pose kernel stays below sparse_cutoff · α0 for every candidate
+  // of a step are dropped from the pose variance; at most sparse_rows rows (else exact).
+  double sparse_cutoff = 1e-9;
+  int sparse_rows = 192;
 };
 
 class Policy {
