@@ -575,8 +575,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   };
   // "-sparse": the branch and bound's pose variance over the rows near the step only (control.h).
   control::LocalOptions sparse;
-  if (const char* e = std::getenv("SPARSE_CUTOFF")) sparse.sparse_cutoff = std::atof(e);
-  if (const char* e = std::getenv("SPARSE_ROWS")) sparse.sparse_rows = std::atoi(e);
+  if (const char* e = std::getenv("SPARSE_M")) sparse.inducing_points = std::atoi(e);
   const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
                               {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
@@ -630,7 +629,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     std::sort(cpu.begin(), cpu.end());
     // Faithfulness, untimed: along the first (up to) 8 characters' rollouts, how often the
     // exact predictor picks the same action from the same state, and the mean sparse rows |S|.
-    double agree = 0, sparse_rows = 0;
+    double agree = 0;
     int states = 0;
     if (p != control::Predictor::kExact) {
       control::ControlWorkspace ews(*policy);
@@ -648,7 +647,6 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
           const control::Choice c = control::choose_action(*policy, x, exact_actions, std::span<const float>(&theta, 1),
                                                            control::Predictor::kExact, ews);
           agree += c.action == run.controller_status().choice.action;
-          sparse_rows += run.controller_status().sparse_rows;
           ++states;
         }
       }
@@ -664,8 +662,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2},
                    {"exact s2 per step", "exact_pose_variances_per_step",
                     exact_evaluations / (double(n) * double(steps)), 2},
-                   {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1},
-                   {"rows |S|", "sparse_rows_per_step", states ? sparse_rows / states : 0.0, 1}};
+                   {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1}};
     rows.push_back(row);
   }
   }

@@ -25,9 +25,6 @@ ControlWorkspace::ControlWorkspace(const Policy& policy) : latent_(policy.model(
   kvec_.assign(size_t(rows), 0.0);
   fbuf_.assign(size_t(samples_), 0.0f);
   pool_.assign(size_t(std::min(policy.local().sample_pool, samples_)), 0);
-  const size_t sparse = size_t(std::min(policy.local().sparse_rows, m.frame_count()));
-  sparse_rows_.assign(sparse, 0);
-  sparse_kinv_.assign(sparse * (sparse + 1) / 2, 0.0);
 }
 
 bool ControlWorkspace::fits(const Policy& policy) const {
@@ -275,59 +272,21 @@ double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspac
   return std::max(0.0, d.alpha[0] - packed_quadratic(policy.pose_kinv_upper().data(), n, k));
 }
 
-// kSparse: the training rows S within sqrt(2 ln(1/cutoff) / α1) + radius of the dynamics mean
-// f_x, so that every row left out has k(c, x_i) < cutoff · α0 for every candidate c (all lie
-// within `radius` of f_x). More than LocalOptions::sparse_rows: sparse_count_ = -1 (exact).
-void find_sparse_rows(const Policy& policy, const float* fx, double radius, ControlWorkspace& ws) {
-  const latent::LatentModelDesc& d = policy.model().desc();
-  const int n = policy.model().frame_count(), q = d.latent_dim;
-  const double reach = std::sqrt(2.0 * std::log(1.0 / policy.local().sparse_cutoff) / d.alpha[1]) + radius;
-  const double reach2 = reach * reach;
-  const int cap = int(ws.sparse_rows_.size());
-  int count = 0;
-  for (int i = 0; i < n; ++i) {
-    const double* p = d.x.data() + size_t(i * q);
-    double a2 = 0;
-    for (int c = 0; c < q; ++c) a2 += sq(double(fx[c]) - p[c]);
-    if (a2 >= reach2) continue;
-    if (count == cap) {
-      count = -1;
-      break;
-    }
-    ws.sparse_rows_[size_t(count++)] = i;
-  }
-  ws.sparse_count_ = count;
-  ws.sparse_gathered_ = false;
-}
-
-// s²(x) over the step's rows S with the sub-block (K⁻¹)_SS of the exact inverse (gathered from
-// the packed upper triangle at the step's first call); exact_pose_variance when S overflowed.
+// kSparse: s²(x) of the subset GP over the policy's inducing rows (O(M²)).
 double sparse_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
-  const int m = ws.sparse_count_;
-  if (m < 0) return exact_pose_variance(policy, x, ws);
   const latent::LatentModelDesc& d = policy.model().desc();
-  const int n = policy.model().frame_count(), q = d.latent_dim;
-  const int32_t* rows = ws.sparse_rows_.data();
-  if (!ws.sparse_gathered_) {
-    const double* a = policy.pose_kinv_upper().data();
-    double* out = ws.sparse_kinv_.data();
-    for (int u = 0; u < m; ++u) {
-      const int64_t i = rows[u];
-      const double* row = a + (i * n - i * (i - 1) / 2) - i;  // row[j] = A_ij for j >= i
-      for (int v = u; v < m; ++v) *out++ = row[rows[v]];
-    }
-    ws.sparse_gathered_ = true;
-  }
+  const std::span<const int32_t> rows = policy.inducing_rows();
+  const int m = int(rows.size()), q = d.latent_dim;
   double* k = ws.kvec_.data();
   const double h = -0.5 * d.alpha[1];
   for (int u = 0; u < m; ++u) {
-    const double* p = d.x.data() + size_t(rows[u] * q);
+    const double* p = d.x.data() + size_t(rows[size_t(u)] * q);
     double a2 = 0;
     for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
     k[u] = h * a2;
   }
   scaled_exp(k, m, d.alpha[0]);
-  return std::max(0.0, d.alpha[0] - packed_quadratic(ws.sparse_kinv_.data(), m, k));
+  return std::max(0.0, d.alpha[0] - packed_quadratic(policy.inducing_kinv_upper().data(), m, k));
 }
 
 // The sample pool nearest the scaled point (x, s ẋ) (also the ring directions' source).
@@ -412,7 +371,6 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
   out.count = count;
   // 3. Root motion, pose variance and R_Q of every action.
   if (predictor != Predictor::kExact) find_anchors(policy, out.mean, step, ws);
-  if (predictor == Predictor::kSparse) find_sparse_rows(policy, out.mean, 1.0001 * double(out.radius) + 1e-9, ws);
   for (int a = 0; a < count; ++a) {
     Candidate& c = out.actions[a];
     float xd[latent::kMaxLatentDim];

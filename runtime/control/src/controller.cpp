@@ -72,7 +72,6 @@ bool LatentController::step(std::span<const float> theta) {
   status_.action_count = actions_.count;
   status_.pose_variance = choice.pose_variance;
   status_.exact_evaluations = params_.predictor != Predictor::kExact ? ws_.exact_evaluations_ : 0;
-  status_.sparse_rows = params_.predictor == Predictor::kSparse ? ws_.sparse_count_ : 0;
   ++status_.steps;
   return true;
 }

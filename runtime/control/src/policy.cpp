@@ -261,13 +261,52 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (local.pose_points < 1 || local.velocity_points < 1 || local.dynamics_points < 1 ||
       local.sample_pool < kRingActions || local.pose_points > 512 || local.velocity_points > 512 ||
       local.dynamics_points > 512 || local.exact_pose_evaluations < 0 ||
-      local.exact_pose_evaluations > kMaxActions || !(local.sparse_cutoff > 0.0 && local.sparse_cutoff < 1.0) ||
-      local.sparse_rows < 1 || local.sparse_rows > 4096) {
+      local.exact_pose_evaluations > kMaxActions ||
+      local.inducing_points < 1 || local.inducing_points > 4096) {
     return policy_error(name, "local predictor sizes out of range");
   }
   out.local_ = local;
   const double* X = md.x.data();
   const int n = model.frame_count();
+  // kSparse's inducing rows: farthest-point sampling from row 0 (ties: the lower row), then the
+  // inverse of their kernel matrix with the pose GP's noise, packed like kinv_upper_.
+  {
+    const int mi = std::min(local.inducing_points, n);
+    std::vector<double> nearest(size_t(n), INFINITY);
+    int next = 0;
+    for (int s = 0; s < mi; ++s) {
+      out.inducing_rows_.push_back(next);
+      int far = 0;
+      for (int r = 0; r < n; ++r) {
+        double d2 = 0;
+        for (int c = 0; c < q; ++c) d2 += sq(X[r * q + c] - X[next * q + c]);
+        nearest[size_t(r)] = std::min(nearest[size_t(r)], d2);
+        if (nearest[size_t(r)] > nearest[size_t(far)]) far = r;
+      }
+      next = far;
+    }
+    const std::vector<int32_t>& sel = out.inducing_rows_;
+    std::vector<double> k(size_t(mi) * size_t(mi)), col(static_cast<size_t>(mi));
+    for (int i = 0; i < mi; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        double d2 = 0;
+        for (int c = 0; c < q; ++c) d2 += sq(X[sel[size_t(i)] * q + c] - X[sel[size_t(j)] * q + c]);
+        k[size_t(i * mi + j)] = k[size_t(j * mi + i)] = md.alpha[0] * std::exp(-0.5 * md.alpha[1] * d2);
+      }
+      k[size_t(i * mi + i)] += 1.0 / md.alpha[2];
+    }
+    if (!cholesky(k, mi)) return policy_error(name, "the inducing rows' pose kernel is not positive definite");
+    std::vector<double> inv(size_t(mi) * size_t(mi));
+    for (int c = 0; c < mi; ++c) {
+      std::fill(col.begin(), col.end(), 0.0);
+      col[size_t(c)] = 1.0;
+      cholesky_solve(k, mi, col.data());
+      for (int i = 0; i < mi; ++i) inv[size_t(i * mi + c)] = col[size_t(i)];
+    }
+    for (int i = 0; i < mi; ++i) {
+      out.inducing_kinv_.insert(out.inducing_kinv_.end(), inv.begin() + i * mi + i, inv.begin() + (i + 1) * mi);
+    }
+  }
   const bool ok_pose = build_anchors(
       n, local.pose_points, 1.0 / md.alpha[2],
       [&](int a, int b) {

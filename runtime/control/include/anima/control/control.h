@@ -17,11 +17,10 @@
 //    no remaining candidate can beat the best exact score (at most
 //    LocalOptions::exact_pose_evaluations; uncapped the choice is the exact pose term's). The
 //    dynamics mean, the chosen action's root motion and its pose are always exact.
-//  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the same
-//    formula over the training rows whose kernel value can exceed LocalOptions::sparse_cutoff · α0
-//    for some candidate of the step: s²(x) ≈ α0 - k_Sᵀ (K⁻¹)_SS k_S with the sub-block of the
-//    exact K⁻¹ (not a local GP's inverse), gathered once per step. O(N q) to find S, O(|S|²) per
-//    candidate; a step whose S exceeds LocalOptions::sparse_rows uses the exact variance.
+//  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the subset GP
+//    over M inducing training rows chosen at load (Policy::inducing_rows):
+//    s²(x) ≈ α0 - k_Mᵀ (K_MM + σ²I)⁻¹ k_M, O(M²) per candidate whatever N (an upper bound of
+//    the exact s²). docs/controllers.md measures how often it picks the exact action.
 // docs/controllers.md measures the reward of both side by side.
 //
 // Everything here is allocation-free once a ControlWorkspace exists (one per thread or
@@ -83,12 +82,6 @@ class ControlWorkspace {
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
   int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated
-  // kSparse: the step's rows S (sparse_count_ of them; -1: too many, exact), and (K⁻¹)_SS packed
-  // by rows, gathered at the step's first evaluation (sparse_gathered_).
-  std::vector<int32_t> sparse_rows_;
-  std::vector<double> sparse_kinv_;
-  int sparse_count_ = 0;
-  bool sparse_gathered_ = false;
 };
 
 // The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples

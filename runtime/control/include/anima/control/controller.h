@@ -32,7 +32,6 @@ struct ControllerStatus {
   float root[3] = {};                      // root velocity of the step (local x, z m/s, yaw rad/s)
   float pose_variance = 0.0f;              // s²(x_t) of the shown pose
   int exact_evaluations = 0;               // exact pose variances the step evaluated (kLocal)
-  int sparse_rows = 0;                     // kSparse: the step's rows |S| (-1: too many, exact)
 };
 
 class LatentController : public MotionMethod {

@@ -107,10 +107,9 @@ struct LocalOptions {
   int dynamics_points = 24;  // dynamics-variance GP
   int sample_pool = 48;      // value samples nearest the dynamics mean searched for kNN
   int exact_pose_evaluations = 17;  // exact O(N²) pose variances per step (0: none)
-  // Predictor::kSparse: rows whose pose kernel stays below sparse_cutoff · α0 for every candidate
-  // of a step are dropped from the pose variance; at most sparse_rows rows (else exact).
-  double sparse_cutoff = 1e-9;
-  int sparse_rows = 192;
+  // Predictor::kSparse: the pose variance of the subset GP over this many training rows, chosen
+  // at load by farthest-point sampling in the latent space (row 0 first).
+  int inducing_points = 64;
 };
 
 class Policy {
@@ -139,6 +138,10 @@ class Policy {
   std::span<const int32_t> strike_columns() const { return strike_columns_; }
   // The pose GP's K⁻¹, upper triangle packed by rows (row i: columns i .. N-1).
   std::span<const double> pose_kinv_upper() const { return kinv_upper_; }
+  // Predictor::kSparse: the inducing rows (LocalOptions::inducing_points, farthest-point order)
+  // and the inverse of their kernel matrix (with the pose GP's noise), packed like K⁻¹.
+  std::span<const int32_t> inducing_rows() const { return inducing_rows_; }
+  std::span<const double> inducing_kinv_upper() const { return inducing_kinv_; }
 
   // One anchor's local GP: `m` row indices, then m x m inverse kernel or m x 3 weights.
   struct Anchors {
@@ -155,7 +158,8 @@ class Policy {
   const latent::LatentModel* model_ = nullptr;
   int q_ = 0, samples_ = 0;
   std::vector<float> scaled_;
-  std::vector<double> vel_targets_, kinv_upper_;
+  std::vector<double> vel_targets_, kinv_upper_, inducing_kinv_;
+  std::vector<int32_t> inducing_rows_;
   LocalOptions local_;
   Anchors pose_, vel_, dyn_;
   std::vector<int32_t> strike_channels_, strike_columns_;
