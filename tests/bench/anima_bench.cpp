@@ -3,7 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
-//               [--policy NAME=PATH]...
+//               [--policy NAME=PATH]... [--inducing M]
 //               [--suite sample_fk|character_update|batch_update|constraints|latent_control]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
@@ -34,11 +34,14 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local predictor (default, and the unfaithful local-GP-only design before it) and the exact predictor, of <packs>/walk_policy.anpk
+// thread, for the local predictor (default, and the unfaithful local-GP-only design before it), the
+// sparse predictor (subset-GP pose variance over --inducing M rows, default 64: not faithful) and
+// the exact predictor, of <packs>/walk_policy.anpk
 // (row "walk-...") and of every --policy NAME=PATH pack (rows "NAME-..."; e.g. a model with 4x the
 // frames), wall time and thread CPU time (the CPU time is what other processes on a loaded
 // machine do not inflate), over characters with headings changing every 60 steps. --only takes
-// these row names.
+// these row names. Untimed, each non-exact row also reports how often the exact predictor picks
+// the same action from the same state along the first 8 characters' rollouts.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -203,6 +206,7 @@ struct Options {
   int characters = 1000;
   int frames = 120;
   int repeats = 5;
+  int inducing = 64;  // latent_control: LocalOptions::inducing_points of the -sparse rows
   double rate = 60.0;
   std::string packs_dir = "build/packs";
   std::string motiondata_dir;
@@ -575,7 +579,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   };
   // "-sparse": the branch and bound's pose variance over the rows near the step only (control.h).
   control::LocalOptions sparse;
-  if (const char* e = std::getenv("SPARSE_M")) sparse.inducing_points = std::atoi(e);
+  sparse.inducing_points = o.inducing;
   const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
                               {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
@@ -969,10 +973,11 @@ int main(int argc, char** argv) {
     std::string v;
     if (arg == "--json") {
       o.json = true;
-    } else if (arg == "--characters" || arg == "--frames" || arg == "--repeats") {
+    } else if (arg == "--characters" || arg == "--frames" || arg == "--repeats" || arg == "--inducing") {
       if (!value(v)) return fail("missing value after " + arg);
-      int* target = arg == "--characters" ? &o.characters : arg == "--frames" ? &o.frames : &o.repeats;
-      const int hi = arg == "--characters" ? 100000 : arg == "--frames" ? 100000 : 1000;
+      int* target = arg == "--characters" ? &o.characters : arg == "--frames" ? &o.frames
+                    : arg == "--inducing" ? &o.inducing : &o.repeats;
+      const int hi = arg == "--characters" ? 100000 : arg == "--frames" ? 100000 : arg == "--inducing" ? 4096 : 1000;
       if (!parse_int(v, 1, hi, *target)) {
         return fail("bad value '" + v + "' for " + arg + " (a whole number in [1, " + std::to_string(hi) + "])");
       }
@@ -1024,7 +1029,7 @@ int main(int argc, char** argv) {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
-          "                   [--policy NAME=PATH]...\n"
+          "                   [--policy NAME=PATH]... [--inducing M]\n"
           "                   [--suite sample_fk|character_update|batch_update|constraints|\n"
           "                            latent_control]...\n");
       return 0;

@@ -374,4 +374,46 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   CHECK(agree >= 0.95);
   CHECK(reward[1] >= 0.9 * reward[0]);
   CHECK(reward[1] <= 1.1 * reward[0]);
+
+  // kSparse (the subset GP over M inducing rows) on the same exact states. With every row
+  // inducing it is the exact pose variance, so its choices are kLocal's; with the default M its
+  // variance bounds the exact one from above (fewer rows conditioned on) and, on this model as on
+  // the default walk (docs/controllers.md), it does not rank the candidates like the exact one.
+  control::LocalOptions all_rows;
+  all_rows.inducing_points = b.model.frame_count();
+  auto full = control::Policy::create(b.model, b.desc, "policy", all_rows);
+  REQUIRE(full.ok());
+  CHECK(int(full->inducing_rows().size()) == b.model.frame_count());
+  control::ControlWorkspace fws(*full);
+  int same_full = 0, same_sparse = 0, sparse_states = 0;
+  for (int seed = 0; seed < 2; ++seed) {
+    control::ControllerParams cp;
+    cp.predictor = control::Predictor::kExact;
+    cp.start_sample = (seed * 53) % policy->sample_count();
+    control::LatentController run(b.skeleton, *policy, cp);
+    for (int step = 0; step < 240; ++step) {
+      const float theta = std::sin(1.7f * float(seed) + float(step / 50)) * pi;
+      const control::ControllerStatus before = run.controller_status();
+      REQUIRE(run.step(std::span<const float>(&theta, 1)));
+      const std::span<const float> x(before.x, size_t(q)), xp(before.x_prev, size_t(q)), th(&theta, 1);
+      control::ActionSet set;
+      REQUIRE(control::build_actions(*full, x, xp, control::Predictor::kLocal, fws, set));
+      const control::Choice local = control::choose_action(*full, x, set, th, control::Predictor::kLocal, fws);
+      const control::Choice all = control::choose_action(*full, x, set, th, control::Predictor::kSparse, fws);
+      same_full += all.action == local.action;
+      CHECK(all.pose_variance == doctest::Approx(local.pose_variance).epsilon(1e-3));
+      REQUIRE(control::build_actions(*policy, x, xp, control::Predictor::kSparse, ws, set));
+      const control::Choice sparse = control::choose_action(*policy, x, set, th, control::Predictor::kSparse, ws);
+      same_sparse += sparse.action == run.controller_status().choice.action;
+      const float exact = latent::latent_pose_variance(
+          b.model, std::span<const float>(set.actions[sparse.action].x, size_t(q)), ws.latent());
+      CHECK(sparse.pose_variance >= exact * (1 - 1e-4f) - 1e-7f);
+      ++sparse_states;
+    }
+  }
+  MESSAGE("sparse (M = " << policy->inducing_rows().size() << " of " << b.model.frame_count()
+          << ") picks the exact action in " << 100.0 * same_sparse / sparse_states << " % of "
+          << sparse_states << " states; with every row inducing, local's in "
+          << 100.0 * same_full / sparse_states << " %");
+  CHECK(double(same_full) / sparse_states >= 0.99);
 }
