@@ -386,6 +386,8 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   CHECK(int(full->inducing_rows().size()) == b.model.frame_count());
   control::ControlWorkspace fws(*full);
   int same_full = 0, same_sparse = 0, sparse_states = 0;
+  long sparse_allocations = 0;
+  REQUIRE(test::allocation_counter_works());
   for (int seed = 0; seed < 2; ++seed) {
     control::ControllerParams cp;
     cp.predictor = control::Predictor::kExact;
@@ -402,8 +404,10 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
       const control::Choice all = control::choose_action(*full, x, set, th, control::Predictor::kSparse, fws);
       same_full += all.action == local.action;
       CHECK(all.pose_variance == doctest::Approx(local.pose_variance).epsilon(1e-3));
+      const long before_alloc = test::allocation_count();
       REQUIRE(control::build_actions(*policy, x, xp, control::Predictor::kSparse, ws, set));
       const control::Choice sparse = control::choose_action(*policy, x, set, th, control::Predictor::kSparse, ws);
+      sparse_allocations += test::allocation_count() - before_alloc;
       same_sparse += sparse.action == run.controller_status().choice.action;
       const float exact = latent::latent_pose_variance(
           b.model, std::span<const float>(set.actions[sparse.action].x, size_t(q)), ws.latent());
@@ -416,4 +420,5 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
           << sparse_states << " states; with every row inducing, local's in "
           << 100.0 * same_full / sparse_states << " %");
   CHECK(double(same_full) / sparse_states >= 0.99);
+  CHECK(sparse_allocations == 0);
 }
