@@ -580,7 +580,10 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   // "-sparse": the branch and bound's pose variance over the rows near the step only (control.h).
   control::LocalOptions sparse;
   sparse.inducing_points = o.inducing;
+  control::LocalOptions bounded;
+  bounded.kernel_bound = true;
   const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
+                              {"-bound", control::Predictor::kLocal, bounded},
                               {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
                               {"-exact", control::Predictor::kExact, {}}};

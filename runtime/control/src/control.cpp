@@ -659,16 +659,42 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
   const int cap = policy.local().exact_pose_evaluations;
   float exact_best = -INFINITY, exact[kMaxActions];
   for (int a = 0; a < actions.count; ++a) exact[a] = actions.actions[a].pose_variance;
+  // LocalOptions::kernel_bound: s = sqrt(s²) is 1-Lipschitz in the kernel metric,
+  // |s(x) - s(y)| <= d_k(x, y) = sqrt(2 α0 (1 - exp(-α1/2 |x - y|²))) (the posterior covariance
+  // operator lies between 0 and I), so every evaluated candidate e bounds the others from below,
+  // s(c) >= s(e) - d_k(c, e). A candidate whose score with that bound is already below the best
+  // exact score cannot win and is skipped. The slack covers the rounding of s² near 0.
+  const latent::LatentModelDesc& md = policy.model().desc();
+  const bool bound = policy.local().kernel_bound;
+  const double slack = 1e-5 * std::sqrt(md.alpha[0]);
+  double root_s2[kMaxActions];
+  int evaluated[kMaxActions], evaluated_count = 0;
   for (int i = 0; i < actions.count && ws.exact_evaluations_ < cap; ++i) {
     const int a = order[i];
     if (!(optimistic[a] > exact_best)) break;
     const Candidate& c = actions.actions[a];
+    if (bound && evaluated_count > 0) {
+      double lower = 0;
+      for (int j = 0; j < evaluated_count; ++j) {
+        const float* e = actions.actions[evaluated[j]].x;
+        double d2 = 0;
+        for (int k = 0; k < q; ++k) d2 += sq(double(c.x[k]) - e[k]);
+        const double dk = std::sqrt(-2.0 * md.alpha[0] * std::expm1(-0.5 * md.alpha[1] * d2));
+        lower = std::max(lower, root_s2[evaluated[j]] - dk - slack);
+      }
+      if (optimistic[a] - float(double(cy) * lower * lower) < exact_best) {
+        score[a] = -INFINITY;  // provably below the best: never chosen
+        continue;
+      }
+    }
     const double pv = predictor == Predictor::kSparse ? sparse_pose_variance(policy, c.x, ws)
                                                       : exact_pose_variance(policy, c.x, ws);
     ++ws.exact_evaluations_;
     score[a] = optimistic[a] - float(double(cy) * pv);
     exact[a] = float(pv);
     exact_best = std::max(exact_best, score[a]);
+    root_s2[a] = std::sqrt(pv);
+    evaluated[evaluated_count++] = a;
   }
   for (int a = 0; a < actions.count; ++a) {
     if (score[a] > best.score) best = {a, score[a], reward[a], value[a], exact[a]};

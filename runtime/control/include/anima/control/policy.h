@@ -110,6 +110,9 @@ struct LocalOptions {
   // Predictor::kSparse: the pose variance of the subset GP over this many training rows, chosen
   // at load by farthest-point sampling in the latent space (row 0 first).
   int inducing_points = 64;
+  // Branch and bound: also skip a candidate whose score is below the best exact one even with
+  // the lower bound on s² from the candidates already evaluated (choose_action, control.cpp).
+  bool kernel_bound = false;
 };
 
 class Policy {
