@@ -385,6 +385,13 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   REQUIRE(full.ok());
   CHECK(int(full->inducing_rows().size()) == b.model.frame_count());
   control::ControlWorkspace fws(*full);
+  // LocalOptions::kernel_bound only skips candidates that provably cannot win: the same choices.
+  control::LocalOptions bounded;
+  bounded.kernel_bound = true;
+  auto bpolicy = control::Policy::create(b.model, b.desc, "policy", bounded);
+  REQUIRE(bpolicy.ok());
+  control::ControlWorkspace bws(*bpolicy);
+  int same_bound = 0, evaluations[2] = {0, 0};
   int same_full = 0, same_sparse = 0, sparse_states = 0;
   long sparse_allocations = 0;
   REQUIRE(test::allocation_counter_works());
@@ -401,8 +408,14 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
       control::ActionSet set;
       REQUIRE(control::build_actions(*full, x, xp, control::Predictor::kLocal, fws, set));
       const control::Choice local = control::choose_action(*full, x, set, th, control::Predictor::kLocal, fws);
+      evaluations[0] += fws.exact_evaluations_;
       const control::Choice all = control::choose_action(*full, x, set, th, control::Predictor::kSparse, fws);
       same_full += all.action == local.action;
+      control::ActionSet bset;
+      REQUIRE(control::build_actions(*bpolicy, x, xp, control::Predictor::kLocal, bws, bset));
+      const control::Choice bchoice = control::choose_action(*bpolicy, x, bset, th, control::Predictor::kLocal, bws);
+      same_bound += bchoice.action == local.action && bchoice.score == local.score;
+      evaluations[1] += bws.exact_evaluations_;
       CHECK(all.pose_variance == doctest::Approx(local.pose_variance).epsilon(1e-3));
       const long before_alloc = test::allocation_count();
       REQUIRE(control::build_actions(*policy, x, xp, control::Predictor::kSparse, ws, set));
@@ -420,5 +433,8 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
           << sparse_states << " states; with every row inducing, local's in "
           << 100.0 * same_full / sparse_states << " %");
   CHECK(double(same_full) / sparse_states >= 0.99);
+  MESSAGE("kernel bound: " << evaluations[1] << " exact s² instead of " << evaluations[0]);
+  CHECK(same_bound == sparse_states);
+  CHECK(evaluations[1] <= evaluations[0]);
   CHECK(sparse_allocations == 0);
 }
