@@ -272,10 +272,12 @@ double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspac
   return std::max(0.0, d.alpha[0] - packed_quadratic(policy.pose_kinv_upper().data(), n, k));
 }
 
-// kSparse: s²(x) of the subset GP over the policy's inducing rows (O(M²)).
+// kSparse: s²(x) of the subset GP over the policy's inducing rows (O(M²)); the exact s² when the
+// policy has none (Policy::inducing_rows).
 double sparse_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
   const latent::LatentModelDesc& d = policy.model().desc();
   const std::span<const int32_t> rows = policy.inducing_rows();
+  if (rows.empty()) return exact_pose_variance(policy, x, ws);
   const int m = int(rows.size()), q = d.latent_dim;
   double* k = ws.kvec_.data();
   const double h = -0.5 * d.alpha[1];

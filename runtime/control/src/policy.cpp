@@ -78,6 +78,17 @@ void cholesky_solve(const std::vector<double>& l, int m, double* b) {
   }
 }
 
+// The m x m inverse (row-major, into `out`) from the lower Cholesky factor `l`.
+void cholesky_inverse(const std::vector<double>& l, int m, double* out) {
+  std::vector<double> col(static_cast<size_t>(m));
+  for (int c = 0; c < m; ++c) {
+    std::fill(col.begin(), col.end(), 0.0);
+    col[size_t(c)] = 1.0;
+    cholesky_solve(l, m, col.data());
+    for (int i = 0; i < m; ++i) out[i * m + c] = col[size_t(i)];
+  }
+}
+
 // For every row a of a GP with `rows` training rows: its m nearest rows (by `dist`) and either the
 // inverse of their kernel matrix (targets == nullptr) or K⁻¹ T for `targets` (rows x 3).
 template <class Dist, class Kernel>
@@ -113,12 +124,7 @@ bool build_anchors(int rows, int m, double noise, const Dist& dist, const Kernel
         for (int i = 0; i < m; ++i) o[i * 3 + c] = col[size_t(i)];
       }
     } else {
-      for (int c = 0; c < m; ++c) {
-        std::fill(col.begin(), col.end(), 0.0);
-        col[size_t(c)] = 1.0;
-        cholesky_solve(k, m, col.data());
-        for (int i = 0; i < m; ++i) o[i * m + c] = col[size_t(i)];
-      }
+      cholesky_inverse(k, m, o);
     }
   }
   return true;
@@ -286,7 +292,7 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
       next = far;
     }
     const std::vector<int32_t>& sel = out.inducing_rows_;
-    std::vector<double> k(size_t(mi) * size_t(mi)), col(static_cast<size_t>(mi));
+    std::vector<double> k(size_t(mi) * size_t(mi));
     for (int i = 0; i < mi; ++i) {
       for (int j = 0; j <= i; ++j) {
         double d2 = 0;
@@ -295,16 +301,16 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
       }
       k[size_t(i * mi + i)] += 1.0 / md.alpha[2];
     }
-    if (!cholesky(k, mi)) return policy_error(name, "the inducing rows' pose kernel is not positive definite");
-    std::vector<double> inv(size_t(mi) * size_t(mi));
-    for (int c = 0; c < mi; ++c) {
-      std::fill(col.begin(), col.end(), 0.0);
-      col[size_t(c)] = 1.0;
-      cholesky_solve(k, mi, col.data());
-      for (int i = 0; i < mi; ++i) inv[size_t(i * mi + c)] = col[size_t(i)];
-    }
-    for (int i = 0; i < mi; ++i) {
-      out.inducing_kinv_.insert(out.inducing_kinv_.end(), inv.begin() + i * mi + i, inv.begin() + (i + 1) * mi);
+    // Not positive definite in floating point: no inducing rows (kSparse then uses the exact s²);
+    // the other predictors do not need them, so the policy still loads.
+    if (cholesky(k, mi)) {
+      std::vector<double> inv(size_t(mi) * size_t(mi));
+      cholesky_inverse(k, mi, inv.data());
+      for (int i = 0; i < mi; ++i) {
+        out.inducing_kinv_.insert(out.inducing_kinv_.end(), inv.begin() + i * mi + i, inv.begin() + (i + 1) * mi);
+      }
+    } else {
+      out.inducing_rows_.clear();
     }
   }
   const bool ok_pose = build_anchors(

@@ -16,7 +16,10 @@
 //    packed K⁻¹) by branch and bound in choose_action: best score-without-pose-term first, until
 //    no remaining candidate can beat the best exact score (at most
 //    LocalOptions::exact_pose_evaluations; uncapped the choice is the exact pose term's). The
-//    dynamics mean, the chosen action's root motion and its pose are always exact.
+//    dynamics mean, the chosen action's root motion and its pose are always exact. With
+//    LocalOptions::kernel_bound the branch and bound also skips candidates whose score stays below
+//    the best exact one under a lower bound on s² from those already evaluated (sqrt(s²) is
+//    1-Lipschitz in the kernel metric): the same choices, fewer O(N²) evaluations.
 //  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the subset GP
 //    over M inducing training rows chosen at load (Policy::inducing_rows):
 //    s²(x) ≈ α0 - k_Mᵀ (K_MM + σ²I)⁻¹ k_M, O(M²) per candidate whatever N (an upper bound of

@@ -142,7 +142,8 @@ class Policy {
   // The pose GP's K⁻¹, upper triangle packed by rows (row i: columns i .. N-1).
   std::span<const double> pose_kinv_upper() const { return kinv_upper_; }
   // Predictor::kSparse: the inducing rows (LocalOptions::inducing_points, farthest-point order)
-  // and the inverse of their kernel matrix (with the pose GP's noise), packed like K⁻¹.
+  // and the inverse of their kernel matrix (with the pose GP's noise), packed like K⁻¹. Empty
+  // when that matrix is not positive definite in floating point (kSparse then uses the exact s²).
   std::span<const int32_t> inducing_rows() const { return inducing_rows_; }
   std::span<const double> inducing_kinv_upper() const { return inducing_kinv_; }
 
