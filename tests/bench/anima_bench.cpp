@@ -34,8 +34,8 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local predictor (default, and the unfaithful local-GP-only design before it), the
-// sparse predictor (subset-GP pose variance over --inducing M rows, default 64: not faithful) and
+// thread, for the local predictor (default; "-bound" with LocalOptions::kernel_bound, the same
+// choices; and the unfaithful local-GP-only design before it), the sparse predictor (subset-GP pose variance over --inducing M rows, default 64: not faithful) and
 // the exact predictor, of <packs>/walk_policy.anpk
 // (row "walk-...") and of every --policy NAME=PATH pack (rows "NAME-..."; e.g. a model with 4x the
 // frames), wall time and thread CPU time (the CPU time is what other processes on a loaded
@@ -577,7 +577,8 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     control::Predictor p;
     control::LocalOptions local;
   };
-  // "-sparse": the branch and bound's pose variance over the rows near the step only (control.h).
+  // "-sparse": the subset-GP pose variance over o.inducing rows; "-bound": the branch and bound
+  // with the kernel-metric lower bound on s² (control.h).
   control::LocalOptions sparse;
   sparse.inducing_points = o.inducing;
   control::LocalOptions bounded;
