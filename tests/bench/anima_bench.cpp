@@ -3,7 +3,7 @@
 //
 //   anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]
 //               [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,ROW,...]
-//               [--policy NAME=PATH]...
+//               [--policy NAME=PATH]... [--inducing M]
 //               [--suite sample_fk|character_update|batch_update|constraints|latent_control]...
 //
 // Prints one table per group (TABLE by default, JSON with --json). Group "sample_fk": per
@@ -34,11 +34,14 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local predictor (default, and the unfaithful local-GP-only design before it) and the exact predictor, of <packs>/walk_policy.anpk
+// thread, for the local predictor (default; "-bound" with LocalOptions::kernel_bound, the same
+// choices; and the unfaithful local-GP-only design before it), the sparse predictor (subset-GP pose variance over --inducing M rows, default 64: not faithful) and
+// the exact predictor, of <packs>/walk_policy.anpk
 // (row "walk-...") and of every --policy NAME=PATH pack (rows "NAME-..."; e.g. a model with 4x the
 // frames), wall time and thread CPU time (the CPU time is what other processes on a loaded
 // machine do not inflate), over characters with headings changing every 60 steps. --only takes
-// these row names.
+// these row names. Untimed, each non-exact row also reports how often the exact predictor picks
+// the same action from the same state along the first 8 characters' rollouts.
 //
 // Adding rows: every measurement is a Row (group, name, text columns, numeric metrics) appended
 // by a suite function called from main(); print_table() makes one table per group from whatever
@@ -203,6 +206,7 @@ struct Options {
   int characters = 1000;
   int frames = 120;
   int repeats = 5;
+  int inducing = 64;  // latent_control: LocalOptions::inducing_points of the -sparse rows
   double rate = 60.0;
   std::string packs_dir = "build/packs";
   std::string motiondata_dir;
@@ -573,7 +577,15 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     control::Predictor p;
     control::LocalOptions local;
   };
+  // "-sparse": the subset-GP pose variance over o.inducing rows; "-bound": the branch and bound
+  // with the kernel-metric lower bound on s² (control.h).
+  control::LocalOptions sparse;
+  sparse.inducing_points = o.inducing;
+  control::LocalOptions bounded;
+  bounded.kernel_bound = true;
   const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
+                              {"-bound", control::Predictor::kLocal, bounded},
+                              {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
                               {"-exact", control::Predictor::kExact, {}}};
   for (const auto& [pack_name, path] : packs) {
@@ -593,7 +605,7 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
       rows.push_back(absent_row("latent_control", name, policy.error().message + " (anima-bake policy build/packs/walk.anpk -o " + path + ")"));
       continue;
     }
-    const int n = p == control::Predictor::kLocal ? std::max(1, std::min(o.characters, 200)) : 4;
+    const int n = p != control::Predictor::kExact ? std::max(1, std::min(o.characters, 200)) : 4;
     const int steps = std::max(60, o.frames);
     control::ControllerParams cp;
     cp.predictor = p;
@@ -623,6 +635,30 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
     }
     std::sort(wall.begin(), wall.end());
     std::sort(cpu.begin(), cpu.end());
+    // Faithfulness, untimed: along the first (up to) 8 characters' rollouts, how often the
+    // exact predictor picks the same action from the same state, and the mean sparse rows |S|.
+    double agree = 0;
+    int states = 0;
+    if (p != control::Predictor::kExact) {
+      control::ControlWorkspace ews(*policy);
+      control::ActionSet exact_actions;
+      for (int i = 0; i < std::min(n, 8); ++i) {
+        cp.start_sample = (i * 37) % policy->sample_count();
+        control::LatentController run(*skeleton, *policy, cp);
+        const int q = policy->latent_dim();
+        for (int s = 0; s < steps; ++s) {
+          const float theta = std::sin(0.7f * float(i) + float(s / 60)) * 3.0f;
+          const control::ControllerStatus before = run.controller_status();
+          run.step(std::span<const float>(&theta, 1));
+          const std::span<const float> x(before.x, size_t(q)), xp(before.x_prev, size_t(q));
+          control::build_actions(*policy, x, xp, control::Predictor::kExact, ews, exact_actions);
+          const control::Choice c = control::choose_action(*policy, x, exact_actions, std::span<const float>(&theta, 1),
+                                                           control::Predictor::kExact, ews);
+          agree += c.action == run.controller_status().choice.action;
+          ++states;
+        }
+      }
+    }
     Row row;
     row.group = "latent_control";
     row.name = name;
@@ -633,7 +669,8 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"step us (wall)", "step_us_wall", 1e6 * wall[wall.size() / 2], 2},
                    {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2},
                    {"exact s2 per step", "exact_pose_variances_per_step",
-                    exact_evaluations / (double(n) * double(steps)), 2}};
+                    exact_evaluations / (double(n) * double(steps)), 2},
+                   {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1}};
     rows.push_back(row);
   }
   }
@@ -940,10 +977,11 @@ int main(int argc, char** argv) {
     std::string v;
     if (arg == "--json") {
       o.json = true;
-    } else if (arg == "--characters" || arg == "--frames" || arg == "--repeats") {
+    } else if (arg == "--characters" || arg == "--frames" || arg == "--repeats" || arg == "--inducing") {
       if (!value(v)) return fail("missing value after " + arg);
-      int* target = arg == "--characters" ? &o.characters : arg == "--frames" ? &o.frames : &o.repeats;
-      const int hi = arg == "--characters" ? 100000 : arg == "--frames" ? 100000 : 1000;
+      int* target = arg == "--characters" ? &o.characters : arg == "--frames" ? &o.frames
+                    : arg == "--inducing" ? &o.inducing : &o.repeats;
+      const int hi = arg == "--characters" ? 100000 : arg == "--frames" ? 100000 : arg == "--inducing" ? 4096 : 1000;
       if (!parse_int(v, 1, hi, *target)) {
         return fail("bad value '" + v + "' for " + arg + " (a whole number in [1, " + std::to_string(hi) + "])");
       }
@@ -995,7 +1033,7 @@ int main(int argc, char** argv) {
       std::printf(
           "usage: anima-bench [--json] [--characters N] [--frames F] [--repeats R] [--rate HZ]\n"
           "                   [--packs DIR] [--motiondata DIR] [--pack ROW=PATH]... [--only ROW,...]\n"
-          "                   [--policy NAME=PATH]...\n"
+          "                   [--policy NAME=PATH]... [--inducing M]\n"
           "                   [--suite sample_fk|character_update|batch_update|constraints|\n"
           "                            latent_control]...\n");
       return 0;

@@ -13,7 +13,9 @@
 
 namespace anima::control {
 
-const char* predictor_name(Predictor p) { return p == Predictor::kExact ? "exact" : "local"; }
+const char* predictor_name(Predictor p) {
+  return p == Predictor::kExact ? "exact" : p == Predictor::kSparse ? "sparse" : "local";
+}
 
 
 ControlWorkspace::ControlWorkspace(const Policy& policy) : latent_(policy.model()) {
@@ -270,6 +272,25 @@ double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspac
   return std::max(0.0, d.alpha[0] - packed_quadratic(policy.pose_kinv_upper().data(), n, k));
 }
 
+// kSparse: s²(x) of the subset GP over the policy's inducing rows (O(M²)); the exact s² when the
+// policy has none (Policy::inducing_rows).
+double sparse_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
+  const latent::LatentModelDesc& d = policy.model().desc();
+  const std::span<const int32_t> rows = policy.inducing_rows();
+  if (rows.empty()) return exact_pose_variance(policy, x, ws);
+  const int m = int(rows.size()), q = d.latent_dim;
+  double* k = ws.kvec_.data();
+  const double h = -0.5 * d.alpha[1];
+  for (int u = 0; u < m; ++u) {
+    const double* p = d.x.data() + size_t(rows[size_t(u)] * q);
+    double a2 = 0;
+    for (int c = 0; c < q; ++c) a2 += sq(double(x[c]) - p[c]);
+    k[u] = h * a2;
+  }
+  scaled_exp(k, m, d.alpha[0]);
+  return std::max(0.0, d.alpha[0] - packed_quadratic(policy.inducing_kinv_upper().data(), m, k));
+}
+
 // The sample pool nearest the scaled point (x, s ẋ) (also the ring directions' source).
 void find_pool(const Policy& policy, const float* x, const float* xd, ControlWorkspace& ws) {
   const int q = policy.latent_dim(), s = policy.sample_count();
@@ -351,7 +372,7 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
   }
   out.count = count;
   // 3. Root motion, pose variance and R_Q of every action.
-  if (predictor == Predictor::kLocal) find_anchors(policy, out.mean, step, ws);
+  if (predictor != Predictor::kExact) find_anchors(policy, out.mean, step, ws);
   for (int a = 0; a < count; ++a) {
     Candidate& c = out.actions[a];
     float xd[latent::kMaxLatentDim];
@@ -575,7 +596,7 @@ float estimate_value(const Policy& policy, std::span<const float> x, std::span<c
   int index[kMaxNeighbours];
   float weight[kMaxNeighbours];
   const std::span<const int> pool =
-      predictor == Predictor::kLocal ? std::span<const int>(ws.pool_.data(), size_t(ws.pool_count_))
+      predictor != Predictor::kExact ? std::span<const int>(ws.pool_.data(), size_t(ws.pool_count_))
                                      : std::span<const int>();
   const int k = nearest_samples(policy, std::span<const float>(qv, size_t(2 * q)), pool,
                                 policy.params().neighbours, index, weight);
@@ -640,15 +661,42 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
   const int cap = policy.local().exact_pose_evaluations;
   float exact_best = -INFINITY, exact[kMaxActions];
   for (int a = 0; a < actions.count; ++a) exact[a] = actions.actions[a].pose_variance;
+  // LocalOptions::kernel_bound: s = sqrt(s²) is 1-Lipschitz in the kernel metric,
+  // |s(x) - s(y)| <= d_k(x, y) = sqrt(2 α0 (1 - exp(-α1/2 |x - y|²))) (the posterior covariance
+  // operator lies between 0 and I), so every evaluated candidate e bounds the others from below,
+  // s(c) >= s(e) - d_k(c, e). A candidate whose score with that bound is already below the best
+  // exact score cannot win and is skipped. The slack covers the rounding of s² near 0.
+  const latent::LatentModelDesc& md = policy.model().desc();
+  const bool bound = policy.local().kernel_bound;
+  const double slack = 1e-5 * std::sqrt(md.alpha[0]);
+  double root_s2[kMaxActions];
+  int evaluated[kMaxActions], evaluated_count = 0;
   for (int i = 0; i < actions.count && ws.exact_evaluations_ < cap; ++i) {
     const int a = order[i];
     if (!(optimistic[a] > exact_best)) break;
     const Candidate& c = actions.actions[a];
-    const double pv = exact_pose_variance(policy, c.x, ws);
+    if (bound && evaluated_count > 0) {
+      double lower = 0;
+      for (int j = 0; j < evaluated_count; ++j) {
+        const float* e = actions.actions[evaluated[j]].x;
+        double d2 = 0;
+        for (int k = 0; k < q; ++k) d2 += sq(double(c.x[k]) - e[k]);
+        const double dk = std::sqrt(-2.0 * md.alpha[0] * std::expm1(-0.5 * md.alpha[1] * d2));
+        lower = std::max(lower, root_s2[evaluated[j]] - dk - slack);
+      }
+      if (optimistic[a] - float(double(cy) * lower * lower) < exact_best) {
+        score[a] = -INFINITY;  // provably below the best: never chosen
+        continue;
+      }
+    }
+    const double pv = predictor == Predictor::kSparse ? sparse_pose_variance(policy, c.x, ws)
+                                                      : exact_pose_variance(policy, c.x, ws);
     ++ws.exact_evaluations_;
     score[a] = optimistic[a] - float(double(cy) * pv);
     exact[a] = float(pv);
     exact_best = std::max(exact_best, score[a]);
+    root_s2[a] = std::sqrt(pv);
+    evaluated[evaluated_count++] = a;
   }
   for (int a = 0; a < actions.count; ++a) {
     if (score[a] > best.score) best = {a, score[a], reward[a], value[a], exact[a]};

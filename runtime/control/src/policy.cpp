@@ -78,6 +78,17 @@ void cholesky_solve(const std::vector<double>& l, int m, double* b) {
   }
 }
 
+// The m x m inverse (row-major, into `out`) from the lower Cholesky factor `l`.
+void cholesky_inverse(const std::vector<double>& l, int m, double* out) {
+  std::vector<double> col(static_cast<size_t>(m));
+  for (int c = 0; c < m; ++c) {
+    std::fill(col.begin(), col.end(), 0.0);
+    col[size_t(c)] = 1.0;
+    cholesky_solve(l, m, col.data());
+    for (int i = 0; i < m; ++i) out[i * m + c] = col[size_t(i)];
+  }
+}
+
 // For every row a of a GP with `rows` training rows: its m nearest rows (by `dist`) and either the
 // inverse of their kernel matrix (targets == nullptr) or K⁻¹ T for `targets` (rows x 3).
 template <class Dist, class Kernel>
@@ -113,12 +124,7 @@ bool build_anchors(int rows, int m, double noise, const Dist& dist, const Kernel
         for (int i = 0; i < m; ++i) o[i * 3 + c] = col[size_t(i)];
       }
     } else {
-      for (int c = 0; c < m; ++c) {
-        std::fill(col.begin(), col.end(), 0.0);
-        col[size_t(c)] = 1.0;
-        cholesky_solve(k, m, col.data());
-        for (int i = 0; i < m; ++i) o[i * m + c] = col[size_t(i)];
-      }
+      cholesky_inverse(k, m, o);
     }
   }
   return true;
@@ -261,12 +267,52 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (local.pose_points < 1 || local.velocity_points < 1 || local.dynamics_points < 1 ||
       local.sample_pool < kRingActions || local.pose_points > 512 || local.velocity_points > 512 ||
       local.dynamics_points > 512 || local.exact_pose_evaluations < 0 ||
-      local.exact_pose_evaluations > kMaxActions) {
+      local.exact_pose_evaluations > kMaxActions ||
+      local.inducing_points < 1 || local.inducing_points > 4096) {
     return policy_error(name, "local predictor sizes out of range");
   }
   out.local_ = local;
   const double* X = md.x.data();
   const int n = model.frame_count();
+  // kSparse's inducing rows: farthest-point sampling from row 0 (ties: the lower row), then the
+  // inverse of their kernel matrix with the pose GP's noise, packed like kinv_upper_.
+  {
+    const int mi = std::min(local.inducing_points, n);
+    std::vector<double> nearest(size_t(n), INFINITY);
+    int next = 0;
+    for (int s = 0; s < mi; ++s) {
+      out.inducing_rows_.push_back(next);
+      int far = 0;
+      for (int r = 0; r < n; ++r) {
+        double d2 = 0;
+        for (int c = 0; c < q; ++c) d2 += sq(X[r * q + c] - X[next * q + c]);
+        nearest[size_t(r)] = std::min(nearest[size_t(r)], d2);
+        if (nearest[size_t(r)] > nearest[size_t(far)]) far = r;
+      }
+      next = far;
+    }
+    const std::vector<int32_t>& sel = out.inducing_rows_;
+    std::vector<double> k(size_t(mi) * size_t(mi));
+    for (int i = 0; i < mi; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        double d2 = 0;
+        for (int c = 0; c < q; ++c) d2 += sq(X[sel[size_t(i)] * q + c] - X[sel[size_t(j)] * q + c]);
+        k[size_t(i * mi + j)] = k[size_t(j * mi + i)] = md.alpha[0] * std::exp(-0.5 * md.alpha[1] * d2);
+      }
+      k[size_t(i * mi + i)] += 1.0 / md.alpha[2];
+    }
+    // Not positive definite in floating point: no inducing rows (kSparse then uses the exact s²);
+    // the other predictors do not need them, so the policy still loads.
+    if (cholesky(k, mi)) {
+      std::vector<double> inv(size_t(mi) * size_t(mi));
+      cholesky_inverse(k, mi, inv.data());
+      for (int i = 0; i < mi; ++i) {
+        out.inducing_kinv_.insert(out.inducing_kinv_.end(), inv.begin() + i * mi + i, inv.begin() + (i + 1) * mi);
+      }
+    } else {
+      out.inducing_rows_.clear();
+    }
+  }
   const bool ok_pose = build_anchors(
       n, local.pose_points, 1.0 / md.alpha[2],
       [&](int a, int b) {

@@ -3,7 +3,7 @@
 // of a latent state, their root motion and quality term R_Q, the task reward, the value estimate
 // V̂(x, ẋ, θ) and the greedy choice argmax_a R + R_Q + γ V̂.
 //
-// Two predictors:
+// Three predictors:
 //  - kExact evaluates the model's GPs over all their training rows (f_σx, g_σy and g_ẏ of every
 //    candidate O(N²) / O(M)) and the value estimator over every sample: the paper's evaluation,
 //    ~2 ms per step at N = 335. The bake uses it for the transitions.
@@ -16,7 +16,14 @@
 //    packed K⁻¹) by branch and bound in choose_action: best score-without-pose-term first, until
 //    no remaining candidate can beat the best exact score (at most
 //    LocalOptions::exact_pose_evaluations; uncapped the choice is the exact pose term's). The
-//    dynamics mean, the chosen action's root motion and its pose are always exact.
+//    dynamics mean, the chosen action's root motion and its pose are always exact. With
+//    LocalOptions::kernel_bound the branch and bound also skips candidates whose score stays below
+//    the best exact one under a lower bound on s² from those already evaluated (sqrt(s²) is
+//    1-Lipschitz in the kernel metric): the same choices, fewer O(N²) evaluations.
+//  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the subset GP
+//    over M inducing training rows chosen at load (Policy::inducing_rows):
+//    s²(x) ≈ α0 - k_Mᵀ (K_MM + σ²I)⁻¹ k_M, O(M²) per candidate whatever N (an upper bound of
+//    the exact s²). docs/controllers.md measures how often it picks the exact action.
 // docs/controllers.md measures the reward of both side by side.
 //
 // Everything here is allocation-free once a ControlWorkspace exists (one per thread or
@@ -32,7 +39,7 @@
 
 namespace anima::control {
 
-enum class Predictor { kExact, kLocal };
+enum class Predictor { kExact, kLocal, kSparse };
 const char* predictor_name(Predictor p);
 
 struct Candidate {
