@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "../../test_util.h"
+#include "policy_packs.h"
 #include "anima/character/character.h"
 #include "anima/constraints/constraint_stage.h"
 #include "anima/control/controller.h"
@@ -36,34 +37,16 @@ using namespace anima::constraints;
 
 namespace {
 
-struct Packs {
-  std::vector<std::byte> hbytes, pbytes;
-  Pack hpack, ppack;
-  std::optional<CharacterModel> character;
-  control::PackPolicy walk;
-  std::vector<FootLeg> legs;
-};
+using Packs = test::PolicyPacks;
 
-const Packs* default_packs() {
-  static const Packs* loaded = []() -> const Packs* {
-    const fs::path dir = fs::path(test::bin_dir()) / ".." / "packs";
-    auto h = read_file_bytes((dir / "humanoid.anpk").string());
-    auto p = read_file_bytes((dir / "walk_policy.anpk").string());
-    if (!h || !p) return nullptr;
-    auto* s = new Packs;
-    s->hbytes = std::move(*h);
-    s->pbytes = std::move(*p);
-    s->hpack = Pack::open(s->hbytes).value();
-    s->ppack = Pack::open(s->pbytes).value();
-    s->character.emplace(CharacterModel::from_pack(s->hpack).value());
-    s->walk = control::read_pack_policy(s->ppack).value();
-    s->legs = FootCleanup::find_legs(s->character->skeleton()).value();
-    return s;
-  }();
-  return loaded;
+// The humanoid's legs (the walk policy's skeleton is the humanoid's).
+const std::vector<FootLeg>& walk_legs(const Packs& s) {
+  static const std::vector<FootLeg> legs = FootCleanup::find_legs(s.character->skeleton()).value();
+  return legs;
 }
+
 #define REQUIRE_PACKS(s)                                                                              \
-  const Packs* s = default_packs();                                                                   \
+  const Packs* s = test::policy_packs("walk_policy.anpk");                                             \
   if (!s) ANIMA_SKIP("build/packs/walk_policy.anpk or humanoid.anpk is not baked (anima-bake build content -o build/packs)")
 
 constexpr float kDt = 1.0f / 60.0f;
@@ -79,7 +62,7 @@ using Run = std::vector<Frame>;
 // constraints before each frame (null: no constraint).
 Run walk(const Packs& s, const std::function<void(ConstraintStage&, int)>& edit, float min_gain = 0.0f) {
   const Skeleton& sk = s.character->skeleton();
-  auto controller = control::make_latent_controller(sk, *s.walk.policy).value();
+  auto controller = control::make_latent_controller(sk, *s.policy.policy).value();
   ConstraintStage stage = ConstraintStage::create(sk).value();
   REQUIRE(stage.set_controller(controller.get()).ok());
   stage.cleanup_on = false;
@@ -167,7 +150,7 @@ float hinge(const Packs& s, const Frame& f, int joint, const glm::vec3& axis) {
 
 TEST_CASE("walk controller through the constraint stage: a foot lock holds the planted toe and releases without a pop") {
   REQUIRE_PACKS(s);
-  const int toe = s->legs[0].toe;
+  const int toe = walk_legs(*s)[0].toe;
   REQUIRE(toe >= 0);
   const Run free = walk(*s, nullptr);
   // Stances of the free walk: the toe below 6 cm and slower than 0.5 m/s, 10 frames or more.
@@ -232,8 +215,8 @@ TEST_CASE("walk controller through the constraint stage: a tilted raised floor i
       Constraint& c = st.constraints()[size_t(leg)];
       c = Constraint{};
       c.kind = ConstraintKind::kNonPenetration;
-      c.joint = s->legs[size_t(leg)].ankle;
-      c.child = s->legs[size_t(leg)].toe;
+      c.joint = walk_legs(*s)[size_t(leg)].ankle;
+      c.child = walk_legs(*s)[size_t(leg)].toe;
       c.samples = 4;
       c.radius = kRadius;
       c.shape = floor;
@@ -242,7 +225,7 @@ TEST_CASE("walk controller through the constraint stage: a tilted raised floor i
   };
   const Run free = walk(*s, nullptr), held = walk(*s, edit);
   for (int leg = 0; leg < 2; ++leg) {
-    const FootLeg& l = s->legs[size_t(leg)];
+    const FootLeg& l = walk_legs(*s)[size_t(leg)];
     const Depth f = penetration(free, l.ankle, l.toe, 4, kRadius, floor, false);
     const Depth h = penetration(held, l.ankle, l.toe, 4, kRadius, floor, false);
     MESSAGE("leg " << leg << ": deepest foot " << 100.0f * f.worst << " cm in " << f.frames << " frames free, "
@@ -333,7 +316,7 @@ TEST_CASE("walk controller through the constraint stage: a tightened knee limit 
   float lo[2] = {10.0f, 10.0f}, hi[2] = {-10.0f, -10.0f};
   for (const Frame& f : free) {
     for (int leg = 0; leg < 2; ++leg) {
-      const float a = hinge(*s, f, s->legs[size_t(leg)].knee, axis);
+      const float a = hinge(*s, f, walk_legs(*s)[size_t(leg)].knee, axis);
       lo[leg] = std::min(lo[leg], a), hi[leg] = std::max(hi[leg], a);
     }
   }
@@ -344,7 +327,7 @@ TEST_CASE("walk controller through the constraint stage: a tightened knee limit 
       Constraint& c = st.constraints()[size_t(leg)];
       c = Constraint{};
       c.kind = ConstraintKind::kJointLimit;
-      c.joint = s->legs[size_t(leg)].knee;
+      c.joint = walk_legs(*s)[size_t(leg)].knee;
       c.axis = axis;
       c.min_angle = kMin;
       c.max_angle = kMax;
@@ -355,9 +338,9 @@ TEST_CASE("walk controller through the constraint stage: a tightened knee limit 
     float most = -10.0f, least = 10.0f;
     int over = 0, at_limit = 0;
     for (size_t f = 0; f < held.size(); ++f) {
-      const float a = hinge(*s, held[f], s->legs[size_t(leg)].knee, axis);
+      const float a = hinge(*s, held[f], walk_legs(*s)[size_t(leg)].knee, axis);
       most = std::max(most, a), least = std::min(least, a);
-      over += hinge(*s, free[f], s->legs[size_t(leg)].knee, axis) > kMax;
+      over += hinge(*s, free[f], walk_legs(*s)[size_t(leg)].knee, axis) > kMax;
       at_limit += a > kMax - 0.01f;
     }
     MESSAGE("leg " << leg << ": knee bend " << lo[leg] << ".." << hi[leg] << " rad free (" << over

@@ -20,6 +20,7 @@
 #include "anima/control/policy.h"
 #include "anima/core/pack.h"
 #include "../../test_util.h"
+#include "policy_packs.h"
 
 namespace fs = std::filesystem;
 using namespace anima;
@@ -27,30 +28,7 @@ using namespace anima::constraints;
 
 namespace {
 
-struct Packs {
-  std::vector<std::byte> hbytes, pbytes;
-  Pack hpack, ppack;
-  std::optional<CharacterModel> character;
-  control::PackPolicy punch;
-};
-
-const Packs* default_packs() {
-  static const Packs* loaded = []() -> const Packs* {
-    const fs::path dir = fs::path(test::bin_dir()) / ".." / "packs";
-    auto h = read_file_bytes((dir / "humanoid.anpk").string());
-    auto p = read_file_bytes((dir / "punch_policy.anpk").string());
-    if (!h || !p) return nullptr;
-    auto* s = new Packs;
-    s->hbytes = std::move(*h);
-    s->pbytes = std::move(*p);
-    s->hpack = Pack::open(s->hbytes).value();
-    s->ppack = Pack::open(s->pbytes).value();
-    s->character.emplace(CharacterModel::from_pack(s->hpack).value());
-    s->punch = control::read_pack_policy(s->ppack).value();
-    return s;
-  }();
-  return loaded;
-}
+using Packs = test::PolicyPacks;
 
 constexpr float kCylinderRadius = 0.15f, kFistRadius = 0.04f;
 const glm::vec3 kCylinder(0.0f, 0.0f, 0.55f);                            // axis base, 0.55 m ahead
@@ -70,7 +48,7 @@ struct Run {
 Run punch(const Packs& s, bool cylinder, bool constrained, bool conditional, float dt, int frames,
           int on = 0, int off = 1 << 30, float min_gain = 0.0f) {
   const Skeleton& sk = s.character->skeleton();
-  auto controller = control::make_latent_controller(sk, *s.punch.policy).value();
+  auto controller = control::make_latent_controller(sk, *s.policy.policy).value();
   ConstraintStage stage = ConstraintStage::create(sk).value();
   REQUIRE(stage.set_controller(controller.get()).ok());
   stage.conditional = conditional;
@@ -132,7 +110,7 @@ float jerk(const Run& r, float dt, int from, int to) {
 }  // namespace
 
 TEST_CASE("constraint stage on the punch controller: the fist stays out of the cylinder (penetration with and without)") {
-  const Packs* s = default_packs();
+  const Packs* s = test::policy_packs("punch_policy.anpk");
   if (!s) ANIMA_SKIP("build/packs/punch_policy.anpk or humanoid.anpk is not baked (anima-bake build content -o build/packs)");
   constexpr float dt = 1.0f / 60.0f;  // the game's rate
   const Run free = punch(*s, true, false, true, dt, 360), held = punch(*s, true, true, true, dt, 360);
@@ -147,7 +125,7 @@ TEST_CASE("constraint stage on the punch controller: the fist stays out of the c
 }
 
 TEST_CASE("constraint stage on the punch controller: left hand on a pole, jerk at onset and release with and without the conditional mean") {
-  const Packs* s = default_packs();
+  const Packs* s = test::policy_packs("punch_policy.anpk");
   if (!s) ANIMA_SKIP("build/packs/punch_policy.anpk or humanoid.anpk is not baked (anima-bake build content -o build/packs)");
   constexpr float dt = 1.0f / 30.0f;  // the controller's rate: one latent step per frame
   const int on = 30, off = 120, end = 160;
