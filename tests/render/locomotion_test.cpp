@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "anima/bake/matching/database.h"
 #include "anima/character/character.h"
@@ -19,6 +20,18 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+// The largest distance a joint moved since `last` (model space, m), 0 on the first frame; `last`
+// becomes this frame's joint positions.
+float largest_joint_move(const anima::Character& ch, std::vector<glm::vec3>& last, bool first) {
+  float jump = 0.0f;
+  for (size_t j = 0; j < last.size(); ++j) {
+    const glm::vec3 p(ch.model_matrices()[j][3]);
+    if (!first) jump = std::max(jump, glm::length(p - last[j]));
+    last[j] = p;
+  }
+  return jump;
+}
 
 struct Content {
   anima::PackBuffer humanoid_bytes, policy_bytes;
@@ -105,12 +118,7 @@ std::pair<float, float> switch_jump(const Content& c, game::Locomotion from, gam
   for (int f = 0; f < 120; ++f) {
     if (f == 60) REQUIRE(loco->select(to));
     REQUIRE(ch.update(1.0f / 60.0f, s));
-    float jump = 0.0f;
-    for (size_t j = 0; j < last.size(); ++j) {
-      const glm::vec3 p(ch.model_matrices()[j][3]);
-      if (f > 0) jump = std::max(jump, glm::length(p - last[j]));
-      last[j] = p;
-    }
+    const float jump = largest_joint_move(ch, last, f == 0);
     if (f >= 30 && f < 60) before = std::max(before, jump);
     if (f >= 60 && f < 65) after = std::max(after, jump);
   }
@@ -183,12 +191,7 @@ TEST_CASE("free-roam latent controllers: walk -> punch -> walk switch without a 
     }
     if (f == 180) loco->finish_strike(0.0f);
     REQUIRE(ch.update(1.0f / 60.0f, s));
-    float jump = 0.0f;
-    for (size_t j = 0; j < last.size(); ++j) {
-      const glm::vec3 p(ch.model_matrices()[j][3]);
-      if (f > 0) jump = std::max(jump, glm::length(p - last[j]));
-      last[j] = p;
-    }
+    const float jump = largest_joint_move(ch, last, f == 0);
     if (f == 150) during = loco->active().name(), during += std::string(" ") + loco->status().state;
     if (f == 250) after = loco->active().name(), after += std::string(" ") + loco->status().state;
     if (f >= 60 && f < 120) walking = std::max(walking, jump);
