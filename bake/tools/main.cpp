@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "anima/bake/latent/train.h"
 #include "commands.h"
 
 namespace anima::tools {
@@ -14,6 +15,7 @@ void fail(const char* command, const std::string& message) {
 }  // namespace anima::tools
 
 int main(int argc, char** argv) {
+  anima::bake::latent::retain_freed_memory();
   CLI::App app{"anima-bake: bake motion clips into Anima packs"};
   app.require_subcommand(1);
   anima::tools::register_import(app);

@@ -9,11 +9,20 @@
 // below β e^{βλ_max of the pair}, so only the rows of Q belonging to the k significant eigenpairs
 // are formed: the products cost O(N² k) instead of O(N³); the eigendecomposition stays O(N³)
 // (see symmetric_eigen for the solver; with OpenBLAS only its tridiagonalisation is O(N³)).
+//
+// Row i of Q needs every eigenpair, but only through the function q_i(λ) = Q_iλ of the spectrum:
+// Gᵀ's column i is q_i(H) A u_i. With OpenBLAS (ObjectiveOptions::partial_eigensystem), the
+// eigensolver returns only the eigenpairs down to kChebyshevGap / β below the significant ones
+// (MRRR on a subset: O(N k)), and q_i on the rest of the spectrum, where it is smooth, is applied
+// as a Chebyshev expansion in the tridiagonal T (O(N k) per degree). The full eigenvector matrix
+// (O(N²) in MRRR, and two N x N x k products) is never formed: 2-3x faster at N = 1,773, the same
+// gradient to ~1e-12 of its largest entry.
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "terms.h"
@@ -47,35 +56,58 @@ namespace {
 // (dstemr, O(N²)). The gradient needs U only in products with N x k blocks (k the significant
 // eigenpairs), so Q is applied to those blocks (dormtr, O(N² k)) instead of forming U: that
 // saves dsyevd's back-transformation (2N³) and its divide and conquer.
+//
+// Partial form (OpenBLAS, when few eigenvalues lie above the threshold `vl`): lam and Z hold only
+// the eigenpairs of T above vl, and the tridiagonal T (td, te) is kept so that functions of T on
+// the remaining spectrum can be applied to vectors (connectivity_term's Chebyshev part).
 struct Eigensystem {
   Vec lam;
   Mat U;  // explicit
   Mat Z, reflectors;
   Vec tau;
+  Vec td, te;  // T's diagonal and sub-diagonal (implicit form)
   bool implicit = false;
+  bool partial = false;
+  double threshold = 0.0;  // partial: every eigenvalue left out is at most this
 };
 
 #if defined(ANIMA_HAVE_LAPACK)
-// Tridiagonal eigenvectors by MRRR (reference LAPACK or OpenBLAS's LAPACK); false on failure.
-bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z) {
+// Tridiagonal eigenpairs by MRRR (reference LAPACK or OpenBLAS's LAPACK); false on failure. All
+// of them, or with `vl` finite only those above vl, and then only if they are at most
+// `max_count` (the caller falls back to all of them otherwise).
+bool tridiagonal_eigen(Vec d, Vec e, Vec& lam, Mat& Z,
+                       double vl = -std::numeric_limits<double>::infinity(), int max_count = 0) {
   const int n = static_cast<int>(d.size());
-  int m = 0, info = 0, tryrac = 1, nzc = n, lwork = -1, liwork = -1, il = 0, iu = 0;
-  const double vl = 0.0, vu = 0.0;
-  lam.resize(n);
-  Z.resize(n, n);
+  const bool all = !std::isfinite(vl);
+  const char* range = all ? "A" : "V";
+  // (vl, vu] with vu above Gershgorin's bound on the spectrum.
+  double vu = 0.0;
+  for (int i = 0; i < n; ++i) {
+    vu = std::max(vu, std::abs(d(i)) + (i > 0 ? std::abs(e(i - 1)) : 0.0) + std::abs(e(i)));
+  }
+  vu = 2.0 * vu + 1.0;
+  int m = 0, info = 0, tryrac = 1, nzc = -1, lwork = -1, liwork = -1, il = 0, iu = 0;
   std::vector<int> isuppz(static_cast<size_t>(2 * n));
-  double wq = 0.0;
+  double wq = 0.0, count = 0.0;
   int iwq = 0;
-  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+  lam.resize(n);
+  // Workspace and (nzc = -1) column count query.
+  dstemr_("V", range, &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), &count, &n,
           &nzc, isuppz.data(), &tryrac, &wq, &lwork, &iwq, &liwork, &info);
   if (info != 0) return false;
+  nzc = all ? n : static_cast<int>(count);
+  if (!all && (nzc < 1 || nzc > max_count)) return false;
+  Z.resize(n, nzc);
   lwork = static_cast<int>(wq);
   liwork = iwq;
   std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
   std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-  dstemr_("V", "A", &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
+  dstemr_("V", range, &n, d.data(), e.data(), &vl, &vu, &il, &iu, &m, lam.data(), Z.data(), &n,
           &nzc, isuppz.data(), &tryrac, work.data(), &lwork, iwork.data(), &liwork, &info);
-  return info == 0 && m == n && lam.allFinite() && Z.allFinite();
+  if (info != 0 || (all && m != n) || m < 1 || m > nzc) return false;
+  lam.conservativeResize(m);
+  if (m < nzc) Z.conservativeResize(n, m);
+  return lam.allFinite() && Z.allFinite();
 }
 #endif
 
@@ -130,10 +162,15 @@ Mat last_columns(const Eigensystem& es, Eigen::Index k) {
 // Eigen's Householder tridiagonalisation and back-transformation: about 2.5x faster than Eigen's
 // implicit QR at N = 900 and 3x at 1800, eigenvectors orthogonal to ~1e-12. Without LAPACK, or
 // if dstemr fails, Eigen's SelfAdjointEigenSolver.
-bool symmetric_eigen(Mat& H, Eigensystem& es) {
+//
+// With OpenBLAS and `vl` finite, first tries the partial form: only the eigenpairs above vl, if
+// they are at most a third of all (else, or on failure, all of them as above).
+bool symmetric_eigen(Mat& H, Eigensystem& es,
+                     double vl = -std::numeric_limits<double>::infinity()) {
   Vec& lam = es.lam;
   Mat& U = es.U;
   es.implicit = false;
+  es.partial = false;
 #if defined(ANIMA_HAVE_OPENBLAS)
   {
     const int n = static_cast<int>(H.rows());
@@ -149,8 +186,16 @@ bool symmetric_eigen(Mat& H, Eigensystem& es) {
       dsytrd_("L", &n, H.data(), &n, d.data(), e.data(), es.tau.data(), work.data(), &lwork,
               &info);
     }
-    if (info == 0 && tridiagonal_eigen(d, e, lam, es.Z)) {
+    if (info == 0 && std::isfinite(vl) && tridiagonal_eigen(d, e, lam, es.Z, vl, n / 3)) {
+      es.partial = true;
+      es.threshold = vl;
+    } else if (!(info == 0 && tridiagonal_eigen(d, e, lam, es.Z))) {
+      info = -1;
+    }
+    if (info == 0) {
       es.reflectors = std::move(H);
+      es.td = std::move(d);
+      es.te = std::move(e);
       es.implicit = true;
       return true;
     }
@@ -204,16 +249,117 @@ double exp_divided_difference(double a, double b) {
   return std::exp(m) * (-std::expm1(-d)) / d;
 }
 
-}  // namespace
+// Chebyshev part of the partial gradient: the tridiagonal T's spectrum below the explicit
+// eigenpairs lies in [a, b] (a Gershgorin bound, b the partial form's threshold), where
+// q_i(λ) = β (e^{βλ_i} - e^{βλ}) / (βλ_i - βλ) is smooth: λ_i is at least kChebyshevGap / β above
+// b. kChebyshevGap = 100 keeps the interpolants short (degree ~60 at β = 1000) and their values
+// beyond b (at the explicit eigenvalues, projected out afterwards) small.
+constexpr double kChebyshevGap = 100.0;
+constexpr int kChebyshevNodes = 256;
 
-bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions& o,
-                       double& value, Mat* gX, ConnectivityInfo* info) {
+// Y(:, i) = q_i(T) X(:, i) for T's spectrum in [a, b], each q_i by its Chebyshev interpolant at
+// kChebyshevNodes nodes, truncated where its coefficients fall below 1e-14 of their largest (the
+// node sums' rounding floor is ~1e-15), by Clenshaw's recurrence on the whole block. False if an
+// interpolant does not converge.
+bool chebyshev_block(const Vec& td, const Vec& te, double a, double b, const Vec& lam_i,
+                     double beta, const Mat& X, Mat& Y) {
+  const Eigen::Index n = X.rows(), k = X.cols();
+  const int m = kChebyshevNodes;
+  if (!(b > a)) return false;
+  Mat cosines(m, m);  // cos(π j (l + ½) / m)
+  for (int j = 0; j < m; ++j) {
+    for (int l = 0; l < m; ++l) cosines(j, l) = std::cos(std::numbers::pi * j * (l + 0.5) / m);
+  }
+  Mat f(m, k);  // q_i at the nodes
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (int l = 0; l < m; ++l) {
+      const double lam = 0.5 * (a + b) + 0.5 * (b - a) * cosines(1, l);
+      f(l, i) = beta * exp_divided_difference(beta * lam_i(i), beta * lam);
+    }
+  }
+  Mat coef = (2.0 / m) * (cosines * f);
+  coef.row(0) *= 0.5;
+  int degree = 0;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const double largest = coef.col(i).cwiseAbs().maxCoeff();
+    int d = m - 1;
+    while (d > 0 && std::abs(coef(d, i)) <= 1e-14 * largest) --d;
+    if (d > m - 16) return false;  // not converged: the caller uses all eigenpairs
+    degree = std::max(degree, d);
+  }
+  // T̂ = (2T - (a + b)) / (b - a); b_j = c_j x + 2 T̂ b_{j+1} - b_{j+2}; y = c_0 x + T̂ b_1 - b_2.
+  const double s = 2.0 / (b - a), c0 = -(a + b) / (b - a);
+  auto t_hat = [&](const Mat& B, Mat& out, double scale) {  // out = scale · T̂ B
+    for (Eigen::Index c = 0; c < k; ++c) {
+      for (Eigen::Index r = 0; r < n; ++r) {
+        double v = (s * td(r) + c0) * B(r, c);
+        if (r > 0) v += s * te(r - 1) * B(r - 1, c);
+        if (r + 1 < n) v += s * te(r) * B(r + 1, c);
+        out(r, c) = scale * v;
+      }
+    }
+  };
+  Mat b1 = Mat::Zero(n, k), b2 = Mat::Zero(n, k), t(n, k);
+  for (int j = degree; j >= 1; --j) {
+    t_hat(b1, t, 2.0);
+    t -= b2;
+    t += X * coef.row(j).head(k).asDiagonal();
+    b2.swap(b1);
+    b1.swap(t);
+  }
+  t_hat(b1, Y, 1.0);
+  Y -= b2;
+  Y += X * coef.row(0).head(k).asDiagonal();
+  return Y.allFinite();
+}
+
+#if defined(ANIMA_HAVE_OPENBLAS)
+// Gᵀ for the partial eigensystem: in T's basis (W = Qᵀ A U_k), the explicit eigenpairs E give
+// Z_E ((Z_Eᵀ W) ∘ q(λ_E)) exactly; the rest of the spectrum gives q_i(T) applied to W's part
+// orthogonal to Z_E (projected again afterwards: rounding leaves a little in Z_E's span). Pairs
+// of two eigenpairs outside the significant k are left out, as with all eigenpairs. Gᵀ = Q (…).
+bool partial_gradient(const Eigensystem& es, const Vec& lam, Eigen::Index first, double beta,
+                      const Mat& AUk, Mat& Gt, Mat& Ckk) {
+  const Eigen::Index k = AUk.cols(), ne = lam.size(), n = AUk.rows();
+  Mat W = AUk;
+  if (!apply_q(es, W, true)) return false;
+  const Mat& Z = es.Z;
+  Mat YE = Z.transpose() * W;  // YE(e, i) = u_eᵀ A u_i
+  Mat WR = W;
+  WR.noalias() -= Z * YE;
+  W.resize(0, 0);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      YE(e, i) *= beta * exp_divided_difference(beta * lam(first + i), beta * lam(e));
+    }
+  }
+  Ckk = YE.bottomRows(k);  // C_kkᵀ
+  double a = 0.0;  // Gershgorin's lower bound of T's spectrum
+  for (Eigen::Index r = 0; r < n; ++r) {
+    a = std::min(a, es.td(r) - (r > 0 ? std::abs(es.te(r - 1)) : 0.0) -
+                        (r + 1 < n ? std::abs(es.te(r)) : 0.0));
+  }
+  Gt.resize(n, k);
+  if (!chebyshev_block(es.td, es.te, a, es.threshold, lam.tail(k), beta, WR, Gt)) {
+    return false;
+  }
+  Gt.noalias() -= Z * (Z.transpose() * Gt);
+  Gt.noalias() += Z * YE;
+  return apply_q(es, Gt, false);
+}
+#endif
+
+enum class Outcome { kOk, kFailed, kRetryWithAllEigenpairs };
+
+Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o, double& value,
+                     Mat* gX, ConnectivityInfo* info, bool allow_partial) {
+  constexpr Outcome kOk = Outcome::kOk, kFail = Outcome::kFailed;
   const Eigen::Index n = X.rows();
   const double p = o.connectivity_power;
   const double beta = o.diffusion_rate;
   const double wc = o.connectivity_weight;
   value = 0.0;
-  if (n < 2) return true;
+  if (n < 2) return kOk;
 
   Mat D2 = squared_distances(X);
   D2.array() += o.distance_epsilon;
@@ -232,29 +378,35 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
     }
   }
   const Vec T = Wm.rowwise().sum();
-  if (!(T.minCoeff() > 0.0) || !T.allFinite()) return false;
+  if (!(T.minCoeff() > 0.0) || !T.allFinite()) return kFail;
   const Vec S = T.cwiseSqrt().cwiseInverse();
   Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
   H.diagonal().array() -= 1.0;
 
+  // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry. The
+  // gradient's Chebyshev part (below) needs the eigenpairs down to kChebyshevGap lower.
+  const double cut = std::log(o.kd_clamp) - 14.0;
   const auto t0 = std::chrono::steady_clock::now();
   Eigensystem es;
-  if (!symmetric_eigen(H, es)) return false;
-  const Vec& lam = es.lam;  // ascending
+  if (!symmetric_eigen(H, es, allow_partial && beta > 0.0
+                                 ? (cut - kChebyshevGap) / beta
+                                 : -std::numeric_limits<double>::infinity())) {
+    return kFail;
+  }
+  const Vec& lam = es.lam;  // ascending; all N, or (partial) those above the Chebyshev interval
+  const Eigen::Index ne = lam.size();
   const auto t1 = std::chrono::steady_clock::now();
 
-  // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry.
-  const double cut = std::log(o.kd_clamp) - 14.0;
-  Eigen::Index first = n;
+  Eigen::Index first = ne;
   while (first > 0 && beta * lam(first - 1) > cut) --first;
-  const Eigen::Index k = n - first;
+  const Eigen::Index k = ne - first;
   if (info) {
     info->significant = static_cast<int>(k);
     info->eig_seconds = std::chrono::duration<double>(t1 - t0).count();
   }
-  if (k == 0) return false;
+  if (k == 0) return kFail;
   const Mat Uk = last_columns(es, k);
-  if (!Uk.allFinite()) return false;
+  if (!Uk.allFinite()) return kFail;
   // K_d = B Bᵀ with B = U_k e^{βΛ_k/2}: a symmetric rank-k update (dsyrk), lower triangle only;
   // A = w_c / K_d is symmetric too and is kept in its lower triangle.
   Mat B = Uk;
@@ -279,30 +431,41 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
       }
       column += i == j ? l : 2.0 * l;
     }
-    if (!std::isfinite(column)) return false;
+    if (!std::isfinite(column)) return kFail;
     sum_log += column;
   }
   value = wc * sum_log;
   if (info) info->kd = Kd.selfadjointView<Eigen::Lower>();
-  if (!gX) return true;
+  if (!gX) return kOk;
   Kd.resize(0, 0);
 
-  // Rows of Q for the significant eigenpairs, all columns.
-  Mat Qk(k, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < k; ++i) {
-      Qk(i, j) = beta * exp_divided_difference(beta * lam(first + i), beta * lam(j));
-    }
-  }
-  // C = (U_kᵀ A U) ∘ Q_k (k x N; A symmetric: U_kᵀ A = (A U_k)ᵀ, dsymm). dΦ/dH = M =
-  // U_k C Uᵀ + (U_k C Uᵀ)ᵀ - U_k C_kk U_kᵀ (the k x k block counted once); C_kk is symmetric,
-  // so M = F + Fᵀ with F = U_k G, G = C Uᵀ - ½ C_kk U_kᵀ: one N x N product fewer.
+  // dΦ/dH = M = U_k C Uᵀ + (U_k C Uᵀ)ᵀ - U_k C_kk U_kᵀ with C = (U_kᵀ A U) ∘ Q_k (k x N; the
+  // k x k block counted once; A symmetric: U_kᵀ A = (A U_k)ᵀ, dsymm). C_kk is symmetric, so
+  // M = F + Fᵀ with F = U_k G, G = C Uᵀ - ½ C_kk U_kᵀ: one N x N product fewer. Column i of Gᵀ
+  // is q_i(H) A u_i with q_i(λ) = β (e^{βλ_i} - e^{βλ}) / (βλ_i - βλ).
   const Mat AUk = A.selfadjointView<Eigen::Lower>() * Uk;
   A.resize(0, 0);
-  Mat Ck = times_ut(es, AUk).transpose();
-  Ck = Ck.cwiseProduct(Qk);
-  Mat Gt = times_u(es, Ck.transpose());  // Gᵀ
-  Gt.noalias() -= 0.5 * (Uk * Ck.rightCols(k).transpose());
+  Mat Gt;
+  Mat Ckk(k, k);  // C_kk (symmetric)
+#if defined(ANIMA_HAVE_OPENBLAS)
+  if (es.partial) {
+    if (!partial_gradient(es, lam, first, beta, AUk, Gt, Ckk)) {
+      return Outcome::kRetryWithAllEigenpairs;
+    }
+  } else
+#endif
+  {
+    // All eigenpairs: rows of Q for the significant ones, all columns.
+    Mat Ck = times_ut(es, AUk).transpose();
+    for (Eigen::Index j = 0; j < ne; ++j) {
+      for (Eigen::Index i = 0; i < k; ++i) {
+        Ck(i, j) *= beta * exp_divided_difference(beta * lam(first + i), beta * lam(j));
+      }
+    }
+    Ckk = Ck.rightCols(k);
+    Gt = times_u(es, Ck.transpose());
+  }
+  Gt.noalias() -= 0.5 * (Uk * Ckk.transpose());
   es = Eigensystem{};
   const Mat F = Uk * Gt.transpose();
   Gt.resize(0, 0);
@@ -321,7 +484,17 @@ bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions&
   const Vec rows = M.rowwise().sum();
   gX->noalias() -= rows.asDiagonal() * X;
   gX->noalias() += M * X;
-  return true;
+  return kOk;
+}
+
+}  // namespace
+
+bool connectivity_term(const Mat& X, const Structure& s, const ObjectiveOptions& o,
+                       double& value, Mat* gX, ConnectivityInfo* info) {
+  // A retry comes before gX is touched.
+  Outcome r = connectivity(X, s, o, value, gX, info, o.partial_eigensystem);
+  if (r == Outcome::kRetryWithAllEigenpairs) r = connectivity(X, s, o, value, gX, info, false);
+  return r == Outcome::kOk;
 }
 
 }  // namespace anima::bake::latent::detail

@@ -245,4 +245,11 @@ Result<TrainResult> train(const Objective& objective, std::vector<double> params
   return result;
 }
 
+void retain_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 }  // namespace anima::bake::latent

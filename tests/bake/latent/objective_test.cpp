@@ -171,6 +171,39 @@ TEST_CASE("threaded objective (N >= 64): connectivity and total gradients match 
   }
 }
 
+TEST_CASE("partial eigensystem: the connectivity gradient agrees with all eigenpairs") {
+  // ObjectiveOptions::partial_eigensystem takes only the eigenpairs near the top of the spectrum
+  // and expands the rest in Chebyshev polynomials of the tridiagonal form. At β = 1000 on 180
+  // frames few eigenpairs are significant, so that path is taken: its results differ from the
+  // all-eigenpairs path in rounding only (not bit for bit, which shows the path was taken).
+  Rng rng(5);
+  ObjectiveOptions o;
+  o.latent_dim = 3;
+  o.connectivity_weight = 0.7;
+  auto f = Objective::create(make_problem(rng, {70, 60, 50}, 3, 3), o);
+  REQUIRE(f.ok());
+  ObjectiveOptions all = o;
+  all.partial_eigensystem = false;
+  Rng rng1(5);
+  auto f1 = Objective::create(make_problem(rng1, {70, 60, 50}, 3, 3), all);
+  REQUIRE(f1.ok());
+  const auto p = random_params(rng, f->layout(), 0.6);
+  std::vector<double> g(p.size()), g1(p.size());
+  const double v = f->evaluate(p, g, kTermConnectivity);
+  const double v1 = f1->evaluate(p, g1, kTermConnectivity);
+  REQUIRE(std::isfinite(v));
+  CHECK(v == doctest::Approx(v1).epsilon(1e-10));
+  double largest = 0.0, diff = 0.0;
+  for (size_t i = 0; i < g.size(); ++i) {
+    largest = std::max(largest, std::abs(g1[i]));
+    diff = std::max(diff, std::abs(g[i] - g1[i]));
+  }
+  CHECK(largest > 0.0);
+  CHECK(diff <= 1e-9 * largest);
+  CHECK(g != g1);
+  CHECK(gradient_error(*f, p, kTermConnectivity, 1e-5) < 1e-5);
+}
+
 TEST_CASE("dynamics gradient holds for the velocity-input variant and short segments") {
   Rng rng(11);
   ObjectiveOptions o;

@@ -23,6 +23,7 @@
 
 #include "anima/bake/import.h"
 #include "anima/bake/latent/embed.h"
+#include "anima/bake/latent/train.h"
 #include "anima/bake/pack_writer.h"
 #include "anima/core/pack.h"
 #include "anima/core/sections.h"
@@ -495,6 +496,7 @@ int cmd_sparse(const Args& a) {
 int main(int argc, char** argv) {
   if (argc < 2)
     die("usage: anima-latent-bench train|cmu|predict|sparse ... (see the source header)");
+  anima::bake::latent::retain_freed_memory();
   const std::string cmd = argv[1];
   const Args a = parse(argc, argv);
   if (cmd == "train") return cmd_train(a);

@@ -79,6 +79,11 @@ struct ObjectiveOptions {
   // 2: the connectivity term runs on a second thread while the GP terms run on the caller's
   // (the sum is formed in a fixed order, so results do not depend on it); 1: one thread.
   int threads = 2;
+  // true: the connectivity gradient takes only the eigenpairs near the top of the spectrum from
+  // the eigensolver and the rest as a Chebyshev expansion in the tridiagonal form (connectivity.cpp;
+  // 2-3x faster at N = 1,773); false, or where that does not apply: all eigenpairs. The two agree
+  // to about 1e-12 of the gradient's largest entry.
+  bool partial_eigensystem = true;
 
   // Checks ranges; the message names the option.
   Result<void> validate() const;

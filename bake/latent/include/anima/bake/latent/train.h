@@ -66,4 +66,11 @@ std::vector<double> initial_parameters(const Objective& objective, const InitOpt
 Result<TrainResult> train(const Objective& objective, std::vector<double> params,
                           const TrainOptions& options);
 
+// For a tool's main(), before training: every objective evaluation allocates and frees several
+// N x N matrices (25 MB each at N = 1,773), which glibc's malloc hands back to the kernel and
+// then faults in again (14 % of the CPU of a 60 s training set in a profile). This keeps freed
+// blocks up to 32 MB (malloc's ceiling) in the heap instead. Process-wide, so a library never
+// calls it for its host; a no-op where the C library is not glibc.
+void retain_freed_memory();
+
 }  // namespace anima::bake::latent
