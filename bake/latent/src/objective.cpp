@@ -145,10 +145,15 @@ double Objective::evaluate(std::span<const double> params, std::span<double> gra
     glwv = Vec::Zero(L.velocity_dim);
   }
   TermValues tv;
-  // The connectivity term (one O(N³) eigendecomposition) overlaps the three GP terms.
+  // With two threads the connectivity term (one O(N³) tridiagonalisation) and the dynamics term
+  // each run on a thread of their own beside the pose and velocity terms (about 0.45 / 0.2 /
+  // 0.4 s at N = 1,773: three threads share two cores better than the fixed pairs). Every term
+  // adds into its own buffer and the buffers are summed in the one-thread order, so the results
+  // do not depend on the threads.
   const bool connectivity = (terms & kTermConnectivity) && o.connectivity_weight > 0.0;
-  Mat gXc;
-  bool ok_c = true;
+  const bool dynamics = (terms & kTermDynamics) && o.dynamics_term;
+  Mat gXc, gXd;
+  bool ok_c = true, ok_d = true;
   auto run_connectivity = [&] {
     try {
       if (want) gXc = Mat::Zero(n, q);
@@ -158,16 +163,26 @@ double Objective::evaluate(std::span<const double> params, std::span<double> gra
       ok_c = false;
     }
   };
-  std::thread worker;
-  if (connectivity && o.threads > 1 && n >= 64) {
+  auto run_dynamics = [&] {
     try {
-      worker = std::thread(run_connectivity);
+      if (want) gXd = Mat::Zero(n, q);
+      ok_d = detail::dynamics_term(X, m.structure, o, tv.dynamics, want ? &gXd : nullptr);
     } catch (...) {
-      run_connectivity();  // no thread available: run it here
+      ok_d = false;
     }
-  } else if (connectivity) {
-    run_connectivity();
-  }
+  };
+  const bool threaded = o.threads > 1 && n >= 64;
+  auto start = [&](bool wanted, auto& run, std::thread& worker) {
+    if (!wanted || !threaded) return;
+    try {
+      worker = std::thread(run);
+    } catch (...) {
+      run();  // no thread available: run it here
+    }
+  };
+  std::thread connectivity_worker, dynamics_worker;
+  start(connectivity, run_connectivity, connectivity_worker);
+  start(dynamics, run_dynamics, dynamics_worker);
   bool ok = true;
   try {
     if (terms & kTermPose) {
@@ -179,14 +194,21 @@ double Objective::evaluate(std::span<const double> params, std::span<double> gra
                                  want ? &gX : nullptr, want ? glb : nullptr,
                                  want ? &glwv : nullptr);
     }
-    if (ok && (terms & kTermDynamics) && o.dynamics_term) {
-      ok = detail::dynamics_term(X, m.structure, o, tv.dynamics, want ? &gX : nullptr);
-    }
   } catch (...) {
     ok = false;
   }
-  if (worker.joinable()) worker.join();
-  ok = ok && ok_c;
+  if (dynamics_worker.joinable()) {
+    dynamics_worker.join();
+  } else if (dynamics && !threaded) {
+    run_dynamics();
+  }
+  if (connectivity_worker.joinable()) {
+    connectivity_worker.join();
+  } else if (connectivity && !threaded) {
+    run_connectivity();
+  }
+  ok = ok && ok_c && ok_d;
+  if (ok && dynamics && want) gX += gXd;
   if (ok && connectivity && want) gX += gXc;
   if (ok && (terms & kTermHyperPrior)) {
     // ln p(α) = -Σ ln α_i; ln p(β) only while the velocity GP uses β.

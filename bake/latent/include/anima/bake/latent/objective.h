@@ -22,8 +22,8 @@
 // without bound as c -> 0, so Eq. 4 would have no maximum (docs/latent-model.md).
 //
 // Costs per evaluation, N frames, d channels: O(N³) for each of the three Cholesky
-// factorisations and the N x N eigendecomposition (which dominates), O(N² (d + q)) for the rest.
-// Memory O(N²). evaluate() is deterministic; it uses up to options.threads threads.
+// factorisations and the N x N tridiagonalisation, O(N² (d + q)) for the rest. Memory O(N²).
+// evaluate() is deterministic whatever options.threads is.
 #pragma once
 
 #include <cstdint>
@@ -76,8 +76,9 @@ struct ObjectiveOptions {
   double distance_epsilon = 1e-12;   // ε added to squared latent distances in w_ij
   // Temporal neighbours' edge weights are multiplied by this (GPCM's neighbour bonus; 1 = paper).
   double neighbor_bonus = 1.0;
-  // 2: the connectivity term runs on a second thread while the GP terms run on the caller's
-  // (the sum is formed in a fixed order, so results do not depend on it); 1: one thread.
+  // 2 (for two cores or more): from N = 64 the connectivity and the dynamics terms each run on a
+  // thread of their own while the pose and velocity terms run on the caller's (the sum is formed
+  // in a fixed order, so results do not depend on it); 1: everything on the caller's thread.
   int threads = 2;
   // true: the connectivity gradient takes only the eigenpairs near the top of the spectrum from
   // the eigensolver and the rest as a Chebyshev expansion in the tridiagonal form (connectivity.cpp;
