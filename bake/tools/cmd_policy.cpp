@@ -100,10 +100,15 @@ void run_policy(const PolicyArgs& a) {
   o.progress = [&](const bp::PolicyProgress& p) {
     if (a.quiet) return;
     char line[200];
-    std::snprintf(line, sizeof line,
-                  "refine %d/%d  %-11s  sweep %4d  Bellman residual %.3g  %d samples  %.1f s",
-                  p.refine_step, p.refine_steps, p.phase, p.sweep, p.residual, p.samples,
-                  p.elapsed_seconds);
+    if (std::string_view(p.phase) == "expansion") {
+      std::snprintf(line, sizeof line, "refine %d/%d  %-11s  pose-variance anchors %d/%d  %.1f s",
+                    p.refine_step, p.refine_steps, p.phase, p.anchors_done, p.anchors, p.elapsed_seconds);
+    } else {
+      std::snprintf(line, sizeof line,
+                    "refine %d/%d  %-11s  sweep %4d  Bellman residual %.3g  %d samples  %.1f s",
+                    p.refine_step, p.refine_steps, p.phase, p.sweep, p.residual, p.samples,
+                    p.elapsed_seconds);
+    }
     if (tty) {
       std::fprintf(stderr, "\r\033[K%s", line);
       std::fflush(stderr);
@@ -150,6 +155,12 @@ void run_policy(const PolicyArgs& a) {
                 "%d sweeps (residual %.3g) in the last step, %.1f s\n",
                 a.output.c_str(), name.c_str(), ms->name.c_str(), r->desc.sample_count(),
                 r->desc.cells(), last.sweeps, last.residual, r->seconds);
+    const bp::ExpansionStat& e = r->expansion;
+    if (e.degree > 0) {
+      std::printf("anima-bake policy: pose variance: degree-%d expansions (%d terms) around %d anchors, "
+                  "radius %.4g, fitted in %.1f s; held-out c_y |error| mean %.2g, max %.2g\n",
+                  e.degree, e.terms, e.anchors, e.radius, e.seconds, e.heldout_mean_error, e.heldout_max_error);
+    }
   }
 }
 

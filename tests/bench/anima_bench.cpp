@@ -34,7 +34,9 @@
 // (CLOCK_THREAD_CPUTIME_ID), not wall time.
 //
 // Group "latent_control": one latent-controller step (docs/controllers.md) per character on one
-// thread, for the local predictor (default; "-bound" with LocalOptions::kernel_bound, the same
+// thread, for the local predictor with the pack's pose-variance expansion ("-expansion", the
+// default; "expansion" column: its degree, 0 when the pack has none and the row is "-local"),
+// with the branch and bound on the exact s² instead ("-local"; "-bound" with LocalOptions::kernel_bound, the same
 // choices; and the unfaithful local-GP-only design before it), the sparse predictor (subset-GP pose variance over --inducing M rows, default 64: not faithful) and
 // the exact predictor, of <packs>/walk_policy.anpk
 // (row "walk-...") and of every --policy NAME=PATH pack (rows "NAME-..."; e.g. a model with 4x the
@@ -572,6 +574,11 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   control::LocalOptions previous;
   previous.pose_points = 48;
   previous.exact_pose_evaluations = 0;
+  previous.pose_expansion = false;
+  // "-local": the branch and bound on the exact s² (the pack's PoseExpansion ignored);
+  // "-expansion": the runtime default, every candidate's s² from the pack's PoseExpansion.
+  control::LocalOptions branch;
+  branch.pose_expansion = false;
   struct Variant {
     const char* suffix;
     control::Predictor p;
@@ -581,9 +588,10 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
   // with the kernel-metric lower bound on s² (control.h).
   control::LocalOptions sparse;
   sparse.inducing_points = o.inducing;
-  control::LocalOptions bounded;
+  control::LocalOptions bounded = branch;
   bounded.kernel_bound = true;
-  const Variant variants[] = {{"-local", control::Predictor::kLocal, {}},
+  const Variant variants[] = {{"-expansion", control::Predictor::kLocal, {}},
+                              {"-local", control::Predictor::kLocal, branch},
                               {"-bound", control::Predictor::kLocal, bounded},
                               {"-sparse", control::Predictor::kSparse, sparse},
                               {"-localgp", control::Predictor::kLocal, previous},
@@ -670,6 +678,8 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"step us (cpu)", "step_us_cpu", 1e6 * cpu[cpu.size() / 2], 2},
                    {"exact s2 per step", "exact_pose_variances_per_step",
                     exact_evaluations / (double(n) * double(steps)), 2},
+                   {"expansion", "pose_expansion_degree",
+                    policy->pose_expansion_active() ? double(policy->desc().pose_expansion.degree) : 0.0, 0},
                    {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1}};
     rows.push_back(row);
   }

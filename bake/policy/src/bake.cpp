@@ -10,6 +10,7 @@
 #include "anima/bake/policy/policy_bake.h"
 #include "anima/core/random.h"
 #include "anima/latent/predict.h"
+#include "parallel.h"
 
 namespace anima::bake::policy {
 namespace {
@@ -23,22 +24,6 @@ using control::Predictor;
 double now() {
   using clock = std::chrono::steady_clock;
   return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
-}
-
-// Calls body(begin, end) on `threads` contiguous ranges of [0, n).
-template <class Body>
-void parallel_for(int n, int threads, const Body& body) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    body(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    const int b = int(int64_t(n) * t / threads), e = int(int64_t(n) * (t + 1) / threads);
-    pool.emplace_back([&body, b, e] { body(b, e); });
-  }
-  for (std::thread& th : pool) th.join();
 }
 
 using Rng = SplitMix64;
@@ -185,6 +170,7 @@ double sweep(const Transitions& t, float gamma, const std::vector<float>& v, std
 struct Visited {
   std::vector<float> state;  // (x, ẋ) per visited step
   std::vector<double> error;  // Bellman error
+  std::vector<int> candidates, fallbacks;  // per rollout: candidate actions, exact-s² fallbacks
 };
 
 Visited rollouts(const Policy& policy, const PolicyBakeOptions& o, uint64_t seed, int threads) {
@@ -193,6 +179,8 @@ Visited rollouts(const Policy& policy, const PolicyBakeOptions& o, uint64_t seed
   Visited v;
   v.state.assign(size_t(n) * size_t(len) * size_t(2 * q), 0.0f);
   v.error.assign(size_t(n) * size_t(len), 0.0);
+  v.candidates.assign(size_t(n), 0);
+  v.fallbacks.assign(size_t(n), 0);
   parallel_for(n, threads, [&](int begin, int end) {
     control::ControlWorkspace ws(policy);
     ActionSet acts;
@@ -216,6 +204,8 @@ Visited rollouts(const Policy& policy, const PolicyBakeOptions& o, uint64_t seed
         control::build_actions(policy, xs, std::span<const float>(xp, size_t(q)),
                                o.rollout_predictor, ws, acts);
         const control::Choice ch = control::choose_action(policy, xs, acts, th, o.rollout_predictor, ws);
+        v.candidates[size_t(r)] += acts.count;
+        v.fallbacks[size_t(r)] += ws.pose_fallbacks_;
         float xd[latent::kMaxLatentDim];
         for (int c = 0; c < q; ++c) xd[c] = x[c] - xp[c];
         const float here = control::estimate_value(policy, xs, std::span<const float>(xd, size_t(q)),
@@ -479,11 +469,40 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
     st.example_value = mean_value(0, examples);
     if (step > 0) st.previous_added_value = mean_value(d.sample_count() - result.steps.back().added, d.sample_count());
     report("sweep");
+    if (step == 0 && o.pose_degree > 0) {
+      // The pose-variance expansion, from the first value iteration's samples, before any
+      // rollout: the refinement then runs the predictor the runtime will.
+      // Its radius is sized on the candidates of every sample and of the states of one set of
+      // rollouts (the runtime's branch and bound, these values), which stray farther from the
+      // training frames than the samples do.
+      auto solved = Policy::create(model, d, "bake");
+      if (!solved) return solved.error();
+      report("rollouts");
+      std::vector<float> states = d.samples;
+      const Visited sizing = rollouts(*solved, o, o.seed ^ 0x9e3779b97f4a7c15ull, threads);
+      states.insert(states.end(), sizing.state.begin(), sizing.state.end());
+      pr.phase = "expansion";
+      auto fitted = fit_pose_expansion(*solved, o, states, threads, result.expansion, [&](int k, int all) {
+        pr.anchors_done = k;
+        pr.anchors = all;
+        report("expansion");
+      });
+      if (!fitted) return fitted.error();
+      d.pose_expansion = std::move(*fitted);
+    }
     if (step < o.refine_steps) {
       auto solved = Policy::create(model, d, "bake");
       if (!solved) return solved.error();
       report("rollouts");
       const Visited v = rollouts(*solved, o, o.seed + uint64_t(step), threads);
+      {
+        double cand = 0, fell = 0;
+        for (size_t r = 0; r < v.candidates.size(); ++r) {
+          cand += v.candidates[r];
+          fell += v.fallbacks[r];
+        }
+        st.pose_fallback_fraction = cand > 0 ? fell / cand : 0.0;
+      }
       report("clustering");
       const int want = std::max(1, int(std::lround(o.new_samples * examples)));
       std::vector<float> centres =

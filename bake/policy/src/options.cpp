@@ -76,6 +76,12 @@ const std::vector<Key>& keys() {
       INT(em_iterations, 1, 1000, "EM iterations of the refinement clustering"),
       REAL(em_width, 1e-9, 1e6, "cluster variance = this · mean |ẋ|² of its members (paper 1/16)"),
       REAL(refine_max_variance, 0, 1e12, "refinement: drop new samples whose s²/μσ exceeds this (0: keep all, the paper)"),
+      INT(pose_degree, 0, 16, "pose-variance expansion degree (0: none, the runtime's branch and bound on the exact s²)"),
+      REAL(pose_radius, 0.0, 1e6, "pose expansion radius in latent units (0: pose_radius_margin x the quantile below)"),
+      REAL(pose_radius_quantile, 0.5, 1.0, "pose expansion radius: this quantile of candidate-to-anchor distances over the samples' actions"),
+      REAL(pose_radius_margin, 0.1, 100.0, "pose expansion radius: this times that quantile"),
+      INT(pose_anchors, 0, 4096, "pose expansion anchors: 0 every training frame, else this many by farthest-point sampling"),
+      REAL(pose_oversample, 1.05, 100.0, "pose expansion fit points per basis function (uniform in the unit ball)"),
       INT(threads, 0, 256, "worker threads (0: every core)"),
       INT(seed, 0, 9007199254740991LL, "seed of the rollouts and the clustering"),
       Key{"joint", "strike: the striking joint's name (a hand for punches, a foot for kicks)",
@@ -185,6 +191,14 @@ std::vector<std::byte> encode_policy(const control::PolicyDesc& d) {
   w.align();
   for (float f : d.values) w.f32(f);
   w.align();
+  const control::PoseExpansion& pe = d.pose_expansion;
+  w.u32(uint32_t(pe.degree));
+  w.u32(uint32_t(pe.anchors.size()));
+  w.f32(pe.radius);
+  for (int32_t a : pe.anchors) w.i32(a);
+  w.align();
+  for (double c : pe.coefficients) w.f64(c);
+  w.align();
   return w.take();
 }
 
@@ -218,6 +232,14 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
                   int(r.desc.strike_chain.size()), r.strike_peak_speed, double(r.desc.strike_speed));
     out += b;
   }
+  const ExpansionStat& e = r.expansion;
+  std::snprintf(b, sizeof b,
+                "\n  \"pose_expansion\": {\"degree\": %d, \"terms\": %d, \"anchors\": %d, \"fit_points\": %d, "
+                "\"distance_quantile\": %.6g, \"distance_max\": %.6g, \"radius\": %.6g, \"seconds\": %.3f, "
+                "\"heldout_mean_cy_error\": %.6g, \"heldout_max_cy_error\": %.6g},",
+                e.degree, e.terms, e.anchors, e.fit_points, e.distance_quantile, e.distance_max, e.radius,
+                e.seconds, e.heldout_mean_error, e.heldout_max_error);
+  out += b;
   std::snprintf(b, sizeof b, "\n  \"velocity_scale\": %.9g,\n  \"c_y\": %.9g,\n  \"mu_sigma\": %.9g,\n  \"mu_sigma_examples\": %.9g,\n  \"seconds\": %.3f,\n  \"steps\": [",
                 double(r.desc.params.velocity_scale), double(r.desc.params.c_y), r.mu_sigma, r.mu_sigma_examples, r.seconds);
   out += b;
@@ -227,9 +249,10 @@ std::string policy_report_json(const PolicyBakeResult& r, const PolicyBakeOption
                   "%s\n    {\"samples\": %d, \"sweeps\": %d, \"residual\": %.6g, "
                   "\"mean_bellman_error\": %.6g, \"added\": %d, \"seconds\": %.3f, \"example_value\": %.6g, "
                   "\"previous_added_value\": %.6g, \"added_estimate\": %.6g, \"added_variance\": %.6g, "
-                  "\"added_speed\": %.6g}",
+                  "\"added_speed\": %.6g, \"pose_fallback_fraction\": %.6g}",
                   i ? "," : "", s.samples, s.sweeps, s.residual, s.mean_bellman_error, s.added, s.seconds,
-                  s.example_value, s.previous_added_value, s.added_estimate, s.added_variance, s.added_speed);
+                  s.example_value, s.previous_added_value, s.added_estimate, s.added_variance, s.added_speed,
+                  s.pose_fallback_fraction);
     out += b;
   }
   out += "\n  ]\n}\n";

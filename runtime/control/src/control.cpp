@@ -272,6 +272,43 @@ double exact_pose_variance(const Policy& policy, const float* x, ControlWorkspac
   return std::max(0.0, d.alpha[0] - packed_quadratic(policy.pose_kinv_upper().data(), n, k));
 }
 
+// The expansion anchor of the step: the PoseExpansion anchor nearest f_x.
+void find_expansion_anchor(const Policy& policy, const float* fx, ControlWorkspace& ws) {
+  const int q = policy.latent_dim();
+  const std::span<const double> pts = policy.expansion_points();
+  const int anchors = int(pts.size()) / q;
+  double best = INFINITY;
+  for (int a = 0; a < anchors; ++a) {
+    const double* p = pts.data() + size_t(a) * size_t(q);
+    double d2 = 0;
+    for (int c = 0; c < q; ++c) d2 += sq(double(fx[c]) - p[c]);
+    if (d2 < best) {
+      best = d2;
+      ws.expansion_anchor_ = a;
+    }
+  }
+}
+
+// s²(x) from the step's anchor's polynomial (policy.h, PoseExpansion) when x lies within its
+// radius, else the exact s² (counted in ws.pose_fallbacks_).
+double expansion_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
+  const PoseExpansion& pe = policy.desc().pose_expansion;
+  const int q = policy.latent_dim(), a = ws.expansion_anchor_;
+  const double* p = policy.expansion_points().data() + size_t(a) * size_t(q);
+  const double inv = 1.0 / double(pe.radius);
+  double u[latent::kMaxLatentDim], u2 = 0;
+  for (int c = 0; c < q; ++c) {
+    u[c] = (double(x[c]) - p[c]) * inv;
+    u2 += u[c] * u[c];
+  }
+  if (u2 > 1.0) {
+    ++ws.pose_fallbacks_;
+    return exact_pose_variance(policy, x, ws);
+  }
+  const size_t terms = pe.coefficients.size() / pe.anchors.size();
+  return std::max(0.0, pose_expansion_value(q, pe.degree, u, pe.coefficients.data() + size_t(a) * terms));
+}
+
 // kSparse: s²(x) of the subset GP over the policy's inducing rows (O(M²)); the exact s² when the
 // policy has none (Policy::inducing_rows).
 double sparse_pose_variance(const Policy& policy, const float* x, ControlWorkspace& ws) {
@@ -373,6 +410,9 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
   out.count = count;
   // 3. Root motion, pose variance and R_Q of every action.
   if (predictor != Predictor::kExact) find_anchors(policy, out.mean, step, ws);
+  const bool expand = predictor == Predictor::kLocal && policy.pose_expansion_active();
+  ws.pose_fallbacks_ = 0;
+  if (expand) find_expansion_anchor(policy, out.mean, ws);
   for (int a = 0; a < count; ++a) {
     Candidate& c = out.actions[a];
     float xd[latent::kMaxLatentDim];
@@ -391,7 +431,9 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
       local_root_velocity(policy, c.x, xd, ws, c.root);
       // Uncapped, choose_action evaluates every candidate that can win exactly, so the local
       // bound would only decide among losers: skipped (0, the optimistic bound).
-      pv = policy.local().exact_pose_evaluations >= kMaxActions ? 0.0 : local_pose_variance(policy, c.x, ws);
+      // With a PoseExpansion every candidate gets its (near-exact) s² here instead.
+      pv = expand ? expansion_pose_variance(policy, c.x, ws)
+           : policy.local().exact_pose_evaluations >= kMaxActions ? 0.0 : local_pose_variance(policy, c.x, ws);
     }
     c.pose_variance = float(pv);
     c.quality = float(-double(p.c_x) * dev / out.dynamics_variance - double(p.c_y) * pv);
@@ -639,10 +681,13 @@ Choice choose_action(const Policy& policy, std::span<const float> x, const Actio
   }
   Choice best;
   best.score = -INFINITY;
-  if (predictor == Predictor::kExact) {
+  // kExact, and kLocal with a PoseExpansion: every candidate's s² is already in its quality.
+  const bool expanded = predictor == Predictor::kLocal && policy.pose_expansion_active();
+  if (predictor == Predictor::kExact || expanded) {
     for (int a = 0; a < actions.count; ++a) {
       if (score[a] > best.score) best = {a, score[a], reward[a], value[a], actions.actions[a].pose_variance};
     }
+    if (expanded) ws.exact_evaluations_ = ws.pose_fallbacks_;
     return best;
   }
   // kLocal: the local pose variance only bounds the exact one from above (a local GP conditions

@@ -72,6 +72,7 @@ bool LatentController::step(std::span<const float> theta) {
   status_.action_count = actions_.count;
   status_.pose_variance = choice.pose_variance;
   status_.exact_evaluations = params_.predictor != Predictor::kExact ? ws_.exact_evaluations_ : 0;
+  status_.pose_fallbacks = params_.predictor == Predictor::kLocal && policy_->pose_expansion_active() ? ws_.pose_fallbacks_ : 0;
   ++status_.steps;
   return true;
 }

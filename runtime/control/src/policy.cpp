@@ -21,6 +21,53 @@ const char* task_kind_name(TaskKind kind) {
 
 namespace {
 
+// P_0 .. P_p at u into out.
+void legendre(double u, int p, double* out) {
+  out[0] = 1.0;
+  if (p >= 1) out[1] = u;
+  for (int n = 1; n < p; ++n) out[n + 1] = (double(2 * n + 1) * u * out[n] - double(n) * out[n - 1]) / double(n + 1);
+}
+
+// Basis rows: dimension `dim` takes exponents 0 .. left, the rest recursively (the order of
+// pose_expansion_basis).
+void basis_rows(const double (*l)[kMaxExpansionDegree + 1], int q, int dim, int left, double prod,
+                double*& row) {
+  if (dim == q - 1) {
+    for (int k = 0; k <= left; ++k) *row++ = prod * l[dim][k];
+    return;
+  }
+  for (int k = 0; k <= left; ++k) basis_rows(l, q, dim + 1, left - k, prod * l[dim][k], row);
+}
+
+// Σ coef_j row_j over the dims l[0 ..) that remain (`dims` of them), exponents up to `left`:
+// a compile-time depth for the common latent dims (inlined loops), a runtime one otherwise.
+using LegendreRows = const double (*)[kMaxExpansionDegree + 1];
+template <int Dims>
+inline double basis_sum_fixed(LegendreRows l, int left, const double*& coef) {
+  double s = 0.0;
+  if constexpr (Dims == 1) {
+    for (int k = 0; k <= left; ++k) s += l[0][k] * coef[k];
+    coef += left + 1;
+  } else {
+    for (int k = 0; k <= left; ++k) s += l[0][k] * basis_sum_fixed<Dims - 1>(l + 1, left - k, coef);
+  }
+  return s;
+}
+double basis_sum(LegendreRows l, int dims, int left, const double*& coef) {
+  switch (dims) {
+    case 1: return basis_sum_fixed<1>(l, left, coef);
+    case 2: return basis_sum_fixed<2>(l, left, coef);
+    case 3: return basis_sum_fixed<3>(l, left, coef);
+    case 4: return basis_sum_fixed<4>(l, left, coef);
+    case 5: return basis_sum_fixed<5>(l, left, coef);
+    case 6: return basis_sum_fixed<6>(l, left, coef);
+    default: break;
+  }
+  double s = 0.0;
+  for (int k = 0; k <= left; ++k) s += l[0][k] * basis_sum(l + 1, dims - 1, left - k, coef);
+  return s;
+}
+
 struct Fnv {
   uint64_t h = 0xcbf29ce484222325ull;
   void bytes(const void* p, size_t n) {
@@ -134,6 +181,28 @@ double sq(double v) { return v * v; }
 
 }  // namespace
 
+int pose_expansion_terms(int q, int degree) {
+  if (q < 1 || q > latent::kMaxLatentDim || degree < 0 || degree > kMaxExpansionDegree) return 0;
+  uint64_t c = 1;  // C(q + degree, degree), exact at every step
+  for (int i = 1; i <= degree; ++i) {
+    c = c * uint64_t(q + i) / uint64_t(i);
+    if (c > uint64_t(kMaxExpansionTerms) * uint64_t(kMaxExpansionDegree)) return 0;
+  }
+  return c > uint64_t(kMaxExpansionTerms) ? 0 : int(c);
+}
+
+void pose_expansion_basis(int q, int degree, const double* u, double* row) {
+  double l[latent::kMaxLatentDim][kMaxExpansionDegree + 1];
+  for (int c = 0; c < q; ++c) legendre(u[c], degree, l[c]);
+  basis_rows(l, q, 0, degree, 1.0, row);
+}
+
+double pose_expansion_value(int q, int degree, const double* u, const double* coef) {
+  double l[latent::kMaxLatentDim][kMaxExpansionDegree + 1];
+  for (int c = 0; c < q; ++c) legendre(u[c], degree, l[c]);
+  return basis_sum(l, q, degree, coef);
+}
+
 uint64_t latent_model_fingerprint(const latent::LatentModel& model) {
   const latent::LatentModelDesc& d = model.desc();
   Fnv f;
@@ -224,8 +293,29 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   if (model.dynamics_rows() == 0 || model.velocity_rows() == 0) {
     return policy_error(name, "the latent model has no dynamics or velocity rows");
   }
+  const PoseExpansion& pe = d.pose_expansion;
+  if (!pe.empty()) {
+    const int terms = pose_expansion_terms(q, pe.degree);
+    bool ok = terms > 0 && std::isfinite(pe.radius) && pe.radius > 0.0f && !pe.anchors.empty() &&
+              pe.coefficients.size() == pe.anchors.size() * size_t(terms);
+    for (size_t i = 0; ok && i < pe.anchors.size(); ++i) {
+      ok = pe.anchors[i] >= 0 && pe.anchors[i] < model.frame_count() && (i == 0 || pe.anchors[i] > pe.anchors[i - 1]);
+    }
+    for (size_t i = 0; ok && i < pe.coefficients.size(); ++i) ok = std::isfinite(pe.coefficients[i]);
+    if (!ok) {
+      return policy_error(name, "pose-variance expansion: needs a degree with at most " +
+                                    std::to_string(kMaxExpansionTerms) + " terms, a radius > 0, " +
+                                    "increasing anchor frames of the model and finite anchors x terms coefficients");
+    }
+  } else if (!pe.anchors.empty() || !pe.coefficients.empty()) {
+    return policy_error(name, "pose-variance expansion of degree 0 with anchors or coefficients");
+  }
   Policy out;
   out.model_ = &model;
+  for (const int32_t a : pe.anchors) {
+    const double* xa = model.desc().x.data() + size_t(a) * size_t(q);
+    out.expansion_points_.insert(out.expansion_points_.end(), xa, xa + q);
+  }
   out.q_ = q;
   out.samples_ = s;
   out.scaled_ = d.samples;
@@ -394,9 +484,12 @@ std::span<const float> Policy::sample(int i) const {
 // f32 values[S·cells]; align.
 // PLCY v2: v1 with task kind 0 (heading) or 1 (strike), and after grid max: f32 strike speed,
 // u32 strike chain length (0 .. 16), i32 chain joints[length].
+// PLCY v3: v2, then the pose-variance expansion: u32 degree (0 .. 16; 0: none), u32 anchor count
+// A (0 when the degree is 0), f32 radius; i32 anchor frames[A]; align; f64
+// coefficients[A · C(q + degree, degree)]; align.
 
 Result<PolicyDesc> decode_policy(const PackSection& section) {
-  const uint16_t version = section.version == 1 ? 1 : kPolicySectionVersion;
+  const uint16_t version = section.version == 1 || section.version == 2 ? section.version : kPolicySectionVersion;
   if (auto ok = check_section_kind(section, kSectionPolicy, version); !ok) return ok.error();
   PayloadReader r(section);
   uint32_t task = 0, dims = 0, q = 0, samples = 0, grid[2] = {}, periodic[2] = {};
@@ -439,9 +532,36 @@ Result<PolicyDesc> decode_policy(const PackSection& section) {
   const uint64_t cells = uint64_t(grid[0]) * (dims > 1 ? grid[1] : 1);
   if (cells > kMaxGridCells) return r.fail("grid has " + std::to_string(cells) + " cells");
   if (!r.f32s(d.samples, uint64_t(samples) * 2 * q, "samples") || !r.align() ||
-      !r.f32s(d.values, uint64_t(samples) * cells, "values") || !r.align() || !r.end()) {
+      !r.f32s(d.values, uint64_t(samples) * cells, "values") || !r.align()) {
     return r.error();
   }
+  if (version >= 3) {
+    PoseExpansion& pe = d.pose_expansion;
+    uint32_t degree = 0, anchors = 0;
+    if (!r.u32_in(degree, 0, kMaxExpansionDegree, "expansion degree") ||
+        !r.u32_in(anchors, degree == 0 ? 0 : 1, degree == 0 ? 0 : uint32_t(kMaxSamples), "expansion anchor count") ||
+        !r.f32(pe.radius, "expansion radius")) {
+      return r.error();
+    }
+    pe.degree = int32_t(degree);
+    const int terms = pose_expansion_terms(int(q), int(degree));
+    if (degree > 0 && (terms == 0 || !(pe.radius > 0.0f) || !std::isfinite(pe.radius))) {
+      return r.fail("expansion of degree " + std::to_string(degree) + " in " + std::to_string(q) +
+                    " dims has too many terms or a radius not > 0");
+    }
+    if (degree == 0 && pe.radius != 0.0f) return r.fail("expansion of degree 0 with a radius");
+    if (!r.i32s(pe.anchors, anchors, "expansion anchors") || !r.align() ||
+        !r.f64s(pe.coefficients, uint64_t(anchors) * uint64_t(terms), "expansion coefficients") || !r.align()) {
+      return r.error();
+    }
+    for (size_t i = 0; i < pe.anchors.size(); ++i) {
+      if (pe.anchors[i] < 0 || (i > 0 && pe.anchors[i] <= pe.anchors[i - 1])) return r.fail("expansion anchors not increasing frames");
+    }
+    for (double c : pe.coefficients) {
+      if (!std::isfinite(c)) return r.fail("non-finite expansion coefficient");
+    }
+  }
+  if (!r.end()) return r.error();
   if (!finite(d.samples) || !finite(d.values)) return r.fail("non-finite samples or values");
   return d;
 }
@@ -523,6 +643,13 @@ void describe_policy(const Pack&, const PackSection& s, const DescribeOptions& o
     hi = std::max(hi, v);
   }
   append_printf(out, "  values in [%.4g, %.4g]\n", double(lo), double(hi));
+  const PoseExpansion& pe = d->pose_expansion;
+  if (pe.empty()) {
+    out += "  pose variance: exact (no expansion)\n";
+  } else {
+    append_printf(out, "  pose variance: expansions of degree %d (%d terms) around %d anchor frames, radius %.4g\n",
+                  int(pe.degree), pose_expansion_terms(q, pe.degree), int(pe.anchors.size()), double(pe.radius));
+  }
   if (!o.full) return;
   const size_t cells = size_t(d->cells());
   for (int i = 0; i < n; ++i) {
@@ -536,6 +663,7 @@ void describe_policy(const Pack&, const PackSection& s, const DescribeOptions& o
 
 constexpr SectionKind kKinds[] = {
     {kSectionPolicy, 1, kTitle, validate_policy, describe_policy},
+    {kSectionPolicy, 2, kTitle, validate_policy, describe_policy},
     {kSectionPolicy, kPolicySectionVersion, kTitle, validate_policy, describe_policy},
 };
 

@@ -20,6 +20,10 @@
 //    LocalOptions::kernel_bound the branch and bound also skips candidates whose score stays below
 //    the best exact one under a lower bound on s² from those already evaluated (sqrt(s²) is
 //    1-Lipschitz in the kernel metric): the same choices, fewer O(N²) evaluations.
+//    With a PoseExpansion in the policy (PLCY v3, the default bake) and
+//    LocalOptions::pose_expansion, kLocal instead scores every candidate's pose term with the
+//    polynomial of the anchor frame nearest f_x (O(terms) per candidate), falling back to the
+//    exact s² for a candidate outside its radius; no branch and bound.
 //  - kSparse is kLocal with the branch and bound's exact pose variance replaced by the subset GP
 //    over M inducing training rows chosen at load (Policy::inducing_rows):
 //    s²(x) ≈ α0 - k_Mᵀ (K_MM + σ²I)⁻¹ k_M, O(M²) per candidate whatever N (an upper bound of
@@ -85,6 +89,8 @@ class ControlWorkspace {
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
   int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated
+  int expansion_anchor_ = 0;   // PoseExpansion anchor of the current step (kLocal with one)
+  int pose_fallbacks_ = 0;     // candidates of the last build_actions outside that anchor's radius
 };
 
 // The actions of state (x_t, x_{t-1}): the dynamics mean and ring points toward the 16 samples

@@ -32,6 +32,9 @@ struct ControllerStatus {
   float root[3] = {};                      // root velocity of the step (local x, z m/s, yaw rad/s)
   float pose_variance = 0.0f;              // s²(x_t) of the shown pose
   int exact_evaluations = 0;               // exact pose variances the step evaluated (kLocal)
+  // kLocal with a PoseExpansion: candidates outside the anchor's radius (their s² was exact;
+  // also counted in exact_evaluations).
+  int pose_fallbacks = 0;
 };
 
 class LatentController : public MotionMethod {

@@ -27,8 +27,9 @@ namespace anima::control {
 
 inline constexpr uint32_t kSectionPolicy = fourcc("PLCY");
 // Section versions are never reused. 1: first release (heading task only). 2: adds the strike
-// task's fields (speed threshold, joint chain); the decoder still reads 1.
-inline constexpr uint16_t kPolicySectionVersion = 2;
+// task's fields (speed threshold, joint chain). 3: adds the pose-variance expansion block
+// (PoseExpansion); the decoder still reads 1 and 2.
+inline constexpr uint16_t kPolicySectionVersion = 3;
 inline constexpr int kRingActions = 16;             // ring points per state (§5.3)
 inline constexpr int kMaxActions = 1 + kRingActions;  // + the dynamics mean
 inline constexpr int kMaxTaskDims = 2;
@@ -36,6 +37,8 @@ inline constexpr int kMaxNeighbours = 32;
 inline constexpr int kMaxGridCells = 4096;
 inline constexpr int kMaxSamples = 200000;
 inline constexpr int kMaxStrikeChain = 16;  // joints from the root to the striking joint
+inline constexpr int kMaxExpansionDegree = 16;  // PoseExpansion::degree at most
+inline constexpr int kMaxExpansionTerms = 8192; // basis functions per anchor at most
 
 // The task a policy was computed for; decides what θ means and the reward (task.h).
 enum class TaskKind : uint32_t {
@@ -66,6 +69,32 @@ struct PolicyParams {
   float dynamics_floor = 0.0f;
 };
 
+// The pose GP's posterior variance s²(x) = α0 - k(x)ᵀ K⁻¹ k(x) as one polynomial per anchor
+// (docs/controllers.md, "Pose variance by per-anchor polynomial expansions"): around each anchor
+// training frame x_a, on the ball |x - x_a| <= radius, s²(x) ≈ Σ_j c_aj P_j(u) with u =
+// (x - x_a) / radius and P_j the total-degree Legendre products P_i1(u_1) ... P_iq(u_q),
+// i1 + ... + iq <= degree, in the order of pose_expansion_basis (control.h). Fitted by the bake
+// (least squares on a fixed sample design in the unit ball); the runtime evaluates it in
+// O(terms) per candidate instead of O(N²). degree 0: no expansion (the policy uses the exact s²).
+struct PoseExpansion {
+  int32_t degree = 0;
+  float radius = 0.0f;           // latent units
+  std::vector<int32_t> anchors;  // training frames, increasing
+  std::vector<double> coefficients;  // anchors x terms(q, degree)
+  bool empty() const { return degree == 0; }
+};
+
+// C(q + degree, degree): basis functions of total degree <= `degree` in q variables (0 when the
+// count exceeds kMaxExpansionTerms or the arguments are out of range).
+int pose_expansion_terms(int q, int degree);
+// The basis at u (q values) into row[pose_expansion_terms(q, degree)]: exponent tuples
+// (i1, ..., iq) with dimension 1 outermost and dimension q innermost, each from 0 up to what the
+// degree leaves, P_n the Legendre polynomials (P_0 = 1, P_1 = u, (n+1) P_{n+1} = (2n+1) u P_n -
+// n P_{n-1}). The bake's design matrix uses it, so the coefficient order is this one.
+void pose_expansion_basis(int q, int degree, const double* u, double* row);
+// Σ_j coef_j (basis at u)_j in O(terms), allocation-free (the runtime's evaluation).
+double pose_expansion_value(int q, int degree, const double* u, const double* coef);
+
 struct PolicyDesc {
   std::string model;            // name of the LATM section it was baked for
   uint64_t model_fingerprint = 0;  // latent_model_fingerprint() of that model
@@ -84,6 +113,9 @@ struct PolicyDesc {
   // striking joint's position comes from the pose mean by forward kinematics along this chain.
   float strike_speed = 0.0f;
   std::vector<int32_t> strike_chain;
+  // PLCY v3: the pose-variance expansion (empty in v1 and v2 payloads and when baked with
+  // pose_degree=0).
+  PoseExpansion pose_expansion;
   int sample_count() const {
     return latent_dim > 0 ? static_cast<int>(samples.size()) / (2 * latent_dim) : 0;
   }
@@ -113,6 +145,9 @@ struct LocalOptions {
   // Branch and bound: also skip a candidate whose score is below the best exact one even with
   // the lower bound on s² from the candidates already evaluated (choose_action, control.cpp).
   bool kernel_bound = false;
+  // Predictor::kLocal: score every candidate's pose term with the policy's PoseExpansion when it
+  // has one (the exact s² outside its radius), instead of the branch and bound above.
+  bool pose_expansion = true;
 };
 
 class Policy {
@@ -146,6 +181,10 @@ class Policy {
   // when that matrix is not positive definite in floating point (kSparse then uses the exact s²).
   std::span<const int32_t> inducing_rows() const { return inducing_rows_; }
   std::span<const double> inducing_kinv_upper() const { return inducing_kinv_; }
+  // Predictor::kLocal scores the pose term with desc().pose_expansion (it has one and
+  // LocalOptions::pose_expansion is set); expansion_points() are its anchors' latent points.
+  bool pose_expansion_active() const { return !desc_.pose_expansion.empty() && local_.pose_expansion; }
+  std::span<const double> expansion_points() const { return expansion_points_; }
 
   // One anchor's local GP: `m` row indices, then m x m inverse kernel or m x 3 weights.
   struct Anchors {
@@ -162,14 +201,14 @@ class Policy {
   const latent::LatentModel* model_ = nullptr;
   int q_ = 0, samples_ = 0;
   std::vector<float> scaled_;
-  std::vector<double> vel_targets_, kinv_upper_, inducing_kinv_;
+  std::vector<double> vel_targets_, kinv_upper_, inducing_kinv_, expansion_points_;
   std::vector<int32_t> inducing_rows_;
   LocalOptions local_;
   Anchors pose_, vel_, dyn_;
   std::vector<int32_t> strike_channels_, strike_columns_;
 };
 
-// PLCY v1 and v2 payload decoder (layout in policy.cpp); the bake's encoder writes v2 exactly.
+// PLCY v1, v2 and v3 payload decoder (layout in policy.cpp); the bake's encoder writes v3 exactly.
 // Decoding checks sizes and values; binding to a model is Policy::create.
 Result<PolicyDesc> decode_policy(const PackSection& section);
 // The PLCY section `name` of `pack` (empty name: the first).
@@ -186,7 +225,7 @@ struct PackPolicy {
 };
 Result<PackPolicy> read_pack_policy(const Pack& pack, std::string_view name = {});
 
-// The control module's section kinds (PLCY v1, v2) for a SectionRegistry.
+// The control module's section kinds (PLCY v1, v2, v3) for a SectionRegistry.
 std::span<const SectionKind> section_kinds();
 
 }  // namespace anima::control

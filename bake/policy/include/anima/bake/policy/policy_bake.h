@@ -23,12 +23,13 @@
 namespace anima::bake::policy {
 
 struct PolicyProgress {
-  const char* phase = "";  // "transitions", "sweep", "rollouts", "clustering", "done"
+  const char* phase = "";  // "transitions", "sweep", "expansion", "rollouts", "clustering", "done"
   int refine_step = 0;     // 0 = the initial value iteration, then 1 .. refine_steps
   int refine_steps = 0;
   int sweep = 0;
   double residual = 0.0;   // max |V_{k+1} - V_k| over samples and cells
   int samples = 0;
+  int anchors_done = 0, anchors = 0;  // "expansion": pose-variance anchors fitted so far / in all
   double elapsed_seconds = 0.0;
 };
 
@@ -64,6 +65,20 @@ struct PolicyBakeOptions {
   double em_width = 1.0 / 16.0;  // cluster variance = this · mean |ẋ|² of its members
   double refine_max_variance = 0.0;  // drop new samples with s²(x)/μσ above this; 0: keep all
   control::Predictor rollout_predictor = control::Predictor::kLocal;
+  // The pose-variance expansion (control::PoseExpansion, docs/controllers.md "Pose variance by
+  // per-anchor polynomial expansions"), fitted after the first value iteration so that the
+  // refinement rollouts already run the runtime's predictor. Degree 0: none (the runtime then
+  // uses the branch and bound on the exact s²).
+  int pose_degree = 8;
+  // Radius: pose_radius when > 0, else pose_radius_margin x the pose_radius_quantile quantile of
+  // the distance from each candidate action (kLocal) to the anchor nearest its state's dynamics
+  // mean, over the states of every sample of the first value iteration and of one set of
+  // rollouts (rollouts x rollout_steps) with those values.
+  double pose_radius = 0.0;
+  double pose_radius_quantile = 0.999;
+  double pose_radius_margin = 1.1;
+  int pose_anchors = 0;              // 0: every training frame; else a farthest-point subset
+  double pose_oversample = 3.0;      // fit points per basis function (uniform in the unit ball)
   int threads = 0;               // 0: hardware concurrency
   uint64_t seed = 1;
   std::function<void(const PolicyProgress&)> progress;
@@ -89,6 +104,19 @@ struct RefineStat {
   // this step's new samples: their k-NN estimate when added, s²(x)/μσ and |ẋ| / mean example |ẋ|.
   double example_value = 0.0, previous_added_value = 0.0;
   double added_estimate = 0.0, added_variance = 0.0, added_speed = 0.0;
+  // This step's rollouts: the fraction of candidates whose s² fell back to the exact one
+  // (outside the expansion's radius; 0 without an expansion).
+  double pose_fallback_fraction = 0.0;
+};
+
+// How the pose-variance expansion was fitted (PolicyBakeResult::expansion).
+struct ExpansionStat {
+  int degree = 0, terms = 0, anchors = 0, fit_points = 0;
+  double distance_quantile = 0.0, distance_max = 0.0;  // candidate -> anchor, over the samples
+  double radius = 0.0;
+  double seconds = 0.0;
+  // c_y |fit - exact s²| at held-out points uniform in every anchor's ball (as many as terms/4).
+  double heldout_mean_error = 0.0, heldout_max_error = 0.0;
 };
 
 struct PolicyBakeResult {
@@ -97,12 +125,23 @@ struct PolicyBakeResult {
   double mu_sigma_examples = 0.0;   // mean s² at the example points (the model's μσ)
   double strike_peak_speed = 0.0;   // strike task: the joint's peak speed over the examples (m/s)
   std::vector<RefineStat> steps;  // the initial value iteration, then each refinement step
+  ExpansionStat expansion;        // degree 0: none fitted
   double seconds = 0.0;
 };
 
 // Bakes a policy for `model` (named `model_name`, the LATM section the policy binds to).
 Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::string model_name,
                                      const PolicyBakeOptions& options);
+
+// Fits the pose-variance expansion of options.pose_degree for `policy` (bound without one):
+// anchors, radius (from the candidate actions of `states`, (x, ẋ) pairs of 2q floats), and per
+// anchor the least-squares coefficients of the exact s² at the shared fit points, parallel over
+// `threads`; progress(anchors done, anchors).
+Result<control::PoseExpansion> fit_pose_expansion(const control::Policy& policy,
+                                                  const PolicyBakeOptions& options,
+                                                  std::span<const float> states, int threads,
+                                                  ExpansionStat& stat,
+                                                  const std::function<void(int, int)>& progress = {});
 
 std::vector<std::byte> encode_policy(const control::PolicyDesc& desc);
 // Adds PLCY section `name`; refuses a description the runtime decoder would refuse.
