@@ -53,6 +53,7 @@ struct EvaluateArgs {
   float speed = -1.0f;
   bool cleanup = false;
   bool stage = false;
+  bool no_pose_expansion = false;
   baselines::FieldParams field;
   baselines::GraphParams graph;
   matching::MatchingParams matching;
@@ -222,6 +223,15 @@ void run_evaluate(const EvaluateArgs& a) {
   const Skeleton* skeleton = &bound->skeleton;
   const control::Policy* policy = bound->policy.get();
   const std::string& name = bound->name;
+  std::unique_ptr<control::Policy> unexpanded;  // --no-pose-expansion: rebound ignoring it
+  if (a.no_pose_expansion) {
+    control::LocalOptions lo;
+    lo.pose_expansion = false;
+    auto p = control::Policy::create(*model, policy->desc(), name, lo);
+    if (!p) return fail(kCmd, a.input + ": " + p.error().message);
+    unexpanded = std::make_unique<control::Policy>(std::move(*p));
+    policy = unexpanded.get();
+  }
   if (policy->desc().task == control::TaskKind::kStrike) {
     if (!a.tasks.empty()) {
       auto script = bp::parse_strike_script(tasks_text, a.tasks);
@@ -413,6 +423,8 @@ void register_evaluate(CLI::App& app) {
   cmd->add_option("--curve", a->curve, "write the heading error after a change as CSV");
   cmd->add_option("--plot", a->plot, "write the heading error after a change as a PNG chart");
   cmd->add_flag("--cleanup", a->cleanup, "also run the poses through FootCleanup; skate side by side");
+  cmd->add_flag("--no-pose-expansion", a->no_pose_expansion,
+               "latent controller, local predictor: ignore the policy's pose-variance expansion (branch and bound on the exact s²)");
   cmd->add_flag("--stage", a->stage, "with --cleanup: run it as the ConstraintStage (conditional mean of the controller's model, then the cleanup)");
   cmd->add_option("--export", a->export_path, "write one rollout as glTF (.glb)");
   cmd->add_option("--export-method", a->export_method, "the method whose rollout --export writes (default: the first)");

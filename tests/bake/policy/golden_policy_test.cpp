@@ -1,12 +1,16 @@
-// The PLCY golden files. tests/golden/pack_v1_plcy_v2.anpk.hex holds the golden LATM pack
-// (pack_v1_latm_v1: SKEL 'mannequin', LATM 'tiny') plus PLCY v2 'tiny_strike', a strike policy
-// bound to 'tiny'; this test rebuilds it from the values below and checks the checked-in bytes
-// (with ANIMA_UPDATE_GOLDEN=1 it writes the file once, tests/golden/README.md). PLCY v1
-// (pack_v1_plcy_v1.anpk.hex, heading only) is no longer written; the runtime still reads it
-// (tests/runtime/control). Also: encode/decode round trips of both task kinds.
+// The PLCY golden files. tests/golden/pack_v1_plcy_v3.anpk.hex holds the golden LATM pack
+// (pack_v1_latm_v1: SKEL 'mannequin', LATM 'tiny') plus PLCY v3 'tiny_strike', a strike policy
+// with a small pose-variance expansion bound to 'tiny'; this test rebuilds it from the values
+// below and checks the checked-in bytes (with ANIMA_UPDATE_GOLDEN=1 it writes the file once,
+// tests/golden/README.md). PLCY v2 (pack_v1_plcy_v2.anpk.hex, the same policy without the
+// expansion) and v1 (pack_v1_plcy_v1.anpk.hex, heading only) are no longer written; the runtime
+// still reads them (v1: tests/runtime/control). Also: encode/decode round trips of both task
+// kinds, and hostile expansion blocks.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include "../../test_util.h"
 #include "anima/bake/pack_writer.h"
@@ -56,6 +60,18 @@ control::PolicyDesc strike_desc(const latent::LatentModel& model) {
   return d;
 }
 
+// strike_desc with a degree-2 expansion around frames 0 and 2 (PLCY v3's block).
+control::PolicyDesc expanded_desc(const latent::LatentModel& model) {
+  control::PolicyDesc d = strike_desc(model);
+  control::PoseExpansion& pe = d.pose_expansion;
+  pe.degree = 2;
+  pe.radius = 0.5f;
+  pe.anchors = {0, 2};
+  const int terms = control::pose_expansion_terms(d.latent_dim, 2);
+  for (int j = 0; j < 2 * terms; ++j) pe.coefficients.push_back(1e-3 * double(j + 1) - 0.25 * double(j % 3));
+  return d;
+}
+
 control::PolicyDesc round_trip(const control::PolicyDesc& d) {
   PackSection s;
   s.tag = control::kSectionPolicy;
@@ -86,21 +102,25 @@ void check_same(const control::PolicyDesc& a, const control::PolicyDesc& b) {
   CHECK(a.strike_chain == b.strike_chain);
   CHECK(a.samples == b.samples);
   CHECK(a.values == b.values);
+  CHECK(a.pose_expansion.degree == b.pose_expansion.degree);
+  CHECK(a.pose_expansion.radius == b.pose_expansion.radius);
+  CHECK(a.pose_expansion.anchors == b.pose_expansion.anchors);
+  CHECK(a.pose_expansion.coefficients == b.pose_expansion.coefficients);
 }
 
 }  // namespace
 
-TEST_CASE("golden PLCY v2: the encoder reproduces the checked-in strike policy byte for byte") {
+TEST_CASE("golden PLCY v3: the encoder reproduces the checked-in strike policy byte for byte") {
   const auto dir = std::filesystem::path(test::source_dir()) / "tests" / "golden";
   Golden g = golden_model();
-  const control::PolicyDesc d = strike_desc(g.model);
+  const control::PolicyDesc d = expanded_desc(g.model);
   bake::PackWriter w;
   for (const PackSection& s : g.pack.sections()) {
     REQUIRE(w.add_section(s.tag, s.version, s.name, std::vector<std::byte>(s.data.begin(), s.data.end())).ok());
   }
   REQUIRE(bake::policy::add_policy(w, "tiny_strike", d).ok());
   const std::vector<std::byte> bytes = w.bytes();
-  const auto path = dir / "pack_v1_plcy_v2.anpk.hex";
+  const auto path = dir / "pack_v1_plcy_v3.anpk.hex";
   if (std::getenv("ANIMA_UPDATE_GOLDEN")) {
     const std::string text = test::to_hex_lines(bytes);
     const auto* p = reinterpret_cast<const std::byte*>(text.data());
@@ -110,7 +130,7 @@ TEST_CASE("golden PLCY v2: the encoder reproduces the checked-in strike policy b
   }
   std::vector<std::byte> stored;
   REQUIRE_MESSAGE(test::read_hex_file(path, stored), path.string() << ": missing or not hex");
-  CHECK_MESSAGE(stored == bytes, "the PLCY v2 encoding must not change (docs/pack-format.md, versioning)");
+  CHECK_MESSAGE(stored == bytes, "the PLCY v3 encoding must not change (docs/pack-format.md, versioning)");
   // It opens with the default registry (validated against its LATM), decodes value by value
   // and binds to its model.
   auto pack = Pack::open(stored);
@@ -118,10 +138,79 @@ TEST_CASE("golden PLCY v2: the encoder reproduces the checked-in strike policy b
   auto back = control::read_policy(*pack, "tiny_strike");
   REQUIRE(back.ok());
   check_same(*back, d);
-  CHECK(control::Policy::create(g.model, *back).ok());
+  auto bound = control::Policy::create(g.model, *back);
+  REQUIRE_MESSAGE(bound.ok(), bound.error().message);
+  CHECK(bound->pose_expansion_active());
+  CHECK(bound->expansion_points().size() == size_t(2 * g.model.latent_dim()));
 }
 
-TEST_CASE("PLCY v2 round trip: heading and strike policies; bad strike fields are refused") {
+TEST_CASE("golden PLCY v2 still decodes: the same strike policy, no expansion") {
+  const auto dir = std::filesystem::path(test::source_dir()) / "tests" / "golden";
+  Golden g = golden_model();
+  std::vector<std::byte> stored;
+  REQUIRE(test::read_hex_file(dir / "pack_v1_plcy_v2.anpk.hex", stored));
+  auto pack = Pack::open(stored);
+  REQUIRE_MESSAGE(pack.ok(), pack.error().message);
+  CHECK(pack->find(control::kSectionPolicy, "tiny_strike")->version == 2);
+  auto back = control::read_policy(*pack, "tiny_strike");
+  REQUIRE(back.ok());
+  check_same(*back, strike_desc(g.model));
+  auto bound = control::Policy::create(g.model, *back);
+  REQUIRE(bound.ok());
+  CHECK_FALSE(bound->pose_expansion_active());
+}
+
+TEST_CASE("PLCY v3 expansion block: truncated and hostile blocks are refused with a message") {
+  Golden g = golden_model();
+  const control::PolicyDesc d = expanded_desc(g.model);
+  check_same(round_trip(d), d);
+  control::PolicyDesc none = d;
+  none.pose_expansion = {};
+  // The block starts where a degree-0 encoding's 16-byte block (degree, count, radius, pad) does.
+  const size_t block = bake::policy::encode_policy(none).size() - 16;
+  const std::vector<std::byte> good = bake::policy::encode_policy(d);
+  auto decode = [](const std::vector<std::byte>& bytes) {
+    PackSection s;
+    s.tag = control::kSectionPolicy;
+    s.version = control::kPolicySectionVersion;
+    s.name = "p";
+    s.data = bytes;
+    return control::decode_policy(s);
+  };
+  REQUIRE(decode(good).ok());
+  for (size_t cut = block; cut < good.size(); cut += 7) {
+    auto r = decode(std::vector<std::byte>(good.begin(), good.begin() + std::ptrdiff_t(cut)));
+    CHECK_FALSE(r.ok());
+    if (!r.ok()) CHECK(r.error().message.find("PLCY") != std::string::npos);
+  }
+  auto patched = [&](size_t at, const void* v, size_t n) {
+    std::vector<std::byte> b = good;
+    std::memcpy(b.data() + at, v, n);
+    return decode(b);
+  };
+  const uint32_t degree17 = 17, huge = 0x7fffffffu, zero = 0;
+  const float nan = std::nanf(""), negative = -1.0f;
+  const int32_t back = 0;  // anchors 0, 0: not increasing
+  const double inf = INFINITY;
+  const size_t coefficients = block + 32;  // header (12 bytes), anchors at +12 and +16, pad
+  for (auto r : {patched(block, &degree17, 4), patched(block + 4, &huge, 4), patched(block + 4, &zero, 4),
+                 patched(block + 8, &nan, 4), patched(block + 8, &negative, 4),
+                 patched(block + 16, &back, 4), patched(coefficients + 8, &inf, 8)}) {
+    CHECK_FALSE(r.ok());
+    if (!r.ok()) CHECK(r.error().message.find("expansion") != std::string::npos);
+  }
+  // Degree 0 with anchors, trailing bytes: refused.
+  CHECK_FALSE(patched(block, &zero, 4).ok());
+  std::vector<std::byte> longer = good;
+  longer.resize(longer.size() + 16);
+  CHECK_FALSE(decode(longer).ok());
+  // Policy::create: anchors beyond the model's frames.
+  control::PolicyDesc bad = d;
+  bad.pose_expansion.anchors = {0, g.model.frame_count()};
+  CHECK_FALSE(control::Policy::create(g.model, bad).ok());
+}
+
+TEST_CASE("PLCY v3 round trip: heading and strike policies; bad strike fields are refused") {
   Golden g = golden_model();
   const control::PolicyDesc strike = strike_desc(g.model);
   check_same(round_trip(strike), strike);

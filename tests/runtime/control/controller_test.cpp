@@ -5,6 +5,7 @@
 #define ANIMA_ALLOC_COUNTER_DEFINE
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -86,17 +87,27 @@ TEST_CASE("policy section: binds to its model, refuses another model and bad pay
     CHECK_FALSE(r.ok());
     if (!r.ok()) CHECK(r.error().message.find("PLCY") != std::string::npos);
   }
-  PackSection v3 = *s;
-  v3.version = 3;
-  CHECK_FALSE(control::decode_policy(v3).ok());
-  // A NaN value is refused.
-  std::vector<std::byte> bad(s->data.begin(), s->data.end());
+  PackSection v4 = *s;
+  v4.version = 4;
+  CHECK_FALSE(control::decode_policy(v4).ok());
+  // A NaN value is refused: the last value (before the v3 expansion block: its anchors and its
+  // coefficients, each padded to 16 bytes) and the first expansion coefficient.
+  const control::PoseExpansion& pe = b.desc.pose_expansion;
+  auto pad16 = [](size_t n) { return (n + 15) / 16 * 16; };
+  const size_t coefficients = s->data.size() - pad16(8 * pe.coefficients.size());
+  const size_t block = coefficients - pad16(12 + 4 * pe.anchors.size());
+  const size_t last_value = block - pad16(4 * b.desc.values.size()) + 4 * (b.desc.values.size() - 1);
   const float nan = std::nanf("");
-  std::memcpy(bad.data() + bad.size() - 16, &nan, 4);
-  PackSection t = *s;
-  t.data = bad;
-  auto r = control::decode_policy(t);
-  if (r.ok()) CHECK_FALSE(control::Policy::create(b.model, *r).ok());
+  const double nan64 = std::nan("");
+  for (const auto& [at, bytes] : {std::pair<size_t, const void*>{last_value, &nan}, {coefficients, &nan64}}) {
+    std::vector<std::byte> bad(s->data.begin(), s->data.end());
+    std::memcpy(bad.data() + at, bytes, at == coefficients ? 8 : 4);
+    PackSection t = *s;
+    t.data = bad;
+    auto r = control::decode_policy(t);
+    CHECK_FALSE(r.ok());
+    if (!r.ok()) CHECK(r.error().message.find("non-finite") != std::string::npos);
+  }
 }
 
 TEST_CASE("action set: 17 actions around the dynamics mean, the local predictor follows the exact one") {
@@ -381,12 +392,13 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   // the default walk (docs/controllers.md), it does not rank the candidates like the exact one.
   control::LocalOptions all_rows;
   all_rows.inducing_points = b.model.frame_count();
+  all_rows.pose_expansion = false;  // kLocal here: the branch and bound on the exact s²
   auto full = control::Policy::create(b.model, b.desc, "policy", all_rows);
   REQUIRE(full.ok());
   CHECK(int(full->inducing_rows().size()) == b.model.frame_count());
   control::ControlWorkspace fws(*full);
   // LocalOptions::kernel_bound only skips candidates that provably cannot win: the same choices.
-  control::LocalOptions bounded;
+  control::LocalOptions bounded = all_rows;
   bounded.kernel_bound = true;
   auto bpolicy = control::Policy::create(b.model, b.desc, "policy", bounded);
   REQUIRE(bpolicy.ok());
@@ -437,4 +449,138 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   CHECK(same_bound == sparse_states);
   CHECK(evaluations[1] <= evaluations[0]);
   CHECK(sparse_allocations == 0);
+}
+
+TEST_CASE("pose-variance expansion: near-exact s² at the candidates, exact fallback outside the radius, the exact choices") {
+  const fs::path dir = test::scratch_dir("control_expansion");
+  Baked b = bake_small(dir);
+  const control::PoseExpansion& pe = b.desc.pose_expansion;
+  REQUIRE(pe.degree == 8);  // the bake's default
+  CHECK(pe.anchors.size() == size_t(b.model.frame_count()));
+  auto policy = control::Policy::create(b.model, b.desc);
+  REQUIRE(policy.ok());
+  REQUIRE(policy->pose_expansion_active());
+  control::LocalOptions off;
+  off.pose_expansion = false;
+  auto branch = control::Policy::create(b.model, b.desc, "policy", off);
+  REQUIRE(branch.ok());
+  CHECK_FALSE(branch->pose_expansion_active());
+  // Wrong coefficient order (each anchor's terms reversed) and wrong scaling (radius doubled):
+  // the tolerance below must reject both.
+  control::PolicyDesc reversed = b.desc, scaled = b.desc;
+  const size_t terms = pe.coefficients.size() / pe.anchors.size();
+  for (size_t a = 0; a < pe.anchors.size(); ++a) {
+    std::reverse(reversed.pose_expansion.coefficients.begin() + std::ptrdiff_t(a * terms),
+                 reversed.pose_expansion.coefficients.begin() + std::ptrdiff_t((a + 1) * terms));
+  }
+  scaled.pose_expansion.radius *= 2.0f;
+  auto wrong_order = control::Policy::create(b.model, reversed);
+  auto wrong_scale = control::Policy::create(b.model, scaled);
+  REQUIRE(wrong_order.ok());
+  REQUIRE(wrong_scale.ok());
+  const int q = b.model.latent_dim();
+  const double cy = policy->params().c_y;
+  const float pi = 3.14159265f;
+  control::ControlWorkspace ws(*policy), bws(*branch), ows(*wrong_order), sws(*wrong_scale);
+  latent::LatentWorkspace lws(b.model);
+  double worst = 0, sum = 0, worst_order = 0, worst_scale = 0;
+  int candidates = 0, fallbacks = 0, same = 0, states = 0;
+  REQUIRE(test::allocation_counter_works());
+  long allocations = 0;
+  for (int seed = 0; seed < 3; ++seed) {
+    control::ControllerParams cp;
+    cp.start_sample = (seed * 71) % policy->sample_count();
+    control::LatentController run(b.skeleton, *policy, cp);
+    for (int step = 0; step < 200; ++step) {
+      const float theta = std::sin(0.9f * float(seed) + float(step / 40)) * pi;
+      const control::ControllerStatus before = run.controller_status();
+      const long at = test::allocation_count();
+      REQUIRE(run.step(std::span<const float>(&theta, 1)));
+      allocations += test::allocation_count() - at;
+      const control::ControllerStatus& st = run.controller_status();
+      CHECK(st.exact_evaluations == st.pose_fallbacks);
+      fallbacks += st.pose_fallbacks;
+      const control::ActionSet& acts = run.last_actions();
+      const std::span<const float> x(before.x, size_t(q)), xp(before.x_prev, size_t(q)), th(&theta, 1);
+      control::ActionSet order, scale;
+      REQUIRE(control::build_actions(*wrong_order, x, xp, control::Predictor::kLocal, ows, order));
+      REQUIRE(control::build_actions(*wrong_scale, x, xp, control::Predictor::kLocal, sws, scale));
+      for (int a = 0; a < acts.count; ++a) {
+        const double exact = latent::latent_pose_variance(b.model, std::span<const float>(acts.actions[a].x, size_t(q)), lws);
+        const double e = cy * std::fabs(double(acts.actions[a].pose_variance) - exact);
+        worst = std::max(worst, e);
+        sum += e;
+        worst_order = std::max(worst_order, cy * std::fabs(double(order.actions[a].pose_variance) - exact));
+        worst_scale = std::max(worst_scale, cy * std::fabs(double(scale.actions[a].pose_variance) - exact));
+        ++candidates;
+      }
+      // The branch and bound on the exact s² from the same state, everything else the same.
+      control::ActionSet bset;
+      REQUIRE(control::build_actions(*branch, x, xp, control::Predictor::kLocal, bws, bset));
+      same += control::choose_action(*branch, x, bset, th, control::Predictor::kLocal, bws).action == st.choice.action;
+      ++states;
+    }
+  }
+  MESSAGE("expansion: c_y |s² error| mean " << sum / candidates << ", max " << worst << " over " << candidates
+          << " candidates (" << fallbacks << " fell back); reversed coefficients max " << worst_order
+          << ", doubled radius max " << worst_scale << "; the branch and bound's choice in "
+          << 100.0 * same / states << " % of " << states << " states");
+  CHECK(worst < 0.02);
+  CHECK(sum / candidates < 0.005);
+  CHECK(worst_order > 0.02);
+  CHECK(worst_scale > 0.02);
+  CHECK(double(same) / states >= 0.98);
+  CHECK(allocations == 0);
+
+  // A radius too small for any candidate: every s² is the exact one (all fall back), so the
+  // choices and scores are the branch and bound's.
+  control::PolicyDesc tiny = b.desc;
+  tiny.pose_expansion.radius = 1e-7f;
+  auto fallback = control::Policy::create(b.model, tiny);
+  REQUIRE(fallback.ok());
+  control::ControllerParams cp;
+  control::LatentController fall(b.skeleton, *fallback, cp), bb(b.skeleton, *branch, cp);
+  for (int step = 0; step < 60; ++step) {
+    const float theta = step < 30 ? 1.0f : -2.0f;
+    REQUIRE(fall.step(std::span<const float>(&theta, 1)));
+    REQUIRE(bb.step(std::span<const float>(&theta, 1)));
+    const control::ControllerStatus& f = fall.controller_status();
+    CHECK(f.pose_fallbacks == f.action_count);
+    CHECK(f.choice.action == bb.controller_status().choice.action);
+    CHECK(f.choice.score == doctest::Approx(bb.controller_status().choice.score).epsilon(1e-5));
+  }
+  // Policy::create refuses an expansion that does not fit the model.
+  control::PolicyDesc bad = b.desc;
+  bad.pose_expansion.anchors.back() = b.model.frame_count();
+  CHECK_FALSE(control::Policy::create(b.model, bad).ok());
+  bad = b.desc;
+  bad.pose_expansion.coefficients.pop_back();
+  CHECK_FALSE(control::Policy::create(b.model, bad).ok());
+  bad = b.desc;
+  bad.pose_expansion.coefficients[5] = std::nan("");
+  CHECK_FALSE(control::Policy::create(b.model, bad).ok());
+}
+
+TEST_CASE("pose-variance expansion basis: the fast sum is the basis row's dot product, Legendre products in order") {
+  // q = 2, degree 2: (0,0) (0,1) (0,2) (1,0) (1,1) (2,0) as P_i(u1) P_j(u2).
+  CHECK(control::pose_expansion_terms(2, 2) == 6);
+  CHECK(control::pose_expansion_terms(4, 8) == 495);
+  CHECK(control::pose_expansion_terms(16, 16) == 0);  // too many terms
+  const double u[2] = {0.3, -0.6};
+  double row[6];
+  control::pose_expansion_basis(2, 2, u, row);
+  auto p2 = [](double t) { return 1.5 * t * t - 0.5; };
+  const double want[6] = {1, u[1], p2(u[1]), u[0], u[0] * u[1], p2(u[0])};
+  for (int j = 0; j < 6; ++j) CHECK(row[j] == doctest::Approx(want[j]).epsilon(1e-12));
+  for (int q : {1, 3, 4, 5, 7}) {
+    const int terms = control::pose_expansion_terms(q, 6);
+    std::vector<double> coef(static_cast<size_t>(terms)), r(static_cast<size_t>(terms));
+    for (int j = 0; j < terms; ++j) coef[size_t(j)] = std::sin(1.3 * j + 0.2);
+    double x[8];
+    for (int c = 0; c < q; ++c) x[c] = 0.9 * std::cos(2.1 * c + 0.4) / std::sqrt(double(q));
+    control::pose_expansion_basis(q, 6, x, r.data());
+    double dot = 0;
+    for (int j = 0; j < terms; ++j) dot += r[size_t(j)] * coef[size_t(j)];
+    CHECK(control::pose_expansion_value(q, 6, x, coef.data()) == doctest::Approx(dot).epsilon(1e-10));
+  }
 }
