@@ -345,9 +345,16 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   REQUIRE(policy.ok());
   const int q = b.model.latent_dim();
   const float pi = 3.14159265f;
-  // Along the exact controller's rollouts: how often the local predictor picks the same action.
+  // Along the exact controller's rollouts: how often the local predictor picks the same action
+  // (with the policy's pose-variance expansion, the default, and with the branch and bound on the
+  // exact s² instead).
   control::ControlWorkspace ws(*policy);
-  int same = 0, states = 0;
+  control::LocalOptions off;
+  off.pose_expansion = false;
+  auto branch = control::Policy::create(b.model, b.desc, "policy", off);
+  REQUIRE(branch.ok());
+  control::ControlWorkspace brws(*branch);
+  int same = 0, same_branch = 0, states = 0;
   double reward[2] = {0, 0};
   for (int seed = 0; seed < 4; ++seed) {
     for (const control::Predictor p : {control::Predictor::kExact, control::Predictor::kLocal}) {
@@ -369,6 +376,9 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
           const control::Choice c = control::choose_action(*policy, x, local, std::span<const float>(&theta, 1),
                                                            control::Predictor::kLocal, ws);
           same += c.action == st.choice.action;
+          REQUIRE(control::build_actions(*branch, x, xp, control::Predictor::kLocal, brws, local));
+          same_branch += control::choose_action(*branch, x, local, std::span<const float>(&theta, 1),
+                                                control::Predictor::kLocal, brws).action == st.choice.action;
           ++states;
         }
         const float err = std::fabs(std::remainder(std::atan2(st.root[0], st.root[1]) - theta, 2 * pi));
@@ -379,10 +389,13 @@ TEST_CASE("local predictor: the exact predictor's choices and reward on a few se
   }
   const double agree = double(same) / states;
   MESSAGE("local picks the exact action in " << agree * 100 << " % of " << states
-          << " states; task reward exact " << reward[0] << ", local " << reward[1]);
+          << " states (branch and bound instead of the expansion: " << 100.0 * same_branch / states
+          << " %); task reward exact " << reward[0] << ", local " << reward[1]);
   // Without the exact pose variances (exact_pose_evaluations = 0, pose_points = 48, the previous
-  // design) it agreed in 92.7 % here and in ~65 % on the default walk model; now 97.4 %.
+  // design) it agreed in 92.7 % here and in ~65 % on the default walk model; the branch and bound
+  // 97.4 % (before the expansion; the policy's refinement then used it).
   CHECK(agree >= 0.95);
+  CHECK(agree >= double(same_branch) / states - 0.02);
   CHECK(reward[1] >= 0.9 * reward[0]);
   CHECK(reward[1] <= 1.1 * reward[0]);
 
