@@ -679,7 +679,8 @@ void suite_latent_control(const Options& o, std::vector<Row>& rows) {
                    {"exact s2 per step", "exact_pose_variances_per_step",
                     exact_evaluations / (double(n) * double(steps)), 2},
                    {"expansion", "pose_expansion_degree",
-                    policy->pose_expansion_active() ? double(policy->desc().pose_expansion.degree) : 0.0, 0},
+                    p == control::Predictor::kLocal && policy->pose_expansion_active()
+                        ? double(policy->desc().pose_expansion.degree) : 0.0, 0},
                    {"agree w/ exact %", "exact_action_agreement_percent", states ? 100.0 * agree / states : 100.0, 1}};
     rows.push_back(row);
   }

@@ -16,7 +16,7 @@ namespace anima::test {
 TEST_CASE("default registry: lists every runtime section kind once") {
   const SectionRegistry& r = default_section_registry();
   CHECK(&r == &default_section_registry());
-  REQUIRE(r.kinds().size() == 9);  // PLCY twice: v1 (still read) and v2
+  REQUIRE(r.kinds().size() == 10);  // PLCY three times: v1 and v2 (still read) and v3
   const std::pair<uint32_t, uint16_t> expected[] = {
       {kSectionSkeleton, kSkeletonSectionVersion},
       {kSectionClipSet, kClipSetSectionVersion},
