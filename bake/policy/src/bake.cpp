@@ -469,7 +469,8 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
     st.example_value = mean_value(0, examples);
     if (step > 0) st.previous_added_value = mean_value(d.sample_count() - result.steps.back().added, d.sample_count());
     report("sweep");
-    if (step == 0 && o.pose_degree > 0) {
+    const int pose_degree = o.pose_degree >= 0 ? o.pose_degree : strike ? 0 : 8;
+    if (step == 0 && pose_degree > 0) {
       // The pose-variance expansion, from the first value iteration's samples, before any
       // rollout: the refinement then runs the predictor the runtime will.
       // Its radius is sized on the candidates of every sample and of the states of one set of
@@ -482,7 +483,9 @@ Result<PolicyBakeResult> bake_policy(const latent::LatentModel& model, std::stri
       const Visited sizing = rollouts(*solved, o, o.seed ^ 0x9e3779b97f4a7c15ull, threads);
       states.insert(states.end(), sizing.state.begin(), sizing.state.end());
       pr.phase = "expansion";
-      auto fitted = fit_pose_expansion(*solved, o, states, threads, result.expansion, [&](int k, int all) {
+      PolicyBakeOptions fit = o;
+      fit.pose_degree = pose_degree;
+      auto fitted = fit_pose_expansion(*solved, fit, states, threads, result.expansion, [&](int k, int all) {
         pr.anchors_done = k;
         pr.anchors = all;
         report("expansion");

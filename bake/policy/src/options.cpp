@@ -76,7 +76,7 @@ const std::vector<Key>& keys() {
       INT(em_iterations, 1, 1000, "EM iterations of the refinement clustering"),
       REAL(em_width, 1e-9, 1e6, "cluster variance = this · mean |ẋ|² of its members (paper 1/16)"),
       REAL(refine_max_variance, 0, 1e12, "refinement: drop new samples whose s²/μσ exceeds this (0: keep all, the paper)"),
-      INT(pose_degree, 0, 16, "pose-variance expansion degree (0: none, the runtime's branch and bound on the exact s²)"),
+      INT(pose_degree, -1, 16, "pose-variance expansion degree (0: none, the runtime's branch and bound on the exact s²; -1: 8 for heading, 0 for strike)"),
       REAL(pose_radius, 0.0, 1e6, "pose expansion radius in latent units (0: pose_radius_margin x the quantile below)"),
       REAL(pose_radius_quantile, 0.5, 1.0, "pose expansion radius: this quantile of candidate-to-anchor distances over the samples' actions"),
       REAL(pose_radius_margin, 0.1, 100.0, "pose expansion radius: this times that quantile"),

@@ -117,6 +117,22 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   CHECK(test::read_text(dir / "r.json").find("\"mu_sigma\"") != std::string::npos);
   auto dump = test::run_bake("dump " + p, dir);
   CHECK(dump.out.find("latent controller policy, task heading, for latent model 'm'") != std::string::npos);
+  // A heading policy carries the degree-8 pose-variance expansion around every frame by default
+  // (printed, reported, dumped); pose_degree=0 stores none.
+  CHECK(ok.out.find("pose variance: degree-8 expansions (") != std::string::npos);
+  CHECK(test::read_text(dir / "r.json").find("\"pose_expansion\": {\"degree\": 8,") != std::string::npos);
+  CHECK(dump.out.find("pose variance: expansions of degree 8") != std::string::npos);
+  const std::string p0 = (dir / "p0.anpk").string();
+  auto off = test::run_bake("policy " + m + " -o " + p0 + " --set refine_steps=0 --set pose_degree=0", dir);
+  REQUIRE(off.status == 0);
+  CHECK(off.out.find("pose variance:") == std::string::npos);
+  CHECK(test::run_bake("dump " + p0, dir).out.find("pose variance: exact (no expansion)") != std::string::npos);
+  auto too_many = test::run_bake("policy " + m + " -o " + (dir / "bad.anpk").string() +
+                                     " --set refine_steps=0 --set pose_degree=17", dir);
+  CHECK(too_many.status != 0);
+  CHECK(too_many.err.find("pose_degree") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "bad.anpk"));
+  CHECK(test::run_bake("evaluate " + p + " --seeds 1 --steps 30 --predictor local --no-pose-expansion", dir).status == 0);
 
   auto ev = test::run_bake("evaluate " + p + " --seeds 2 --steps 100 --predictor both --curve " +
                                (dir / "c.csv").string(), dir);
@@ -187,6 +203,7 @@ TEST_CASE("anima-bake policy and evaluate: outputs, reports, one-line errors, no
   CHECK(test::read_text(dir / "s.json").find("\"strike_peak_speed\"") != std::string::npos);
   auto sdump = test::run_bake("dump " + sp, dir);
   CHECK(sdump.out.find("task strike") != std::string::npos);
+  CHECK(sdump.out.find("pose variance: exact (no expansion)") != std::string::npos);  // -1: none for strikes
   CHECK(sdump.out.find("striking joint") != std::string::npos);
   auto sev = test::run_bake("evaluate " + sp + " --seeds 2 --steps 60 --predictor both", dir);
   INFO(sev.err);

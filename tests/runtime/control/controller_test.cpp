@@ -114,6 +114,7 @@ TEST_CASE("action set: 17 actions around the dynamics mean, the local predictor 
   const fs::path dir = test::scratch_dir("control_actions");
   Baked b = bake_small(dir);
   control::LocalOptions capped;  // capped: the local pose variance is computed (as the bound)
+  capped.pose_expansion = false;
   capped.exact_pose_evaluations = 2;
   auto policy = control::Policy::create(b.model, b.desc, "policy", capped);
   REQUIRE(policy.ok());

@@ -34,7 +34,7 @@ TEST_CASE("default registry: lists every runtime section kind once") {
     CHECK(bool(k->describe));
     CHECK(std::string(k->title).size() > 0);
     if (tag == control::kSectionPolicy) {
-      CHECK(r.versions(tag) == std::vector<uint16_t>{1, version});
+      CHECK(r.versions(tag) == std::vector<uint16_t>{1, 2, version});
     } else {
       CHECK(r.versions(tag) == std::vector<uint16_t>{version});
     }

@@ -39,7 +39,8 @@ inline constexpr const char* kDefaultManifestName = "anima.json";
 inline constexpr std::string_view kPolicyOptionKeys[] = {
     "discount", "rho", "c_x", "c_y", "kappa", "neighbours", "step_floor", "grid",
     "velocity_weight", "velocity_scale", "max_sweeps", "tolerance", "refine_steps", "rollouts",
-    "rollout_steps", "task_change_steps", "new_samples", "em_iterations", "em_width", "refine_max_variance", "threads",
+    "rollout_steps", "task_change_steps", "new_samples", "em_iterations", "em_width", "refine_max_variance",
+    "pose_degree", "pose_radius", "pose_radius_quantile", "pose_radius_margin", "pose_anchors", "pose_oversample", "threads",
     "seed", "joint", "strike_kappa", "strike_speed", "strike_speed_fraction", "distance_grid",
     "distance_min", "distance_max", "angle_grid", "angle_range", "quality_reference",
     "rollout_predictor",

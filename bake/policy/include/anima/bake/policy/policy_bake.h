@@ -6,7 +6,9 @@
 // interpolation weights) are computed once per refinement step with the exact predictor; each
 // sweep is then a gather-and-max over them, parallel over samples. Refinement runs the runtime
 // controller from random starts, weights each visited state by its Bellman error, clusters them by
-// EM with fixed widths and adds the cluster centres as samples (docs/controllers.md).
+// EM with fixed widths and adds the cluster centres as samples (docs/controllers.md). After the
+// first value iteration the bake fits the pose-variance expansion the runtime's local predictor
+// scores candidates with (fit_pose_expansion; PLCY v3), so the refinement rollouts use it too.
 #pragma once
 
 #include <cstdint>
@@ -68,8 +70,9 @@ struct PolicyBakeOptions {
   // The pose-variance expansion (control::PoseExpansion, docs/controllers.md "Pose variance by
   // per-anchor polynomial expansions"), fitted after the first value iteration so that the
   // refinement rollouts already run the runtime's predictor. Degree 0: none (the runtime then
-  // uses the branch and bound on the exact s²).
-  int pose_degree = 8;
+  // uses the branch and bound on the exact s²); -1: 8 for a heading task, 0 for a strike task
+  // (on the strikes model, q = 5, degree 8 was measured less faithful than the branch and bound).
+  int pose_degree = -1;
   // Radius: pose_radius when > 0, else pose_radius_margin x the pose_radius_quantile quantile of
   // the distance from each candidate action (kLocal) to the anchor nearest its state's dynamics
   // mean, over the states of every sample of the first value iteration and of one set of
