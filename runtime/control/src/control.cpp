@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <numbers>
+#include <type_traits>
 #include <glm/gtc/quaternion.hpp>
 
 #include "anima/latent/pose_vector.h"
@@ -25,11 +26,16 @@ ControlWorkspace::ControlWorkspace(const Policy& policy) : latent_(policy.model(
   kvec_.assign(size_t(rows), 0.0);
   fbuf_.assign(size_t(samples_), 0.0f);
   pool_.assign(size_t(std::min(policy.local().sample_pool, samples_)), 0);
+  pool_cols_.assign(pool_.size() * size_t(2 * policy.latent_dim()), 0.0f);
+  const int vm = policy.velocity_anchors().m;
+  anchor_cols_.assign(size_t(vm) * size_t(2 * policy.latent_dim()), 0.0);
 }
 
 bool ControlWorkspace::fits(const Policy& policy) const {
   const latent::LatentModel& m = policy.model();
   return latent_.fits(m) && samples_ == policy.sample_count() &&
+         pool_cols_.size() == pool_.size() * size_t(2 * policy.latent_dim()) &&
+         anchor_cols_.size() == size_t(policy.velocity_anchors().m) * size_t(2 * policy.latent_dim()) &&
          kvec_.size() >= size_t(std::max({m.frame_count(), m.velocity_rows(), m.dynamics_rows()}));
 }
 
@@ -42,17 +48,34 @@ float wrap_angle(float a) { return std::remainder(a, 2.0f * kPi); }
 
 double sq(double v) { return v * v; }
 
+// Row loops over structure-of-arrays columns (Policy::sample_columns and the like): one lane per
+// row, each row's sum over its coordinates in the same order as a loop over that row alone, so
+// the results are bit-identical to the row-by-row loops they replace. Built for x86-64 AVX2
+// beside the generic build, the loader picking one at run time (GCC emits no fused multiply-adds
+// for either, so both give the same numbers).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ANIMA_ROW_LANES __attribute__((target_clones("avx2", "default")))
+#else
+#define ANIMA_ROW_LANES
+#endif
 // exp(x) for x <= 0 (arguments below -708 give exp(-708)), within about 1 ulp of std::exp, with
-// no calls and no branches so that a loop over it vectorises: the kernel vectors' exponentials
-// were a fifth of a step with std::exp. x = n ln2 + r, |r| <= ln2 / 2, exp(r) by its Taylor
-// series to r^13 (truncation below 1e-17), 2^n from the exponent bits.
-inline double exp_nonpositive(double x) {
-  x = x < -708.0 ? -708.0 : x;
+// no calls and no branches: the kernel vectors' exponentials were a fifth of a step with
+// std::exp. x = n ln2 + r, |r| <= ln2 / 2, exp(r) by its Taylor series to r^13 (truncation below
+// 1e-17), 2^n from the exponent bits. One template, in place, for a double and for four lanes of
+// them (GCC vectors): the same operations in the same order, so every lane equals the scalar.
+typedef double Lanes __attribute__((vector_size(32)));
+typedef int64_t LaneBits __attribute__((vector_size(32)));
+template <class D>
+__attribute__((always_inline)) inline void exp_nonpositive(D& x) {
+  constexpr bool kScalar = std::is_same_v<D, double>;
+  using Bits = std::conditional_t<kScalar, int64_t, LaneBits>;
+  const D lo = D{} - 708.0;
+  x = x < lo ? lo : x;
   constexpr double kShift = 6755399441055744.0;  // 1.5 · 2^52: t's low mantissa bits hold n
-  const double t = x * 1.4426950408889634 + kShift;
-  const double n = t - kShift;
-  const double r = (x - n * 0.6931471805598903) - n * 5.497923018708371e-14;
-  double p = 1.0 / 6227020800.0;
+  const D t = x * 1.4426950408889634 + kShift;
+  const D n = t - kShift;
+  const D r = (x - n * 0.6931471805598903) - n * 5.497923018708371e-14;
+  D p = D{} + 1.0 / 6227020800.0;
   p = p * r + 1.0 / 479001600.0;
   p = p * r + 1.0 / 39916800.0;
   p = p * r + 1.0 / 3628800.0;
@@ -66,13 +89,70 @@ inline double exp_nonpositive(double x) {
   p = p * r + 0.5;
   p = p * r + 1.0;
   p = p * r + 1.0;
-  const int64_t e = std::bit_cast<int64_t>(t) - std::bit_cast<int64_t>(kShift);
-  return p * std::bit_cast<double>((e + 1023) << 52);
+  const Bits e = __builtin_bit_cast(Bits, t) - __builtin_bit_cast(Bits, D{} + kShift);
+  x = p * __builtin_bit_cast(D, (e + 1023) << 52);
 }
 
-// v[i] = scale · exp(v[i]) for arguments <= 0 (a vectorised loop).
-void scaled_exp(double* v, int n, double scale) {
-  for (int i = 0; i < n; ++i) v[i] = scale * exp_nonpositive(v[i]);
+// v[i] = scale · exp(v[i]) for arguments <= 0, four lanes at a time.
+ANIMA_ROW_LANES void scaled_exp(double* v, int n, double scale) {
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    Lanes x;
+    std::memcpy(&x, v + i, sizeof x);
+    exp_nonpositive(x);
+    x = scale * x;
+    std::memcpy(v + i, &x, sizeof x);
+  }
+  for (; i < n; ++i) {
+    exp_nonpositive(v[i]);
+    v[i] = scale * v[i];
+  }
+}
+
+constexpr int kBlock = 64;  // rows per pass of a row loop (stack buffers)
+
+// out[i] = Σ_c (query[c] - cols[c stride + i])² for i < len (<= kBlock), c from 0 up.
+template <class T>
+__attribute__((always_inline)) inline void column_distances_body(const T* cols, size_t stride,
+                                                                 const T* query, int dims, int len,
+                                                                 T* out) {
+  T acc[kBlock];
+  for (int i = 0; i < len; ++i) acc[i] = 0;
+  for (int c = 0; c < dims; ++c) {
+    const T qc = query[c];
+    const T* col = cols + size_t(c) * stride;
+    for (int i = 0; i < len; ++i) acc[i] += (qc - col[i]) * (qc - col[i]);
+  }
+  for (int i = 0; i < len; ++i) out[i] = acc[i];
+}
+ANIMA_ROW_LANES void column_distances(const float* cols, size_t stride, const float* query,
+                                      int dims, int len, float* out) {
+  column_distances_body(cols, stride, query, dims, len, out);
+}
+ANIMA_ROW_LANES void column_distances(const double* cols, size_t stride, const double* query,
+                                      int dims, int len, double* out) {
+  column_distances_body(cols, stride, query, dims, len, out);
+}
+
+// Adds d2[0, total) to the k smallest so far (count of them in index and best, ordered by
+// (distance, index)); entry t is index ids[t], or base + t when ids is null.
+void select_nearest(const float* d2, const int* ids, int base, int total, int k, int* index,
+                    float* best, int& count) {
+  float worst = count == k ? best[k - 1] : INFINITY;  // the bar to enter once full
+  for (int t = 0; t < total; ++t) {
+    const float d = d2[t];
+    if (count == k && !(d < worst)) continue;
+    const int i = ids ? ids[t] : base + t;
+    int at = count < k ? count++ : k - 1;
+    while (at > 0 && (best[at - 1] > d || (best[at - 1] == d && index[at - 1] > i))) {
+      best[at] = best[at - 1];
+      index[at] = index[at - 1];
+      --at;
+    }
+    best[at] = d;
+    index[at] = i;
+    if (count == k) worst = best[k - 1];
+  }
 }
 
 // kᵀ A k for the symmetric n x n matrix A packed as its upper triangle by rows: per row i,
@@ -80,7 +160,6 @@ void scaled_exp(double* v, int n, double scale) {
 // i + 1 + l + 4m, the tail goes to lane 0, then (0 + 1) + (2 + 3)). Every instruction set does
 // the same sums in the same order, so the AVX2 build below (no fused multiply-adds) gives
 // bit-identical results to the generic one.
-typedef double Lanes __attribute__((vector_size(32)));
 __attribute__((always_inline)) inline double packed_quadratic_body(const double* row, int n,
                                                                     const double* k) {
   double s = 0;
@@ -137,7 +216,6 @@ double local_dynamics(const Policy& policy, const float* x, const float* xp, Con
   const latent::LatentModelDesc& d = model.desc();
   const int q = d.latent_dim, rows = model.dynamics_rows();
   const bool vel = d.dynamics_input == latent::DynamicsInput::kPreviousVelocity;
-  const double* u = model.dynamics_inputs().data();
   double* k = ws.kvec_.data();
   double acc[latent::kMaxLatentDim] = {};
   double uq[2 * latent::kMaxLatentDim];
@@ -145,17 +223,20 @@ double local_dynamics(const Policy& policy, const float* x, const float* xp, Con
     uq[c] = x[c];
     uq[q + c] = vel ? double(x[c]) - double(xp[c]) : double(xp[c]);
   }
+  // |u - u_r|² of every row by Policy::dynamics_columns, a block at a time.
+  const double* cols = policy.dynamics_columns().data();
   int nearest = 0;
   double best = INFINITY;
-  for (int r = 0; r < rows; ++r) {
-    const double* ur = u + size_t(r) * size_t(2 * q);
-    double d2 = 0;
-    for (int c = 0; c < 2 * q; ++c) d2 += sq(uq[c] - ur[c]);
-    if (d2 < best) {
-      best = d2;
-      nearest = r;
+  for (int r0 = 0; r0 < rows; r0 += kBlock) {
+    const int len = std::min(kBlock, rows - r0);
+    column_distances(cols + r0, size_t(rows), uq, 2 * q, len, k + r0);
+    for (int r = r0; r < r0 + len; ++r) {
+      if (k[r] < best) {
+        best = k[r];
+        nearest = r;
+      }
+      k[r] = -0.5 * d.gamma[1] * k[r];
     }
-    k[r] = -0.5 * d.gamma[1] * d2;
   }
   scaled_exp(k, rows, d.gamma[0]);
   for (int r = 0; r < rows; ++r) {
@@ -178,31 +259,47 @@ void find_anchors(const Policy& policy, const float* fx, const float* step, Cont
   const latent::LatentModel& model = policy.model();
   const latent::LatentModelDesc& d = model.desc();
   const int q = d.latent_dim;
-  double best = INFINITY;
+  double query[2 * latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) {
+    query[c] = fx[c];
+    query[q + c] = step[c];
+  }
+  double best = INFINITY, a2[kBlock], v2[kBlock];
   // The pose anchor only serves the local pose bound, which is skipped when uncapped.
   const int frames = policy.local().exact_pose_evaluations >= kMaxActions ? 0 : model.frame_count();
-  for (int i = 0; i < frames; ++i) {
-    const double* p = d.x.data() + size_t(i * q);
-    double a2 = 0;
-    for (int c = 0; c < q; ++c) a2 += sq(double(fx[c]) - p[c]);
-    if (a2 < best) {
-      best = a2;
-      ws.pose_anchor_ = i;
+  const double* fcols = policy.frame_columns().data();
+  for (int i0 = 0; i0 < frames; i0 += kBlock) {
+    const int len = std::min(kBlock, frames - i0);
+    column_distances(fcols + i0, size_t(frames), query, q, len, a2);
+    for (int i = 0; i < len; ++i) {
+      if (a2[i] < best) {
+        best = a2[i];
+        ws.pose_anchor_ = i0 + i;
+      }
     }
   }
-  const double* pos = model.velocity_positions().data();
-  const double* stp = model.velocity_steps().data();
+  // Velocity rows: positions in columns [0, q), steps in [q, 2q) of Policy::velocity_columns.
+  const int rows = model.velocity_rows();
+  const double* vcols = policy.velocity_columns().data();
   best = INFINITY;
-  for (int r = 0; r < model.velocity_rows(); ++r) {
-    double a2 = 0, v2 = 0;
-    for (int c = 0; c < q; ++c) {
-      a2 += sq(double(fx[c]) - pos[r * q + c]);
-      v2 += sq(double(step[c]) - stp[r * q + c]);
+  for (int r0 = 0; r0 < rows; r0 += kBlock) {
+    const int len = std::min(kBlock, rows - r0);
+    column_distances(vcols + r0, size_t(rows), query, q, len, a2);
+    column_distances(vcols + size_t(q) * size_t(rows) + r0, size_t(rows), query + q, q, len, v2);
+    for (int i = 0; i < len; ++i) {
+      const double dist = d.beta[1] * a2[i] + d.beta[2] * v2[i];
+      if (dist < best) {
+        best = dist;
+        ws.velocity_anchor_ = r0 + i;
+      }
     }
-    const double dist = d.beta[1] * a2 + d.beta[2] * v2;
-    if (dist < best) {
-      best = dist;
-      ws.velocity_anchor_ = r;
+  }
+  // The anchor's local rows, column by column, for local_root_velocity's 17 candidates.
+  const Policy::Anchors& an = policy.velocity_anchors();
+  const int32_t* sel = an.rows.data() + size_t(ws.velocity_anchor_) * size_t(an.m);
+  for (int c = 0; c < 2 * q; ++c) {
+    for (int i = 0; i < an.m; ++i) {
+      ws.anchor_cols_[size_t(c * an.m + i)] = vcols[size_t(c) * size_t(rows) + size_t(sel[i])];
     }
   }
 }
@@ -223,29 +320,42 @@ double local_pose_variance(const Policy& policy, const float* x, const ControlWo
   return std::max(0.0, d.alpha[0] - s);
 }
 
+// arg_i = -β1/2 |x - x_i|² - β2/2 |ẋ - ẋ_i|² and lin_i = ẋ·ẋ_i of the m rows whose
+// positions then steps are `cols` (2q x m, column by column), row by row as the loop over one
+// row's coordinates computes them.
+ANIMA_ROW_LANES void velocity_kernel(const double* cols, int m, int q, const double* x,
+                                     const double* xd, const double* beta, double* arg, double* lin) {
+  double a2[kMaxLocal], v2[kMaxLocal];
+  for (int i = 0; i < m; ++i) a2[i] = v2[i] = lin[i] = 0;
+  for (int c = 0; c < q; ++c) {
+    const double xc = x[c], vc = xd[c];
+    const double* p = cols + size_t(c) * size_t(m);
+    const double* st = cols + size_t(q + c) * size_t(m);
+    for (int i = 0; i < m; ++i) {
+      a2[i] += sq(xc - p[i]);
+      v2[i] += sq(vc - st[i]);
+      lin[i] += vc * st[i];
+    }
+  }
+  for (int i = 0; i < m; ++i) arg[i] = -0.5 * beta[1] * a2[i] - 0.5 * beta[2] * v2[i];
+}
+
 void local_root_velocity(const Policy& policy, const float* x, const float* xd,
                          const ControlWorkspace& ws, float* root) {
   const Policy::Anchors& an = policy.velocity_anchors();
   const latent::LatentModel& model = policy.model();
   const latent::LatentModelDesc& d = model.desc();
   const int m = an.m, q = d.latent_dim;
-  const int32_t* sel = an.rows.data() + size_t(ws.velocity_anchor_) * size_t(m);
   const double* w = an.data.data() + size_t(ws.velocity_anchor_) * size_t(m) * 3;
-  // The velocity kernel β0 (ẋ·ẋ_r) exp(-β1/2 |x - x_r|² - β2/2 |ẋ - ẋ_r|²) of each local row,
-  // its exponentials in one vectorised pass.
-  double arg[kMaxLocal], lin[kMaxLocal];
-  for (int i = 0; i < m; ++i) {
-    const double* p = model.velocity_positions().data() + size_t(sel[i] * q);
-    const double* st = model.velocity_steps().data() + size_t(sel[i] * q);
-    double a2 = 0, v2 = 0, l = 0;
-    for (int c = 0; c < q; ++c) {
-      a2 += sq(double(x[c]) - p[c]);
-      v2 += sq(double(xd[c]) - st[c]);
-      l += double(xd[c]) * st[c];
-    }
-    arg[i] = -0.5 * d.beta[1] * a2 - 0.5 * d.beta[2] * v2;
-    lin[i] = l;
+  // The velocity kernel β0 (ẋ·ẋ_r) exp(-β1/2 |x - x_r|² - β2/2 |ẋ - ẋ_r|²) of each local row
+  // (find_anchors left the rows' columns in the workspace).
+  double xq[latent::kMaxLatentDim], vq[latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) {
+    xq[c] = x[c];
+    vq[c] = xd[c];
   }
+  double arg[kMaxLocal], lin[kMaxLocal];
+  velocity_kernel(ws.anchor_cols_.data(), m, q, xq, vq, d.beta, arg, lin);
   scaled_exp(arg, m, d.beta[0]);
   double acc[3] = {};
   for (int i = 0; i < m; ++i) {
@@ -295,30 +405,27 @@ double sparse_pose_variance(const Policy& policy, const float* x, ControlWorkspa
 void find_pool(const Policy& policy, const float* x, const float* xd, ControlWorkspace& ws) {
   const int q = policy.latent_dim(), s = policy.sample_count();
   const float vs = policy.params().velocity_scale;
-  const float* pts = policy.scaled_samples().data();
   float qv[2 * latent::kMaxLatentDim];
   for (int c = 0; c < q; ++c) {
     qv[c] = x[c];
     qv[q + c] = vs * xd[c];
   }
-  // Bounded insertion: after the first m points most are rejected by one comparison.
+  // Distances a block of rows at a time, then bounded insertion: after the first m points most
+  // are rejected by one comparison.
   const int m = int(ws.pool_.size());
+  const float* cols = policy.sample_columns().data();
   float* best = ws.fbuf_.data();
   int* idx = ws.pool_.data();
   int count = 0;
-  for (int i = 0; i < s; ++i) {
-    const float* p = pts + size_t(i) * size_t(2 * q);
-    float d2 = 0;
-    for (int c = 0; c < 2 * q; ++c) d2 += (qv[c] - p[c]) * (qv[c] - p[c]);
-    if (count == m && d2 >= best[m - 1]) continue;
-    int at = count < m ? count++ : m - 1;
-    while (at > 0 && best[at - 1] > d2) {
-      best[at] = best[at - 1];
-      idx[at] = idx[at - 1];
-      --at;
-    }
-    best[at] = d2;
-    idx[at] = i;
+  float d2[kBlock];
+  for (int i0 = 0; i0 < s; i0 += kBlock) {
+    const int len = std::min(kBlock, s - i0);
+    column_distances(cols + i0, size_t(s), qv, 2 * q, len, d2);
+    select_nearest(d2, nullptr, i0, len, m, idx, best, count);
+  }
+  // The pool's own columns, for the estimator's 17 queries (estimate_value).
+  for (int c = 0; c < 2 * q; ++c) {
+    for (int j = 0; j < m; ++j) ws.pool_cols_[size_t(c * m + j)] = cols[size_t(c) * size_t(s) + size_t(idx[j])];
   }
   ws.pool_count_ = m;
 }
@@ -551,25 +658,26 @@ int grid_weights(const PolicyDesc& d, std::span<const float> theta, int* cell, f
 int nearest_samples(const Policy& policy, std::span<const float> query,
                     std::span<const int> candidates, int k, int* index, float* weight) {
   const int q2 = 2 * policy.latent_dim();
-  const float* pts = policy.scaled_samples().data();
   const int total = candidates.empty() ? policy.sample_count() : int(candidates.size());
   k = std::min({k, total, kMaxNeighbours});
-  float best[kMaxNeighbours];
+  float best[kMaxNeighbours], d2[kBlock];
   int count = 0;
-  for (int t = 0; t < total; ++t) {
-    const int i = candidates.empty() ? t : candidates[size_t(t)];
-    const float* p = pts + size_t(i) * size_t(q2);
-    float d2 = 0;
-    for (int c = 0; c < q2; ++c) d2 += (query[size_t(c)] - p[c]) * (query[size_t(c)] - p[c]);
-    if (count == k && d2 >= best[k - 1]) continue;
-    int at = count < k ? count++ : k - 1;
-    while (at > 0 && (best[at - 1] > d2 || (best[at - 1] == d2 && index[at - 1] > i))) {
-      best[at] = best[at - 1];
-      index[at] = index[at - 1];
-      --at;
+  if (candidates.empty()) {
+    // Every sample: a block of rows of Policy::sample_columns at a time.
+    const float* cols = policy.sample_columns().data();
+    for (int i0 = 0; i0 < total; i0 += kBlock) {
+      const int len = std::min(kBlock, total - i0);
+      column_distances(cols + i0, size_t(total), query.data(), q2, len, d2);
+      select_nearest(d2, nullptr, i0, len, k, index, best, count);
     }
-    best[at] = d2;
-    index[at] = i;
+  } else {
+    const float* pts = policy.scaled_samples().data();
+    for (int t = 0; t < total; ++t) {
+      const float* p = pts + size_t(candidates[size_t(t)]) * size_t(q2);
+      float d = 0;
+      for (int c = 0; c < q2; ++c) d += (query[size_t(c)] - p[c]) * (query[size_t(c)] - p[c]);
+      select_nearest(&d, candidates.data() + t, 0, 1, k, index, best, count);
+    }
   }
   inverse_square_weights(best, count, weight);
   return count;
@@ -595,11 +703,24 @@ float estimate_value(const Policy& policy, std::span<const float> x, std::span<c
   }
   int index[kMaxNeighbours];
   float weight[kMaxNeighbours];
-  const std::span<const int> pool =
-      predictor != Predictor::kExact ? std::span<const int>(ws.pool_.data(), size_t(ws.pool_count_))
-                                     : std::span<const int>();
-  const int k = nearest_samples(policy, std::span<const float>(qv, size_t(2 * q)), pool,
-                                policy.params().neighbours, index, weight);
+  int k = 0;
+  if (predictor != Predictor::kExact) {
+    // The pool build_actions left, by its columns (the same distances as nearest_samples).
+    const int m = ws.pool_count_;
+    k = std::min({policy.params().neighbours, m, kMaxNeighbours});
+    float d2[kBlock], best[kMaxNeighbours];
+    int count = 0;
+    for (int j0 = 0; j0 < m; j0 += kBlock) {
+      const int len = std::min(kBlock, m - j0);
+      column_distances(ws.pool_cols_.data() + j0, size_t(m), qv, 2 * q, len, d2);
+      select_nearest(d2, ws.pool_.data() + j0, 0, len, k, index, best, count);
+    }
+    inverse_square_weights(best, count, weight);
+    k = count;
+  } else {
+    k = nearest_samples(policy, std::span<const float>(qv, size_t(2 * q)), {},
+                        policy.params().neighbours, index, weight);
+  }
   int cell[4];
   float cw[4];
   const int cells = grid_weights(policy.desc(), theta, cell, cw);

@@ -232,6 +232,21 @@ Result<Policy> Policy::create(const latent::LatentModel& model, PolicyDesc d,
   for (int i = 0; i < s; ++i) {
     for (int c = 0; c < q; ++c) out.scaled_[size_t(i * 2 * q + q + c)] *= p.velocity_scale;
   }
+  // Column copies (policy.h) of the samples, latent points, velocity rows and dynamics inputs.
+  auto columns = [](auto& out_cols, auto&& value, int rows, int dims) {
+    out_cols.resize(size_t(rows) * size_t(dims));
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < dims; ++c) out_cols[size_t(c) * size_t(rows) + size_t(r)] = value(r, c);
+    }
+  };
+  columns(out.sample_cols_, [&](int r, int c) { return out.scaled_[size_t(r * 2 * q + c)]; }, s, 2 * q);
+  columns(out.frame_cols_, [&](int r, int c) { return model.desc().x[size_t(r * q + c)]; },
+          model.frame_count(), q);
+  columns(out.vel_cols_, [&](int r, int c) {
+    return c < q ? model.velocity_positions()[size_t(r * q + c)] : model.velocity_steps()[size_t(r * q + c - q)];
+  }, model.velocity_rows(), 2 * q);
+  columns(out.dyn_cols_, [&](int r, int c) { return model.dynamics_inputs()[size_t(r * 2 * q + c)]; },
+          model.dynamics_rows(), 2 * q);
   // Ẏ root channels of every velocity row: (K + I/β4) K⁻¹ Ẏ, O(M² q) once.
   const latent::LatentModelDesc& md = model.desc();
   const int m = model.velocity_rows();

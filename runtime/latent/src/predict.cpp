@@ -63,16 +63,52 @@ double quadratic(std::span<const double> kinv, int n, const double* k, double* v
 }
 
 // y[channels[c]] = mean[channels[c]] + Σ_i k_i weights[i, c] for every modelled channel; the
-// other entries of y are the mean.
+// other entries of y are the mean. The sums run over the channels' contiguous prefix y[0, pc)
+// (a loop over c that vectorises, AVX2 where the CPU has it) and are then moved to their
+// channels; each channel's sum is the same additions in the same order as a direct scatter, so
+// the result is bit-identical on every instruction set (no fused multiply-adds).
+__attribute__((always_inline)) inline void weighted_rows(const double* k, int n, const double* w,
+                                                         size_t pc, double* acc) {
+  for (int i = 0; i < n; ++i) {
+    const double ki = k[i];
+    const double* wi = w + static_cast<size_t>(i) * pc;
+    for (size_t c = 0; c < pc; ++c) acc[c] += ki * wi[c];
+  }
+}
+void weighted_rows_generic(const double* k, int n, const double* w, size_t pc, double* acc) {
+  weighted_rows(k, n, w, pc, acc);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) void weighted_rows_avx2(const double* k, int n, const double* w,
+                                                        size_t pc, double* acc) {
+  weighted_rows(k, n, w, pc, acc);
+}
+// A static initialiser may run before libgcc's own CPU probe: __builtin_cpu_init first.
+const bool kHasAvx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
+#endif
+
 void weighted_mean(const LatentModel& model, const double* k, double* y) {
   const LatentModelDesc& d = model.desc();
   const int n = model.frame_count();
-  const size_t pc = d.pose_channels.size();
-  for (size_t c = 0; c < d.pose_mean.size(); ++c) y[c] = d.pose_mean[c];
-  for (int i = 0; i < n; ++i) {
-    const double ki = k[i];
-    const double* w = d.pose_weights.data() + static_cast<size_t>(i) * pc;
-    for (size_t c = 0; c < pc; ++c) y[d.pose_channels[c]] += ki * w[c];
+  const size_t pc = d.pose_channels.size(), dim = d.pose_mean.size();
+  for (size_t c = 0; c < pc; ++c) y[c] = d.pose_mean[size_t(d.pose_channels[c])];
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2) {
+    weighted_rows_avx2(k, n, d.pose_weights.data(), pc, y);
+  } else
+#endif
+  {
+    weighted_rows_generic(k, n, d.pose_weights.data(), pc, y);
+  }
+  // Channels are increasing (channel[c] >= c): moving from the last down never overwrites a sum
+  // not yet moved; the constant channels get the mean.
+  size_t c = pc;
+  for (size_t ch = dim; ch-- > 0;) {
+    if (c > 0 && size_t(d.pose_channels[c - 1]) == ch) {
+      y[ch] = y[--c];
+    } else {
+      y[ch] = d.pose_mean[ch];
+    }
   }
 }
 

@@ -82,6 +82,8 @@ class ControlWorkspace {
   std::vector<double> kvec_;
   std::vector<int> pool_;
   std::vector<float> fbuf_;
+  std::vector<float> pool_cols_;      // the pool's scaled samples, column by column (2q x pool)
+  std::vector<double> anchor_cols_;   // the velocity anchor's rows, column by column (2q x m)
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
   int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated

@@ -157,6 +157,15 @@ class Policy {
   const Anchors& velocity_anchors() const { return vel_; }
   const Anchors& dynamics_anchors() const { return dyn_; }
 
+  // Structure-of-arrays copies of what a step scans row by row (control.cpp), column c of every
+  // row contiguous (column c of row r at [c * rows + r]), so that one loop runs over the rows:
+  // the scaled samples (2q x samples), the latent points (q x N), the velocity rows' positions
+  // then steps (2q x M) and the dynamics inputs (2q x D).
+  std::span<const float> sample_columns() const { return sample_cols_; }
+  std::span<const double> frame_columns() const { return frame_cols_; }
+  std::span<const double> velocity_columns() const { return vel_cols_; }
+  std::span<const double> dynamics_columns() const { return dyn_cols_; }
+
  private:
   PolicyDesc desc_;
   const latent::LatentModel* model_ = nullptr;
@@ -167,6 +176,8 @@ class Policy {
   LocalOptions local_;
   Anchors pose_, vel_, dyn_;
   std::vector<int32_t> strike_channels_, strike_columns_;
+  std::vector<float> sample_cols_;
+  std::vector<double> frame_cols_, vel_cols_, dyn_cols_;
 };
 
 // PLCY v1 and v2 payload decoder (layout in policy.cpp); the bake's encoder writes v2 exactly.
