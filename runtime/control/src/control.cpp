@@ -321,16 +321,16 @@ double local_pose_variance(const Policy& policy, const float* x, const ControlWo
 }
 
 // arg_i = -β1/2 |x - x_i|² - β2/2 |ẋ - ẋ_i|² and lin_i = ẋ·ẋ_i of the m rows whose
-// positions then steps are `cols` (2q x m, column by column), row by row as the loop over one
+// positions then steps are `cols` (2q columns of `stride` rows, the first m used; m <= kMaxLocal), row by row as the loop over one
 // row's coordinates computes them.
-ANIMA_ROW_LANES void velocity_kernel(const double* cols, int m, int q, const double* x,
+ANIMA_ROW_LANES void velocity_kernel(const double* cols, size_t stride, int m, int q, const double* x,
                                      const double* xd, const double* beta, double* arg, double* lin) {
   double a2[kMaxLocal], v2[kMaxLocal];
   for (int i = 0; i < m; ++i) a2[i] = v2[i] = lin[i] = 0;
   for (int c = 0; c < q; ++c) {
     const double xc = x[c], vc = xd[c];
-    const double* p = cols + size_t(c) * size_t(m);
-    const double* st = cols + size_t(q + c) * size_t(m);
+    const double* p = cols + size_t(c) * stride;
+    const double* st = cols + size_t(q + c) * stride;
     for (int i = 0; i < m; ++i) {
       a2[i] += sq(xc - p[i]);
       v2[i] += sq(vc - st[i]);
@@ -355,7 +355,7 @@ void local_root_velocity(const Policy& policy, const float* x, const float* xd,
     vq[c] = xd[c];
   }
   double arg[kMaxLocal], lin[kMaxLocal];
-  velocity_kernel(ws.anchor_cols_.data(), m, q, xq, vq, d.beta, arg, lin);
+  velocity_kernel(ws.anchor_cols_.data(), size_t(m), m, q, xq, vq, d.beta, arg, lin);
   scaled_exp(arg, m, d.beta[0]);
   double acc[3] = {};
   for (int i = 0; i < m; ++i) {
@@ -505,6 +505,58 @@ bool build_actions(const Policy& policy, std::span<const float> x, std::span<con
   }
   task_features(policy, x, ws, out);
   return true;
+}
+
+bool exact_root_velocity(const Policy& policy, std::span<const float> x, std::span<const float> xdot,
+                         float* root) {
+  const latent::LatentModel& model = policy.model();
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim, rows = model.velocity_rows();
+  if (int(x.size()) != q || int(xdot.size()) != q) return false;
+  // latent_velocity's sums: k_r = β0 (ẋ·ẋ_r) exp(...), then Σ_r k_r W_r over the root channels.
+  const size_t vc = d.velocity_channels.size();
+  size_t used = 0;
+  while (used < vc && d.velocity_channels[used] < latent::kRootVelocityChannels) ++used;
+  double xq[latent::kMaxLatentDim], vq[latent::kMaxLatentDim], acc[latent::kRootVelocityChannels] = {};
+  for (int c = 0; c < q; ++c) {
+    xq[c] = x[size_t(c)];
+    vq[c] = xdot[size_t(c)];
+  }
+  const double* cols = policy.velocity_columns().data();
+  double arg[kBlock], lin[kBlock];
+  for (int r0 = 0; r0 < rows; r0 += kBlock) {
+    const int len = std::min(kBlock, rows - r0);
+    velocity_kernel(cols + r0, size_t(rows), len, q, xq, vq, d.beta, arg, lin);
+    scaled_exp(arg, len, 1.0);
+    for (int i = 0; i < len; ++i) {
+      const double k = d.beta[0] * lin[i] * arg[i];
+      const double* w = d.velocity_weights.data() + size_t(r0 + i) * vc;
+      for (size_t c = 0; c < used; ++c) acc[c] += k * w[c];
+    }
+  }
+  for (int c = 0; c < latent::kRootVelocityChannels; ++c) root[c] = 0.0f;
+  for (size_t c = 0; c < used; ++c) root[d.velocity_channels[c]] = float(acc[c]);
+  return true;
+}
+
+bool exact_pose_mean(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                     std::span<float> y) {
+  const latent::LatentModel& model = policy.model();
+  const latent::LatentModelDesc& d = model.desc();
+  const int q = d.latent_dim, n = model.frame_count();
+  if (int(x.size()) != q || ws.kvec_.size() < size_t(n)) return false;
+  // latent_pose_mean's kernel k_i = α0 exp(-α1/2 |x - x_i|²) by Policy::frame_columns.
+  double xq[latent::kMaxLatentDim];
+  for (int c = 0; c < q; ++c) xq[c] = x[size_t(c)];
+  double* k = ws.kvec_.data();
+  const double* cols = policy.frame_columns().data();
+  for (int i0 = 0; i0 < n; i0 += kBlock) {
+    const int len = std::min(kBlock, n - i0);
+    column_distances(cols + i0, size_t(n), xq, q, len, k + i0);
+    for (int i = i0; i < i0 + len; ++i) k[i] = -0.5 * d.alpha[1] * k[i];
+  }
+  scaled_exp(k, n, d.alpha[0]);
+  return latent::latent_pose_mean_from_kernel(model, std::span<const double>(k, size_t(n)), ws.latent(), y);
 }
 
 bool strike_joint_position(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,

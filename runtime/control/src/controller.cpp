@@ -30,10 +30,8 @@ bool LatentController::set_state(std::span<const float> x, std::span<const float
   std::copy(x_prev.begin(), x_prev.end(), status_.x_prev);
   float xd[latent::kMaxLatentDim];
   for (int c = 0; c < q; ++c) xd[c] = x[size_t(c)] - x_prev[size_t(c)];
-  const latent::LatentModel& m = policy_->model();
-  latent::latent_velocity(m, x, std::span<const float>(xd, size_t(q)), ws_.latent(),
-                          std::span<float>(step_root_, 3), latent::kRootVelocityChannels);
-  latent::latent_pose_mean(m, x, ws_.latent(), y_cur_);
+  exact_root_velocity(*policy_, x, std::span<const float>(xd, size_t(q)), step_root_);
+  exact_pose_mean(*policy_, x, ws_, y_cur_);
   y_prev_ = y_cur_;  // same size: no allocation
   std::copy(step_root_, step_root_ + 3, status_.root);
   phase_ = 0.0f;
@@ -57,13 +55,11 @@ bool LatentController::step(std::span<const float> theta) {
   const Candidate& c = actions_.actions[choice.action];
   float xd[latent::kMaxLatentDim];
   for (int i = 0; i < q; ++i) xd[i] = c.x[i] - status_.x[i];
-  const latent::LatentModel& m = policy_->model();
   const std::span<const float> next(c.x, size_t(q));
   // The chosen action's root motion and pose are exact whatever ranked the candidates.
-  latent::latent_velocity(m, next, std::span<const float>(xd, size_t(q)), ws_.latent(),
-                          std::span<float>(step_root_, 3), latent::kRootVelocityChannels);
+  exact_root_velocity(*policy_, next, std::span<const float>(xd, size_t(q)), step_root_);
   std::copy(y_cur_.begin(), y_cur_.end(), y_prev_.begin());
-  latent::latent_pose_mean(m, next, ws_.latent(), y_cur_);
+  exact_pose_mean(*policy_, next, ws_, y_cur_);
   std::copy(status_.x, status_.x + q, status_.x_prev);
   std::copy(c.x, c.x + q, status_.x);
   std::copy(step_root_, step_root_ + 3, status_.root);

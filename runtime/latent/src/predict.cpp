@@ -124,10 +124,19 @@ bool latent_pose_mean(const LatentModel& model, std::span<const float> x, Latent
     return false;
   }
   const LatentModelDesc& d = model.desc();
-  double* k = WA::k(ws).data();
-  rbf_vector(d.x, model.frame_count(), d.latent_dim, x, d.alpha[0], d.alpha[1], k);
+  std::vector<double>& k = WA::k(ws);
+  rbf_vector(d.x, model.frame_count(), d.latent_dim, x, d.alpha[0], d.alpha[1], k.data());
+  return latent_pose_mean_from_kernel(model, std::span<const double>(k.data(), size_t(model.frame_count())), ws, y);
+}
+
+bool latent_pose_mean_from_kernel(const LatentModel& model, std::span<const double> k,
+                                  LatentWorkspace& ws, std::span<float> y) {
+  if (!ws.fits(model) || static_cast<int>(k.size()) != model.frame_count() ||
+      static_cast<int>(y.size()) != model.pose_dim()) {
+    return false;
+  }
   double* acc = WA::y(ws).data();
-  weighted_mean(model, k, acc);
+  weighted_mean(model, k.data(), acc);
   for (size_t c = 0; c < y.size(); ++c) y[c] = static_cast<float>(acc[c]);
   return true;
 }

@@ -95,6 +95,16 @@ class ControlWorkspace {
 bool build_actions(const Policy& policy, std::span<const float> x, std::span<const float> x_prev,
                    Predictor predictor, ControlWorkspace& ws, ActionSet& out);
 
+// The chosen action's outputs, exact: root motion g_ẏ(x, ẋ) (the three root channels, as
+// latent_velocity with kRootVelocityChannels, over all M velocity rows) and the pose mean g_y(x)
+// (as latent_pose_mean, over all N frames), their kernel vectors by the Policy's columns with the
+// four-lane exponential (each kernel value within about an ulp of std::exp's). False on a size
+// mismatch. O(M q) and O(N (q + d)).
+bool exact_root_velocity(const Policy& policy, std::span<const float> x, std::span<const float> xdot,
+                         float* root);
+bool exact_pose_mean(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                     std::span<float> y);
+
 // Task-specific features of every action of `actions` built from state x: for a strike policy the
 // striking joint's position and speed (Candidate::joint, joint_speed); nothing for heading.
 // build_actions calls it last. O(17 N (q + 7 chain)) for a strike policy.

@@ -42,6 +42,11 @@ class LatentWorkspace {
 // g_y(x): mean pose vector. Returns false (output untouched) on a size mismatch.
 bool latent_pose_mean(const LatentModel& model, std::span<const float> x, LatentWorkspace& ws,
                       std::span<float> y);
+// g_y(x) from its kernel vector k_i = k(x, x_i) over the frame_count() training frames, computed
+// by the caller (the controller's, with a vectorised exponential): latent_pose_mean's sums.
+// Returns false (output untouched) on a size mismatch.
+bool latent_pose_mean_from_kernel(const LatentModel& model, std::span<const double> k,
+                                  LatentWorkspace& ws, std::span<float> y);
 // s²(x) of the pose GP (noise-free); negative only on a size mismatch (-1).
 double latent_pose_variance(const LatentModel& model, std::span<const float> x,
                             LatentWorkspace& ws);
