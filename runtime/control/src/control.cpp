@@ -320,9 +320,9 @@ double local_pose_variance(const Policy& policy, const float* x, const ControlWo
   return std::max(0.0, d.alpha[0] - s);
 }
 
-// arg_i = -β1/2 |x - x_i|² - β2/2 |ẋ - ẋ_i|² and lin_i = ẋ·ẋ_i of the m rows whose
-// positions then steps are `cols` (2q columns of `stride` rows, the first m used; m <= kMaxLocal), row by row as the loop over one
-// row's coordinates computes them.
+// arg_i = -β1/2 |x - x_i|² - β2/2 |ẋ - ẋ_i|² and lin_i = ẋ·ẋ_i of m <= kMaxLocal rows whose
+// positions then steps are the 2q columns `cols` (`stride` apart), each row's sums in the order
+// of a loop over that row's coordinates.
 ANIMA_ROW_LANES void velocity_kernel(const double* cols, size_t stride, int m, int q, const double* x,
                                      const double* xd, const double* beta, double* arg, double* lin) {
   double a2[kMaxLocal], v2[kMaxLocal];
