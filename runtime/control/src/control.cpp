@@ -61,12 +61,13 @@ double sq(double v) { return v * v; }
 // exp(x) for x <= 0 (arguments below -708 give exp(-708)), within about 1 ulp of std::exp, with
 // no calls and no branches: the kernel vectors' exponentials were a fifth of a step with
 // std::exp. x = n ln2 + r, |r| <= ln2 / 2, exp(r) by its Taylor series to r^13 (truncation below
-// 1e-17), 2^n from the exponent bits. One template, in place, for a double and for four lanes of
-// them (GCC vectors): the same operations in the same order, so every lane equals the scalar.
+// 1e-17), 2^n from the exponent bits. One template (exp_in_place; exp_nonpositive is its scalar
+// form) for a double and for four lanes of them (GCC vectors): the same operations in the same
+// order, so every lane equals the scalar.
 typedef double Lanes __attribute__((vector_size(32)));
 typedef int64_t LaneBits __attribute__((vector_size(32)));
 template <class D>
-__attribute__((always_inline)) inline void exp_nonpositive(D& x) {
+__attribute__((always_inline)) inline void exp_in_place(D& x) {
   constexpr bool kScalar = std::is_same_v<D, double>;
   using Bits = std::conditional_t<kScalar, int64_t, LaneBits>;
   const D lo = D{} - 708.0;
@@ -92,6 +93,10 @@ __attribute__((always_inline)) inline void exp_nonpositive(D& x) {
   const Bits e = __builtin_bit_cast(Bits, t) - __builtin_bit_cast(Bits, D{} + kShift);
   x = p * __builtin_bit_cast(D, (e + 1023) << 52);
 }
+inline double exp_nonpositive(double x) {
+  exp_in_place(x);
+  return x;
+}
 
 // v[i] = scale · exp(v[i]) for arguments <= 0, four lanes at a time.
 ANIMA_ROW_LANES void scaled_exp(double* v, int n, double scale) {
@@ -99,14 +104,11 @@ ANIMA_ROW_LANES void scaled_exp(double* v, int n, double scale) {
   for (; i + 4 <= n; i += 4) {
     Lanes x;
     std::memcpy(&x, v + i, sizeof x);
-    exp_nonpositive(x);
+    exp_in_place(x);
     x = scale * x;
     std::memcpy(v + i, &x, sizeof x);
   }
-  for (; i < n; ++i) {
-    exp_nonpositive(v[i]);
-    v[i] = scale * v[i];
-  }
+  for (; i < n; ++i) v[i] = scale * exp_nonpositive(v[i]);
 }
 
 constexpr int kBlock = 64;  // rows per pass of a row loop (stack buffers)
