@@ -86,6 +86,8 @@ class ControlWorkspace {
   std::vector<double> kvec_;
   std::vector<int> pool_;
   std::vector<float> fbuf_;
+  std::vector<float> pool_cols_;      // the pool's scaled samples, column by column (2q x pool)
+  std::vector<double> anchor_cols_;   // the velocity anchor's rows, column by column (2q x m)
   int pool_count_ = 0;
   int pose_anchor_ = 0, velocity_anchor_ = 0;  // anchors of the current step's local GPs
   int exact_evaluations_ = 0;  // exact pose variances the last kLocal choose_action evaluated
@@ -98,6 +100,16 @@ class ControlWorkspace {
 // mismatch (latent dims, workspace).
 bool build_actions(const Policy& policy, std::span<const float> x, std::span<const float> x_prev,
                    Predictor predictor, ControlWorkspace& ws, ActionSet& out);
+
+// The chosen action's outputs, exact: root motion g_ẏ(x, ẋ) (the three root channels, as
+// latent_velocity with kRootVelocityChannels, over all M velocity rows) and the pose mean g_y(x)
+// (as latent_pose_mean, over all N frames), their kernel vectors by the Policy's columns with the
+// four-lane exponential (each kernel value within about an ulp of std::exp's). False on a size
+// mismatch. O(M q) and O(N (q + d)).
+bool exact_root_velocity(const Policy& policy, std::span<const float> x, std::span<const float> xdot,
+                         float* root);
+bool exact_pose_mean(const Policy& policy, std::span<const float> x, ControlWorkspace& ws,
+                     std::span<float> y);
 
 // Task-specific features of every action of `actions` built from state x: for a strike policy the
 // striking joint's position and speed (Candidate::joint, joint_speed); nothing for heading.
