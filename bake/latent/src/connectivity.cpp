@@ -174,7 +174,8 @@ bool symmetric_eigen(Mat& H, Eigensystem& es,
 #if defined(ANIMA_HAVE_OPENBLAS)
   {
     const int n = static_cast<int>(H.rows());
-    const Mat H0 = H;  // for dsyevd, should the implicit form fail
+    Mat H0 = fresh_matrix(n, n);  // for dsyevd, should the implicit form fail
+    H0 = H;
     Vec d(n), e = Vec::Zero(n);
     es.tau = Vec::Zero(std::max(1, n - 1));
     int info = 0, lwork = -1;
@@ -363,7 +364,7 @@ Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o
 
   Mat D2 = squared_distances(X);
   D2.array() += o.distance_epsilon;
-  Mat Wm(n, n);
+  Mat Wm = fresh_matrix(n, n);
   if (p == 4.0) {
     Wm = D2.cwiseProduct(D2).cwiseInverse();
   } else {
@@ -380,7 +381,8 @@ Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o
   const Vec T = Wm.rowwise().sum();
   if (!(T.minCoeff() > 0.0) || !T.allFinite()) return kFail;
   const Vec S = T.cwiseSqrt().cwiseInverse();
-  Mat H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
+  Mat H = fresh_matrix(n, n);
+  H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
   H.diagonal().array() -= 1.0;
 
   // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry. The
@@ -411,12 +413,13 @@ Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o
   // A = w_c / K_d is symmetric too and is kept in its lower triangle.
   Mat B = Uk;
   for (Eigen::Index i = 0; i < k; ++i) B.col(i) *= std::exp(0.5 * beta * lam(first + i));
-  Mat Kd = Mat::Zero(n, n);
+  Mat Kd = fresh_matrix(n, n);
+  Kd.setZero();
   Kd.selfadjointView<Eigen::Lower>().rankUpdate(B);
   B.resize(0, 0);
 
   const double clamp = o.kd_clamp, log_clamp = std::log(clamp);
-  Mat A(n, n);
+  Mat A = fresh_matrix(n, n);
   double sum_log = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
     double column = 0.0;
@@ -467,9 +470,11 @@ Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o
   }
   Gt.noalias() -= 0.5 * (Uk * Ckk.transpose());
   es = Eigensystem{};
-  const Mat F = Uk * Gt.transpose();
+  Mat F = fresh_matrix(n, n);
+  F.noalias() = Uk * Gt.transpose();
   Gt.resize(0, 0);
-  Mat M = F + F.transpose();
+  Mat M = fresh_matrix(n, n);
+  M = F + F.transpose();
 
   // dΦ/dW_kl = S_k M_kl S_l + c_k with c_k = -(1/T_k) Σ_l M_kl P_kl = -(S_k/T_k) Σ_l M_kl W_kl S_l;
   // both orientations of an edge; dw_kl/dx_k = -p w_kl / (r² + ε) (x_k - x_l). M becomes the

@@ -3,10 +3,28 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdint>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "terms.h"
 
 namespace anima::bake::latent::detail {
+
+Mat fresh_matrix(Eigen::Index rows, Eigen::Index cols) {
+  Mat m(rows, cols);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(m.data());
+  const uintptr_t end = begin + static_cast<uintptr_t>(m.size()) * sizeof(double);
+  const uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = end & ~(kHuge - 1);
+  if (last > first && end - begin >= 2 * kHuge) {
+    madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // advice only
+  }
+#endif
+  return m;
+}
 
 Structure make_structure(const std::vector<Segment>& segments, int frame_count) {
   Structure s;
@@ -46,7 +64,8 @@ const bool kBlasSingleThreaded = (openblas_set_num_threads(1), true);
 
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out) {
   const int n = static_cast<int>(K.rows());
-  Mat L = K;
+  Mat L = fresh_matrix(n, n);
+  L = K;
   int info = 0;
   dpotrf_("L", &n, L.data(), &n, &info);
   if (info != 0) return false;
@@ -67,9 +86,10 @@ bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out
   if (want_gradient) {
     dpotri_("L", &n, L.data(), &n, &info);  // K⁻¹ in the lower triangle
     if (info != 0) return false;
-    Mat kinv = -0.5 * d * L.triangularView<Eigen::Lower>().toDenseMatrix();
-    kinv.selfadjointView<Eigen::Lower>().rankUpdate(out.alpha, 0.5);  // dsyrk
-    out.dK = kinv.selfadjointView<Eigen::Lower>();
+    L.triangularView<Eigen::Lower>() *= -0.5 * d;  // the upper triangle is never read
+    L.selfadjointView<Eigen::Lower>().rankUpdate(out.alpha, 0.5);  // dsyrk
+    out.dK = fresh_matrix(n, n);
+    out.dK = L.selfadjointView<Eigen::Lower>();
   }
   return true;
 }
@@ -105,7 +125,8 @@ bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out
 
 Mat squared_distances(const Mat& A) {
   const Vec sq = A.rowwise().squaredNorm();
-  Mat D = -2.0 * (A * A.transpose());
+  Mat D = fresh_matrix(A.rows(), A.rows());
+  D.noalias() = -2.0 * (A * A.transpose());
   D.colwise() += sq;
   D.rowwise() += sq.transpose();
   D = D.cwiseMax(0.0);
@@ -130,8 +151,10 @@ bool pose_term(const Mat& X, const double la[3], const Mat& Y, const Vec& lw, do
   const double a1 = std::exp(la[0]), a2 = std::exp(la[1]), a3 = std::exp(la[2]);
   const Eigen::Index n = X.rows();
   const Mat D2 = squared_distances(X);
-  const Mat E = (-0.5 * a2 * D2).array().exp().matrix() * a1;  // a1 exp(-a2/2 r²)
-  Mat K = E;
+  Mat E = fresh_matrix(n, n);
+  E = (-0.5 * a2 * D2).array().exp().matrix() * a1;  // a1 exp(-a2/2 r²)
+  Mat K = fresh_matrix(n, n);
+  K = E;
   K.diagonal().array() += 1.0 / a3;
   const Vec w = lw.array().exp().matrix();
   const Mat Z = Y * w.asDiagonal();
@@ -140,7 +163,8 @@ bool pose_term(const Mat& X, const double la[3], const Mat& Y, const Vec& lw, do
   if (!gp_marginal(K, Z, want, gp)) return false;
   value = gp.value + static_cast<double>(n) * lw.sum();
   if (!want) return true;
-  const Mat P = gp.dK.cwiseProduct(E);
+  E = gp.dK.cwiseProduct(E);  // P
+  const Mat& P = E;
   if (gX) rbf_input_gradient(X, P, a2, *gX);
   if (gla) {
     gla[0] += P.sum();
@@ -167,11 +191,14 @@ bool velocity_term(const Mat& X, const Structure& s, const double lb[4], const M
     P.row(r) = X.row(t);
     V.row(r) = X.row(t) - X.row(t - 1);
   }
-  const Mat lin = V * V.transpose();
+  Mat lin = fresh_matrix(m, m);
+  lin.noalias() = V * V.transpose();
   const Mat A2 = squared_distances(P);
   const Mat B2 = squared_distances(V);
-  const Mat E = (-0.5 * b2 * A2 - 0.5 * b3 * B2).array().exp().matrix();
-  Mat K = b1 * lin.cwiseProduct(E);
+  Mat E = fresh_matrix(m, m);
+  E = (-0.5 * b2 * A2 - 0.5 * b3 * B2).array().exp().matrix();
+  Mat K = fresh_matrix(m, m);
+  K = b1 * lin.cwiseProduct(E);
   K.diagonal().array() += 1.0 / b4;
   const Vec w = lwv.array().exp().matrix();
   const Mat Z = Ydot * w.asDiagonal();
@@ -180,8 +207,10 @@ bool velocity_term(const Mat& X, const Structure& s, const double lb[4], const M
   if (!gp_marginal(K, Z, want, gp)) return false;
   value = gp.value + static_cast<double>(m) * lwv.sum();
   if (!want) return true;
-  const Mat F = gp.dK.cwiseProduct(E);
-  const Mat FL = F.cwiseProduct(lin);
+  Mat F = fresh_matrix(m, m);
+  F = gp.dK.cwiseProduct(E);
+  Mat FL = fresh_matrix(m, m);
+  FL = F.cwiseProduct(lin);
   if (glb) {
     glb[0] += b1 * FL.sum();
     glb[1] += -0.5 * b1 * b2 * FL.cwiseProduct(A2).sum();
@@ -228,8 +257,10 @@ bool dynamics_term(const Mat& X, const Structure& s, const ObjectiveOptions& o, 
     Out.row(r) = X.row(t);
   }
   const Mat D2 = squared_distances(U);
-  const Mat E = (-0.5 * g2 * D2).array().exp().matrix() * g1;
-  Mat K = E;
+  Mat E = fresh_matrix(m, m);
+  E = (-0.5 * g2 * D2).array().exp().matrix() * g1;
+  Mat K = fresh_matrix(m, m);
+  K = E;
   K.diagonal().array() += g3;
   GpMarginal gp;
   if (!gp_marginal(K, Out, gX != nullptr, gp)) return false;

@@ -34,6 +34,12 @@ struct GpMarginal {
 };
 bool gp_marginal(const Mat& K, const Mat& Z, bool want_gradient, GpMarginal& out);
 
+// An uninitialised rows x cols matrix whose storage the kernel backs with transparent huge pages
+// where it can (madvise before the first touch; Linux, for blocks of 4 MB or more). Every
+// evaluation allocates and frees several N x N matrices, and with 4 KB pages faulting them in
+// again was 10-20 % of the CPU at N = 1,773 (docs/benchmarks.md).
+Mat fresh_matrix(Eigen::Index rows, Eigen::Index cols);
+
 // Squared Euclidean distances between the rows of A.
 Mat squared_distances(const Mat& A);
 
