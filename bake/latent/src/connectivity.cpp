@@ -21,6 +21,7 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -156,7 +157,8 @@ Mat last_columns(const Eigensystem& es, Eigen::Index k) {
   return C;
 }
 
-// Eigenvalues (ascending) and eigenvectors of the symmetric H (overwritten). With OpenBLAS the
+// Eigenvalues (ascending) and eigenvectors of the symmetric H = make_h(). LAPACK overwrites H, so
+// a fallback asks make_h for it again (rare) instead of every call keeping a copy. With OpenBLAS the
 // implicit form above, else (dstemr failing) LAPACK's dsyevd. Otherwise, with reference LAPACK
 // (optional at build time) the tridiagonal problem is solved by MRRR (dstemr, O(N²)) between
 // Eigen's Householder tridiagonalisation and back-transformation: about 2.5x faster than Eigen's
@@ -165,17 +167,16 @@ Mat last_columns(const Eigensystem& es, Eigen::Index k) {
 //
 // With OpenBLAS and `vl` finite, first tries the partial form: only the eigenpairs above vl, if
 // they are at most a third of all (else, or on failure, all of them as above).
-bool symmetric_eigen(Mat& H, Eigensystem& es,
+bool symmetric_eigen(const std::function<Mat()>& make_h, Eigensystem& es,
                      double vl = -std::numeric_limits<double>::infinity()) {
   Vec& lam = es.lam;
   Mat& U = es.U;
   es.implicit = false;
   es.partial = false;
+  Mat H = make_h();
 #if defined(ANIMA_HAVE_OPENBLAS)
   {
     const int n = static_cast<int>(H.rows());
-    Mat H0 = fresh_matrix(n, n);  // for dsyevd, should the implicit form fail
-    H0 = H;
     Vec d(n), e = Vec::Zero(n);
     es.tau = Vec::Zero(std::max(1, n - 1));
     int info = 0, lwork = -1;
@@ -200,11 +201,10 @@ bool symmetric_eigen(Mat& H, Eigensystem& es,
       es.implicit = true;
       return true;
     }
-    H = H0;
+    H = make_h();
   }
   {
     const int n = static_cast<int>(H.rows());
-    const Mat H0 = H;  // for the Eigen fallback below, should dsyevd fail
     lam.resize(n);
     int info = 0, lwork = -1, liwork = -1, iwq = 0;
     double wq = 0.0;
@@ -221,7 +221,7 @@ bool symmetric_eigen(Mat& H, Eigensystem& es,
       U = std::move(H);
       return true;
     }
-    H = H0;
+    H = make_h();
   }
 #elif defined(ANIMA_HAVE_LAPACK)
   {
@@ -267,10 +267,15 @@ bool chebyshev_block(const Vec& td, const Vec& te, double a, double b, const Vec
   const Eigen::Index n = X.rows(), k = X.cols();
   const int m = kChebyshevNodes;
   if (!(b > a)) return false;
-  Mat cosines(m, m);  // cos(π j (l + ½) / m)
-  for (int j = 0; j < m; ++j) {
-    for (int l = 0; l < m; ++l) cosines(j, l) = std::cos(std::numbers::pi * j * (l + 0.5) / m);
-  }
+  static const Mat cosines = [] {  // cos(π j (l + ½) / m), the same for every call
+    Mat c(kChebyshevNodes, kChebyshevNodes);
+    for (int j = 0; j < kChebyshevNodes; ++j) {
+      for (int l = 0; l < kChebyshevNodes; ++l) {
+        c(j, l) = std::cos(std::numbers::pi * j * (l + 0.5) / kChebyshevNodes);
+      }
+    }
+    return c;
+  }();
   Mat f(m, k);  // q_i at the nodes
   for (Eigen::Index i = 0; i < k; ++i) {
     for (int l = 0; l < m; ++l) {
@@ -381,16 +386,19 @@ Outcome connectivity(const Mat& X, const Structure& s, const ObjectiveOptions& o
   const Vec T = Wm.rowwise().sum();
   if (!(T.minCoeff() > 0.0) || !T.allFinite()) return kFail;
   const Vec S = T.cwiseSqrt().cwiseInverse();
-  Mat H = fresh_matrix(n, n);
-  H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
-  H.diagonal().array() -= 1.0;
+  const auto make_h = [&] {
+    Mat H = fresh_matrix(n, n);
+    H = S.asDiagonal() * Wm * S.asDiagonal();  // P = S W S (zero diagonal); H = P - I
+    H.diagonal().array() -= 1.0;
+    return H;
+  };
 
   // Keep eigenpairs with β λ above ln(clamp) - 14: the rest add < 1e-6 clamp to any entry. The
   // gradient's Chebyshev part (below) needs the eigenpairs down to kChebyshevGap lower.
   const double cut = std::log(o.kd_clamp) - 14.0;
   const auto t0 = std::chrono::steady_clock::now();
   Eigensystem es;
-  if (!symmetric_eigen(H, es, allow_partial && beta > 0.0
+  if (!symmetric_eigen(make_h, es, allow_partial && beta > 0.0
                                  ? (cut - kChebyshevGap) / beta
                                  : -std::numeric_limits<double>::infinity())) {
     return kFail;
