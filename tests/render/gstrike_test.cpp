@@ -8,17 +8,16 @@
 using namespace anima::render_test;
 
 TEST_CASE("free roam: the hero punches the target with the punch strike controller") {
-  const fs::path packs = ANIMA_PACKS_DIR;
-  for (const char* p : {"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"}) {
-    if (!fs::exists(packs / p)) ANIMA_SKIP("needs " + (packs / p).string() + " (anima-bake build content)");
+  if (const std::string why = packs_missing({"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"});
+      !why.empty()) {
+    ANIMA_SKIP(why);
   }
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_gstrike");
   // Walks from 0.2 s to 3.4 s towards the disc ahead on the left, stops, punches at 3.8 s; the
   // screenshot at 4.17 s (frame 250) is mid-strike.
   const Shot shot = headless_shot(dir, "strike",
-                                  "--packs " + quote(ANIMA_PACKS_DIR) + " --frames 250 --input " +
-                                      quote(std::string(ANIMA_GAME_SCRIPTS) + "/strike.txt"),
+                                  "--packs " + quote(ANIMA_PACKS_DIR) + script_args(250, "strike.txt"),
                                   1280, 720);
   const auto& kv = shot.report;
   CHECK(kv.at("hero_locomotion") == "latent controller");

@@ -15,8 +15,7 @@ using namespace anima::render_test;
 TEST_CASE("a scripted headless scene shows the character at its projected root, ground and sky") {
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_scene");
-  const Shot shot = headless_shot(dir, "scene", content_args() + " --no-hud --frames 120 --input " +
-                                                    quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt"),
+  const Shot shot = headless_shot(dir, "scene", content_args() + " --no-hud" + script_args(120, "walk.txt"),
                                   640, 360);
   const auto& kv = shot.report;
   const Image& img = shot.img;
@@ -265,7 +264,7 @@ TEST_CASE("a latent model pack shows the latent view: clip-coloured points, vari
       make_latent_model(humanoid, dir, "walk-model", "walk,walk_turn_left_gentle");
 
   // The hero walks (a clip the model was trained on) with the HUD on.
-  const std::string scene = " --frames 60 --input " + quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk.txt");
+  const std::string scene = script_args(60, "walk.txt");
   const Shot with = headless_shot(dir, "with", "--pack " + quote(humanoid.string()) + " --pack " +
                                                    quote(model.string()) + scene,
                                   1280, 720);
@@ -634,7 +633,7 @@ TEST_CASE("free roam: the hero walks on the latent controller, HUD lines and the
   const std::string packs = "--pack " + quote(humanoid_for_latent_tests().string()) + " --pack " +
                             quote(walk_policy_pack().string());
   // 2.5 s: walking since 0.2 s, veered right between 1.2 and 2.0 s.
-  const std::string scene = " --frames 150 --input " + quote(std::string(ANIMA_GAME_SCRIPTS) + "/free_roam.txt");
+  const std::string scene = script_args(150, "free_roam.txt");
   const Shot latent = headless_shot(dir, "latent", packs + scene, 1280, 720);
   CHECK(latent.run.out.find("latent controller 'walk_policy' for humanoid: ") != std::string::npos);
   CHECK(latent.run.out.find("motion matching for humanoid: built at load from ") != std::string::npos);

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <glm/glm.hpp>
+#include <initializer_list>
 #include <map>
 #include <sstream>
 #include <string>
@@ -98,6 +99,21 @@ inline const std::string& vulkan_missing() {
     return std::string();
   }();
   return why;
+}
+
+// " --frames N --input <samples/game/scripts/NAME>": the arguments of a scripted headless run.
+inline std::string script_args(int frames, const std::string& script) {
+  return " --frames " + std::to_string(frames) + " --input " +
+         quote(std::string(ANIMA_GAME_SCRIPTS) + "/" + script);
+}
+
+// Why a case that needs these baked default packs cannot run ("" when all exist), for ANIMA_SKIP.
+inline std::string packs_missing(std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    const fs::path p = fs::path(ANIMA_PACKS_DIR) / name;
+    if (!fs::exists(p)) return "needs " + p.string() + " (anima-bake build content)";
+  }
+  return "";
 }
 
 // The content flag: the baked humanoid when present, else the built-in rig.

@@ -7,16 +7,15 @@
 using namespace anima::render_test;
 
 TEST_CASE("free roam: a punch pressed while walking lands within 0.4 s") {
-  const fs::path packs = ANIMA_PACKS_DIR;
-  for (const char* p : {"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"}) {
-    if (!fs::exists(packs / p)) ANIMA_SKIP("needs " + (packs / p).string() + " (anima-bake build content)");
+  if (const std::string why = packs_missing({"humanoid.anpk", "walk_policy.anpk", "punch_policy.anpk"});
+      !why.empty()) {
+    ANIMA_SKIP(why);
   }
   if (!vulkan_missing().empty()) ANIMA_SKIP("no Vulkan device: " << vulkan_missing());
   const fs::path dir = anima::test::scratch_dir("render_strikewalk");
   // J at 3.3 s (frame 198 at 60 Hz) while walking; the report at frame 222, 0.4 s later.
   const Shot shot = headless_shot(dir, "walk_punch",
-                                  "--packs " + quote(ANIMA_PACKS_DIR) + " --frames 222 --input " +
-                                      quote(std::string(ANIMA_GAME_SCRIPTS) + "/walk_punch.txt"),
+                                  "--packs " + quote(ANIMA_PACKS_DIR) + script_args(222, "walk_punch.txt"),
                                   320, 180);
   const auto& kv = shot.report;
   CHECK(kv.at("hero_running") == "latent controller");
